@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(sketchbone VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SKETCHBONE_BUILD_TESTS "Build the tests" ON)
+option(SKETCHBONE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SKETCHBONE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Every dependency comes from a Debian 12 package; always CONFIG mode (see BUILD_NOTES).
+find_package(OpenMesh REQUIRED CONFIG)
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(embree 3.13 REQUIRED CONFIG)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(CLI11 2.1 REQUIRED CONFIG)
+find_package(Ceres 2.1 REQUIRED CONFIG)
+
+set(SKETCHBONE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(SKETCHBONE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Shared data (../shared/data) is optional: tests skip with a message when it is absent.
+set(SKETCHBONE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the public test meshes (read-only; tests skip when absent)")
+
+add_subdirectory(selection)
+add_subdirectory(skeleton)
+add_subdirectory(deform)
+add_subdirectory(viewer)
+add_subdirectory(examples)
+
+if(SKETCHBONE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,11 @@
+add_library(sketchbone_deform
+  selection_export.cpp
+  session.cpp
+  session_file.cpp
+)
+add_library(sketchbone::deform ALIAS sketchbone_deform)
+target_compile_options(sketchbone_deform PRIVATE ${SKETCHBONE_WARNINGS})
+# Ceres stays private to deform: no public header includes it.
+target_link_libraries(sketchbone_deform
+  PUBLIC sketchbone::skeleton
+  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)

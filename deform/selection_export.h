@@ -1,0 +1,21 @@
+#pragma once
+// A selection written for any mesh viewer: the cut polygons, the skeleton, the geodesic and
+// the surface strokes as OBJ polylines, and beside it (same name, .ply) the mesh with the
+// region of interest coloured.
+
+#include <string>
+
+#include "selection/mesh.h"
+#include "selection/selection.h"
+
+namespace sketchbone::deform {
+
+/// Writes obj_path and its .ply sibling, both whole or neither.
+/// @return ok, or Error{write_failed}
+Status save_selection(const selection::Mesh& mesh, const selection::Selection& selection,
+                      const std::string& obj_path);
+
+/// The PLY path written beside an OBJ path (same name, .ply).
+std::string selection_ply_path(const std::string& obj_path);
+
+}  // namespace sketchbone::deform

@@ -1,0 +1,104 @@
+#include "deform/session.h"
+
+namespace sketchbone::deform {
+
+using selection::Camera;
+
+Result<std::unique_ptr<Session>> Session::open(const MeshSource& source) {
+  std::unique_ptr<Session> s(new Session());
+  s->source_ = source;
+  if (!source.builtin.empty()) {
+    if (source.builtin_faces < 100 || source.builtin_faces > 20'000'000)
+      return make_error("invalid_mesh_source", "a bundled shape takes 100 to 20,000,000 faces");
+    auto shape = selection::make_builtin(source.builtin, {source.builtin_faces});
+    if (!shape.ok()) return shape.error();
+    s->mesh_ = std::make_unique<selection::Mesh>(std::move(shape->mesh));
+  } else {
+    auto loaded = selection::load_mesh(source.path);
+    if (!loaded.ok()) return loaded.error();
+    s->load_report_ = std::move(loaded->report);
+    s->mesh_ = std::make_unique<selection::Mesh>(std::move(loaded->mesh));
+  }
+  auto index = selection::index_mesh(*s->mesh_);
+  if (!index.ok()) return index.error();
+  s->index_ = std::make_unique<selection::MeshIndex>(std::move(index).value());
+  return s;
+}
+
+Status Session::set_camera(const Camera& camera) {
+  if (auto ok = selection::validate_camera(camera); !ok.ok()) return ok;
+  camera_ = camera;
+  return ok_status();
+}
+
+void Session::push(SessionState state) {
+  history_.resize(cursor_ + 1);  // a new action drops what could have been redone
+  history_.push_back(std::move(state));
+  cursor_ = history_.size() - 1;
+}
+
+Status Session::select(const SelectRequest& request) {
+  if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
+  if (request.strokes.size() == 1) {
+    return make_error("one_stroke_unavailable",
+                      "one-stroke selection is not available in this version: draw two strokes, "
+                      "one where the region begins and one where it ends");
+  }
+  if (request.strokes.size() != 2)
+    return make_error("invalid_step", "a selection takes one or two strokes");
+  selection::TwoStrokeOptions options;
+  if (request.end_planes) {
+    if (*request.end_planes == "regression") {
+      options.end_planes.method = selection::EndPlaneMethod::kRegression;
+    } else if (*request.end_planes == "axis") {
+      options.end_planes.method = selection::EndPlaneMethod::kAxis;
+    } else {
+      return make_error("invalid_step", "end_planes must be \"regression\" or \"axis\"");
+    }
+  }
+  if (request.method && *request.method != "dp") {
+    return make_error("invalid_step", "two-stroke selection orients its inner planes by \"dp\" "
+                                      "(dynamic programming); method \"" + *request.method +
+                                      "\" applies to one stroke");
+  }
+  options.anchors = request.anchors;
+  for (const auto& [name, w] : request.weights) options.weights[name] = w;
+  auto sel = selection::select_two_strokes(*index_, camera_, request.strokes[0], request.strokes[1],
+                                           options);
+  if (!sel.ok()) return sel.error();
+  SessionState state;
+  state.joints = skeleton::place_joints(*sel);
+  state.selection = std::move(sel).value();
+  push(std::move(state));
+  return ok_status();
+}
+
+Status Session::choose_interpretation(int k) {
+  const SessionState& cur = state();
+  if (!cur.selection)
+    return make_error("no_selection", "there is no selection to reinterpret: select first");
+  if (k < 0 || k >= cur.selection->interpretations) {
+    return make_error("no_such_interpretation",
+                      "interpretation " + std::to_string(k) + " does not exist: this selection has " +
+                          std::to_string(cur.selection->interpretations));
+  }
+  if (k == cur.interpretation) return ok_status();
+  SessionState next = cur;
+  next.interpretation = k;
+  push(std::move(next));
+  return ok_status();
+}
+
+Status Session::undo() {
+  if (cursor_ == 0) return make_error("nothing_to_undo", "there is nothing to undo");
+  --cursor_;
+  return ok_status();
+}
+
+Status Session::redo() {
+  if (cursor_ + 1 >= history_.size()) return make_error("nothing_to_redo", "there is nothing to redo");
+  ++cursor_;
+  return ok_status();
+}
+
+}  // namespace sketchbone::deform

@@ -1,0 +1,78 @@
+#pragma once
+// The session engine that `sketchbone run` and the viewer share: a mesh, the current
+// camera, and a history of states (selections, later deformations) with undo and redo.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "selection/camera.h"
+#include "selection/mesh.h"
+#include "selection/mesh_index.h"
+#include "selection/selection.h"
+#include "selection/shapes.h"
+#include "selection/two_stroke.h"
+#include "skeleton/joints.h"
+
+namespace sketchbone::deform {
+
+/// Where a session's mesh comes from: a file, or a bundled shape.
+struct MeshSource {
+  std::string path;      // a mesh file, or
+  std::string builtin;   // the name of a bundled shape (selection::builtin_shape_names())
+  int builtin_faces = 20000;
+};
+
+/// One state of the history.
+struct SessionState {
+  std::optional<selection::Selection> selection;
+  std::optional<skeleton::Joints> joints;
+  int interpretation = 0;
+};
+
+struct SelectRequest {
+  std::vector<selection::ScreenStroke> strokes;      // one or two
+  std::optional<std::string> method;                 // one stroke: optimiser name
+  std::optional<std::string> end_planes;             // two strokes: "regression" | "axis"
+  int anchors = 0;                                   // 0: automatic
+  selection::Weights weights;                        // overrides of the defaults
+};
+
+class Session {
+ public:
+  /// Loads the mesh and builds its index. @return the session, or the loader's Error
+  static Result<std::unique_ptr<Session>> open(const MeshSource& source);
+
+  const selection::Mesh& mesh() const { return *mesh_; }
+  const selection::LoadReport& load_report() const { return load_report_; }
+  const selection::Camera& camera() const { return camera_; }
+  const SessionState& state() const { return history_[cursor_]; }
+  const std::string& mesh_path() const { return source_.path; }
+
+  /// @return ok, or Error{invalid_camera}
+  Status set_camera(const selection::Camera& camera);
+  /// Selects through the current camera and pushes the result onto the history.
+  /// @return ok, or the selection's Error
+  Status select(const SelectRequest& request);
+  /// Switches the current selection to its k-th interpretation.
+  /// @return ok, or Error{no_selection | no_such_interpretation}
+  Status choose_interpretation(int k);
+  /// @return ok, or Error{nothing_to_undo | nothing_to_redo}
+  Status undo();
+  Status redo();
+
+ private:
+  Session() = default;
+  void push(SessionState state);
+
+  MeshSource source_;
+  std::unique_ptr<selection::Mesh> mesh_;
+  selection::LoadReport load_report_;
+  std::unique_ptr<selection::MeshIndex> index_;
+  selection::Camera camera_;
+  std::vector<SessionState> history_{SessionState{}};
+  std::size_t cursor_ = 0;
+};
+
+}  // namespace sketchbone::deform

@@ -1,0 +1,12 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+# Tools for writing session files and looking at results (no display needed).
+add_executable(cross_stroke cross_stroke.cpp)
+target_compile_options(cross_stroke PRIVATE ${SKETCHBONE_WARNINGS})
+target_link_libraries(cross_stroke PRIVATE sketchbone::selection CLI11::CLI11)
+
+add_executable(snapshot snapshot.cpp)
+target_compile_options(snapshot PRIVATE ${SKETCHBONE_WARNINGS})
+target_link_libraries(snapshot PRIVATE sketchbone::selection CLI11::CLI11
+  nlohmann_json::nlohmann_json PkgConfig::STB)

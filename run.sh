@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# sketchbone's two entry points on a Debian 12 machine:
+#   ./run.sh demo              install what is missing, build, run the demo session
+#   ./run.sh test [--sanitize] install what is missing, build, run every test
+#   ./run.sh bench             install, build (Release), run the benchmarks
+# Each is idempotent: a second run installs nothing and rebuilds only what changed.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+PACKAGES=(
+  cmake ninja-build g++ pkg-config
+  libopenmesh-dev libeigen3-dev libceres-dev libembree-dev
+  nlohmann-json3-dev libcli11-dev libstb-dev
+  libgtest-dev libbenchmark-dev
+)
+
+install_missing() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [[ ${#missing[@]} -eq 0 ]] && return 0
+  echo "run.sh: installing ${missing[*]}"
+  local sudo=()
+  [[ $(id -u) -eq 0 ]] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {  # build DIR [cmake options...]
+  local dir=$1
+  shift
+  if [[ ! -f $dir/build.ninja ]]; then
+    cmake -S . -B "$dir" -G Ninja "$@"
+  fi
+  cmake --build "$dir" --parallel "$(nproc)"
+}
+
+cmd=${1:-}
+case $cmd in
+  demo)
+    install_missing
+    build build -DCMAKE_BUILD_TYPE=Release
+    rm -rf out/demo
+    ./build/viewer/sketchbone run examples/creature_front_leg.json --out out/demo
+    echo "run.sh: the demo wrote out/demo/report.json, out/demo/front_leg.obj (cuts and skeleton)"
+    echo "        and out/demo/front_leg.ply (the creature with its front leg's ROI coloured)"
+    ;;
+  test)
+    install_missing
+    if [[ ${2:-} == --sanitize ]]; then
+      build build-sanitize -DCMAKE_BUILD_TYPE=Debug -DSKETCHBONE_SANITIZE=ON -DSKETCHBONE_BUILD_BENCHMARKS=OFF
+      ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+        ctest --test-dir build-sanitize --output-on-failure --parallel "$(nproc)" --timeout 1500
+    else
+      build build -DCMAKE_BUILD_TYPE=Release
+      ctest --test-dir build --output-on-failure --parallel "$(nproc)" --timeout 900
+    fi
+    ;;
+  bench)
+    install_missing
+    build build -DCMAKE_BUILD_TYPE=Release
+    for b in build/tests/bench_*; do [[ -x $b ]] && "$b" --benchmark_min_time=0.2; done
+    ;;
+  *)
+    echo "usage: ./run.sh demo | test [--sanitize] | bench" >&2
+    exit 1
+    ;;
+esac

@@ -1,0 +1,76 @@
+#include "selection/camera.h"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace sketchbone::selection {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+Status validate_camera(const Camera& c) {
+  auto bad = [](const std::string& why) {
+    return make_error("invalid_camera", "the camera is unusable: " + why);
+  };
+  if (!c.eye.allFinite() || !c.target.allFinite() || !c.up.allFinite())
+    return bad("eye, target and up must be finite numbers");
+  if (!std::isfinite(c.fov_y_deg) || !std::isfinite(c.ortho_height))
+    return bad("fov_y_deg and ortho_height must be finite numbers");
+  const Vector3d f = c.target - c.eye;
+  if (f.norm() <= 1e-12 * std::max(1.0, c.eye.norm())) return bad("eye and target coincide");
+  if (c.up.norm() == 0 || f.normalized().cross(c.up.normalized()).norm() < 1e-9)
+    return bad("up must not be zero or parallel to the view direction");
+  if (c.width <= 0 || c.height <= 0) return bad("width and height must be positive");
+  if (c.ortho_height < 0) return bad("ortho_height must be positive");
+  if (!c.orthographic() && !(c.fov_y_deg > 0 && c.fov_y_deg < 180))
+    return bad("fov_y_deg must lie strictly between 0 and 180");
+  return ok_status();
+}
+
+CameraFrame camera_frame(const Camera& c) {
+  const Vector3d f = (c.target - c.eye).normalized();
+  const Vector3d s = f.cross(c.up).normalized();
+  const Vector3d u = s.cross(f);
+  return {s, u, f};
+}
+
+Vector3d to_camera_space(const Camera& c, const Vector3d& world) {
+  const CameraFrame fr = camera_frame(c);
+  const Vector3d d = world - c.eye;
+  return {fr.right.dot(d), fr.up.dot(d), -fr.forward.dot(d)};
+}
+
+double view_depth(const Camera& c, const Vector3d& world) { return -to_camera_space(c, world).z(); }
+
+std::optional<Vector2d> project_to_pixel(const Camera& c, const Vector3d& world) {
+  const Vector3d cs = to_camera_space(c, world);
+  double x = 0, y = 0;
+  if (c.orthographic()) {
+    const double half_h = 0.5 * c.ortho_height;
+    x = cs.x() / (half_h * c.aspect());
+    y = cs.y() / half_h;
+  } else {
+    if (cs.z() >= 0) return std::nullopt;
+    const double f = 1.0 / std::tan(0.5 * c.fov_y_deg * std::numbers::pi / 180);
+    x = (f / c.aspect()) * cs.x() / -cs.z();
+    y = f * cs.y() / -cs.z();
+  }
+  return Vector2d((x + 1) / 2 * c.width, (1 - y) / 2 * c.height);
+}
+
+Ray pixel_ray(const Camera& c, const Vector2d& pixel) {
+  const CameraFrame fr = camera_frame(c);
+  const double x = 2 * pixel.x() / c.width - 1;
+  const double y = 1 - 2 * pixel.y() / c.height;
+  if (c.orthographic()) {
+    const double half_h = 0.5 * c.ortho_height;
+    const Vector3d origin = c.eye + x * half_h * c.aspect() * fr.right + y * half_h * fr.up;
+    return {origin, fr.forward};
+  }
+  const double f = 1.0 / std::tan(0.5 * c.fov_y_deg * std::numbers::pi / 180);
+  const Vector3d dir = fr.forward + (x * c.aspect() / f) * fr.right + (y / f) * fr.up;
+  return {c.eye, dir.normalized()};
+}
+
+}  // namespace sketchbone::selection

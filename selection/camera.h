@@ -1,0 +1,53 @@
+#pragma once
+// The camera of SESSION_FORMAT.md: OpenGL look-at, perspective (vertical field of view) or
+// orthographic (view height), pixels from the top-left corner with v downward.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+
+#include "selection/result.h"
+
+namespace sketchbone::selection {
+
+struct Camera {
+  Eigen::Vector3d eye{0, 0, 5};
+  Eigen::Vector3d target{0, 0, 0};
+  Eigen::Vector3d up{0, 1, 0};
+  double fov_y_deg = 40;     // perspective when ortho_height is 0
+  double ortho_height = 0;   // > 0: orthographic, the view is this many world units tall
+  int width = 1024;
+  int height = 768;
+
+  bool orthographic() const { return ortho_height > 0; }
+  double aspect() const { return static_cast<double>(width) / height; }
+};
+
+/// Checks a camera for use. @return ok, or Error{invalid_camera}
+Status validate_camera(const Camera& camera);
+
+struct Ray {
+  Eigen::Vector3d origin;
+  Eigen::Vector3d direction;  // unit
+};
+
+/// Camera frame: right (s), up (u), forward (f) unit vectors, as gluLookAt builds them.
+struct CameraFrame {
+  Eigen::Vector3d right, up, forward;
+};
+CameraFrame camera_frame(const Camera& camera);
+
+/// World point to camera space (the camera looks down its -z axis).
+Eigen::Vector3d to_camera_space(const Camera& camera, const Eigen::Vector3d& world);
+
+/// World point to pixel (u right, v down); nullopt behind a perspective camera.
+std::optional<Eigen::Vector2d> project_to_pixel(const Camera& camera, const Eigen::Vector3d& world);
+
+/// Depth along the view direction (positive in front of the camera).
+double view_depth(const Camera& camera, const Eigen::Vector3d& world);
+
+/// The ray through a pixel: from the eye (perspective) or from the view plane through the
+/// eye (orthographic), pointing into the scene.
+Ray pixel_ray(const Camera& camera, const Eigen::Vector2d& pixel);
+
+}  // namespace sketchbone::selection

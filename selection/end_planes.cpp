@@ -1,0 +1,125 @@
+#include "selection/end_planes.h"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <numbers>
+
+namespace sketchbone::selection {
+
+using Eigen::Vector3d;
+
+namespace {
+
+struct Pca {
+  Vector3d centroid;
+  Vector3d axes[3];   // by decreasing variance
+  double values[3];
+};
+
+Pca principal_components(const SurfaceStroke& stroke) {
+  Pca pca;
+  pca.centroid = Vector3d::Zero();
+  for (const auto& p : stroke.points) pca.centroid += p.point;
+  pca.centroid /= static_cast<double>(stroke.points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : stroke.points) {
+    const Vector3d d = p.point - pca.centroid;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(stroke.points.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending eigenvalues
+  for (int i = 0; i < 3; ++i) {
+    pca.axes[i] = eig.eigenvectors().col(2 - i);
+    pca.values[i] = std::max(0.0, eig.eigenvalues()[2 - i]);
+  }
+  return pca;
+}
+
+// The stroke point nearest the plane, preferring the middle of the stroke: the cut goes
+// through it.
+const SurfacePoint& anchor_for(const SurfaceStroke& stroke, const Plane& plane) {
+  const std::size_t n = stroke.points.size();
+  std::size_t best = n / 2;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double middle = std::abs(static_cast<double>(i) / (n - 1) - 0.5);
+    const double score = std::abs(plane.signed_distance(stroke.points[i].point)) +
+                         1e-3 * middle * stroke.length;
+    if (score < best_score) {
+      best_score = score;
+      best = i;
+    }
+  }
+  return stroke.points[best];
+}
+
+}  // namespace
+
+Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& stroke,
+                                       const EndPlaneOptions& options) {
+  if (stroke.points.size() < 3)
+    return make_error("stroke_too_short", "an end stroke needs at least three points on the surface");
+  const Pca pca = principal_components(stroke);
+  EndPlane out;
+  const bool planar = pca.values[0] > 0 && pca.values[1] / pca.values[0] >= options.min_planarity;
+  if (options.method == EndPlaneMethod::kRegression && planar) {
+    out.plane = Plane{pca.centroid, pca.axes[2].normalized()};
+    out.anchor = anchor_for(stroke, out.plane);
+    auto cut = cut_mesh(mesh, out.plane, out.anchor.face, out.anchor.point, options.cut);
+    if (!cut.ok())
+      return make_error("no_cut", "the plane of the stroke does not cut the mesh at the stroke: " +
+                                      cut.error().message);
+    out.cut = std::move(cut).value();
+    return out;
+  }
+  out.fell_back = options.method == EndPlaneMethod::kRegression;
+  // Axis method (§5.3): the plane contains the first principal component through the
+  // centroid; its rotation about it, starting from the regression plane, is the one whose
+  // cut is shortest and most "natural" (contains the surface normals along it).
+  const Vector3d axis = pca.axes[0].normalized();
+  Vector3d e3 = pca.axes[2] - pca.axes[2].dot(axis) * axis;
+  if (!planar || e3.norm() < 1e-12) {
+    // A straight stroke: start from the plane that contains the surface normal.
+    Vector3d nrm = Vector3d::Zero();
+    for (const auto& p : stroke.points) nrm += p.normal;
+    e3 = axis.cross(nrm);
+  }
+  e3.normalize();
+  const Vector3d e2 = axis.cross(e3);
+  struct Try {
+    double score;
+    Plane plane;
+    SurfacePoint anchor;
+    Cut cut;
+  };
+  std::vector<Try> tries;
+  const double deg = std::numbers::pi / 180;
+  for (double a = -options.axis_range_deg; a <= options.axis_range_deg + 1e-9; a += options.axis_step_deg) {
+    const Plane plane{pca.centroid, (std::cos(a * deg) * e3 + std::sin(a * deg) * e2).normalized()};
+    const SurfacePoint& anchor = anchor_for(stroke, plane);
+    auto cut = cut_mesh(mesh, plane, anchor.face, anchor.point, options.cut);
+    if (!cut.ok() || !cut->closed) continue;
+    const double natural = natural_rotation(plane, *cut, axis);
+    tries.push_back({0.0, plane, anchor, std::move(cut).value()});
+    tries.back().score = natural;  // kept temporarily; combined below
+  }
+  if (tries.empty())
+    return make_error("no_cut", "no plane through the stroke's main direction cuts the mesh there");
+  double min_c = std::numeric_limits<double>::infinity();
+  for (const auto& t : tries) min_c = std::min(min_c, t.cut.circumference);
+  std::size_t best = 0;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < tries.size(); ++i) {
+    const double score = tries[i].cut.circumference / min_c - 1 + 0.5 * std::abs(tries[i].score);
+    if (score < best_score) {
+      best_score = score;
+      best = i;
+    }
+  }
+  out.plane = tries[best].plane;
+  out.anchor = tries[best].anchor;
+  out.cut = std::move(tries[best].cut);
+  return out;
+}
+
+}  // namespace sketchbone::selection

@@ -1,0 +1,86 @@
+#pragma once
+// The mesh type of sketchbone and its loading and saving (OpenMesh half-edges, double
+// precision, vertex and face normals). Vertex indices are the input file's, 0-based.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <string>
+#include <vector>
+
+#include "selection/result.h"
+
+namespace sketchbone::selection {
+
+struct MeshTraits : public OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+  VertexAttributes(OpenMesh::Attributes::Normal);
+  FaceAttributes(OpenMesh::Attributes::Normal);
+};
+using Mesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
+using VertexHandle = Mesh::VertexHandle;
+using FaceHandle = Mesh::FaceHandle;
+using HalfedgeHandle = Mesh::HalfedgeHandle;
+using EdgeHandle = Mesh::EdgeHandle;
+
+inline Eigen::Vector3d to_eigen(const Mesh::Point& p) { return {p[0], p[1], p[2]}; }
+inline Mesh::Point to_point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+inline Eigen::Vector3d position(const Mesh& mesh, VertexHandle v) {
+  return to_eigen(mesh.point(v));
+}
+
+/// Area-weighted vertex normals and unit face normals, recomputed from the positions.
+void update_normals(Mesh& mesh);
+
+/// Axis-aligned bounding box diagonal length (0 for an empty mesh).
+double bounding_box_diagonal(const Mesh& mesh);
+
+/// Mean edge length (0 for a mesh without edges).
+double mean_edge_length(const Mesh& mesh);
+
+struct LoadOptions {
+  // Faces that cannot join a manifold, consistently oriented mesh (a third face on an
+  // edge, a flipped face, a repeated vertex) are dropped and counted when true; when false
+  // the load fails with `non_manifold_mesh`.
+  bool drop_non_manifold_faces = true;
+};
+
+/// What the loader did to the file's faces, so a caller can tell a person.
+struct LoadReport {
+  std::size_t file_vertices = 0;
+  std::size_t file_faces = 0;            // polygons as read
+  std::size_t triangulated_polygons = 0; // polygons with more than 3 corners, fanned
+  std::size_t dropped_degenerate = 0;    // faces with a repeated or out-of-range index
+  std::size_t dropped_non_manifold = 0;  // faces OpenMesh could not add manifoldly
+  std::size_t boundary_edges = 0;        // > 0: the mesh has holes
+  std::size_t isolated_vertices = 0;     // vertices no face uses (kept: indices stay)
+  std::vector<std::string> warnings;     // one sentence per thing a person should know
+};
+
+struct LoadedMesh {
+  Mesh mesh;
+  LoadReport report;
+};
+
+/// Loads OBJ (v, v/vt, v//vn, v/vt/vn faces), OFF/COFF, PLY or STL through OpenMesh's
+/// readers, keeping the file's vertex order, and computes normals.
+/// @return the mesh, or Error{unreadable_mesh | unsupported_format | empty_mesh |
+///         invalid_coordinates | non_manifold_mesh}
+Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options = {});
+
+/// Builds a mesh from a triangle soup with the same checks as load_mesh.
+Result<LoadedMesh> mesh_from_triangles(const std::vector<Eigen::Vector3d>& vertices,
+                                       const std::vector<std::vector<int>>& polygons,
+                                       const LoadOptions& options = {});
+
+/// Writes the mesh (OBJ, OFF, PLY or STL by the extension) with full double precision,
+/// whole or not at all: it is written beside the target and renamed into place.
+/// @return ok, or Error{unsupported_format | write_failed}
+Status save_mesh(const Mesh& mesh, const std::string& path);
+
+/// Writes a triangle mesh with per-vertex RGB colours as ASCII PLY, atomically.
+Status save_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& colors,
+                        const std::string& path);
+
+}  // namespace sketchbone::selection

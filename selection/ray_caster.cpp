@@ -1,0 +1,111 @@
+#include "selection/ray_caster.h"
+
+#include <embree3/rtcore.h>
+
+#include <limits>
+
+namespace sketchbone::selection {
+
+struct RayCaster::Impl {
+  const Mesh* mesh = nullptr;
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  RTCGeometry geometry = nullptr;
+  std::vector<VertexHandle> corners;  // 3 per face, in fv_range order
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (geometry) rtcReleaseGeometry(geometry);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  bool upload_positions() {
+    auto* v = static_cast<float*>(rtcGetGeometryBufferData(geometry, RTC_BUFFER_TYPE_VERTEX, 0));
+    if (!v) return false;
+    for (auto vh : mesh->vertices()) {
+      const auto& p = mesh->point(vh);
+      for (int k = 0; k < 3; ++k) v[3 * vh.idx() + k] = static_cast<float>(p[k]);
+    }
+    rtcUpdateGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(geometry);
+    rtcCommitScene(scene);
+    return rtcGetDeviceError(device) == RTC_ERROR_NONE;
+  }
+};
+
+RayCaster::RayCaster(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RayCaster::RayCaster(RayCaster&&) noexcept = default;
+RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
+RayCaster::~RayCaster() = default;
+
+Result<RayCaster> RayCaster::build(const Mesh& mesh) {
+  auto impl = std::make_unique<Impl>();
+  impl->mesh = &mesh;
+  impl->device = rtcNewDevice(nullptr);
+  auto fail = [](const char* what) {
+    return make_error("ray_caster_failed", std::string("building the ray-casting structure failed: ") + what);
+  };
+  if (!impl->device) return fail("no Embree device");
+  impl->scene = rtcNewScene(impl->device);
+  // Watertight: a ray through an edge or a vertex never slips between its faces.
+  rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_ROBUST);
+  impl->geometry = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // Embree reads up to 16 bytes past the last vertex; one spare vertex keeps it in bounds.
+  float* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+      impl->geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+      mesh.n_vertices() + 1));
+  unsigned* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      impl->geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+      mesh.n_faces()));
+  if (!vertices || !indices) return fail("out of memory");
+  vertices[3 * mesh.n_vertices()] = vertices[3 * mesh.n_vertices() + 1] =
+      vertices[3 * mesh.n_vertices() + 2] = 0;
+  impl->corners.reserve(3 * mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) {
+      indices[3 * f.idx() + k++] = static_cast<unsigned>(v.idx());
+      impl->corners.push_back(v);
+    }
+  }
+  rtcSetGeometryBuildQuality(impl->geometry, RTC_BUILD_QUALITY_HIGH);
+  rtcAttachGeometry(impl->scene, impl->geometry);
+  if (!impl->upload_positions()) return fail("Embree reported an error");
+  return RayCaster(std::move(impl));
+}
+
+Status RayCaster::refit() {
+  if (!impl_->upload_positions())
+    return make_error("ray_caster_failed", "updating the ray-casting structure failed");
+  return ok_status();
+}
+
+std::optional<RayHit> RayCaster::intersect(const Ray& ray, double t_min) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh{};
+  rh.ray.org_x = static_cast<float>(ray.origin.x());
+  rh.ray.org_y = static_cast<float>(ray.origin.y());
+  rh.ray.org_z = static_cast<float>(ray.origin.z());
+  rh.ray.dir_x = static_cast<float>(ray.direction.x());
+  rh.ray.dir_y = static_cast<float>(ray.direction.y());
+  rh.ray.dir_z = static_cast<float>(ray.direction.z());
+  rh.ray.tnear = static_cast<float>(t_min);
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  RayHit hit;
+  hit.face = FaceHandle(static_cast<int>(rh.hit.primID));
+  const double u = rh.hit.u, v = rh.hit.v;
+  hit.barycentric = Eigen::Vector3d(1 - u - v, u, v);
+  const auto* c = &impl_->corners[3 * rh.hit.primID];
+  hit.point = hit.barycentric[0] * position(*impl_->mesh, c[0]) +
+              hit.barycentric[1] * position(*impl_->mesh, c[1]) +
+              hit.barycentric[2] * position(*impl_->mesh, c[2]);
+  hit.distance = rh.ray.tfar;
+  return hit;
+}
+
+}  // namespace sketchbone::selection

@@ -1,0 +1,41 @@
+#pragma once
+// Nearest-hit ray casting against the mesh through Embree's BVH (no loop over faces).
+
+#include <memory>
+#include <optional>
+
+#include "selection/camera.h"
+#include "selection/mesh.h"
+
+namespace sketchbone::selection {
+
+struct RayHit {
+  FaceHandle face;
+  Eigen::Vector3d barycentric;  // weights of the face's vertices in fv_range order
+  Eigen::Vector3d point;        // on the face, from the barycentric weights (double precision)
+  double distance = 0;          // along the ray
+};
+
+class RayCaster {
+ public:
+  /// Builds the acceleration structure over the mesh's current positions. The mesh must
+  /// outlive the caster. @return the caster, or Error{ray_caster_failed}
+  static Result<RayCaster> build(const Mesh& mesh);
+
+  RayCaster(RayCaster&&) noexcept;
+  RayCaster& operator=(RayCaster&&) noexcept;
+  ~RayCaster();
+
+  /// The nearest hit along the ray beyond t_min, or nullopt when it misses.
+  std::optional<RayHit> intersect(const Ray& ray, double t_min = 0) const;
+
+  /// Rebuilds after the mesh's positions changed (same connectivity).
+  Status refit();
+
+ private:
+  struct Impl;
+  explicit RayCaster(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sketchbone::selection

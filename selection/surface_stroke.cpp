@@ -1,0 +1,180 @@
+#include "selection/surface_stroke.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace sketchbone::selection {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+// Densify so that consecutive samples are at most `spacing` pixels apart.
+ScreenStroke densify(const ScreenStroke& in, double spacing) {
+  ScreenStroke out;
+  out.push_back(in.front());
+  for (std::size_t i = 1; i < in.size(); ++i) {
+    const double d = (in[i] - in[i - 1]).norm();
+    const int steps = std::max(1, static_cast<int>(std::ceil(d / spacing)));
+    for (int k = 1; k <= steps; ++k)
+      out.push_back(in[i - 1] + (in[i] - in[i - 1]) * (static_cast<double>(k) / steps));
+  }
+  return out;
+}
+
+// Gaussian smoothing along the (evenly densified) stroke; the ends are kept in place.
+ScreenStroke smooth(const ScreenStroke& in, double sigma_samples) {
+  if (sigma_samples <= 0 || in.size() < 3) return in;
+  const int radius = static_cast<int>(std::ceil(3 * sigma_samples));
+  ScreenStroke out(in.size());
+  const int n = static_cast<int>(in.size());
+  for (int i = 0; i < n; ++i) {
+    const int r = std::min({radius, i, n - 1 - i});  // symmetric window: ends stay put
+    Vector2d sum = Vector2d::Zero();
+    double wsum = 0;
+    for (int k = -r; k <= r; ++k) {
+      const double w = std::exp(-0.5 * k * k / (sigma_samples * sigma_samples));
+      sum += w * in[i + k];
+      wsum += w;
+    }
+    out[i] = sum / wsum;
+  }
+  return out;
+}
+
+// World size of one pixel at a point, for the jump test.
+double pixel_footprint(const Camera& camera, const Vector3d& p) {
+  if (camera.orthographic()) return camera.ortho_height / camera.height;
+  const double depth = std::max(1e-9, view_depth(camera, p));
+  return 2 * depth * std::tan(0.5 * camera.fov_y_deg * std::numbers::pi / 180) / camera.height;
+}
+
+struct Sample {
+  Vector2d pixel;
+  RayHit hit;
+};
+
+}  // namespace
+
+double polyline_length(const std::vector<Vector3d>& points) {
+  double l = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) l += (points[i] - points[i - 1]).norm();
+  return l;
+}
+
+std::vector<Vector3d> resample_polyline(const std::vector<Vector3d>& points, int count) {
+  std::vector<Vector3d> out;
+  if (points.empty() || count <= 0) return out;
+  if (points.size() == 1 || count == 1) return std::vector<Vector3d>(std::max(count, 1), points[0]);
+  const double total = polyline_length(points);
+  std::size_t seg = 1;
+  double acc = 0;  // arc length at points[seg - 1]
+  for (int k = 0; k < count; ++k) {
+    const double s = total * k / (count - 1);
+    while (seg + 1 < points.size() && acc + (points[seg] - points[seg - 1]).norm() < s) {
+      acc += (points[seg] - points[seg - 1]).norm();
+      ++seg;
+    }
+    const double len = (points[seg] - points[seg - 1]).norm();
+    const double t = len > 0 ? std::clamp((s - acc) / len, 0.0, 1.0) : 0.0;
+    out.push_back(points[seg - 1] + t * (points[seg] - points[seg - 1]));
+  }
+  return out;
+}
+
+Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camera,
+                                     const ScreenStroke& pixels, const StrokeOptions& options) {
+  if (pixels.empty()) return make_error("invalid_stroke", "the stroke has no points: draw one");
+  for (const auto& p : pixels) {
+    if (!p.allFinite())
+      return make_error("invalid_stroke",
+                        "the stroke has a NaN or infinite pixel position: draw it again");
+  }
+  const Mesh& mesh = *index.mesh;
+  const ScreenStroke dense =
+      smooth(densify(pixels, options.max_sample_spacing_px),
+             options.smoothing_px / options.max_sample_spacing_px);
+
+  // Cast every sample; keep runs of hits that stay on one part of the surface.
+  SurfaceStroke result;
+  std::vector<std::vector<Sample>> runs(1);
+  for (const auto& px : dense) {
+    auto hit = index.caster.intersect(pixel_ray(camera, px));
+    if (!hit) {
+      ++result.missed_samples;
+      if (!runs.back().empty()) runs.emplace_back();
+      continue;
+    }
+    auto& run = runs.back();
+    if (!run.empty()) {
+      const Vector3d& prev = run.back().hit.point;
+      const double step_px = (px - run.back().pixel).norm();
+      const double allowed = options.jump_factor * std::max(step_px, 0.5) *
+                                 pixel_footprint(camera, hit->point) + index.mean_edge;
+      if ((hit->point - prev).norm() > allowed ||
+          index.face_component(hit->face) != index.face_component(run.back().hit.face)) {
+        runs.emplace_back();
+      }
+    }
+    runs.back().push_back({px, *hit});
+  }
+  // The longest run in 3D is what the person drew on; the rest fell past a silhouette.
+  const std::vector<Sample>* best = nullptr;
+  double best_len = -1;
+  std::size_t total_hits = 0;
+  for (const auto& run : runs) {
+    total_hits += run.size();
+    double len = 0;
+    for (std::size_t i = 1; i < run.size(); ++i) len += (run[i].hit.point - run[i - 1].hit.point).norm();
+    if (!run.empty() && len > best_len) {
+      best_len = len;
+      best = &run;
+    }
+  }
+  if (!best) {
+    return make_error("stroke_misses_mesh",
+                      "no point of the stroke lies on the mesh: draw the stroke over the model");
+  }
+  result.cut_samples = static_cast<int>(total_hits - best->size());
+  const double min_len = options.min_length_edges * index.mean_edge;
+  if (best->size() < 2 || best_len < min_len) {
+    return make_error("stroke_too_short",
+                      "the stroke covers too little of the surface (" +
+                          std::to_string(best_len) + " units, at least " +
+                          std::to_string(min_len) + " needed): draw a longer stroke");
+  }
+
+  // Resample evenly by 3D arc length, casting again through interpolated pixels so every
+  // point lies exactly on the surface.
+  const auto& run = *best;
+  std::vector<double> arc(run.size(), 0);
+  for (std::size_t i = 1; i < run.size(); ++i)
+    arc[i] = arc[i - 1] + (run[i].hit.point - run[i - 1].hit.point).norm();
+  const double spacing = options.spacing > 0 ? options.spacing : 0.5 * index.mean_edge;
+  const int count = std::max(3, static_cast<int>(std::ceil(best_len / spacing)) + 1);
+  std::size_t seg = 1;
+  for (int k = 0; k < count; ++k) {
+    const double s = best_len * k / (count - 1);
+    while (seg + 1 < run.size() && arc[seg] < s) ++seg;
+    const double len = arc[seg] - arc[seg - 1];
+    const double t = len > 0 ? std::clamp((s - arc[seg - 1]) / len, 0.0, 1.0) : 0.0;
+    const Vector2d px = run[seg - 1].pixel + t * (run[seg].pixel - run[seg - 1].pixel);
+    std::optional<RayHit> hit = index.caster.intersect(pixel_ray(camera, px));
+    const RayHit& near = t < 0.5 ? run[seg - 1].hit : run[seg].hit;
+    if (!hit || (hit->point - near.point).norm() > len + index.mean_edge) hit = near;
+    SurfacePoint sp;
+    sp.face = hit->face;
+    sp.barycentric = hit->barycentric;
+    sp.point = hit->point;
+    sp.normal = interpolated_normal(mesh, hit->face, hit->barycentric);
+    result.points.push_back(sp);
+  }
+  std::vector<Vector3d> pts;
+  for (const auto& p : result.points) pts.push_back(p.point);
+  result.length = polyline_length(pts);
+  return result;
+}
+
+}  // namespace sketchbone::selection

@@ -1,0 +1,44 @@
+#pragma once
+// Screen strokes to surface strokes: the camera's rays cast against the mesh (nearest hit),
+// samples that miss dropped, jitter filtered, jumps across silhouettes cut off, and the
+// result resampled evenly by 3D arc length.
+
+#include <vector>
+
+#include "selection/camera.h"
+#include "selection/mesh_index.h"
+
+namespace sketchbone::selection {
+
+using ScreenStroke = std::vector<Eigen::Vector2d>;  // pixels in the order drawn
+
+struct StrokeOptions {
+  double max_sample_spacing_px = 1.0;  // the screen stroke is densified to this spacing
+  double smoothing_px = 1.0;           // jitter filter: Gaussian sigma along the stroke (px)
+  double spacing = 0;                  // 3D spacing of the result; 0: half the mean edge
+  double jump_factor = 12;             // a step longer than this many pixel footprints (plus
+                                       // one mean edge) leaves the surface part: cut there
+  double min_length_edges = 3;         // shorter (in mean edge lengths): stroke_too_short
+};
+
+struct SurfaceStroke {
+  std::vector<SurfacePoint> points;  // first to last, evenly spaced
+  double length = 0;                 // 3D arc length
+  int missed_samples = 0;            // screen samples whose ray missed the mesh
+  int cut_samples = 0;               // samples dropped beyond a jump across a silhouette
+};
+
+/// Projects a screen stroke onto the surface through the camera.
+/// @return the surface stroke, or Error{invalid_stroke | stroke_misses_mesh | stroke_too_short}
+Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camera,
+                                     const ScreenStroke& pixels, const StrokeOptions& options = {});
+
+/// Resamples a polyline of surface points evenly (by arc length) into `count` points,
+/// keeping faces by locating each new point on the segment's nearer end face.
+std::vector<Eigen::Vector3d> resample_polyline(const std::vector<Eigen::Vector3d>& points,
+                                               int count);
+
+/// Arc length of a polyline.
+double polyline_length(const std::vector<Eigen::Vector3d>& points);
+
+}  // namespace sketchbone::selection

@@ -1,0 +1,191 @@
+#include "selection/two_stroke.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+namespace sketchbone::selection {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+class StageClock {
+ public:
+  explicit StageClock(std::vector<std::pair<std::string, double>>* out) : out_(out) {}
+  void lap(const std::string& stage) {
+    const auto now = std::chrono::steady_clock::now();
+    out_->emplace_back(stage, std::chrono::duration<double, std::milli>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  std::vector<std::pair<std::string, double>>* out_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+// Winding-number test of q (in the plane) against a polygon in the same plane.
+bool inside_polygon(const Plane& plane, const Cut& cut, const Vector3d& q) {
+  const auto [u, v] = plane_basis(plane.normal);
+  const Vector2d p(q.dot(u), q.dot(v));
+  int winding = 0;
+  const std::size_t n = cut.polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vector2d a(cut.polygon[i].dot(u), cut.polygon[i].dot(v));
+    const Vector2d b(cut.polygon[(i + 1) % n].dot(u), cut.polygon[(i + 1) % n].dot(v));
+    const double side = (b - a).x() * (p - a).y() - (p - a).x() * (b - a).y();
+    if (a.y() <= p.y()) {
+      if (b.y() > p.y() && side > 0) ++winding;
+    } else if (b.y() <= p.y() && side < 0) {
+      --winding;
+    }
+  }
+  return winding != 0;
+}
+
+bool polygon_pierces(const Cut& a, const Plane& pb, const Cut& b) {
+  const std::size_t n = a.polygon.size();
+  const std::size_t segs = a.closed ? n : n - 1;
+  for (std::size_t i = 0; i < segs; ++i) {
+    const Vector3d& p = a.polygon[i];
+    const Vector3d& q = a.polygon[(i + 1) % n];
+    const double dp = pb.signed_distance(p), dq = pb.signed_distance(q);
+    if ((dp < 0) == (dq < 0)) continue;
+    const Vector3d x = p + (dp / (dp - dq)) * (q - p);
+    if (inside_polygon(pb, b, x)) return true;
+  }
+  return false;
+}
+
+int automatic_anchor_count(double geodesic_length, const Cut& a, const Cut& b) {
+  const double radius = 0.5 * (a.circumference + b.circumference) / (4 * std::numbers::pi);
+  const double spacing = std::max(radius / 3, 1e-12);
+  return std::clamp(static_cast<int>(std::round(geodesic_length / spacing)) + 1, 8, 96);
+}
+
+}  // namespace
+
+bool cuts_cross(const Plane& pa, const Cut& a, const Plane& pb, const Cut& b) {
+  return polygon_pierces(a, pb, b) || polygon_pierces(b, pa, a);
+}
+
+Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camera,
+                                     const ScreenStroke& first, const ScreenStroke& last,
+                                     const TwoStrokeOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto a = project_stroke(index, camera, first, options.stroke);
+  if (!a.ok()) return make_error(a.error().code, "first stroke: " + a.error().message);
+  auto b = project_stroke(index, camera, last, options.stroke);
+  if (!b.ok()) return make_error(b.error().code, "second stroke: " + b.error().message);
+  const double projection_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  auto sel = select_two_strokes(index, *a, *b, options);
+  if (sel.ok()) sel->timings_ms.insert(sel->timings_ms.begin(), {"projection", projection_ms});
+  return sel;
+}
+
+Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke& first,
+                                     const SurfaceStroke& last, const TwoStrokeOptions& options) {
+  const Mesh& mesh = *index.mesh;
+  Selection sel;
+  sel.mode = "two_strokes";
+  sel.method = "dp";
+  sel.end_planes = options.end_planes.method == EndPlaneMethod::kAxis ? "axis" : "regression";
+  StageClock clock(&sel.timings_ms);
+  if (auto w = validate_weights(options.weights); !w.ok()) return w.error();
+  for (const auto* s : {&first, &last}) {
+    std::vector<Vector3d> pts;
+    for (const auto& p : s->points) pts.push_back(p.point);
+    sel.surface_strokes.push_back(std::move(pts));
+  }
+  if (index.face_component(first.points.front().face) != index.face_component(last.points.front().face)) {
+    return make_error("strokes_on_separate_components",
+                      "the two strokes lie on separate parts of the mesh: draw both across the "
+                      "same limb");
+  }
+
+  // End planes and their cuts (§5.1 / §5.3).
+  auto end_a = end_plane_from_stroke(mesh, first, options.end_planes);
+  if (!end_a.ok()) return make_error(end_a.error().code, "first stroke: " + end_a.error().message);
+  auto end_b = end_plane_from_stroke(mesh, last, options.end_planes);
+  if (!end_b.ok()) return make_error(end_b.error().code, "second stroke: " + end_b.error().message);
+  for (const auto* e : {&*end_a, &*end_b})
+    if (e->fell_back)
+      sel.warnings.push_back("an end stroke is straight in 3D, so its plane was found as a "
+                             "rotation about the stroke (axis method)");
+  clock.lap("end_planes");
+  const double overlap_scale = 0.05 * std::min(end_a->cut.circumference, end_b->cut.circumference);
+  if (cuts_cross(end_a->plane, end_a->cut, end_b->plane, end_b->cut) ||
+      (end_a->cut.centroid - end_b->cut.centroid).norm() < overlap_scale) {
+    return make_error("overlapping_ends",
+                      "the two end cuts overlap: draw the second stroke farther along the limb "
+                      "so that the cuts do not touch");
+  }
+
+  // The region between the end cuts.
+  auto roi = region_between_cuts(mesh, end_a->cut, end_b->cut);
+  if (!roi.ok()) return roi.error();
+  clock.lap("roi");
+
+  // The skeleton's projection on the surface: the geodesic between the end cuts (§5).
+  auto path = shortest_path(mesh, cut_path_ends(mesh, end_a->cut), cut_path_ends(mesh, end_b->cut),
+                            &roi->face_in, options.geodesic);
+  if (!path.ok()) return path.error();
+  clock.lap("geodesic");
+  if (path->points.size() < 2 || path->length <= 0)
+    return make_error("overlapping_ends", "the two end cuts touch: draw the strokes apart");
+
+  // Anchors along it; the ends are the end planes, oriented along the path.
+  const int count = options.anchors > 0 ? std::max(options.anchors, 3)
+                                        : automatic_anchor_count(path->length, end_a->cut, end_b->cut);
+  const std::vector<Anchor> anchors = anchors_along(mesh, path->points, path->faces, count);
+  clock.lap("anchors");
+
+  auto end_candidate = [&](const EndPlane& e, const Anchor& anchor) {
+    Plane p = e.plane;
+    Cut c = e.cut;
+    if (p.normal.dot(anchor.tangent) < 0) flip_cut(mesh, p, c);
+    return make_candidate(anchor, 0, 0, p, std::move(c), options.candidates.samples);
+  };
+  std::vector<std::vector<Candidate>> layers;
+  layers.push_back({end_candidate(*end_a, anchors.front())});
+  CandidateOptions cand = options.candidates;
+  cand.cut.face_mask = &roi->face_in;
+  cand.cut.max_circumference =
+      options.max_cut_growth * std::max(end_a->cut.circumference, end_b->cut.circumference);
+  int dropped = 0;
+  for (std::size_t i = 1; i + 1 < anchors.size(); ++i) {
+    auto layer = candidates_at(mesh, anchors[i], cand);
+    if (layer.empty()) {
+      ++dropped;
+      continue;
+    }
+    layers.push_back(std::move(layer));
+  }
+  layers.push_back({end_candidate(*end_b, anchors.back())});
+  if (dropped)
+    sel.warnings.push_back(std::to_string(dropped) +
+                           " anchors had no cut inside the region and were skipped");
+  clock.lap("cuts");
+
+  const DpResult dp = least_cost_path(layers, options.weights);
+  clock.lap("optimisation");
+
+  for (std::size_t i = 0; i < layers.size(); ++i) {
+    const Candidate& c = layers[i][dp.choice[i]];
+    sel.planes.push_back(c.plane);
+    sel.cuts.push_back(c.cut);
+    sel.skeleton.push_back(c.cut.centroid);
+  }
+  sel.cost = dp.cost;
+  sel.cost_by_criterion = dp.cost_by_criterion;
+  sel.geodesic = std::move(path).value();
+  sel.roi = std::move(roi).value();
+  sel.root_at_first = sel.roi.beyond_first >= sel.roi.beyond_last;
+  clock.lap("assembly");
+  return sel;
+}
+
+}  // namespace sketchbone::selection

@@ -1,0 +1,44 @@
+#pragma once
+// Two-stroke selection (seed §5): one stroke across the limb where the region begins, one
+// where it ends. Each gives an end plane; the geodesic between the end cuts stands in for
+// the skeleton's projection; inner planes along it are chosen by dynamic programming with
+// both ends fixed; the skeleton runs through the cut centres.
+
+#include "selection/camera.h"
+#include "selection/end_planes.h"
+#include "selection/geodesic.h"
+#include "selection/mesh_index.h"
+#include "selection/plane_dp.h"
+#include "selection/selection.h"
+#include "selection/surface_stroke.h"
+
+namespace sketchbone::selection {
+
+struct TwoStrokeOptions {
+  StrokeOptions stroke;
+  EndPlaneOptions end_planes;
+  GeodesicOptions geodesic;
+  CandidateOptions candidates;
+  Weights weights = default_weights();
+  int anchors = 0;              // anchors along the geodesic, ends included; 0: automatic
+                                // (about three per limb radius, 8 to 96)
+  double max_cut_growth = 3;    // inner cuts longer than this times the longer end cut
+                                // are no candidates
+};
+
+/// Selects between two screen strokes seen through the camera.
+/// @return the selection, or Error{invalid_stroke | stroke_misses_mesh | stroke_too_short |
+///         strokes_on_separate_components | no_cut | overlapping_ends |
+///         region_not_separated | no_path}
+Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camera,
+                                     const ScreenStroke& first, const ScreenStroke& last,
+                                     const TwoStrokeOptions& options = {});
+
+/// The same from strokes already on the surface.
+Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke& first,
+                                     const SurfaceStroke& last, const TwoStrokeOptions& options = {});
+
+/// True when the two cut polygons pass through each other.
+bool cuts_cross(const Plane& pa, const Cut& a, const Plane& pb, const Cut& b);
+
+}  // namespace sketchbone::selection

@@ -1,0 +1,28 @@
+#pragma once
+// Joints of the deformation skeleton along the selection's skeleton (cut centres): the
+// root at the end cut attached to the larger rest of the mesh, inner joints evenly spaced
+// and moved to nearby narrowings of the cut area (knees, knuckles).
+
+#include <vector>
+
+#include "selection/selection.h"
+
+namespace sketchbone::skeleton {
+
+struct JointOptions {
+  int bones = 0;                  // bones between root and tip; 0: automatic (about one per
+                                  // three limb diameters, 1 to 8)
+  double narrowing_window = 0.3;  // an inner joint may move this fraction of a bone's length
+                                  // toward a local minimum of the cut area
+};
+
+struct Joints {
+  std::vector<Eigen::Vector3d> positions;  // root first
+  std::vector<double> skeleton_param;      // position along the skeleton polyline, as a
+                                           // fractional index in the selection's order
+};
+
+/// The joints for a selection. @return joints (at least two), root first
+Joints place_joints(const selection::Selection& selection, const JointOptions& options = {});
+
+}  // namespace sketchbone::skeleton

@@ -1,0 +1,15 @@
+find_package(GTest 1.12 REQUIRED CONFIG)
+include(GoogleTest)
+
+add_library(sketchbone_test_support INTERFACE)
+target_include_directories(sketchbone_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(sketchbone_test_support INTERFACE
+  SKETCHBONE_SHARED_DATA_DEFAULT="${SKETCHBONE_SHARED_DATA}")
+target_link_libraries(sketchbone_test_support INTERFACE GTest::gtest_main)
+
+add_executable(selection_tests
+  selection/two_stroke_test.cpp
+)
+target_compile_options(selection_tests PRIVATE ${SKETCHBONE_WARNINGS})
+target_link_libraries(selection_tests PRIVATE sketchbone::selection sketchbone_test_support)
+gtest_discover_tests(selection_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,115 @@
+#pragma once
+// Shared test fixtures: procedural shapes with their true axes, cameras looking at them,
+// and strokes made by projecting true cross-sections through a camera, as a person who
+// draws exactly would.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+#include "selection/camera.h"
+#include "selection/mesh_index.h"
+#include "selection/shapes.h"
+#include "selection/surface_stroke.h"
+
+namespace sketchbone::testing {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using selection::Camera;
+using selection::ScreenStroke;
+
+/// The folder of the shared test meshes, or "" when it is absent (tests then skip).
+inline std::string shared_data_dir() {
+  const char* env = std::getenv("SKETCHBONE_SHARED_DATA");
+  const std::string dir = env ? env : SKETCHBONE_SHARED_DATA_DEFAULT;
+  return std::filesystem::is_directory(dir) ? dir : std::string();
+}
+
+#define SKETCHBONE_REQUIRE_SHARED_DATA(dir)                                                 \
+  const std::string dir = ::sketchbone::testing::shared_data_dir();                         \
+  if (dir.empty()) GTEST_SKIP() << "../shared/data is absent: real-mesh test skipped (set " \
+                                   "SKETCHBONE_SHARED_DATA to the folder of the meshes)"
+
+/// A camera at `distance` from target looking along -view_dir... i.e. placed at
+/// target + distance * from_dir.
+inline Camera look_at(const Vector3d& target, const Vector3d& from_dir, double distance,
+                      const Vector3d& up = Vector3d::UnitY(), double fov = 40) {
+  Camera c;
+  c.target = target;
+  c.eye = target + distance * from_dir.normalized();
+  c.up = up;
+  c.fov_y_deg = fov;
+  c.width = 1024;
+  c.height = 768;
+  return c;
+}
+
+/// Points of the true circular cross-section of a limb at arc length s.
+inline std::vector<Vector3d> cross_section(const selection::Limb& limb, double s, int samples = 720) {
+  const Vector3d c = limb.point_at(s), t = limb.tangent_at(s);
+  const Vector3d seed = std::abs(t.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  const Vector3d u = t.cross(seed).normalized(), v = t.cross(u);
+  const double r = limb.radius_at(s);
+  std::vector<Vector3d> pts;
+  for (int i = 0; i < samples; ++i) {
+    const double a = 2 * std::numbers::pi * i / samples;
+    pts.push_back(c + r * (std::cos(a) * u + std::sin(a) * v));
+  }
+  return pts;
+}
+
+/// The visible arc of a 3D loop as a screen stroke: the loop's points whose pixel ray
+/// first hits the mesh at that point (within tol), in loop order, the longest visible run.
+inline ScreenStroke visible_stroke(const selection::MeshIndex& index, const Camera& camera,
+                                   const std::vector<Vector3d>& loop, double tol) {
+  const int n = static_cast<int>(loop.size());
+  std::vector<char> vis(n, 0);
+  std::vector<Vector2d> px(n);
+  for (int i = 0; i < n; ++i) {
+    auto p = selection::project_to_pixel(camera, loop[i]);
+    if (!p) continue;
+    px[i] = *p;
+    auto hit = index.caster.intersect(selection::pixel_ray(camera, *p));
+    vis[i] = hit && (hit->point - loop[i]).norm() < tol;
+  }
+  // Longest cyclic run of visible points.
+  int best_start = -1, best_len = 0;
+  for (int start = 0; start < n; ++start) {
+    if (!vis[start] || vis[(start + n - 1) % n]) continue;
+    int len = 0;
+    while (len < n && vis[(start + len) % n]) ++len;
+    if (len > best_len) {
+      best_len = len;
+      best_start = start;
+    }
+  }
+  if (best_start < 0 && vis[0]) { best_start = 0; best_len = n; }
+  ScreenStroke stroke;
+  for (int k = 0; k < best_len; ++k) stroke.push_back(px[(best_start + k) % n]);
+  return stroke;
+}
+
+/// The stroke a person draws across a limb at arc length s: its visible cross-section.
+inline ScreenStroke cross_stroke(const selection::MeshIndex& index, const Camera& camera,
+                                 const selection::Limb& limb, double s) {
+  return visible_stroke(index, camera, cross_section(limb, s), 0.08 * limb.radius_at(s) + 2 * index.mean_edge);
+}
+
+/// Angle in degrees between two lines (sign of the direction ignored).
+inline double line_angle_deg(const Vector3d& a, const Vector3d& b) {
+  const double c = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
+  return std::acos(c) * 180 / std::numbers::pi;
+}
+
+inline double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace sketchbone::testing

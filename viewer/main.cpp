@@ -1,0 +1,34 @@
+// The sketchbone program. `run` replays a session file without a window
+// (../shared/SESSION_FORMAT.md).
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "deform/session_file.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"sketchbone: select a limb with strokes, get its 3D skeleton and region of interest"};
+  app.require_subcommand(1);
+  std::string session_path, out_dir;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "replay a session file without a window");
+  run->add_option("session", session_path, "the session file (sketchbone-session/1)")->required();
+  run->add_option("--out", out_dir, "folder for report.json and the files the steps write")->required();
+  run->add_flag("--quiet,-q", quiet, "print nothing; the report says everything");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;
+  }
+  const auto outcome = sketchbone::deform::run_session_file(session_path, out_dir);
+  if (!quiet) {
+    if (outcome.exit_code == 0) {
+      std::printf("sketchbone: ok, report in %s/report.json\n", out_dir.c_str());
+    } else {
+      std::fprintf(stderr, "sketchbone: failed (exit %d), see %s/report.json\n", outcome.exit_code,
+                   out_dir.c_str());
+    }
+  }
+  return outcome.exit_code;
+}
