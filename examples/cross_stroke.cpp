@@ -73,7 +73,6 @@ int main(int argc, char** argv) {
     pix[i] = *q;
     auto h = index->caster.intersect(sel::pixel_ray(cam, *q));
     vis[i] = h && (h->point - poly[i]).norm() < 2 * index->mean_edge;
-    if (std::getenv("CROSS_STROKE_DEBUG")) std::fprintf(stderr, "%d vis %d d %.4f\n", i, vis[i], h ? (h->point - poly[i]).norm() : -1.0);
   }
   int best = -1, best_len = 0;
   for (int s = 0; s < n; ++s) {
