@@ -19,9 +19,10 @@ struct PathEnd {
 };
 
 struct GeodesicOptions {
-  int initial_steiner = 1;                  // Steiner points per edge in the first pass
-  std::vector<int> refined_steiner = {4, 12};  // per refinement pass, in the band only
-  int band_rings = 2;                       // face rings around the previous path
+  int initial_steiner = 0;                  // Steiner points per edge in the first pass (0:
+                                            // the edge graph, a guide for the band)
+  std::vector<int> refined_steiner = {3, 10};  // per refinement pass, in the band only
+  int band_rings = 3;                       // face rings around the previous path
 };
 
 struct SurfacePath {

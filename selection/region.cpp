@@ -1,8 +1,94 @@
 #include "selection/region.h"
 
 #include <algorithm>
+#include <array>
+#include <deque>
+#include <numeric>
 
 namespace sketchbone::selection {
+
+namespace {
+
+// Fronts: 0 = first loop, non-negative side; 1 = first loop, negative side; 2, 3 = last loop.
+constexpr int kFronts = 4;
+
+class Floods {
+ public:
+  Floods(const Mesh& mesh, const std::vector<char>& barrier)
+      : mesh_(mesh), barrier_(barrier), label_(mesh.n_vertices(), -1) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+
+  int root(int f) {
+    while (parent_[f] != f) f = parent_[f] = parent_[parent_[f]];
+    return f;
+  }
+  bool same(int a, int b) { return root(a) == root(b); }
+  void seed(int front, VertexHandle v) {
+    const int l = label_[v.idx()];
+    if (l >= 0) {
+      unite(l, front);
+      return;
+    }
+    label_[v.idx()] = front;
+    queue_[front].push_back(v);
+    ++count_[front];
+  }
+  // True when no front of f's part has anything left to grow.
+  bool complete(int f) {
+    for (int g = 0; g < kFronts; ++g)
+      if (same(f, g) && !queue_[g].empty()) return false;
+    return true;
+  }
+  std::size_t count(int f) {
+    std::size_t n = 0;
+    for (int g = 0; g < kFronts; ++g)
+      if (same(f, g)) n += count_[g];
+    return n;
+  }
+  // One vertex of each unfinished front, in turn. @return false when nothing is left.
+  bool grow_round() {
+    bool any = false;
+    for (int f = 0; f < kFronts; ++f) {
+      if (queue_[f].empty()) continue;
+      any = true;
+      const VertexHandle v = queue_[f].front();
+      queue_[f].pop_front();
+      for (auto h : mesh_.voh_range(v)) {
+        if (barrier_[mesh_.edge_handle(h).idx()]) continue;
+        const VertexHandle w = mesh_.to_vertex_handle(h);
+        const int l = label_[w.idx()];
+        if (l < 0) {
+          label_[w.idx()] = f;
+          queue_[f].push_back(w);
+          ++count_[f];
+        } else if (!same(l, f)) {
+          unite(l, f);
+        }
+      }
+    }
+    return any;
+  }
+  int label(VertexHandle v) const { return label_[v.idx()]; }
+
+ private:
+  void unite(int a, int b) { parent_[root(a)] = root(b); }
+
+  const Mesh& mesh_;
+  const std::vector<char>& barrier_;
+  std::vector<int> label_;
+  std::array<int, kFronts> parent_{};
+  std::array<std::deque<VertexHandle>, kFronts> queue_;
+  std::array<std::size_t, kFronts> count_{};
+};
+
+Error not_separated() {
+  return make_error("region_not_separated",
+                    "the end cuts do not cut the limb off the rest of the mesh: draw each end "
+                    "stroke straight across the limb, where it is a tube");
+}
+
+}  // namespace
 
 Result<Region> region_between_cuts(const Mesh& mesh, const Cut& a, const Cut& b) {
   std::vector<char> barrier(mesh.n_edges(), 0);
@@ -15,95 +101,57 @@ Result<Region> region_between_cuts(const Mesh& mesh, const Cut& a, const Cut& b)
     }
     barrier[mesh.edge_handle(h).idx()] = 2;
   }
-  // Label the parts of the surface split along the loops.
-  std::vector<int> label(mesh.n_vertices(), -1);
-  std::vector<std::size_t> sizes;
-  std::vector<VertexHandle> stack;
-  auto flood = [&](VertexHandle seed) {
-    if (label[seed.idx()] >= 0) return;
-    const int id = static_cast<int>(sizes.size());
-    sizes.push_back(0);
-    label[seed.idx()] = id;
-    stack.push_back(seed);
-    while (!stack.empty()) {
-      const VertexHandle v = stack.back();
-      stack.pop_back();
-      ++sizes[id];
-      for (auto h : mesh.voh_range(v)) {
-        if (barrier[mesh.edge_handle(h).idx()]) continue;
-        const VertexHandle w = mesh.to_vertex_handle(h);
-        if (label[w.idx()] < 0) {
-          label[w.idx()] = id;
-          stack.push_back(w);
-        }
-      }
+  Floods floods(mesh, barrier);
+  for (auto h : a.crossed) {
+    floods.seed(0, mesh.from_vertex_handle(h));
+    floods.seed(1, mesh.to_vertex_handle(h));
+  }
+  for (auto h : b.crossed) {
+    floods.seed(2, mesh.from_vertex_handle(h));
+    floods.seed(3, mesh.to_vertex_handle(h));
+  }
+  // The middle is the part that holds one side of each loop.
+  int middle = -1;
+  while (true) {
+    if (floods.same(0, 1) || floods.same(2, 3)) return not_separated();
+    if (middle < 0) {
+      for (int fa : {0, 1})
+        for (int fb : {2, 3})
+          if (floods.same(fa, fb) && floods.complete(fa)) middle = fa;
     }
-  };
-  // The sides of each loop: from-vertices (non-negative side) and to-vertices.
-  auto sides = [&](const Cut& c, int* pos, int* neg) {
-    *pos = *neg = -1;
-    for (auto h : c.crossed) {
-      flood(mesh.from_vertex_handle(h));
-      flood(mesh.to_vertex_handle(h));
+    if (middle >= 0) {
+      // Done once the smaller part beyond is complete too (or everything is).
+      const int out_a = floods.same(middle, 0) ? 1 : 0;
+      const int out_b = floods.same(middle, 2) ? 3 : 2;
+      if (floods.complete(out_a) || floods.complete(out_b)) break;
     }
-    auto side_label = [&](bool from) {
-      int l = -1;
-      for (auto h : c.crossed) {
-        const int x = label[(from ? mesh.from_vertex_handle(h) : mesh.to_vertex_handle(h)).idx()];
-        if (l < 0) l = x;
-        else if (l != x) return -2;  // one side of the loop falls into several parts
-      }
-      return l;
-    };
-    *pos = side_label(true);
-    *neg = side_label(false);
-  };
-  int a_pos, a_neg, b_pos, b_neg;
-  sides(a, &a_pos, &a_neg);
-  sides(b, &b_pos, &b_neg);
-  auto not_separated = [] {
-    return make_error("region_not_separated",
-                      "the end cuts do not cut the limb off the rest of the mesh: draw each "
-                      "end stroke straight across the limb, where it is a tube");
-  };
-  if (a_pos < 0 || a_neg < 0 || b_pos < 0 || b_neg < 0 || a_pos == a_neg || b_pos == b_neg)
-    return not_separated();
-  // The middle part borders one side of each loop.
-  int middle = -1, a_out = -1, b_out = -1;
-  for (int sa : {a_pos, a_neg}) {
-    for (int sb : {b_pos, b_neg}) {
-      if (sa != sb) continue;
-      if (middle >= 0) return not_separated();
-      middle = sa;
-      a_out = sa == a_pos ? a_neg : a_pos;
-      b_out = sb == b_pos ? b_neg : b_pos;
-    }
+    if (!floods.grow_round()) break;
   }
   if (middle < 0) {
+    // Every part is complete and none borders both loops.
     return make_error("overlapping_ends",
                       "no part of the surface lies between the two end cuts (they overlap or "
                       "enclose each other): draw the strokes apart, across one limb");
   }
-  if (a_out == b_out) return not_separated();
+  const int out_a = floods.same(middle, 0) ? 1 : 0;
+  const int out_b = floods.same(middle, 2) ? 3 : 2;
   Region r;
   r.vertex_in.assign(mesh.n_vertices(), 0);
   for (auto v : mesh.vertices()) {
-    if (label[v.idx()] == middle) {
+    const int l = floods.label(v);
+    if (l >= 0 && floods.same(l, middle)) {
       r.vertex_in[v.idx()] = 1;
       r.vertices.push_back(v.idx());
     }
   }
   r.face_in.assign(mesh.n_faces(), 0);
-  for (auto f : mesh.faces())
-    for (auto v : mesh.fv_range(f))
-      if (r.vertex_in[v.idx()]) r.face_in[f.idx()] = 1;
-  // Everything connected to the outer side of each loop (unlabelled parts are elsewhere).
-  for (auto v : mesh.vertices()) {
-    if (mesh.valence(v) == 0) continue;
-    flood(v);
-  }
-  r.beyond_first = sizes[a_out];
-  r.beyond_last = sizes[b_out];
+  for (int vi : r.vertices)
+    for (auto f : mesh.vf_range(VertexHandle(vi))) r.face_in[f.idx()] = 1;
+  r.beyond_first = floods.same(out_a, out_b) ? 0 : floods.count(out_a);
+  r.beyond_last = floods.same(out_a, out_b) ? 0 : floods.count(out_b);
+  // The side still growing is the larger; if both finished, compare their sizes.
+  const bool a_done = floods.complete(out_a), b_done = floods.complete(out_b);
+  r.first_side_larger = a_done == b_done ? r.beyond_first >= r.beyond_last : b_done;
   return r;
 }
 

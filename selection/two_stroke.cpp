@@ -183,7 +183,7 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
   sel.cost_by_criterion = dp.cost_by_criterion;
   sel.geodesic = std::move(path).value();
   sel.roi = std::move(roi).value();
-  sel.root_at_first = sel.roi.beyond_first >= sel.roi.beyond_last;
+  sel.root_at_first = sel.roi.first_side_larger;
   clock.lap("assembly");
   return sel;
 }

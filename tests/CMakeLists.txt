@@ -13,3 +13,12 @@ add_executable(selection_tests
 target_compile_options(selection_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(selection_tests PRIVATE sketchbone::selection sketchbone_test_support)
 gtest_discover_tests(selection_tests DISCOVERY_TIMEOUT 60)
+
+if(SKETCHBONE_BUILD_BENCHMARKS)
+  find_package(benchmark 1.7 REQUIRED CONFIG)
+  add_executable(bench_selection bench/bench_selection.cpp)
+  target_compile_options(bench_selection PRIVATE ${SKETCHBONE_WARNINGS})
+  target_include_directories(bench_selection PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(bench_selection PRIVATE SKETCHBONE_SHARED_DATA_DEFAULT="${SKETCHBONE_SHARED_DATA}")
+  target_link_libraries(bench_selection PRIVATE sketchbone::selection GTest::gtest benchmark::benchmark_main)
+endif()

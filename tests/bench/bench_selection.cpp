@@ -1,0 +1,76 @@
+// Benchmarks of issue 2: one cut, and the whole two-stroke selection on the creature's
+// front leg, at about 10k, 100k and 1M faces (loading and indexing excluded).
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+
+#include "selection/two_stroke.h"
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+struct Scene {
+  selection::Shape shape;
+  std::unique_ptr<selection::MeshIndex> index;
+  Camera camera;
+  ScreenStroke first, last;
+};
+
+// Scenes are built once per size and kept: building a 1M-face creature takes seconds.
+Scene& scene(int faces) {
+  static std::map<int, std::unique_ptr<Scene>> scenes;
+  auto& s = scenes[faces];
+  if (!s) {
+    s = std::make_unique<Scene>();
+    s->shape = selection::make_creature({faces});
+    s->index = std::make_unique<selection::MeshIndex>(std::move(selection::index_mesh(s->shape.mesh)).value());
+    const auto& leg = *s->shape.limb("front_left_leg");
+    s->camera = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
+    s->first = cross_stroke(*s->index, s->camera, leg, 0.42);
+    s->last = cross_stroke(*s->index, s->camera, leg, 0.74);
+  }
+  return *s;
+}
+
+void BM_Cut(benchmark::State& state) {
+  Scene& s = scene(static_cast<int>(state.range(0)));
+  const auto& leg = *s.shape.limb("front_left_leg");
+  // A cut across the leg, through a surface point on it.
+  const Vector3d c = leg.point_at(0.55);
+  const selection::Ray ray{c + Vector3d(0, 0, 1), Vector3d(0, 0, -1)};
+  const auto hit = s.index->caster.intersect(ray);
+  const selection::Plane plane{hit->point, leg.tangent_at(0.55)};
+  std::size_t points = 0;
+  for (auto _ : state) {
+    auto cut = selection::cut_mesh(s.shape.mesh, plane, hit->face, hit->point);
+    points = cut->polygon.size();
+    benchmark::DoNotOptimize(cut);
+  }
+  state.counters["faces"] = static_cast<double>(s.shape.mesh.n_faces());
+  state.counters["cut_points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_Cut)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMicrosecond);
+
+void BM_TwoStrokeSelection(benchmark::State& state) {
+  Scene& s = scene(static_cast<int>(state.range(0)));
+  std::map<std::string, double> stage_ms;
+  for (auto _ : state) {
+    auto sel = selection::select_two_strokes(*s.index, s.camera, s.first, s.last);
+    if (!sel.ok()) {
+      state.SkipWithError(sel.error().message.c_str());
+      return;
+    }
+    for (const auto& [stage, ms] : sel->timings_ms) stage_ms[stage] += ms;
+    benchmark::DoNotOptimize(sel);
+  }
+  state.counters["faces"] = static_cast<double>(s.shape.mesh.n_faces());
+  for (const auto& [stage, ms] : stage_ms)
+    state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_TwoStrokeSelection)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace sketchbone::testing
