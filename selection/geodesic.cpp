@@ -25,8 +25,9 @@ Graph build_graph(const Mesh& mesh, const std::vector<FaceHandle>& active, int s
   Graph g;
   g.faces = active;
   g.face_nodes.resize(active.size());
-  std::unordered_map<int, int> vertex_node;
-  std::unordered_map<int, int> edge_first;  // edge -> its first Steiner node
+  // Flat maps over the whole mesh: a memset is cheaper than hashing every corner.
+  std::vector<int> vertex_node(mesh.n_vertices(), -1);
+  std::vector<int> edge_first(mesh.n_edges(), -1);  // edge -> its first Steiner node
   auto new_node = [&](const Vector3d& p) {
     g.pos.push_back(p);
     g.node_faces.emplace_back();
@@ -36,23 +37,23 @@ Graph build_graph(const Mesh& mesh, const std::vector<FaceHandle>& active, int s
     g.local_face.emplace(active[fi].idx(), static_cast<int>(fi));
     for (auto h : mesh.fh_range(active[fi])) {
       const VertexHandle v = mesh.to_vertex_handle(h);
-      auto [vit, vnew] = vertex_node.try_emplace(v.idx(), 0);
-      if (vnew) vit->second = new_node(position(mesh, v));
-      g.face_nodes[fi].push_back(vit->second);
-      g.node_faces[vit->second].push_back(static_cast<int>(fi));
+      int& vn = vertex_node[v.idx()];
+      if (vn < 0) vn = new_node(position(mesh, v));
+      g.face_nodes[fi].push_back(vn);
+      g.node_faces[vn].push_back(static_cast<int>(fi));
       const EdgeHandle e = mesh.edge_handle(h);
-      auto [eit, enew] = edge_first.try_emplace(e.idx(), 0);
-      if (enew) {
+      int& first = edge_first[e.idx()];
+      if (first < 0) {
         const HalfedgeHandle h0 = mesh.halfedge_handle(e, 0);
         const Vector3d a = position(mesh, mesh.from_vertex_handle(h0));
         const Vector3d b = position(mesh, mesh.to_vertex_handle(h0));
-        eit->second = static_cast<int>(g.pos.size());
+        first = static_cast<int>(g.pos.size());
         for (int k = 1; k <= steiner; ++k)
           new_node(a + (b - a) * (static_cast<double>(k) / (steiner + 1)));
       }
       for (int k = 0; k < steiner; ++k) {
-        g.face_nodes[fi].push_back(eit->second + k);
-        g.node_faces[eit->second + k].push_back(static_cast<int>(fi));
+        g.face_nodes[fi].push_back(first + k);
+        g.node_faces[first + k].push_back(static_cast<int>(fi));
       }
     }
   }

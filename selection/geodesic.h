@@ -19,9 +19,9 @@ struct PathEnd {
 };
 
 struct GeodesicOptions {
-  int initial_steiner = 0;                  // Steiner points per edge in the first pass (0:
-                                            // the edge graph, a guide for the band)
-  std::vector<int> refined_steiner = {3, 10};  // per refinement pass, in the band only
+  int initial_steiner = 1;                  // Steiner points per edge in the first pass (the
+                                            // edge graph alone can run far from the geodesic)
+  std::vector<int> refined_steiner = {4, 10};  // per refinement pass, in the band only
   int band_rings = 3;                       // face rings around the previous path
 };
 

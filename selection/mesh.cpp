@@ -112,6 +112,65 @@ std::string plural(std::size_t n, const char* word) {
   return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
 }
 
+// How many vertices the file says it has (OBJ: its `v` lines; OFF and PLY: their
+// headers), or -1 where the format does not say (STL). OpenMesh's readers skip vertex
+// lines they cannot parse, which would shift every later index without a word.
+long declared_vertex_count(const std::string& path, const std::string& ext) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (ext == ".obj") {
+    long n = 0;
+    while (std::getline(in, line))
+      if (line.size() > 1 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) ++n;
+    return n;
+  }
+  if (ext == ".off") {
+    // Header keyword (OFF, COFF, NOFF, ...), then the counts, skipping comments.
+    bool keyword = false;
+    while (std::getline(in, line)) {
+      const auto hash = line.find('#');
+      if (hash != std::string::npos) line.resize(hash);
+      std::istringstream ls(line);
+      std::string first;
+      if (!(ls >> first)) continue;
+      if (!keyword && first.find("OFF") != std::string::npos) {
+        keyword = true;
+        long n = 0;
+        if (ls >> n) return n;  // counts on the keyword's line
+        continue;
+      }
+      try {
+        return std::stol(first);
+      } catch (const std::exception&) {
+        return -1;
+      }
+    }
+    return -1;
+  }
+  if (ext == ".ply") {
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string a, b;
+      long n = 0;
+      if (ls >> a >> b >> n && a == "element" && b == "vertex") return n;
+      if (line.rfind("end_header", 0) == 0) break;
+    }
+  }
+  return -1;
+}
+
+bool has_non_finite_token(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string token;
+  while (in >> token) {
+    std::string t;
+    for (char c : token) t += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
+    if (t.rfind("nan", 0) == 0 || t == "inf" || t == "infinity") return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 void update_normals(Mesh& mesh) {
@@ -272,7 +331,26 @@ Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options
     return make_error("unreadable_mesh", "'" + path + "' is not a readable " + ext.substr(1) +
                                              " file: check its contents");
   }
+  const long declared = declared_vertex_count(path, ext);
+  if (declared >= 0 && declared != static_cast<long>(soup.points.size())) {
+    if (has_non_finite_token(path)) {
+      return make_error("invalid_coordinates", "'" + path +
+                                                   "' has a NaN or infinite coordinate: repair "
+                                                   "the file and load it again");
+    }
+    return make_error("unreadable_mesh", "'" + path + "' declares " + std::to_string(declared) +
+                                             " vertices but only " +
+                                             std::to_string(soup.points.size()) +
+                                             " could be read: check the file");
+  }
   auto built = mesh_from_triangles(soup.points, soup.faces, options);
+  const bool lost_faces = built.ok() && built->report.dropped_degenerate > 0;
+  if ((!built.ok() || lost_faces) && has_non_finite_token(path)) {
+    // A reader may stop at, or skip, a number it cannot parse.
+    return make_error("invalid_coordinates", "'" + path +
+                                                 "' has a NaN or infinite coordinate: repair the "
+                                                 "file and load it again");
+  }
   if (!built.ok()) {
     const Error& e = built.error();
     return make_error(e.code, "'" + path + "': " + e.message);
@@ -282,10 +360,37 @@ Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options
 
 namespace {
 
+// OBJ, OFF and PLY are written here at full double precision (OpenMesh's writers go
+// through floats); STL, which stores floats anyway, through OpenMesh.
+bool write_text_mesh(const Mesh& mesh, const std::string& path, const std::string& ext) {
+  std::ofstream out(path, std::ios::binary);
+  out << std::setprecision(17);
+  if (ext == ".off") {
+    out << "OFF\n" << mesh.n_vertices() << ' ' << mesh.n_faces() << " 0\n";
+  } else if (ext == ".ply") {
+    out << "ply\nformat ascii 1.0\ncomment written by sketchbone\nelement vertex " << mesh.n_vertices()
+        << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << mesh.n_faces()
+        << "\nproperty list uchar int vertex_indices\nend_header\n";
+  } else {
+    out << "# written by sketchbone\n";
+  }
+  for (auto v : mesh.vertices()) {
+    const auto& p = mesh.point(v);
+    if (ext == ".obj") out << "v ";
+    out << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+  }
+  for (auto f : mesh.faces()) {
+    out << (ext == ".obj" ? "f" : "3");
+    for (auto v : mesh.fv_range(f)) out << ' ' << v.idx() + (ext == ".obj" ? 1 : 0);
+    out << '\n';
+  }
+  out.close();
+  return static_cast<bool>(out);
+}
+
 bool write_with_openmesh(const Mesh& mesh, const std::string& path) {
   OpenMesh::IO::Options opt;
-  const std::string ext = lower_extension(path);
-  if (ext == ".stl") opt += OpenMesh::IO::Options::Binary;
+  opt += OpenMesh::IO::Options::Binary;
   return OpenMesh::IO::write_mesh(mesh, path, opt, /*precision=*/17);
 }
 
@@ -299,6 +404,7 @@ Status save_mesh(const Mesh& mesh, const std::string& path) {
                                                 ext + "' is not one of .obj .off .ply .stl");
   }
   return write_atomically(path, [&](const std::string& tmp) {
+    if (ext != ".stl") return write_text_mesh(mesh, tmp, ext);
     if (!write_with_openmesh(mesh, tmp)) return false;
     std::error_code ec;
     return fs::file_size(tmp, ec) > 0 && !ec;  // OpenMesh may leave an empty file on failure

@@ -64,7 +64,8 @@ struct LoadedMesh {
 };
 
 /// Loads OBJ (v, v/vt, v//vn, v/vt/vn faces), OFF/COFF, PLY or STL through OpenMesh's
-/// readers, keeping the file's vertex order, and computes normals.
+/// readers, keeping the file's vertex order, and computes normals. OpenMesh's readers
+/// parse coordinates in single precision.
 /// @return the mesh, or Error{unreadable_mesh | unsupported_format | empty_mesh |
 ///         invalid_coordinates | non_manifold_mesh}
 Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options = {});

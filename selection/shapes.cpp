@@ -494,7 +494,7 @@ Shape make_bent_tube(double radius, double bend_radius, double bend_angle_deg, d
   spec.segments = segs;
   Shape s{"bent_tube", sweep_tube(spec), {}};
   Limb limb{"axis", {}, {}};
-  const int samples = 64;
+  const int samples = 256;
   for (int i = 0; i <= samples; ++i) {
     limb.axis.push_back(axis_point(length * i / samples));
     limb.radius.push_back(radius);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 namespace sketchbone::selection {
@@ -11,15 +12,25 @@ using Eigen::Vector3d;
 
 namespace {
 
-// Densify so that consecutive samples are at most `spacing` pixels apart.
-ScreenStroke densify(const ScreenStroke& in, double spacing) {
+// Resample evenly by screen arc length, `spacing` pixels apart (ends kept), so that the
+// filter below works in pixels whatever the input's sampling.
+ScreenStroke resample_screen(const ScreenStroke& in, double spacing) {
+  double total = 0;
+  for (std::size_t i = 1; i < in.size(); ++i) total += (in[i] - in[i - 1]).norm();
+  if (in.size() < 2 || total <= 0) return ScreenStroke(in.begin(), in.begin() + 1);
+  const int count = std::max(2, static_cast<int>(std::ceil(total / spacing)) + 1);
   ScreenStroke out;
-  out.push_back(in.front());
-  for (std::size_t i = 1; i < in.size(); ++i) {
-    const double d = (in[i] - in[i - 1]).norm();
-    const int steps = std::max(1, static_cast<int>(std::ceil(d / spacing)));
-    for (int k = 1; k <= steps; ++k)
-      out.push_back(in[i - 1] + (in[i] - in[i - 1]) * (static_cast<double>(k) / steps));
+  std::size_t seg = 1;
+  double acc = 0;
+  for (int k = 0; k < count; ++k) {
+    const double s = total * k / (count - 1);
+    while (seg + 1 < in.size() && acc + (in[seg] - in[seg - 1]).norm() < s) {
+      acc += (in[seg] - in[seg - 1]).norm();
+      ++seg;
+    }
+    const double len = (in[seg] - in[seg - 1]).norm();
+    const double t = len > 0 ? std::clamp((s - acc) / len, 0.0, 1.0) : 0.0;
+    out.push_back(in[seg - 1] + t * (in[seg] - in[seg - 1]));
   }
   return out;
 }
@@ -94,15 +105,37 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
   }
   const Mesh& mesh = *index.mesh;
   const ScreenStroke dense =
-      smooth(densify(pixels, options.max_sample_spacing_px),
+      smooth(resample_screen(pixels, options.max_sample_spacing_px),
              options.smoothing_px / options.max_sample_spacing_px);
 
-  // Cast every sample; keep runs of hits that stay on one part of the surface.
+  // Cast every sample. Where neighbouring hits lie far apart in 3D (grazing views near a
+  // silhouette), bisect in pixels until they are close or the pixels are; a real jump to
+  // another part of the surface stays a jump however finely it is bisected.
+  const double spacing = options.spacing > 0 ? options.spacing : 0.5 * index.mean_edge;
   SurfaceStroke result;
-  std::vector<std::vector<Sample>> runs(1);
-  for (const auto& px : dense) {
+  std::vector<std::optional<Sample>> samples;
+  auto cast = [&](const Vector2d& px) -> std::optional<Sample> {
     auto hit = index.caster.intersect(pixel_ray(camera, px));
-    if (!hit) {
+    if (!hit) return std::nullopt;
+    return Sample{px, *hit};
+  };
+  std::function<void(const Sample&, const Sample&, int)> refine = [&](const Sample& a, const Sample& b, int depth) {
+    if (depth == 0 || (a.hit.point - b.hit.point).norm() <= 0.5 * spacing) return;
+    const auto mid = cast(0.5 * (a.pixel + b.pixel));
+    if (!mid) return;
+    refine(a, *mid, depth - 1);
+    samples.push_back(mid);
+    refine(*mid, b, depth - 1);
+  };
+  for (const auto& px : dense) {
+    auto sample = cast(px);
+    if (sample && !samples.empty() && samples.back()) refine(*samples.back(), *sample, 10);
+    samples.push_back(sample);
+  }
+  // Keep runs of hits that stay on one part of the surface.
+  std::vector<std::vector<Sample>> runs(1);
+  for (const auto& sample : samples) {
+    if (!sample) {
       ++result.missed_samples;
       if (!runs.back().empty()) runs.emplace_back();
       continue;
@@ -110,15 +143,15 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     auto& run = runs.back();
     if (!run.empty()) {
       const Vector3d& prev = run.back().hit.point;
-      const double step_px = (px - run.back().pixel).norm();
-      const double allowed = options.jump_factor * std::max(step_px, 0.5) *
-                                 pixel_footprint(camera, hit->point) + index.mean_edge;
-      if ((hit->point - prev).norm() > allowed ||
-          index.face_component(hit->face) != index.face_component(run.back().hit.face)) {
+      const double step_px = (sample->pixel - run.back().pixel).norm();
+      const double allowed = options.jump_factor * std::max(step_px, 0.01) *
+                                 pixel_footprint(camera, sample->hit.point) + index.mean_edge;
+      if ((sample->hit.point - prev).norm() > allowed ||
+          index.face_component(sample->hit.face) != index.face_component(run.back().hit.face)) {
         runs.emplace_back();
       }
     }
-    runs.back().push_back({px, *hit});
+    runs.back().push_back(*sample);
   }
   // The longest run in 3D is what the person drew on; the rest fell past a silhouette.
   const std::vector<Sample>* best = nullptr;
@@ -152,7 +185,6 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
   std::vector<double> arc(run.size(), 0);
   for (std::size_t i = 1; i < run.size(); ++i)
     arc[i] = arc[i - 1] + (run[i].hit.point - run[i - 1].hit.point).norm();
-  const double spacing = options.spacing > 0 ? options.spacing : 0.5 * index.mean_edge;
   const int count = std::max(3, static_cast<int>(std::ceil(best_len / spacing)) + 1);
   std::size_t seg = 1;
   for (int k = 0; k < count; ++k) {
@@ -160,7 +192,11 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     while (seg + 1 < run.size() && arc[seg] < s) ++seg;
     const double len = arc[seg] - arc[seg - 1];
     const double t = len > 0 ? std::clamp((s - arc[seg - 1]) / len, 0.0, 1.0) : 0.0;
-    const Vector2d px = run[seg - 1].pixel + t * (run[seg].pixel - run[seg - 1].pixel);
+    // Interpolate along the 3D chord and cast through its pixel: at grazing angles a pixel
+    // spans much surface, so interpolating pixels would space the points unevenly.
+    const Vector3d chord = run[seg - 1].hit.point + t * (run[seg].hit.point - run[seg - 1].hit.point);
+    const auto chord_px = project_to_pixel(camera, chord);
+    const Vector2d px = chord_px ? *chord_px : run[seg - 1].pixel + t * (run[seg].pixel - run[seg - 1].pixel);
     std::optional<RayHit> hit = index.caster.intersect(pixel_ray(camera, px));
     const RayHit& near = t < 0.5 ? run[seg - 1].hit : run[seg].hit;
     if (!hit || (hit->point - near.point).norm() > len + index.mean_edge) hit = near;

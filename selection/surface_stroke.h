@@ -13,8 +13,8 @@ namespace sketchbone::selection {
 using ScreenStroke = std::vector<Eigen::Vector2d>;  // pixels in the order drawn
 
 struct StrokeOptions {
-  double max_sample_spacing_px = 1.0;  // the screen stroke is densified to this spacing
-  double smoothing_px = 1.0;           // jitter filter: Gaussian sigma along the stroke (px)
+  double max_sample_spacing_px = 0.5;  // the screen stroke is resampled to this spacing
+  double smoothing_px = 2.0;           // jitter filter: Gaussian sigma along the stroke (px)
   double spacing = 0;                  // 3D spacing of the result; 0: half the mean edge
   double jump_factor = 12;             // a step longer than this many pixel footprints (plus
                                        // one mean edge) leaves the surface part: cut there

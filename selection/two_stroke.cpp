@@ -1,5 +1,7 @@
 #include "selection/two_stroke.h"
 
+#include "selection/parallel.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -155,9 +157,11 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
   cand.cut.face_mask = &roi->face_in;
   cand.cut.max_circumference =
       options.max_cut_growth * std::max(end_a->cut.circumference, end_b->cut.circumference);
+  std::vector<std::vector<Candidate>> inner(anchors.size() - 2);
+  parallel_for(inner.size(), [&](std::size_t i) { inner[i] = candidates_at(mesh, anchors[i + 1], cand); },
+               options.threads);
   int dropped = 0;
-  for (std::size_t i = 1; i + 1 < anchors.size(); ++i) {
-    auto layer = candidates_at(mesh, anchors[i], cand);
+  for (auto& layer : inner) {
     if (layer.empty()) {
       ++dropped;
       continue;

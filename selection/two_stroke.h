@@ -24,6 +24,7 @@ struct TwoStrokeOptions {
                                 // (about three per limb radius, 8 to 96)
   double max_cut_growth = 3;    // inner cuts longer than this times the longer end cut
                                 // are no candidates
+  unsigned threads = 0;         // for the candidate cuts; 0: one per core
 };
 
 /// Selects between two screen strokes seen through the camera.

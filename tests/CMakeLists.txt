@@ -8,6 +8,13 @@ target_compile_definitions(sketchbone_test_support INTERFACE
 target_link_libraries(sketchbone_test_support INTERFACE GTest::gtest_main)
 
 add_executable(selection_tests
+  selection/camera_test.cpp
+  selection/geodesic_test.cpp
+  selection/mesh_test.cpp
+  selection/plane_cut_test.cpp
+  selection/plane_dp_test.cpp
+  selection/shapes_test.cpp
+  selection/surface_stroke_test.cpp
   selection/two_stroke_test.cpp
 )
 target_compile_options(selection_tests PRIVATE ${SKETCHBONE_WARNINGS})

@@ -1,0 +1,83 @@
+#include "selection/camera.h"
+
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+using selection::pixel_ray;
+using selection::project_to_pixel;
+
+TEST(Camera, ProjectionFollowsTheSessionFormat) {
+  Camera c;
+  c.eye = Vector3d(1, 2, 5);
+  c.target = Vector3d(0.5, 1, 0);
+  c.up = Vector3d(0, 1, 0);
+  c.fov_y_deg = 40;
+  c.width = 800;
+  c.height = 600;
+  // The format's formula, written out independently.
+  const Vector3d f = (c.target - c.eye).normalized(), s = f.cross(c.up).normalized(), u = s.cross(f);
+  const Vector3d world(0.2, 1.3, -0.4);
+  const Vector3d d = world - c.eye;
+  const Vector3d cs(s.dot(d), u.dot(d), -f.dot(d));
+  const double fy = 1 / std::tan(20 * std::numbers::pi / 180), aspect = 800.0 / 600;
+  const double x = (fy / aspect) * cs.x() / -cs.z(), y = fy * cs.y() / -cs.z();
+  const auto px = project_to_pixel(c, world);
+  ASSERT_TRUE(px);
+  EXPECT_NEAR(px->x(), (x + 1) / 2 * 800, 1e-9);
+  EXPECT_NEAR(px->y(), (1 - y) / 2 * 600, 1e-9);
+  // The target is at the centre; points up on screen have smaller v.
+  EXPECT_NEAR((*project_to_pixel(c, c.target) - Eigen::Vector2d(400, 300)).norm(), 0, 1e-9);
+  EXPECT_LT(project_to_pixel(c, c.target + u * 0.1)->y(), 300);
+  EXPECT_GT(project_to_pixel(c, c.target + s * 0.1)->x(), 400);
+  EXPECT_FALSE(project_to_pixel(c, c.eye - f));  // behind
+}
+
+TEST(Camera, PixelRaysPassThroughWhatProjectsThere) {
+  for (double ortho : {0.0, 3.0}) {
+    Camera c;
+    c.eye = Vector3d(-2, 3, 4);
+    c.target = Vector3d(0.3, 0.2, -0.1);
+    c.ortho_height = ortho;
+    c.width = 640;
+    c.height = 480;
+    for (const Vector3d& p : {Vector3d(0, 0, 0), Vector3d(1, -1, 0.5), Vector3d(-0.7, 0.4, 0.2)}) {
+      const auto px = project_to_pixel(c, p);
+      ASSERT_TRUE(px);
+      const auto ray = pixel_ray(c, *px);
+      const Vector3d to_p = p - ray.origin;
+      EXPECT_NEAR((to_p - to_p.dot(ray.direction) * ray.direction).norm(), 0, 1e-9) << ortho;
+      EXPECT_GT(to_p.dot(ray.direction), 0);
+    }
+  }
+}
+
+TEST(Camera, OrthographicViewIsOrthoHeightTall) {
+  Camera c;
+  c.eye = Vector3d(0, 0, 5);
+  c.ortho_height = 2;
+  c.width = 400;
+  c.height = 200;
+  EXPECT_NEAR(project_to_pixel(c, Vector3d(0, 1, 0))->y(), 0, 1e-9);   // top edge
+  EXPECT_NEAR(project_to_pixel(c, Vector3d(2, 0, -7))->x(), 400, 1e-9);  // right edge, any depth
+}
+
+TEST(Camera, InvalidCamerasAreRefused) {
+  auto code = [](auto change) {
+    Camera c;
+    change(c);
+    auto s = selection::validate_camera(c);
+    return s.ok() ? std::string("ok") : s.error().code;
+  };
+  EXPECT_EQ(code([](Camera&) {}), "ok");
+  EXPECT_EQ(code([](Camera& c) { c.target = c.eye; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.up = c.target - c.eye; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.width = 0; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.fov_y_deg = 180; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.eye.x() = std::nan(""); }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.ortho_height = -1; }), "invalid_camera");
+}
+
+}  // namespace
+}  // namespace sketchbone::testing

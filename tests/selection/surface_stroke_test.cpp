@@ -1,0 +1,106 @@
+#include "selection/surface_stroke.h"
+
+#include <random>
+
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+using selection::project_stroke;
+
+class StrokeOnCylinder : public ::testing::Test {
+ protected:
+  StrokeOnCylinder()
+      : shape_(selection::make_cylinder(0.25, 2, {20000})),
+        index_(std::move(selection::index_mesh(shape_.mesh)).value()),
+        camera_(look_at(Vector3d(0, 1, 0), Vector3d(0, 0, 1), 3)) {}
+  selection::Shape shape_;
+  selection::MeshIndex index_;
+  Camera camera_;
+};
+
+TEST_F(StrokeOnCylinder, PointsLieOnTheSurfaceEvenlySpaced) {
+  const ScreenStroke s = cross_stroke(index_, camera_, shape_.limbs[0], 1.0);
+  auto stroke = project_stroke(index_, camera_, s);
+  ASSERT_TRUE(stroke.ok());
+  ASSERT_GT(stroke->points.size(), 10u);
+  std::vector<double> gaps;
+  for (std::size_t i = 0; i < stroke->points.size(); ++i) {
+    const Vector3d p = stroke->points[i].point;
+    EXPECT_NEAR(std::hypot(p.x(), p.z()), 0.25, 2e-3);  // on the (faceted) cylinder
+    EXPECT_NEAR(stroke->points[i].normal.norm(), 1, 1e-9);
+    if (i) gaps.push_back((p - stroke->points[i - 1].point).norm());
+  }
+  const auto [lo, hi] = std::minmax_element(gaps.begin(), gaps.end());
+  EXPECT_LT(*hi / *lo, 1.5);
+}
+
+TEST_F(StrokeOnCylinder, JitterIsFiltered) {
+  const ScreenStroke clean = cross_stroke(index_, camera_, shape_.limbs[0], 1.0);
+  ScreenStroke noisy = clean;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 0.7);
+  for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+  selection::StrokeOptions off;
+  off.smoothing_px = 0;
+  auto raw = project_stroke(index_, camera_, noisy, off);
+  auto filtered = project_stroke(index_, camera_, noisy);
+  ASSERT_TRUE(raw.ok() && filtered.ok());
+  // The true stroke lies in the plane y = 1: the filtered one stays closer to it.
+  auto spread = [](const selection::SurfaceStroke& s) {
+    double e = 0;
+    for (const auto& p : s.points) e += std::abs(p.point.y() - 1.0);
+    return e / static_cast<double>(s.points.size());
+  };
+  EXPECT_LT(spread(*filtered), 0.8 * spread(*raw));
+}
+
+TEST_F(StrokeOnCylinder, SamplesOffTheMeshAreDropped) {
+  ScreenStroke s = cross_stroke(index_, camera_, shape_.limbs[0], 1.0);
+  // Extend the stroke past both silhouettes into empty space.
+  const Eigen::Vector2d a = s.front(), b = s.back();
+  s.insert(s.begin(), a + (a - b).normalized() * 60);
+  s.push_back(b + (b - a).normalized() * 60);
+  auto stroke = project_stroke(index_, camera_, s);
+  ASSERT_TRUE(stroke.ok());
+  EXPECT_GT(stroke->missed_samples, 80);
+  for (const auto& p : stroke->points) EXPECT_NEAR(p.point.y(), 1.0, 0.01);
+}
+
+TEST_F(StrokeOnCylinder, ErrorsHaveStableCodes) {
+  EXPECT_EQ(project_stroke(index_, camera_, {}).error().code, "invalid_stroke");
+  EXPECT_EQ(project_stroke(index_, camera_, {{1, 1}, {std::nan(""), 2}}).error().code, "invalid_stroke");
+  EXPECT_EQ(project_stroke(index_, camera_, {{5, 5}, {60, 5}}).error().code, "stroke_misses_mesh");
+  const auto centre = *selection::project_to_pixel(camera_, Vector3d(0, 1, 0.25));
+  EXPECT_EQ(project_stroke(index_, camera_, {centre, centre + Eigen::Vector2d(0.3, 0)}).error().code,
+            "stroke_too_short");
+}
+
+TEST(Stroke, AJumpAcrossASilhouetteIsCutOff) {
+  // Two cylinders side by side, the far one seen behind the near one's silhouette.
+  const auto shape = selection::make_creature({40000});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.35, 0, 1), 3);
+  ScreenStroke s = cross_stroke(index, cam, leg, 0.55);
+  // Continue past the near leg's right silhouette onto the leg behind it.
+  const Eigen::Vector2d b = s.back(), dir = (s.back() - s.front()).normalized();
+  for (int k = 1; k <= 60; ++k) s.push_back(b + dir * k);
+  auto stroke = project_stroke(index, cam, s);
+  ASSERT_TRUE(stroke.ok());
+  for (const auto& p : stroke->points) EXPECT_LT(leg.distance_to_axis(p.point), 1.2 * leg.radius_at(0.55));
+}
+
+TEST(Polyline, ResampleKeepsEndsAndSpacing) {
+  const std::vector<Vector3d> pts{{0, 0, 0}, {1, 0, 0}, {1, 2, 0}};
+  const auto r = selection::resample_polyline(pts, 7);
+  ASSERT_EQ(r.size(), 7u);
+  EXPECT_EQ(r.front(), pts.front());
+  EXPECT_NEAR((r.back() - pts.back()).norm(), 0, 1e-12);
+  for (std::size_t i = 1; i < r.size(); ++i) EXPECT_NEAR((r[i] - r[i - 1]).norm(), 0.5, 1e-9);
+  EXPECT_DOUBLE_EQ(selection::polyline_length(pts), 3.0);
+}
+
+}  // namespace
+}  // namespace sketchbone::testing
