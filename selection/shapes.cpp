@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <numeric>
 #include <unordered_map>
 
 namespace sketchbone::selection {
@@ -316,6 +317,35 @@ Mesh polygonise(const ImplicitShape& f, int target_faces) {
               }
             }
       }
+  // At coarse resolutions a part thinner than the grid (a tail's tip) can break off: keep
+  // the largest component so the shape stays one closed surface.
+  {
+    std::vector<int> parent(verts.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    for (const auto& t : faces) parent[find(t[0])] = find(t[1]), parent[find(t[1])] = find(t[2]);
+    std::unordered_map<int, std::size_t> size;
+    for (const auto& t : faces) ++size[find(t[0])];
+    int largest = -1;
+    for (const auto& [root, count] : size)
+      if (largest < 0 || count > size[largest]) largest = root;
+    std::vector<int> remap(verts.size(), -1);
+    std::vector<Vector3d> kept_verts;
+    std::vector<std::vector<int>> kept_faces;
+    for (auto t : faces) {
+      if (find(t[0]) != largest) continue;
+      for (int& v : t) {
+        if (remap[v] < 0) {
+          remap[v] = static_cast<int>(kept_verts.size());
+          kept_verts.push_back(verts[v]);
+        }
+        v = remap[v];
+      }
+      kept_faces.push_back(t);
+    }
+    verts.swap(kept_verts);
+    faces.swap(kept_faces);
+  }
   auto built = mesh_from_triangles(verts, faces);
   assert(built.ok() && "marching tetrahedra output is a mesh");
   Mesh mesh = std::move(built).value().mesh;
@@ -594,8 +624,8 @@ Shape make_creature(const ShapeOptions& options) {
   leg("front_right_leg", 0.58, -0.2);
   leg("hind_left_leg", -0.58, 0.2);
   leg("hind_right_leg", -0.58, -0.2);
-  const Capsule neck{{0.8, 1.15, 0}, {1.2, 1.62, 0}, 0.14, 0.12};
-  const Capsule head{{1.2, 1.66, 0}, {1.56, 1.6, 0}, 0.18, 0.12};
+  const Capsule neck{{0.78, 1.2, 0}, {1.25, 1.9, 0}, 0.13, 0.11};
+  const Capsule head{{1.25, 1.95, 0}, {1.62, 1.9, 0}, 0.17, 0.11};
   f.capsules.push_back(neck);
   f.capsules.push_back(head);
   s.limbs.push_back(limb_from_capsules("neck", {neck}));

@@ -2,7 +2,8 @@
 // Procedural test shapes with known axes: closed, manifold, consistently oriented triangle
 // meshes at any resolution (a few hundred to over a million faces). Tubes are swept along
 // their axis (exact cross-sections); the star and the creature are smooth unions of
-// tapered capsules polygonised by marching tetrahedra and projected onto the surface.
+// tapered capsules polygonised by marching tetrahedra and projected onto the surface (at a
+// few hundred faces, parts thinner than the grid, such as the creature's tail tip, vanish).
 
 #include <string>
 #include <vector>

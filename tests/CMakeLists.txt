@@ -29,3 +29,22 @@ if(SKETCHBONE_BUILD_BENCHMARKS)
   target_compile_definitions(bench_selection PRIVATE SKETCHBONE_SHARED_DATA_DEFAULT="${SKETCHBONE_SHARED_DATA}")
   target_link_libraries(bench_selection PRIVATE sketchbone::selection GTest::gtest benchmark::benchmark_main)
 endif()
+
+add_executable(skeleton_tests skeleton/joints_test.cpp)
+target_compile_options(skeleton_tests PRIVATE ${SKETCHBONE_WARNINGS})
+target_link_libraries(skeleton_tests PRIVATE sketchbone::skeleton sketchbone_test_support)
+gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(deform_tests deform/session_file_test.cpp)
+target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
+target_link_libraries(deform_tests PRIVATE sketchbone::deform nlohmann_json::nlohmann_json sketchbone_test_support)
+gtest_discover_tests(deform_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(e2e_tests e2e/examples_test.cpp)
+target_compile_options(e2e_tests PRIVATE ${SKETCHBONE_WARNINGS})
+target_compile_definitions(e2e_tests PRIVATE
+  SKETCHBONE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  SKETCHBONE_BINARY="$<TARGET_FILE:sketchbone>")
+target_link_libraries(e2e_tests PRIVATE sketchbone::selection nlohmann_json::nlohmann_json sketchbone_test_support)
+add_dependencies(e2e_tests sketchbone)
+gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)

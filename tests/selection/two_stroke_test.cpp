@@ -1,5 +1,7 @@
 #include "selection/two_stroke.h"
 
+#include <random>
+
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -10,17 +12,22 @@ using selection::MeshIndex;
 using selection::Selection;
 using selection::Shape;
 
+constexpr double kSkeletonTolerance = 0.05;  // median skeleton error, relative to the radius
+constexpr double kNormalToleranceDeg = 3;    // end-plane normals
+
 struct Case {
-  Shape shape;
+  std::string name;
+  std::function<Shape()> make;
   std::string limb;
-  double s0, s1;        // arc lengths of the two end strokes along the limb
-  Vector3d view_from;   // camera direction from the limb's middle
+  double s0, s1;       // arc lengths of the two end strokes along the limb
+  Vector3d view_from;  // camera direction, from the middle of the selected part
+  double ortho = 0;    // > 0: orthographic camera of this view height
+  double reach = 1.3;  // vertices within reach * radius of the axis belong to the limb
 };
 
 struct Measured {
-  double median_skeleton_error = 0;  // relative to the local radius
-  double max_skeleton_error = 0;
-  double first_normal_deg = 0, last_normal_deg = 0;
+  double median_error = 0, max_error = 0;  // skeleton, relative to the local radius
+  double first_deg = 0, last_deg = 0;      // end-plane normals against the true tangents
 };
 
 Measured measure(const Selection& sel, const Limb& limb, double s0, double s1) {
@@ -31,66 +38,210 @@ Measured measure(const Selection& sel, const Limb& limb, double s0, double s1) {
     const double d = limb.distance_to_axis(p, &s);
     errs.push_back(d / limb.radius_at(s));
   }
-  m.median_skeleton_error = median(errs);
-  m.max_skeleton_error = *std::max_element(errs.begin(), errs.end());
-  m.first_normal_deg = line_angle_deg(sel.planes.front().normal, limb.tangent_at(s0));
-  m.last_normal_deg = line_angle_deg(sel.planes.back().normal, limb.tangent_at(s1));
+  m.median_error = median(errs);
+  m.max_error = *std::max_element(errs.begin(), errs.end());
+  m.first_deg = line_angle_deg(sel.planes.front().normal, limb.tangent_at(s0));
+  m.last_deg = line_angle_deg(sel.planes.back().normal, limb.tangent_at(s1));
   return m;
 }
 
-Result<Selection> select_case(const Case& c, const MeshIndex& index, const Camera& cam,
-                              const selection::TwoStrokeOptions& opt = {}) {
-  const Limb& limb = *c.shape.limb(c.limb);
-  const ScreenStroke a = cross_stroke(index, cam, limb, c.s0);
-  const ScreenStroke b = cross_stroke(index, cam, limb, c.s1);
-  return selection::select_two_strokes(index, cam, a, b, opt);
+Camera camera_for(const Case& c, const Limb& limb) {
+  Camera cam = look_at(limb.point_at(0.5 * (c.s0 + c.s1)), c.view_from, 3.5);
+  cam.ortho_height = c.ortho;
+  return cam;
 }
 
-TEST(TwoStroke, CylinderSkeletonPlanesAndRoi) {
-  Case c{selection::make_cylinder(0.25, 2.0, {20000}), "axis", 0.5, 1.5, Vector3d(0.3, 0.2, 1)};
-  auto index = selection::index_mesh(c.shape.mesh);
+// The ROI is the limb's vertices between the two cross-sections: every vertex near the
+// limb whose closest axis point lies clearly between s0 and s1 is in it, and no vertex
+// clearly outside that range or away from the limb is. "Clearly": beyond one mean edge,
+// the width of the tessellated cut.
+void expect_roi_is_the_limb_between(const Shape& shape, const MeshIndex& index, const Limb& limb,
+                                    const Selection& sel, double s0, double s1, double reach) {
+  const double band = 1.5 * index.mean_edge;
+  std::size_t missing = 0, extra = 0;
+  for (auto v : shape.mesh.vertices()) {
+    const Vector3d p = selection::position(shape.mesh, v);
+    double s = 0;
+    const double d = limb.distance_to_axis(p, &s);
+    const bool on_limb = d < reach * limb.radius_at(s) + band;
+    const bool in = sel.roi.vertex_in[v.idx()];
+    if (on_limb && s > s0 + band && s < s1 - band) missing += !in;
+    if (!on_limb || s < s0 - band || s > s1 + band) extra += in;
+  }
+  EXPECT_EQ(missing, 0u);
+  EXPECT_EQ(extra, 0u);
+}
+
+class TwoStrokeOnShapes : public ::testing::TestWithParam<Case> {};
+
+TEST_P(TwoStrokeOnShapes, SkeletonPlanesAndRoiMatchTheTruth) {
+  const Case& c = GetParam();
+  const Shape shape = c.make();
+  auto index = selection::index_mesh(shape.mesh);
   ASSERT_TRUE(index.ok());
-  const Limb& limb = *c.shape.limb("axis");
-  const Camera cam = look_at(limb.point_at(1.0), c.view_from, 4);
-  auto sel = select_case(c, *index, cam);
-  ASSERT_TRUE(sel.ok()) << sel.error().code << ": " << sel.error().message;
-  const Measured m = measure(*sel, limb, c.s0, c.s1);
-  std::printf("cylinder: median %.4f max %.4f first %.3f deg last %.3f deg, %zu planes\n",
-              m.median_skeleton_error, m.max_skeleton_error, m.first_normal_deg,
-              m.last_normal_deg, sel->planes.size());
-  for (auto& [k, v] : sel->timings_ms) std::printf("  %s %.2f ms\n", k.c_str(), v);
-  EXPECT_LT(m.median_skeleton_error, 0.05);
-  EXPECT_LT(m.first_normal_deg, 3);
-  EXPECT_LT(m.last_normal_deg, 3);
-  // ROI: exactly the vertices between the two end planes.
-  const auto& mesh = c.shape.mesh;
+  const Limb& limb = *shape.limb(c.limb);
+  const Camera cam = camera_for(c, limb);
+  const ScreenStroke a = cross_stroke(*index, cam, limb, c.s0);
+  const ScreenStroke b = cross_stroke(*index, cam, limb, c.s1);
+  ASSERT_GT(a.size(), 20u);
+  ASSERT_GT(b.size(), 20u);
+  for (auto method : {selection::EndPlaneMethod::kRegression, selection::EndPlaneMethod::kAxis}) {
+    selection::TwoStrokeOptions options;
+    options.end_planes.method = method;
+    const char* mname = method == selection::EndPlaneMethod::kAxis ? "axis" : "regression";
+    auto sel = selection::select_two_strokes(*index, cam, a, b, options);
+    ASSERT_TRUE(sel.ok()) << mname << ": " << sel.error().code << ": " << sel.error().message;
+    const Measured m = measure(*sel, limb, c.s0, c.s1);
+    RecordProperty(std::string(mname) + "_median_error", std::to_string(m.median_error));
+    EXPECT_LT(m.median_error, kSkeletonTolerance) << mname;
+    EXPECT_LT(m.max_error, 0.25) << mname;
+    EXPECT_LT(m.first_deg, kNormalToleranceDeg) << mname;
+    EXPECT_LT(m.last_deg, kNormalToleranceDeg) << mname;
+    EXPECT_EQ(sel->planes.size(), sel->cuts.size());
+    EXPECT_EQ(sel->skeleton.size(), sel->cuts.size());
+    for (const auto& cut : sel->cuts) EXPECT_TRUE(cut.closed);
+    ASSERT_TRUE(sel->geodesic);
+    EXPECT_GT(sel->geodesic->length, 0.9 * (c.s1 - c.s0) - 2 * limb.radius_at(c.s0));
+    expect_roi_is_the_limb_between(shape, *index, limb, *sel, c.s0, c.s1, c.reach);
+  }
+}
+
+Shape creature() { return selection::make_creature({40000}); }
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, TwoStrokeOnShapes,
+    ::testing::Values(
+        Case{"cylinder", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis", 0.5, 1.5,
+             Vector3d(0.3, 0.2, 1)},
+        Case{"cylinder_oblique_view", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis",
+             0.4, 1.6, Vector3d(1, 0.9, 0.6)},
+        Case{"cylinder_orthographic", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis",
+             0.5, 1.5, Vector3d(0.2, -0.3, 1), 2.5},
+        Case{"cone", [] { return selection::make_cone(0.5, 1.5, {30000}); }, "axis", 0.3, 0.95,
+             Vector3d(0.1, 0.3, 1)},
+        Case{"bent_tube", [] { return selection::make_bent_tube(0.2, 0.8, 90, 0.6, {30000}); }, "axis",
+             0.3, 2.15, Vector3d(0, 0, 1)},
+        Case{"bump_cylinder", [] { return selection::make_bump_cylinder(0.25, 2, 0.12, {30000}); }, "axis",
+             0.45, 1.55, Vector3d(1, 0.2, 0.4), 0, 1.6},
+        Case{"star_prong", [] { return selection::make_star({40000}); }, "prong0", 0.75, 1.35,
+             Vector3d(0.2, 0.1, 1)},
+        Case{"creature_front_leg", creature, "front_left_leg", 0.42, 0.74, Vector3d(0.3, 0.15, 1)},
+        Case{"creature_hind_leg", creature, "hind_right_leg", 0.45, 0.72, Vector3d(-0.3, 0.1, -1)},
+        Case{"creature_tail", creature, "tail", 0.4, 0.8, Vector3d(0.1, 0.5, 1)},
+        Case{"creature_neck", creature, "neck", 0.35, 0.6, Vector3d(0.2, 0.1, 1)}),
+    [](const ::testing::TestParamInfo<Case>& param_info) { return param_info.param.name; });
+
+class TwoStrokeCylinder : public ::testing::Test {
+ protected:
+  TwoStrokeCylinder()
+      : shape_(selection::make_cylinder(0.25, 2, {20000})),
+        index_(std::move(selection::index_mesh(shape_.mesh)).value()),
+        limb_(shape_.limbs[0]),
+        cam_(look_at(Vector3d(0, 1, 0), Vector3d(0.3, 0.2, 1), 3.5)) {}
+  ScreenStroke at(double s) const { return cross_stroke(index_, cam_, limb_, s); }
+  Shape shape_;
+  MeshIndex index_;
+  Limb limb_;
+  Camera cam_;
+};
+
+TEST_F(TwoStrokeCylinder, RoiIsExactlyTheVerticesBetweenTheEndPlanes) {
+  auto sel = selection::select_two_strokes(index_, cam_, at(0.5), at(1.5));
+  ASSERT_TRUE(sel.ok());
   std::size_t expected = 0, wrong = 0;
-  for (auto v : mesh.vertices()) {
-    const Vector3d p = selection::position(mesh, v);
-    const bool between = sel->planes.front().signed_distance(p) >= 0 &&
-                         sel->planes.back().signed_distance(p) < 0;
+  for (auto v : shape_.mesh.vertices()) {
+    const Vector3d p = selection::position(shape_.mesh, v);
+    const bool between = sel->planes.front().signed_distance(p) >= 0 && sel->planes.back().signed_distance(p) < 0;
     expected += between;
     wrong += between != static_cast<bool>(sel->roi.vertex_in[v.idx()]);
   }
   EXPECT_EQ(wrong, 0u);
   EXPECT_EQ(sel->roi.vertices.size(), expected);
+  EXPECT_TRUE(std::is_sorted(sel->roi.vertices.begin(), sel->roi.vertices.end()));
 }
 
-TEST(TwoStroke, CreatureFrontLeg) {
-  Shape shape = selection::make_creature({60000});
-  auto index = selection::index_mesh(shape.mesh);
-  ASSERT_TRUE(index.ok());
-  const Limb& limb = *shape.limb("front_left_leg");
-  const Camera cam = look_at(limb.point_at(0.4), Vector3d(0.2, 0.1, 1), 4);
-  Case c{std::move(shape), "front_left_leg", 0.42, 0.72, {}};
-  auto sel = select_case(c, *index, cam);
-  ASSERT_TRUE(sel.ok()) << sel.error().code << ": " << sel.error().message;
-  const Measured m = measure(*sel, *c.shape.limb("front_left_leg"), c.s0, c.s1);
-  std::printf("creature leg: median %.4f max %.4f first %.3f last %.3f, %zu planes, roi %zu\n",
-              m.median_skeleton_error, m.max_skeleton_error, m.first_normal_deg,
-              m.last_normal_deg, sel->planes.size(), sel->roi.vertices.size());
-  for (auto& [k, v] : sel->timings_ms) std::printf("  %s %.2f ms\n", k.c_str(), v);
-  EXPECT_LT(m.median_skeleton_error, 0.05);
+TEST_F(TwoStrokeCylinder, JitteredStrokesAsAPersonDrawsThem) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> jitter(0, 0.8);
+  for (int trial = 0; trial < 5; ++trial) {
+    ScreenStroke a = at(0.5), b = at(1.5);
+    for (auto* s : {&a, &b})
+      for (auto& p : *s) p += Eigen::Vector2d(jitter(rng), jitter(rng));
+    auto sel = selection::select_two_strokes(index_, cam_, a, b);
+    ASSERT_TRUE(sel.ok()) << sel.error().message;
+    const Measured m = measure(*sel, limb_, 0.5, 1.5);
+    EXPECT_LT(m.median_error, kSkeletonTolerance);
+    EXPECT_LT(m.first_deg, kNormalToleranceDeg);
+    EXPECT_LT(m.last_deg, kNormalToleranceDeg);
+  }
+}
+
+TEST_F(TwoStrokeCylinder, StrokeOrderSetsTheDirectionAndTheRoot) {
+  auto forward = selection::select_two_strokes(index_, cam_, at(0.4), at(1.2));
+  auto backward = selection::select_two_strokes(index_, cam_, at(1.2), at(0.4));
+  ASSERT_TRUE(forward.ok() && backward.ok());
+  EXPECT_LT(forward->skeleton.front().y(), forward->skeleton.back().y());
+  EXPECT_GT(backward->skeleton.front().y(), backward->skeleton.back().y());
+  EXPECT_EQ(forward->roi.vertices, backward->roi.vertices);
+  // The root is the end attached to the larger rest: the cap beyond 1.2 is larger.
+  EXPECT_FALSE(forward->root_at_first);
+  EXPECT_TRUE(backward->root_at_first);
+}
+
+TEST_F(TwoStrokeCylinder, OverlappingEndsAreRefused) {
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), at(1.0)).error().code, "overlapping_ends");
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), at(1.01)).error().code, "overlapping_ends");
+  // A second stroke whose plane crosses the first cut inside the tube.
+  const auto tilted = [&] {
+    std::vector<Vector3d> loop;
+    for (const auto& p : cross_section(limb_, 1.0)) loop.push_back(Vector3d(p.x(), 1.0 + 0.8 * p.x(), p.z()));
+    return visible_stroke(index_, cam_, loop, 0.05);
+  }();
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), tilted).error().code, "overlapping_ends");
+}
+
+TEST_F(TwoStrokeCylinder, StrokeErrorsHaveStableCodes) {
+  const ScreenStroke off{{3, 3}, {40, 3}, {80, 4}};
+  auto code = [&](const ScreenStroke& a, const ScreenStroke& b) {
+    auto sel = selection::select_two_strokes(index_, cam_, a, b);
+    return sel.ok() ? std::string("ok") : sel.error().code;
+  };
+  EXPECT_EQ(code(off, at(1.5)), "stroke_misses_mesh");
+  EXPECT_EQ(code(at(0.5), off), "stroke_misses_mesh");
+  const auto p = *selection::project_to_pixel(cam_, Vector3d(0, 1, 0.25));
+  EXPECT_EQ(code(at(0.5), {p, p + Eigen::Vector2d(0.2, 0.1)}), "stroke_too_short");
+  EXPECT_EQ(code({}, at(1.5)), "invalid_stroke");
+  EXPECT_EQ(code(at(0.5), {{1, 1}, {std::nan(""), 4}}), "invalid_stroke");
+  selection::TwoStrokeOptions bad;
+  bad.weights["sharpness"] = 1;
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(0.5), at(1.5), bad).error().code, "invalid_weights");
+}
+
+TEST(TwoStroke, StrokesOnSeparateComponentsAreRefused) {
+  // Two cylinders side by side in one mesh.
+  const auto one = selection::make_cylinder(0.25, 2, {5000});
+  std::vector<Vector3d> verts;
+  std::vector<std::vector<int>> faces;
+  for (double dx : {-0.5, 0.5}) {
+    const int base = static_cast<int>(verts.size());
+    for (auto v : one.mesh.vertices()) verts.push_back(selection::position(one.mesh, v) + Vector3d(dx, 0, 0));
+    for (auto f : one.mesh.faces()) {
+      std::vector<int> tri;
+      for (auto v : one.mesh.fv_range(f)) tri.push_back(base + v.idx());
+      faces.push_back(tri);
+    }
+  }
+  auto two = selection::mesh_from_triangles(verts, faces);
+  ASSERT_TRUE(two.ok());
+  auto index = std::move(selection::index_mesh(two->mesh)).value();
+  EXPECT_EQ(index.components, 2);
+  const Camera cam = look_at(Vector3d(0, 1, 0), Vector3d(0, 0, 1), 4);
+  Limb left{"left", {Vector3d(-0.5, 0, 0), Vector3d(-0.5, 2, 0)}, {0.25, 0.25}};
+  Limb right{"right", {Vector3d(0.5, 0, 0), Vector3d(0.5, 2, 0)}, {0.25, 0.25}};
+  auto sel = selection::select_two_strokes(index, cam, cross_stroke(index, cam, left, 0.5),
+                                           cross_stroke(index, cam, right, 1.5));
+  ASSERT_FALSE(sel.ok());
+  EXPECT_EQ(sel.error().code, "strokes_on_separate_components");
 }
 
 }  // namespace

@@ -1,0 +1,228 @@
+#include "deform/session_file.h"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "selection/mesh_index.h"
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// A small creature, a camera on its front leg and two strokes across the leg: the session
+// of the demo, built in code.
+json demo_session() {
+  const auto shape = selection::make_creature({8000});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
+  auto stroke = [&](double s) {
+    json j = json::array();
+    for (const auto& p : cross_stroke(index, cam, leg, s)) j.push_back({p.x(), p.y()});
+    return j;
+  };
+  json camera = {{"eye", {cam.eye.x(), cam.eye.y(), cam.eye.z()}},
+                 {"target", {cam.target.x(), cam.target.y(), cam.target.z()}},
+                 {"up", {0, 1, 0}}, {"fov_y_deg", cam.fov_y_deg}, {"width", cam.width}, {"height", cam.height}};
+  return {{"format", "sketchbone-session/1"},
+          {"mesh", {{"builtin", "creature"}, {"faces", 8000}}},
+          {"camera", camera},
+          {"steps", json::array({{{"select", {{"strokes", {stroke(0.42), stroke(0.74)}}}}},
+                                 {{"save_selection", "leg.obj"}},
+                                 {{"save_mesh", "mesh.off"}}})}};
+}
+
+class SessionFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("sketchbone_session_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  std::pair<int, json> run(const json& session) { return run_text(session.dump()); }
+  std::pair<int, json> run_text(const std::string& text) {
+    const auto path = write("session.json", text);
+    const auto outcome = deform::run_session_file(path, (dir_ / "out").string());
+    std::ifstream in(dir_ / "out" / "report.json");
+    json report = json::parse(in);
+    EXPECT_EQ(report.dump(2) + "\n", outcome.report_json);
+    return {outcome.exit_code, report};
+  }
+  fs::path dir_;
+};
+
+TEST_F(SessionFile, ADemoSessionReportsEveryField) {
+  const auto [code, report] = run(demo_session());
+  ASSERT_EQ(code, 0) << report.dump(2).substr(0, 2000);
+  EXPECT_EQ(report["format"], "sketchbone-report/1");
+  EXPECT_EQ(report["ok"], true);
+  EXPECT_FALSE(report.contains("error"));
+  EXPECT_GT(report["mesh"]["vertices"].get<int>(), 0);
+  EXPECT_GT(report["mesh"]["faces"].get<int>(), 0);
+  ASSERT_EQ(report["steps"].size(), 3u);
+  for (const auto& s : report["steps"]) {
+    EXPECT_TRUE(s["ok"].get<bool>());
+    EXPECT_GE(s["time_ms"].get<double>(), 0);
+    EXPECT_TRUE(s.contains("kind"));
+  }
+  const json& sel = report["steps"][0]["selection"];
+  for (const char* key : {"mode", "method", "surface_strokes", "geodesic", "planes", "cuts", "skeleton",
+                          "joints", "roi_vertices", "interpretations", "timings_ms"})
+    EXPECT_TRUE(sel.contains(key)) << key;
+  EXPECT_EQ(sel["mode"], "two_strokes");
+  EXPECT_EQ(sel["surface_strokes"].size(), 2u);
+  EXPECT_GT(sel["geodesic"]["length"].get<double>(), 0);
+  EXPECT_EQ(sel["planes"].size(), sel["cuts"].size());
+  EXPECT_EQ(sel["skeleton"].size(), sel["cuts"].size());
+  for (const char* key : {"centroid", "circumference", "area", "form_factor", "closed", "polygon"})
+    EXPECT_TRUE(sel["cuts"][0].contains(key)) << key;
+  EXPECT_TRUE(sel["planes"][0].contains("point") && sel["planes"][0].contains("normal"));
+  EXPECT_GE(sel["joints"].size(), 2u);
+  EXPECT_GE(sel["interpretations"].get<int>(), 1);
+  for (const char* stage : {"projection", "end_planes", "roi", "geodesic", "cuts", "optimisation", "total"})
+    EXPECT_TRUE(sel["timings_ms"].contains(stage)) << stage;
+  const auto roi = sel["roi_vertices"].get<std::vector<int>>();
+  EXPECT_FALSE(roi.empty());
+  EXPECT_TRUE(std::is_sorted(roi.begin(), roi.end()));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "leg.obj"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "leg.ply"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "mesh.off"));
+  // The PLY holds the whole mesh with the ROI coloured; the OBJ one polyline per cut.
+  auto ply = selection::load_mesh((dir_ / "out" / "leg.ply").string());
+  ASSERT_TRUE(ply.ok());
+  EXPECT_EQ(ply->mesh.n_vertices(), report["mesh"]["vertices"].get<std::size_t>());
+  std::ifstream obj(dir_ / "out" / "leg.obj");
+  std::string line;
+  std::size_t polylines = 0;
+  while (std::getline(obj, line)) polylines += line.rfind("l ", 0) == 0;
+  EXPECT_EQ(polylines, sel["cuts"].size() + 1 /*skeleton*/ + 1 /*geodesic*/ + 2 /*strokes*/);
+}
+
+TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
+  auto code_of = [&](const std::string& text) {
+    const auto [code, report] = run_text(text);
+    EXPECT_EQ(report["ok"], false);
+    EXPECT_EQ(report["error"]["step"], -1);
+    return std::make_pair(code, report["error"]["code"].get<std::string>());
+  };
+  EXPECT_EQ(code_of("{ not json"), std::make_pair(1, std::string("malformed_session")));
+  EXPECT_EQ(code_of("[]"), std::make_pair(1, std::string("malformed_session")));
+  json s = demo_session();
+  s["format"] = "sketchbone-session/9";
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
+  s["steps"].push_back({{"fly", {}}});
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
+  s["steps"].push_back({{"undo", {}}, {"redo", {}}});
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
+  s["camera"]["eye"] = s["camera"]["target"];
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
+  s["steps"][0]["select"]["strokes"][0][3] = {"a", 2};
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
+  s["steps"][0]["select"]["weights"] = {{"colour", 1}};
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
+  s.erase("mesh");
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  // A session file that cannot be read at all.
+  const auto outcome = deform::run_session_file((dir_ / "absent.json").string(), (dir_ / "out").string());
+  EXPECT_EQ(outcome.exit_code, 1);
+  EXPECT_NE(outcome.report_json.find("unreadable_session"), std::string::npos);
+}
+
+TEST_F(SessionFile, AFailedStepStopsTheRunAndWritesNothingAfterIt) {
+  json s = demo_session();
+  s["steps"][0]["select"]["strokes"][1] = {{3, 3}, {50, 3}, {90, 4}};  // off the mesh
+  const auto [code, report] = run(s);
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(report["ok"], false);
+  EXPECT_EQ(report["error"]["step"], 0);
+  EXPECT_EQ(report["error"]["code"], "stroke_misses_mesh");
+  ASSERT_EQ(report["steps"].size(), 1u);
+  EXPECT_EQ(report["steps"][0]["ok"], false);
+  EXPECT_EQ(report["steps"][0]["error"]["code"], "stroke_misses_mesh");
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "leg.obj"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "mesh.off"));
+}
+
+TEST_F(SessionFile, StepErrorsHaveStableCodes) {
+  auto error_of = [&](json steps) {
+    json s = demo_session();
+    json select = s["steps"][0];
+    for (auto& step : steps)
+      if (step == "SELECT") step = select;
+    s["steps"] = steps;
+    const auto [code, report] = run(s);
+    EXPECT_EQ(code, report["ok"].get<bool>() ? 0 : 2);
+    return report["ok"].get<bool>() ? std::string("ok") : report["error"]["code"].get<std::string>();
+  };
+  EXPECT_EQ(error_of({{{"save_selection", "x.obj"}}}), "no_selection");
+  EXPECT_EQ(error_of({{{"undo", json::object()}}}), "nothing_to_undo");
+  EXPECT_EQ(error_of({{{"redo", json::object()}}}), "nothing_to_redo");
+  EXPECT_EQ(error_of({"SELECT", {{"undo", json::object()}}, {{"save_selection", "x.obj"}}}), "no_selection");
+  EXPECT_EQ(error_of({"SELECT", {{"undo", json::object()}}, {{"redo", json::object()}}, {{"save_selection", "x.obj"}}}), "ok");
+  EXPECT_EQ(error_of({"SELECT", {{"interpretation", 0}}}), "ok");
+  EXPECT_EQ(error_of({"SELECT", {{"interpretation", 5}}}), "no_such_interpretation");
+  EXPECT_EQ(error_of({{{"interpretation", 0}}}), "no_selection");
+  EXPECT_EQ(error_of({{{"save_mesh", "../escape.obj"}}}), "invalid_path");
+  EXPECT_EQ(error_of({{{"save_mesh", "/tmp/abs.obj"}}}), "invalid_path");
+  EXPECT_EQ(error_of({{{"save_mesh", "mesh.xyz"}}}), "unsupported_format");
+  EXPECT_EQ(error_of({{{"deform", {{"target", json::array()}}}}}), "unsupported_step");
+  json one = demo_session()["steps"][0];
+  one["select"]["strokes"].erase(1);
+  EXPECT_EQ(error_of({one}), "one_stroke_unavailable");
+  json axis = demo_session()["steps"][0];
+  axis["select"]["end_planes"] = "axis";
+  EXPECT_EQ(error_of({axis}), "ok");
+  axis["select"]["end_planes"] = "guess";
+  EXPECT_EQ(error_of({axis}), "invalid_step");
+}
+
+TEST_F(SessionFile, InputsAreNeverOverwritten) {
+  // A mesh file in the output folder itself, saved onto by name.
+  fs::create_directories(dir_ / "out");
+  const auto shape = selection::make_cylinder(0.25, 2, {500});
+  ASSERT_TRUE(selection::save_mesh(shape.mesh, (dir_ / "out" / "input.obj").string()).ok());
+  std::ifstream before_in(dir_ / "out" / "input.obj");
+  std::stringstream before;
+  before << before_in.rdbuf();
+  json s = demo_session();
+  s["mesh"] = "out/input.obj";
+  s["steps"] = {{{"save_mesh", "input.obj"}}};
+  const auto [code, report] = run(s);
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(report["error"]["code"], "would_overwrite_input");
+  std::ifstream after_in(dir_ / "out" / "input.obj");
+  std::stringstream after;
+  after << after_in.rdbuf();
+  EXPECT_EQ(before.str(), after.str());
+}
+
+TEST_F(SessionFile, AnUnreadableMeshExitsTwo) {
+  json s = demo_session();
+  s["mesh"] = "no_such_mesh.obj";
+  const auto [code, report] = run(s);
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(report["error"]["code"], "unreadable_mesh");
+  EXPECT_EQ(report["error"]["step"], -1);
+  s["mesh"] = {{"builtin", "dragon"}};
+  EXPECT_EQ(run(s).second["error"]["code"], "unknown_builtin");
+}
+
+}  // namespace
+}  // namespace sketchbone::testing

@@ -1,0 +1,147 @@
+// Replays every session in examples/ with the real `sketchbone` program and checks what a
+// person checked by looking at the saved selections: the skeleton stays inside the limb,
+// the ROI holds the limb and nothing of the body, and lies between the end planes.
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "selection/mesh_index.h"
+#include "selection/shapes.h"
+#include "selection/two_stroke.h"
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+Vector3d vec(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+// Inside a closed mesh: an odd number of crossings along a ray.
+bool inside(const selection::MeshIndex& index, const Vector3d& p) {
+  int crossings = 0;
+  const selection::Ray ray{p, Vector3d(0.5773, 0.5774, 0.5775).normalized()};
+  double t = 0;
+  for (int guard = 0; guard < 1000; ++guard) {
+    auto hit = index.caster.intersect(ray, t);
+    if (!hit) break;
+    ++crossings;
+    t = hit->distance + 1e-7;
+  }
+  return crossings % 2 == 1;
+}
+
+struct Expected {
+  std::size_t roi_min, roi_max;  // what was seen when the result was checked by eye, +-5%
+};
+
+// ROI sizes seen when the saved selections were looked at (see the README's pictures).
+const std::map<std::string, Expected> kSeen = {
+    {"creature_front_leg", {276, 305}}, {"dino_leg", {104, 115}}, {"dino_tail", {69, 77}},
+    {"hand_finger", {383, 424}},
+    {"human_arm", {319, 353}},
+};
+
+class Example : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Example, ReplaysAndSelectsTheLimb) {
+  const std::string name = GetParam();
+  const fs::path session_path = fs::path(SKETCHBONE_EXAMPLES_DIR) / (name + ".json");
+  std::ifstream in(session_path);
+  const json session = json::parse(in);
+  const bool shared = session["mesh"].is_string();
+  if (shared && shared_data_dir().empty())
+    GTEST_SKIP() << name << " reads ../shared/data, which is absent";
+  const fs::path out = fs::temp_directory_path() / ("sketchbone_example_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(out);
+  const std::string cmd = std::string(SKETCHBONE_BINARY) + " run '" + session_path.string() + "' --out '" +
+                          out.string() + "' --quiet";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream rin(out / "report.json");
+  const json report = json::parse(rin);
+  ASSERT_TRUE(report["ok"].get<bool>()) << report.dump(2).substr(0, 1000);
+
+  // The mesh, to check the result against.
+  selection::Mesh mesh;
+  if (shared) {
+    auto loaded = selection::load_mesh((session_path.parent_path() / session["mesh"].get<std::string>()).string());
+    ASSERT_TRUE(loaded.ok());
+    mesh = std::move(loaded->mesh);
+  } else {
+    auto shape = selection::make_builtin(session["mesh"]["builtin"], {session["mesh"].value("faces", 20000)});
+    ASSERT_TRUE(shape.ok());
+    mesh = std::move(shape->mesh);
+  }
+  auto index = std::move(selection::index_mesh(mesh)).value();
+  for (const auto& step : report["steps"]) {
+    if (!step.contains("selection")) continue;
+    const json& sel = step["selection"];
+    const auto roi = sel["roi_vertices"].get<std::vector<int>>();
+    if (kSeen.count(name)) {
+      EXPECT_GE(roi.size(), kSeen.at(name).roi_min) << name;
+      EXPECT_LE(roi.size(), kSeen.at(name).roi_max) << name;
+    }
+    // The skeleton is inside the mesh and inside its own cut.
+    std::vector<Vector3d> skeleton;
+    for (const auto& p : sel["skeleton"]) skeleton.push_back(vec(p));
+    double max_radius = 0;
+    for (std::size_t i = 0; i < skeleton.size(); ++i) {
+      EXPECT_TRUE(inside(index, skeleton[i])) << name << ": skeleton point " << i << " is outside the mesh";
+      const json& cut = sel["cuts"][i];
+      for (const auto& p : cut["polygon"]) max_radius = std::max(max_radius, (vec(p) - skeleton[i]).norm());
+    }
+    // The ROI lies between the end planes and near the skeleton: nothing of the body.
+    const selection::Plane first{vec(sel["planes"].front()["point"]), vec(sel["planes"].front()["normal"])};
+    const selection::Plane last{vec(sel["planes"].back()["point"]), vec(sel["planes"].back()["normal"])};
+    const double tol = 1e-9;
+    std::size_t outside_planes = 0, far = 0;
+    for (int v : roi) {
+      const Vector3d p = selection::position(mesh, selection::VertexHandle(v));
+      outside_planes += first.signed_distance(p) < -tol || last.signed_distance(p) > tol;
+      double d = 1e300;
+      for (const auto& s : skeleton) d = std::min(d, (p - s).norm());
+      far += d > 1.2 * max_radius;
+    }
+    EXPECT_EQ(outside_planes, 0u) << name;
+    EXPECT_EQ(far, 0u) << name;
+    // Saved files are complete.
+    for (const auto& s : session["steps"]) {
+      if (s.contains("save_selection")) {
+        const fs::path obj = out / s["save_selection"].get<std::string>();
+        EXPECT_TRUE(fs::exists(obj));
+        EXPECT_TRUE(fs::exists(fs::path(obj).replace_extension(".ply")));
+      }
+    }
+  }
+  fs::remove_all(out);
+}
+
+std::vector<std::string> example_names() {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(SKETCHBONE_EXAMPLES_DIR))
+    if (e.path().extension() == ".json") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, Example, ::testing::ValuesIn(example_names()),
+                         [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param; });
+
+TEST(Program, ExitCodesFollowTheFormat) {
+  const fs::path dir = fs::temp_directory_path() / ("sketchbone_cli_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string bin = SKETCHBONE_BINARY;
+  EXPECT_EQ(WEXITSTATUS(std::system((bin + " run >/dev/null 2>&1").c_str())), 1);  // arguments
+  EXPECT_EQ(WEXITSTATUS(std::system((bin + " run " + dir.string() + "/none.json --out " + dir.string() + "/o -q").c_str())), 1);
+  EXPECT_TRUE(fs::exists(dir / "o" / "report.json"));
+  std::ofstream(dir / "bad.json") << R"({"format": "sketchbone-session/1", "mesh": "nope.obj",
+    "camera": {"eye": [0,0,5], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40, "width": 64, "height": 64},
+    "steps": []})";
+  EXPECT_EQ(WEXITSTATUS(std::system((bin + " run " + dir.string() + "/bad.json --out " + dir.string() + "/o2 -q").c_str())), 2);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sketchbone::testing
