@@ -23,7 +23,8 @@ find_package(Ceres 2.1 REQUIRED CONFIG)
 
 set(SKETCHBONE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(SKETCHBONE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1: AddressSanitizer's advice, and an order of magnitude faster than -O0 here.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

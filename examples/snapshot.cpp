@@ -2,7 +2,7 @@
 // strokes red, cuts green, skeleton blue, ROI tinted), into a PNG, with a small software
 // z-buffer renderer. A tool for looking at results without a display.
 //
-//   snapshot SESSION.json OUT_DIR/report.json OUT.png [--from x y z] [--fit]
+//   snapshot SESSION.json OUT_DIR/report.json OUT.png [--from x y z] [--fit] [--size W H]
 //
 // The mesh and the camera are the session's; --from views from another direction (the
 // camera's target kept; --fit frames the ROI instead).
@@ -122,12 +122,14 @@ int main(int argc, char** argv) {
   std::vector<double> from;
   bool fit = false;
   int select_step = -1;
+  std::vector<int> size;
   app.add_option("session", session_path)->required();
   app.add_option("report", report_path)->required();
   app.add_option("png", png_path)->required();
   app.add_option("--from", from, "view direction from the target (x y z)")->expected(3);
   app.add_flag("--fit", fit, "frame the region of interest");
   app.add_option("--step", select_step, "which select step's result to draw (default: the last)");
+  app.add_option("--size", size, "picture size in pixels (default: the camera's)")->expected(2);
   CLI11_PARSE(app, argc, argv);
 
   std::ifstream sin(session_path), rin(report_path);
@@ -181,6 +183,10 @@ int main(int argc, char** argv) {
     const Vector3d dir = Vector3d(from[0], from[1], from[2]).normalized();
     cam.eye = cam.target + dist * dir;
     if (std::abs(dir.dot(cam.up.normalized())) > 0.99) cam.up = Vector3d::UnitZ();
+  }
+  if (size.size() == 2) {
+    cam.width = size[0];
+    cam.height = size[1];
   }
   Image img(cam.width, cam.height);
   draw_mesh(img, cam, mesh, colors);

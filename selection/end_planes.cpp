@@ -55,14 +55,62 @@ const SurfacePoint& anchor_for(const SurfaceStroke& stroke, const Plane& plane) 
 
 }  // namespace
 
+namespace {
+
+// True when the plane is the viewing plane of a straight screen stroke: it contains the
+// eye (perspective) or the view direction (orthographic).
+bool is_view_plane(const Plane& plane, const Camera& camera, double sine) {
+  if (camera.orthographic()) {
+    return std::abs(plane.normal.dot(camera_frame(camera).forward)) < sine;
+  }
+  const double dist = (camera.eye - plane.point).norm();
+  return dist > 0 && std::abs(plane.signed_distance(camera.eye)) < sine * dist;
+}
+
+// §5.3's "minor adjustments to the first component's direction": a few steps of the
+// natural rotation (the turn after which the plane contains the surface normals along its
+// cut) about both in-plane axes, the axis itself kept within max_axis_tilt_deg of the
+// stroke's main direction. On a tube the natural rotation equals the tilt, so this
+// converges to the cross-section in a step or two; it is zero on a cone's cross-section.
+void refine_naturally(const Mesh& mesh, const SurfaceStroke& stroke, const EndPlaneOptions& options,
+                      const Vector3d& stroke_axis, EndPlane& e) {
+  const double max_tilt = options.max_axis_tilt_deg * std::numbers::pi / 180;
+  for (int it = 0; it < options.refine_iterations; ++it) {
+    Vector3d u = stroke_axis - stroke_axis.dot(e.plane.normal) * e.plane.normal;
+    if (u.norm() < 1e-9) return;
+    u.normalize();
+    const Vector3d v = e.plane.normal.cross(u);
+    Vector3d n = e.plane.normal;
+    for (const Vector3d& a : {u, v}) {
+      const double delta = natural_rotation(Plane{e.plane.point, n}, e.cut, a);
+      n = (std::cos(delta) * n + std::sin(delta) * a.cross(n)).normalized();
+    }
+    // The stroke's main direction must stay (nearly) in the plane.
+    if (std::abs(n.dot(stroke_axis)) > std::sin(max_tilt)) return;
+    const Plane plane{e.plane.point, n};
+    const SurfacePoint& anchor = anchor_for(stroke, plane);
+    auto cut = cut_mesh(mesh, plane, anchor.face, anchor.point, options.cut);
+    if (!cut.ok() || !cut->closed) return;
+    const double moved = std::acos(std::clamp(n.dot(e.plane.normal), -1.0, 1.0));
+    e.plane = plane;
+    e.anchor = anchor;
+    e.cut = std::move(cut).value();
+    if (moved < 1e-4) return;
+  }
+}
+
+}  // namespace
+
 Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& stroke,
-                                       const EndPlaneOptions& options) {
+                                       const EndPlaneOptions& options, const Camera* camera) {
   if (stroke.points.size() < 3)
     return make_error("stroke_too_short", "an end stroke needs at least three points on the surface");
   const Pca pca = principal_components(stroke);
   EndPlane out;
   const bool planar = pca.values[0] > 0 && pca.values[1] / pca.values[0] >= options.min_planarity;
-  if (options.method == EndPlaneMethod::kRegression && planar) {
+  const bool view_plane =
+      camera && is_view_plane(Plane{pca.centroid, pca.axes[2].normalized()}, *camera, options.view_plane_sine);
+  if (options.method == EndPlaneMethod::kRegression && planar && !view_plane) {
     out.plane = Plane{pca.centroid, pca.axes[2].normalized()};
     out.anchor = anchor_for(stroke, out.plane);
     auto cut = cut_mesh(mesh, out.plane, out.anchor.face, out.anchor.point, options.cut);
@@ -119,6 +167,7 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
   out.plane = tries[best].plane;
   out.anchor = tries[best].anchor;
   out.cut = std::move(tries[best].cut);
+  refine_naturally(mesh, stroke, options, axis, out);
   return out;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // End planes from end strokes (seed §5.1, §5.3).
 
+#include "selection/camera.h"
 #include "selection/plane_dp.h"
 #include "selection/surface_stroke.h"
 
@@ -16,8 +17,15 @@ struct EndPlaneOptions {
   EndPlaneMethod method = EndPlaneMethod::kRegression;
   double axis_range_deg = 80;      // rotations tried about the axis: -range..range
   double axis_step_deg = 2;
+  double max_axis_tilt_deg = 15;   // the axis may turn this far from the stroke's main
+                                   // direction in the natural refinement (§5.3)
+  int refine_iterations = 4;       // natural refinement steps of the axis method
   double min_planarity = 0.01;     // regression needs lambda2 / lambda1 above this (a bent
                                    // stroke); a straight stroke falls back to the axis method
+  double view_plane_sine = 0.05;   // a regression plane that (nearly) contains the eye, or
+                                   // the view direction of an orthographic camera, is just
+                                   // the viewing plane of a straight screen stroke: it says
+                                   // nothing about depth, so the axis method is used
   CutOptions cut;
 };
 
@@ -25,12 +33,15 @@ struct EndPlane {
   Plane plane;
   SurfacePoint anchor;   // the stroke point the cut goes through
   Cut cut;
-  bool fell_back = false;  // regression was impossible (straight stroke): axis used
+  bool fell_back = false;  // regression was uninformative (a straight stroke in 3D, or a
+                           // straight screen stroke): the axis method was used
 };
 
-/// The end plane of one stroke and its cut through the stroke.
+/// The end plane of one stroke and its cut through the stroke; the camera it was drawn
+/// through, when given, lets a viewing plane be recognised.
 /// @return the plane, or Error{stroke_too_short | no_cut}
 Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& stroke,
-                                       const EndPlaneOptions& options = {});
+                                       const EndPlaneOptions& options = {},
+                                       const Camera* camera = nullptr);
 
 }  // namespace sketchbone::selection

@@ -83,13 +83,14 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camer
   if (!b.ok()) return make_error(b.error().code, "second stroke: " + b.error().message);
   const double projection_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  auto sel = select_two_strokes(index, *a, *b, options);
+  auto sel = select_two_strokes(index, *a, *b, options, &camera);
   if (sel.ok()) sel->timings_ms.insert(sel->timings_ms.begin(), {"projection", projection_ms});
   return sel;
 }
 
 Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke& first,
-                                     const SurfaceStroke& last, const TwoStrokeOptions& options) {
+                                     const SurfaceStroke& last, const TwoStrokeOptions& options,
+                                     const Camera* camera) {
   const Mesh& mesh = *index.mesh;
   Selection sel;
   sel.mode = "two_strokes";
@@ -109,14 +110,15 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
   }
 
   // End planes and their cuts (§5.1 / §5.3).
-  auto end_a = end_plane_from_stroke(mesh, first, options.end_planes);
+  auto end_a = end_plane_from_stroke(mesh, first, options.end_planes, camera);
   if (!end_a.ok()) return make_error(end_a.error().code, "first stroke: " + end_a.error().message);
-  auto end_b = end_plane_from_stroke(mesh, last, options.end_planes);
+  auto end_b = end_plane_from_stroke(mesh, last, options.end_planes, camera);
   if (!end_b.ok()) return make_error(end_b.error().code, "second stroke: " + end_b.error().message);
   for (const auto* e : {&*end_a, &*end_b})
     if (e->fell_back)
-      sel.warnings.push_back("an end stroke is straight in 3D, so its plane was found as a "
-                             "rotation about the stroke (axis method)");
+      sel.warnings.push_back("an end stroke's regression plane said nothing about depth (a "
+                             "straight stroke), so its plane was found as a rotation about the "
+                             "stroke (axis method)");
   clock.lap("end_planes");
   const double overlap_scale = 0.05 * std::min(end_a->cut.circumference, end_b->cut.circumference);
   if (cuts_cross(end_a->plane, end_a->cut, end_b->plane, end_b->cut) ||

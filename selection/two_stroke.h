@@ -35,9 +35,10 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camer
                                      const ScreenStroke& first, const ScreenStroke& last,
                                      const TwoStrokeOptions& options = {});
 
-/// The same from strokes already on the surface.
+/// The same from strokes already on the surface (drawn through camera, when given).
 Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke& first,
-                                     const SurfaceStroke& last, const TwoStrokeOptions& options = {});
+                                     const SurfaceStroke& last, const TwoStrokeOptions& options = {},
+                                     const Camera* camera = nullptr);
 
 /// True when the two cut polygons pass through each other.
 bool cuts_cross(const Plane& pa, const Cut& a, const Plane& pb, const Cut& b);

@@ -217,6 +217,48 @@ TEST_F(TwoStrokeCylinder, StrokeErrorsHaveStableCodes) {
   EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(0.5), at(1.5), bad).error().code, "invalid_weights");
 }
 
+// The stroke a person most often draws across a limb: a straight line on the screen, a
+// little past both silhouettes. Its surface points lie in the plane through the eye, so
+// its regression plane is the viewing plane; the end plane must still be the limb's
+// cross-section.
+ScreenStroke straight_screen_stroke(const Camera& cam, const Limb& limb, double s) {
+  const Vector3d c = limb.point_at(s), t = limb.tangent_at(s);
+  const Vector3d view = (c - cam.eye).normalized();
+  const Vector3d across = t.cross(view).normalized();
+  const Eigen::Vector2d a = *selection::project_to_pixel(cam, c - 1.6 * limb.radius_at(s) * across);
+  const Eigen::Vector2d b = *selection::project_to_pixel(cam, c + 1.6 * limb.radius_at(s) * across);
+  ScreenStroke stroke;
+  for (int k = 0; k <= 40; ++k) stroke.push_back(a + (b - a) * (k / 40.0));
+  return stroke;
+}
+
+TEST(TwoStroke, StraightScreenStrokesGiveCrossSections) {
+  struct Straight {
+    std::string name;
+    Shape shape;
+    std::string limb;
+    double s0, s1;
+  };
+  std::vector<Straight> cases;
+  cases.push_back({"cylinder", selection::make_cylinder(0.25, 2, {20000}), "axis", 0.5, 1.5});
+  cases.push_back({"cone", selection::make_cone(0.5, 1.5, {30000}), "axis", 0.3, 0.95});
+  cases.push_back({"creature", selection::make_creature({40000}), "front_left_leg", 0.42, 0.74});
+  for (const auto& c : cases) {
+    auto index = std::move(selection::index_mesh(c.shape.mesh)).value();
+    const Limb& limb = *c.shape.limb(c.limb);
+    for (double elevation : {0.0, 0.35, 0.7}) {
+      const Camera cam = look_at(limb.point_at(0.5 * (c.s0 + c.s1)), Vector3d(0.25, elevation, 1), 3.5);
+      auto sel = selection::select_two_strokes(index, cam, straight_screen_stroke(cam, limb, c.s0),
+                                               straight_screen_stroke(cam, limb, c.s1));
+      ASSERT_TRUE(sel.ok()) << c.name << " " << elevation << ": " << sel.error().message;
+      const Measured m = measure(*sel, limb, c.s0, c.s1);
+      EXPECT_LT(m.first_deg, kNormalToleranceDeg) << c.name << " at elevation " << elevation;
+      EXPECT_LT(m.last_deg, kNormalToleranceDeg) << c.name << " at elevation " << elevation;
+      EXPECT_LT(m.median_error, kSkeletonTolerance) << c.name << " at elevation " << elevation;
+    }
+  }
+}
+
 TEST(TwoStroke, StrokesOnSeparateComponentsAreRefused) {
   // Two cylinders side by side in one mesh.
   const auto one = selection::make_cylinder(0.25, 2, {5000});
