@@ -12,27 +12,36 @@ using Eigen::Vector3d;
 
 namespace {
 
-// Resample evenly by screen arc length, `spacing` pixels apart (ends kept), so that the
-// filter below works in pixels whatever the input's sampling.
+// `count` points evenly spaced by arc length along a polyline of 2D or 3D points, ends kept.
+template <class Point>
+std::vector<Point> resample_evenly(const std::vector<Point>& points, int count) {
+  std::vector<Point> out;
+  if (points.empty() || count <= 0) return out;
+  double total = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) total += (points[i] - points[i - 1]).norm();
+  if (points.size() == 1 || count == 1 || total <= 0) return std::vector<Point>(std::max(count, 1), points[0]);
+  std::size_t seg = 1;
+  double acc = 0;  // arc length at points[seg - 1]
+  for (int k = 0; k < count; ++k) {
+    const double s = total * k / (count - 1);
+    while (seg + 1 < points.size() && acc + (points[seg] - points[seg - 1]).norm() < s) {
+      acc += (points[seg] - points[seg - 1]).norm();
+      ++seg;
+    }
+    const double len = (points[seg] - points[seg - 1]).norm();
+    const double t = len > 0 ? std::clamp((s - acc) / len, 0.0, 1.0) : 0.0;
+    out.push_back(points[seg - 1] + t * (points[seg] - points[seg - 1]));
+  }
+  return out;
+}
+
+// The screen stroke resampled `spacing` pixels apart, so that the filter below works in
+// pixels whatever the input's sampling.
 ScreenStroke resample_screen(const ScreenStroke& in, double spacing) {
   double total = 0;
   for (std::size_t i = 1; i < in.size(); ++i) total += (in[i] - in[i - 1]).norm();
   if (in.size() < 2 || total <= 0) return ScreenStroke(in.begin(), in.begin() + 1);
-  const int count = std::max(2, static_cast<int>(std::ceil(total / spacing)) + 1);
-  ScreenStroke out;
-  std::size_t seg = 1;
-  double acc = 0;
-  for (int k = 0; k < count; ++k) {
-    const double s = total * k / (count - 1);
-    while (seg + 1 < in.size() && acc + (in[seg] - in[seg - 1]).norm() < s) {
-      acc += (in[seg] - in[seg - 1]).norm();
-      ++seg;
-    }
-    const double len = (in[seg] - in[seg - 1]).norm();
-    const double t = len > 0 ? std::clamp((s - acc) / len, 0.0, 1.0) : 0.0;
-    out.push_back(in[seg - 1] + t * (in[seg] - in[seg - 1]));
-  }
-  return out;
+  return resample_evenly(in, std::max(2, static_cast<int>(std::ceil(total / spacing)) + 1));
 }
 
 // Gaussian smoothing along the (evenly densified) stroke; the ends are kept in place.
@@ -76,23 +85,7 @@ double polyline_length(const std::vector<Vector3d>& points) {
 }
 
 std::vector<Vector3d> resample_polyline(const std::vector<Vector3d>& points, int count) {
-  std::vector<Vector3d> out;
-  if (points.empty() || count <= 0) return out;
-  if (points.size() == 1 || count == 1) return std::vector<Vector3d>(std::max(count, 1), points[0]);
-  const double total = polyline_length(points);
-  std::size_t seg = 1;
-  double acc = 0;  // arc length at points[seg - 1]
-  for (int k = 0; k < count; ++k) {
-    const double s = total * k / (count - 1);
-    while (seg + 1 < points.size() && acc + (points[seg] - points[seg - 1]).norm() < s) {
-      acc += (points[seg] - points[seg - 1]).norm();
-      ++seg;
-    }
-    const double len = (points[seg] - points[seg - 1]).norm();
-    const double t = len > 0 ? std::clamp((s - acc) / len, 0.0, 1.0) : 0.0;
-    out.push_back(points[seg - 1] + t * (points[seg] - points[seg - 1]));
-  }
-  return out;
+  return resample_evenly(points, count);
 }
 
 Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camera,

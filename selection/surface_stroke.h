@@ -33,8 +33,7 @@ struct SurfaceStroke {
 Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camera,
                                      const ScreenStroke& pixels, const StrokeOptions& options = {});
 
-/// Resamples a polyline of surface points evenly (by arc length) into `count` points,
-/// keeping faces by locating each new point on the segment's nearer end face.
+/// Resamples a polyline evenly (by arc length) into `count` points, ends kept.
 std::vector<Eigen::Vector3d> resample_polyline(const std::vector<Eigen::Vector3d>& points,
                                                int count);
 

@@ -38,18 +38,7 @@ json demo_session() {
 
 class SessionFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("sketchbone_session_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
-  }
+  std::string write(const std::string& name, const std::string& text) { return tmp_.write(name, text); }
   std::pair<int, json> run(const json& session) { return run_text(session.dump()); }
   std::pair<int, json> run_text(const std::string& text) {
     const auto path = write("session.json", text);
@@ -59,7 +48,8 @@ class SessionFile : public ::testing::Test {
     EXPECT_EQ(report.dump(2) + "\n", outcome.report_json);
     return {outcome.exit_code, report};
   }
-  fs::path dir_;
+  TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 TEST_F(SessionFile, ADemoSessionReportsEveryField) {

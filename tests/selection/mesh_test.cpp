@@ -13,19 +13,9 @@ using selection::load_mesh;
 
 class MeshFiles : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("sketchbone_mesh_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  fs::path dir_;
+  std::string write(const std::string& name, const std::string& text) { return tmp_.write(name, text); }
+  TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 // A tetrahedron; vertex 0 is written first so vertex order can be checked.
