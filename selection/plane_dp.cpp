@@ -134,6 +134,8 @@ Candidate make_candidate(const Anchor& anchor, double alpha, double beta, const 
   c.alpha = alpha;
   c.beta = beta;
   c.plane = plane;
+  c.anchor_face = anchor.surface.face;
+  c.anchor_point = anchor.surface.point;
   c.cut = std::move(cut);
   c.natural = natural_rotation(c.plane, c.cut, anchor.binormal);
   const std::size_t n = c.cut.polygon.size();
@@ -153,9 +155,21 @@ std::vector<Candidate> candidates_at(const Mesh& mesh, const Anchor& anchor,
     const Plane plane{anchor.surface.point, plane_normal(anchor, alpha, beta)};
     auto cut = cut_mesh(mesh, plane, anchor.surface.face, anchor.surface.point, options.cut);
     if (!cut.ok()) continue;
-    out.push_back(make_candidate(anchor, alpha, beta, plane, std::move(cut).value(), options.samples));
+    Candidate c = make_candidate(anchor, alpha, beta, plane, std::move(cut).value(), options.samples);
+    if (!options.keep_polygons) {
+      // Descriptors, natural rotation and samples are all the criteria need.
+      for (auto* v : {&c.cut.polygon, &c.cut.point_normals, &c.cut.segment_normals}) std::vector<Eigen::Vector3d>().swap(*v);
+      std::vector<HalfedgeHandle>().swap(c.cut.crossed);
+      std::vector<double>().swap(c.cut.segment_lengths);
+    }
+    out.push_back(std::move(c));
   }
   return out;
+}
+
+Result<Cut> recut_candidate(const Mesh& mesh, const Candidate& candidate, const CutOptions& options) {
+  if (!candidate.cut.polygon.empty()) return candidate.cut;
+  return cut_mesh(mesh, candidate.plane, candidate.anchor_face, candidate.anchor_point, options);
 }
 
 DpResult least_cost_path(const std::vector<std::vector<Candidate>>& layers, const Weights& weights) {

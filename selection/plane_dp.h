@@ -19,7 +19,10 @@ namespace sketchbone::selection {
 struct Candidate {
   double alpha = 0, beta = 0;   // radians (seed §4); ends given from outside have 0, 0
   Plane plane;                  // normal points along the stroke
-  Cut cut;
+  FaceHandle anchor_face;       // the cut goes through the anchor in this face
+  Eigen::Vector3d anchor_point = Eigen::Vector3d::Zero();
+  Cut cut;                      // descriptors always; the polygon only if kept (see
+                                // CandidateOptions::keep_polygons and recut_candidate)
   double natural = 0;           // signed "natural" rotation about the tilt axis (radians)
   std::vector<Eigen::Vector3d> samples;  // a few evenly spaced points of the cut polygon
 };
@@ -63,6 +66,8 @@ struct CandidateOptions {
   double alpha_deg = 90;       // alpha is fixed: perpendicular to the stroke (seed §4.5)
   CutOptions cut;              // limits and region for the candidate cuts
   int samples = 16;            // points per cut kept for the intersection criterion
+  bool keep_polygons = false;  // keep every candidate's polygon (memory grows with k n
+                               // times the cut length); otherwise only descriptors
 };
 
 /// The signed natural rotation of a plane about `axis` (in the plane): the length-weighted
@@ -76,6 +81,10 @@ Candidate make_candidate(const Anchor& anchor, double alpha, double beta, const 
 /// Candidates at one anchor: every beta whose cut exists within the limits.
 std::vector<Candidate> candidates_at(const Mesh& mesh, const Anchor& anchor,
                                      const CandidateOptions& options);
+
+/// The candidate's full cut again (the walk is deterministic), for a candidate whose
+/// polygon was not kept.
+Result<Cut> recut_candidate(const Mesh& mesh, const Candidate& candidate, const CutOptions& options);
 
 struct DpResult {
   std::vector<int> choice;                 // per layer: index of the chosen candidate

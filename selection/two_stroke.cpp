@@ -181,9 +181,11 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
 
   for (std::size_t i = 0; i < layers.size(); ++i) {
     const Candidate& c = layers[i][dp.choice[i]];
+    auto cut = recut_candidate(mesh, c, cand.cut);
+    assert(cut.ok() && "a candidate's cut can be walked again");
     sel.planes.push_back(c.plane);
-    sel.cuts.push_back(c.cut);
-    sel.skeleton.push_back(c.cut.centroid);
+    sel.skeleton.push_back(cut->centroid);
+    sel.cuts.push_back(std::move(cut).value());
   }
   sel.cost = dp.cost;
   sel.cost_by_criterion = dp.cost_by_criterion;

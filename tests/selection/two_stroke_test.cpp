@@ -92,7 +92,14 @@ TEST_P(TwoStrokeOnShapes, SkeletonPlanesAndRoiMatchTheTruth) {
     auto sel = selection::select_two_strokes(*index, cam, a, b, options);
     ASSERT_TRUE(sel.ok()) << mname << ": " << sel.error().code << ": " << sel.error().message;
     const Measured m = measure(*sel, limb, c.s0, c.s1);
+    // Measured values, for the README's and the notes' tables (--gtest_output=xml).
     RecordProperty(std::string(mname) + "_median_error", std::to_string(m.median_error));
+    RecordProperty(std::string(mname) + "_max_error", std::to_string(m.max_error));
+    RecordProperty(std::string(mname) + "_normal_deg",
+                   std::to_string(std::max(m.first_deg, m.last_deg)));
+    double total_ms = 0;
+    for (const auto& [stage, ms] : sel->timings_ms) total_ms += ms;
+    RecordProperty(std::string(mname) + "_ms", std::to_string(total_ms));
     EXPECT_LT(m.median_error, kSkeletonTolerance) << mname;
     EXPECT_LT(m.max_error, 0.25) << mname;
     EXPECT_LT(m.first_deg, kNormalToleranceDeg) << mname;
