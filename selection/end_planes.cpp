@@ -67,11 +67,13 @@ bool is_view_plane(const Plane& plane, const Camera& camera, double sine) {
   return dist > 0 && std::abs(plane.signed_distance(camera.eye)) < sine * dist;
 }
 
-// §5.3's "minor adjustments to the first component's direction": a few steps of the
-// natural rotation (the turn after which the plane contains the surface normals along its
-// cut) about both in-plane axes, the axis itself kept within max_axis_tilt_deg of the
-// stroke's main direction. On a tube the natural rotation equals the tilt, so this
-// converges to the cross-section in a step or two; it is zero on a cone's cross-section.
+// §5.3's "minor adjustments to the first component's direction": the rotation about the
+// stroke's main direction was chosen by the sweep; here a second rotation, about the
+// in-plane axis orthogonal to it, follows the natural criterion (the turn after which the
+// plane contains the surface normals along its cut) for a few steps. The axis stays within
+// max_axis_tilt_deg of the stroke's main direction and a step that lengthens the cut is
+// refused (the natural turn is local: it could lead onto a larger loop). On a tube the
+// natural turn equals the tilt, so this reaches the cross-section in a step or two.
 void refine_naturally(const Mesh& mesh, const SurfaceStroke& stroke, const EndPlaneOptions& options,
                       const Vector3d& stroke_axis, EndPlane& e) {
   const double max_tilt = options.max_axis_tilt_deg * std::numbers::pi / 180;
@@ -80,22 +82,17 @@ void refine_naturally(const Mesh& mesh, const SurfaceStroke& stroke, const EndPl
     if (u.norm() < 1e-9) return;
     u.normalize();
     const Vector3d v = e.plane.normal.cross(u);
-    Vector3d n = e.plane.normal;
-    for (const Vector3d& a : {u, v}) {
-      const double delta = natural_rotation(Plane{e.plane.point, n}, e.cut, a);
-      n = (std::cos(delta) * n + std::sin(delta) * a.cross(n)).normalized();
-    }
-    // The stroke's main direction must stay (nearly) in the plane.
+    const double delta = natural_rotation(e.plane, e.cut, v);
+    const Vector3d n = (std::cos(delta) * e.plane.normal + std::sin(delta) * v.cross(e.plane.normal)).normalized();
     if (std::abs(n.dot(stroke_axis)) > std::sin(max_tilt)) return;
     const Plane plane{e.plane.point, n};
     const SurfacePoint& anchor = anchor_for(stroke, plane);
     auto cut = cut_mesh(mesh, plane, anchor.face, anchor.point, options.cut);
-    if (!cut.ok() || !cut->closed) return;
-    const double moved = std::acos(std::clamp(n.dot(e.plane.normal), -1.0, 1.0));
+    if (!cut.ok() || !cut->closed || cut->circumference > 1.05 * e.cut.circumference) return;
     e.plane = plane;
     e.anchor = anchor;
     e.cut = std::move(cut).value();
-    if (moved < 1e-4) return;
+    if (std::abs(delta) < 1e-4) return;
   }
 }
 
@@ -167,7 +164,9 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
   out.plane = tries[best].plane;
   out.anchor = tries[best].anchor;
   out.cut = std::move(tries[best].cut);
+  std::pair<Plane, Cut> before{out.plane, out.cut};
   refine_naturally(mesh, stroke, options, axis, out);
+  if (out.plane.normal != before.first.normal) out.unrefined = std::move(before);
   return out;
 }
 

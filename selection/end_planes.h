@@ -1,6 +1,9 @@
 #pragma once
 // End planes from end strokes (seed §5.1, §5.3).
 
+#include <optional>
+#include <utility>
+
 #include "selection/camera.h"
 #include "selection/plane_dp.h"
 #include "selection/surface_stroke.h"
@@ -33,6 +36,8 @@ struct EndPlane {
   Plane plane;
   SurfacePoint anchor;   // the stroke point the cut goes through
   Cut cut;
+  std::optional<std::pair<Plane, Cut>> unrefined;  // the axis method's plane before the
+                                                   // natural refinement, if that moved it
   bool fell_back = false;  // regression was uninformative (a straight stroke in 3D, or a
                            // straight screen stroke): the axis method was used
 };

@@ -146,17 +146,40 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     }
     runs.back().push_back(*sample);
   }
-  // The longest run in 3D is what the person drew on; the rest fell past a silhouette.
+  // The part drawn on is the run under the middle of the screen stroke: a person centres
+  // a stroke on what they mean and overshoots its silhouettes, where the rays may land on
+  // whatever lies behind (a body behind a leg can be the longer run). When the middle
+  // misses, the longest run in 3D.
+  double screen_total = 0;
+  for (std::size_t i = 1; i < dense.size(); ++i) screen_total += (dense[i] - dense[i - 1]).norm();
+  auto screen_arc = [&](const Vector2d& px) {  // arc length of the nearest dense sample
+    double acc = 0, best_d = 1e300, best_s = 0;
+    for (std::size_t i = 0; i < dense.size(); ++i) {
+      if (i) acc += (dense[i] - dense[i - 1]).norm();
+      const double d = (dense[i] - px).squaredNorm();
+      if (d < best_d) best_d = d, best_s = acc;
+    }
+    return best_s;
+  };
   const std::vector<Sample>* best = nullptr;
-  double best_len = -1;
+  double best_len = -1, best_gap = 1e300;
   std::size_t total_hits = 0;
   for (const auto& run : runs) {
     total_hits += run.size();
+    if (run.empty()) continue;
     double len = 0;
     for (std::size_t i = 1; i < run.size(); ++i) len += (run[i].hit.point - run[i - 1].hit.point).norm();
-    if (!run.empty() && len > best_len) {
-      best_len = len;
+    // Screen distance of the run from the stroke's middle (0 when it covers it).
+    const double lo = screen_arc(run.front().pixel), hi = screen_arc(run.back().pixel);
+    const double mid = 0.5 * screen_total;
+    const double gap = mid < std::min(lo, hi) ? std::min(lo, hi) - mid : (mid > std::max(lo, hi) ? mid - std::max(lo, hi) : 0);
+    const bool covers = gap == 0;
+    const bool better = best == nullptr || (covers && best_gap > 0) ||
+                        (covers == (best_gap == 0) && len > best_len);
+    if (better) {
       best = &run;
+      best_len = len;
+      best_gap = gap;
     }
   }
   if (!best) {

@@ -128,8 +128,22 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
                       "so that the cuts do not touch");
   }
 
-  // The region between the end cuts.
+  // The region between the end cuts. Should the natural refinement of an axis-method end
+  // plane leave the region ill-defined (near a handle of the mesh, say), the planes as the
+  // sweep chose them are tried before giving up.
   auto roi = region_between_cuts(mesh, end_a->cut, end_b->cut);
+  if (!roi.ok() && (end_a->unrefined || end_b->unrefined)) {
+    for (auto* e : {&*end_a, &*end_b}) {
+      if (!e->unrefined) continue;
+      e->plane = e->unrefined->first;
+      e->cut = e->unrefined->second;
+      e->unrefined.reset();
+    }
+    roi = region_between_cuts(mesh, end_a->cut, end_b->cut);
+    if (roi.ok())
+      sel.warnings.push_back("the refined end planes did not separate the region; the planes "
+                             "before refinement were used");
+  }
   if (!roi.ok()) return roi.error();
   clock.lap("roi");
 

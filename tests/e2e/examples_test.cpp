@@ -38,10 +38,10 @@ struct Expected {
 
 // ROI sizes seen when the saved selections were looked at (see the README's pictures).
 // dino_tail: its first stroke is seen edge-on (a straight line on the screen), so its
-// plane comes from the axis method; 73 vertices when it was read as a regression plane.
+// plane comes from the axis method, refined about its second axis (seed 5.3).
 const std::map<std::string, Expected> kSeen = {
-    {"creature_front_leg", {276, 305}}, {"dino_leg", {104, 115}}, {"dino_tail", {63, 70}},
-    {"hand_finger", {383, 424}},
+    {"creature_front_leg", {276, 305}}, {"dino_leg", {104, 115}}, {"dino_tail", {59, 65}},
+    {"elephant_leg", {63, 71}}, {"hand_finger", {383, 424}},
     {"human_arm", {319, 353}},
 };
 

@@ -92,6 +92,36 @@ TEST(Stroke, AJumpAcrossASilhouetteIsCutOff) {
   for (const auto& p : stroke->points) EXPECT_LT(leg.distance_to_axis(p.point), 1.2 * leg.radius_at(0.55));
 }
 
+TEST(Stroke, ThePartUnderTheMiddleIsKeptWhenTheOvershootIsLonger) {
+  // A thin tube in front of a wide one: a stroke across the thin tube overshoots onto the
+  // wide one on both sides, in runs longer than the one on the thin tube.
+  const auto thin = selection::make_cylinder(0.08, 2, {4000});
+  const auto wide = selection::make_cylinder(1.2, 2, {20000});
+  std::vector<Vector3d> verts;
+  std::vector<std::vector<int>> faces;
+  for (const auto* part : {&thin, &wide}) {
+    const Vector3d offset = part == &thin ? Vector3d(0, 0, 0.5) : Vector3d(0, 0, -1.5);
+    const int base = static_cast<int>(verts.size());
+    for (auto v : part->mesh.vertices()) verts.push_back(selection::position(part->mesh, v) + offset);
+    for (auto f : part->mesh.faces()) {
+      std::vector<int> tri;
+      for (auto v : part->mesh.fv_range(f)) tri.push_back(base + v.idx());
+      faces.push_back(tri);
+    }
+  }
+  auto both = selection::mesh_from_triangles(verts, faces);
+  ASSERT_TRUE(both.ok());
+  auto index = std::move(selection::index_mesh(both->mesh)).value();
+  const Camera cam = look_at(Vector3d(0, 1, 0.5), Vector3d(0, 0, 1), 3);
+  const Eigen::Vector2d c = *selection::project_to_pixel(cam, Vector3d(0, 1, 0.58));
+  ScreenStroke s;
+  for (int k = -160; k <= 160; ++k) s.push_back(c + Eigen::Vector2d(k, 0));
+  auto stroke = project_stroke(index, cam, s);
+  ASSERT_TRUE(stroke.ok());
+  EXPECT_GT(stroke->cut_samples, 0);
+  for (const auto& p : stroke->points) EXPECT_LT(std::hypot(p.point.x(), p.point.z() - 0.5), 0.081);
+}
+
 TEST(Polyline, ResampleKeepsEndsAndSpacing) {
   const std::vector<Vector3d> pts{{0, 0, 0}, {1, 0, 0}, {1, 2, 0}};
   const auto r = selection::resample_polyline(pts, 7);
