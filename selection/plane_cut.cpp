@@ -46,6 +46,7 @@ struct Walker {
 
 struct Walk {
   std::vector<HalfedgeHandle> halfedges;  // crossed, in walk order (each in the face walked)
+  std::vector<Vector3d> points, normals;  // their crossings and interpolated normals
   bool hit_boundary = false;
   bool left_region = false;
   bool too_long = false;
@@ -73,6 +74,8 @@ Walk walk_from(const Walker& w, HalfedgeHandle h, double* length) {
     prev_p = p;
     if (mesh.edge_handle(x) == start_edge) return walk;  // closed
     walk.halfedges.push_back(x);
+    walk.points.push_back(p);
+    walk.normals.push_back(n);
     if ((w.options.max_circumference > 0 && *length > w.options.max_circumference) ||
         (w.options.max_points > 0 && walk.halfedges.size() > w.options.max_points) ||
         walk.halfedges.size() > limit) {
@@ -139,7 +142,7 @@ std::pair<Vector3d, Vector3d> plane_basis(const Vector3d& normal) {
   return {u, normal.cross(u)};
 }
 
-void describe_cut(const Plane& plane, Cut& cut) {
+double describe_cut(const Plane& plane, Cut& cut) {
   const auto& poly = cut.polygon;
   const std::size_t n = poly.size();
   cut.segment_lengths.clear();
@@ -179,12 +182,14 @@ void describe_cut(const Plane& plane, Cut& cut) {
     for (const auto& p : poly) mean += p;
     cut.centroid = n ? Vector3d(mean / static_cast<double>(n)) : plane.point;
   }
-  cut.area = 0.5 * std::abs(a2);
+  const double signed_area = 0.5 * a2;
+  cut.area = std::abs(signed_area);
   double perimeter = cut.circumference;
   if (!cut.closed && n >= 2) perimeter += (poly.back() - poly.front()).norm();
   cut.form_factor = perimeter > 0 ? 4 * std::numbers::pi * cut.area / (perimeter * perimeter) : 0;
   // Centroid exactly on the plane (the crossings are, up to rounding).
   cut.centroid -= plane.signed_distance(cut.centroid) * plane.normal;
+  return signed_area;
 }
 
 Result<Cut> cut_mesh(const Mesh& mesh, const Plane& plane, FaceHandle anchor_face,
@@ -211,32 +216,23 @@ Result<Cut> cut_mesh(const Mesh& mesh, const Plane& plane, FaceHandle anchor_fac
 
   Cut cut;
   cut.closed = !fwd.hit_boundary;
-  std::vector<HalfedgeHandle> order;
-  for (auto it = bwd.halfedges.rbegin(); it != bwd.halfedges.rend(); ++it) order.push_back(*it);
-  order.push_back(start);
-  for (auto h : fwd.halfedges) order.push_back(h);
-  for (auto h : order) {
-    Vector3d p, n;
-    w.crossing(h, &p, &n);
+  auto add = [&](HalfedgeHandle h, const Vector3d& p, const Vector3d& n) {
     // Store the half-edge that runs from the non-negative to the negative side.
-    const HalfedgeHandle dir = w.positive(mesh.from_vertex_handle(h)) ? h
-                                                                       : mesh.opposite_halfedge_handle(h);
+    cut.crossed.push_back(w.positive(mesh.from_vertex_handle(h)) ? h : mesh.opposite_halfedge_handle(h));
     cut.polygon.push_back(p);
-    cut.crossed.push_back(dir);
     cut.point_normals.push_back(n);
-  }
+  };
+  const std::size_t n = bwd.halfedges.size() + 1 + fwd.halfedges.size();
+  cut.crossed.reserve(n);
+  cut.polygon.reserve(n);
+  cut.point_normals.reserve(n);
+  for (std::size_t i = bwd.halfedges.size(); i-- > 0;) add(bwd.halfedges[i], bwd.points[i], bwd.normals[i]);
+  Vector3d p0, n0;
+  w.crossing(start, &p0, &n0);
+  add(start, p0, n0);
+  for (std::size_t i = 0; i < fwd.halfedges.size(); ++i) add(fwd.halfedges[i], fwd.points[i], fwd.normals[i]);
   // Counter-clockwise about the normal.
-  describe_cut(plane, cut);
-  {
-    const auto [u, v] = plane_basis(plane.normal);
-    double a2 = 0;
-    const std::size_t n = cut.polygon.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vector3d p = cut.polygon[i] - cut.centroid, q = cut.polygon[(i + 1) % n] - cut.centroid;
-      a2 += p.dot(u) * q.dot(v) - q.dot(u) * p.dot(v);
-    }
-    if (a2 < 0) reverse_polygon(plane, cut);
-  }
+  if (describe_cut(plane, cut) < 0) reverse_polygon(plane, cut);
   return cut;
 }
 

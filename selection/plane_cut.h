@@ -47,9 +47,10 @@ struct CutOptions {
 Result<Cut> cut_mesh(const Mesh& mesh, const Plane& plane, FaceHandle anchor_face,
                      const Eigen::Vector3d& anchor, const CutOptions& options = {});
 
-/// Recomputes the descriptors (centroid, circumference, area, form factor) of a polygon
-/// lying in the plane.
-void describe_cut(const Plane& plane, Cut& cut);
+/// Recomputes the descriptors (centroid, circumference, area, form factor, segment lengths
+/// and normals) of a polygon lying in the plane.
+/// @return the signed area: positive when the polygon runs counter-clockwise about the normal
+double describe_cut(const Plane& plane, Cut& cut);
 
 /// Turns the plane's normal around and the cut with it (order, crossed half-edges).
 void flip_cut(const Mesh& mesh, Plane& plane, Cut& cut);
