@@ -57,9 +57,10 @@ Status Session::select(const SelectRequest& request) {
     }
   }
   if (request.method && *request.method != "dp") {
-    return make_error("invalid_step", "two-stroke selection orients its inner planes by \"dp\" "
-                                      "(dynamic programming); method \"" + *request.method +
-                                      "\" applies to one stroke");
+    return make_error("invalid_step",
+                      "two-stroke selection orients its inner planes by \"dp\" "
+                      "(dynamic programming); method \"" +
+                          *request.method + "\" applies to one stroke");
   }
   options.anchors = request.anchors;
   for (const auto& [name, w] : request.weights) options.weights[name] = w;
@@ -78,9 +79,9 @@ Status Session::choose_interpretation(int k) {
   if (!cur.selection)
     return make_error("no_selection", "there is no selection to reinterpret: select first");
   if (k < 0 || k >= cur.selection->interpretations) {
-    return make_error("no_such_interpretation",
-                      "interpretation " + std::to_string(k) + " does not exist: this selection has " +
-                          std::to_string(cur.selection->interpretations));
+    return make_error("no_such_interpretation", "interpretation " + std::to_string(k) +
+                                                    " does not exist: this selection has " +
+                                                    std::to_string(cur.selection->interpretations));
   }
   if (k == cur.interpretation) return ok_status();
   SessionState next = cur;
@@ -96,7 +97,8 @@ Status Session::undo() {
 }
 
 Status Session::redo() {
-  if (cursor_ + 1 >= history_.size()) return make_error("nothing_to_redo", "there is nothing to redo");
+  if (cursor_ + 1 >= history_.size())
+    return make_error("nothing_to_redo", "there is nothing to redo");
   ++cursor_;
   return ok_status();
 }

@@ -19,8 +19,8 @@ namespace sketchbone::deform {
 
 /// Where a session's mesh comes from: a file, or a bundled shape.
 struct MeshSource {
-  std::string path;      // a mesh file, or
-  std::string builtin;   // the name of a bundled shape (selection::builtin_shape_names())
+  std::string path;     // a mesh file, or
+  std::string builtin;  // the name of a bundled shape (selection::builtin_shape_names())
   int builtin_faces = 20000;
 };
 
@@ -32,11 +32,11 @@ struct SessionState {
 };
 
 struct SelectRequest {
-  std::vector<selection::ScreenStroke> strokes;      // one or two
-  std::optional<std::string> method;                 // one stroke: optimiser name
-  std::optional<std::string> end_planes;             // two strokes: "regression" | "axis"
-  int anchors = 0;                                   // 0: automatic
-  selection::Weights weights;                        // overrides of the defaults
+  std::vector<selection::ScreenStroke> strokes;  // one or two
+  std::optional<std::string> method;             // one stroke: optimiser name
+  std::optional<std::string> end_planes;         // two strokes: "regression" | "axis"
+  int anchors = 0;                               // 0: automatic
+  selection::Weights weights;                    // overrides of the defaults
 };
 
 class Session {

@@ -27,14 +27,26 @@ struct ParseError {
   std::string code, message;
 };
 
-struct CameraStep { Camera camera; };
-struct SelectStep { SelectRequest request; };
-struct InterpretationStep { int k = 0; };
+struct CameraStep {
+  Camera camera;
+};
+struct SelectStep {
+  SelectRequest request;
+};
+struct InterpretationStep {
+  int k = 0;
+};
 struct UndoStep {};
 struct RedoStep {};
-struct SaveMeshStep { std::string path; };
-struct SaveSelectionStep { std::string path; };
-struct UnavailableStep { std::string kind; };  // in the format, not yet in this version
+struct SaveMeshStep {
+  std::string path;
+};
+struct SaveSelectionStep {
+  std::string path;
+};
+struct UnavailableStep {
+  std::string kind;
+};  // in the format, not yet in this version
 
 using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
                           SaveMeshStep, SaveSelectionStep, UnavailableStep>;
@@ -65,7 +77,8 @@ double parse_number(const json& j, const std::string& where) {
 }
 
 Camera parse_camera(const json& j, const std::string& where) {
-  if (!j.is_object()) fail(where, "a camera is an object {eye, target, up, fov_y_deg, width, height}");
+  if (!j.is_object())
+    fail(where, "a camera is an object {eye, target, up, fov_y_deg, width, height}");
   Camera c;
   for (const char* key : {"eye", "target", "up", "width", "height"})
     if (!j.contains(key)) fail(where, std::string("the camera needs \"") + key + "\"");
@@ -112,7 +125,8 @@ SelectStep parse_select(const json& j, const std::string& where) {
   if (!strokes.is_array() || strokes.empty() || strokes.size() > 2)
     fail(where + ".strokes", "one or two strokes");
   for (std::size_t i = 0; i < strokes.size(); ++i)
-    s.request.strokes.push_back(parse_stroke(strokes[i], where + ".strokes[" + std::to_string(i) + "]"));
+    s.request.strokes.push_back(
+        parse_stroke(strokes[i], where + ".strokes[" + std::to_string(i) + "]"));
   for (const auto& [key, value] : j.items()) {
     if (key == "strokes") continue;
     if (key == "method") {
@@ -158,14 +172,16 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
 
 SessionSpec parse_session(const std::string& session_path) {
   std::ifstream in(session_path, std::ios::binary);
-  if (!in) throw ParseError{"unreadable_session", "cannot read the session file '" + session_path + "'"};
+  if (!in)
+    throw ParseError{"unreadable_session", "cannot read the session file '" + session_path + "'"};
   std::stringstream buf;
   buf << in.rdbuf();
   json j;
   try {
     j = json::parse(buf.str());
   } catch (const json::parse_error& e) {
-    throw ParseError{"malformed_session", "the session file is not valid JSON: " + std::string(e.what())};
+    throw ParseError{"malformed_session",
+                     "the session file is not valid JSON: " + std::string(e.what())};
   }
   if (!j.is_object()) fail("session", "expected a JSON object");
   if (!j.contains("format") || j["format"] != "sketchbone-session/1")
@@ -175,8 +191,9 @@ SessionSpec parse_session(const std::string& session_path) {
   const json& m = j["mesh"];
   if (m.is_string()) {
     const fs::path p(m.get<std::string>());
-    spec.mesh.path = p.is_absolute() ? p.string()
-                                     : (fs::path(session_path).parent_path() / p).lexically_normal().string();
+    spec.mesh.path = p.is_absolute()
+                         ? p.string()
+                         : (fs::path(session_path).parent_path() / p).lexically_normal().string();
   } else if (m.is_object() && m.contains("builtin") && m["builtin"].is_string()) {
     spec.mesh.builtin = m["builtin"].get<std::string>();
     if (m.contains("faces")) {
@@ -229,10 +246,12 @@ json selection_json(const selection::Selection& sel, const skeleton::Joints& joi
   json strokes = json::array();
   for (const auto& s : sel.surface_strokes) strokes.push_back(to_json(s));
   j["surface_strokes"] = strokes;
-  if (sel.geodesic) j["geodesic"] = {{"points", to_json(sel.geodesic->points)}, {"length", sel.geodesic->length}};
+  if (sel.geodesic)
+    j["geodesic"] = {{"points", to_json(sel.geodesic->points)}, {"length", sel.geodesic->length}};
   json planes = json::array(), cuts = json::array();
   for (std::size_t i = 0; i < sel.planes.size(); ++i) {
-    planes.push_back({{"point", to_json(sel.planes[i].point)}, {"normal", to_json(sel.planes[i].normal)}});
+    planes.push_back(
+        {{"point", to_json(sel.planes[i].point)}, {"normal", to_json(sel.planes[i].normal)}});
     const auto& c = sel.cuts[i];
     cuts.push_back({{"centroid", to_json(c.centroid)},
                     {"circumference", c.circumference},
@@ -262,13 +281,15 @@ Result<std::string> output_path(const std::string& out_dir, const std::string& n
                                 const std::string& input_mesh) {
   const fs::path rel(name);
   if (rel.is_absolute() || rel.lexically_normal().string().starts_with(".."))
-    return make_error("invalid_path", "'" + name + "' must be a file name inside the output folder");
+    return make_error("invalid_path",
+                      "'" + name + "' must be a file name inside the output folder");
   const fs::path full = (fs::path(out_dir) / rel).lexically_normal();
   std::error_code ec;
   if (!input_mesh.empty() && fs::exists(input_mesh, ec) && fs::exists(full, ec) &&
       fs::equivalent(full, input_mesh, ec)) {
-    return make_error("would_overwrite_input",
-                      "'" + name + "' is the input mesh: inputs are never overwritten, choose another name");
+    return make_error(
+        "would_overwrite_input",
+        "'" + name + "' is the input mesh: inputs are never overwritten, choose another name");
   }
   if (!full.parent_path().empty()) fs::create_directories(full.parent_path(), ec);
   return full.string();
@@ -314,8 +335,8 @@ struct Runner {
     return ok_status();
   }
   Status run_one(const UnavailableStep& s, json&) {
-    return make_error("unsupported_step", "the \"" + s.kind +
-                                              "\" step is not available in this version of sketchbone");
+    return make_error("unsupported_step",
+                      "the \"" + s.kind + "\" step is not available in this version of sketchbone");
   }
 };
 
@@ -336,8 +357,8 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
   auto finish = [&](int code) {
     outcome.exit_code = code;
     outcome.report_json = report.dump(2) + "\n";
-    const auto written = write_text_atomically((fs::path(out_dir) / "report.json").string(),
-                                               outcome.report_json);
+    const auto written =
+        write_text_atomically((fs::path(out_dir) / "report.json").string(), outcome.report_json);
     if (!written.ok() && code == 0) outcome.exit_code = 1;
     return outcome;
   };
@@ -353,12 +374,14 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
   auto opened = Session::open(spec.mesh);
   if (!opened.ok()) {
     report["ok"] = false;
-    report["error"] = {{"step", -1}, {"code", opened.error().code}, {"message", opened.error().message}};
+    report["error"] = {
+        {"step", -1}, {"code", opened.error().code}, {"message", opened.error().message}};
     return finish(2);
   }
   Session& session = **opened;
   report["mesh"] = {{"vertices", session.mesh().n_vertices()}, {"faces", session.mesh().n_faces()}};
-  if (!session.load_report().warnings.empty()) report["mesh"]["warnings"] = session.load_report().warnings;
+  if (!session.load_report().warnings.empty())
+    report["mesh"]["warnings"] = session.load_report().warnings;
   if (auto ok = session.set_camera(spec.camera); !ok.ok()) {
     report["ok"] = false;
     report["error"] = {{"step", -1}, {"code", ok.error().code}, {"message", ok.error().message}};
@@ -377,7 +400,8 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     report["steps"].push_back(step_report);
     if (!status.ok()) {
       report["ok"] = false;
-      report["error"] = {{"step", i}, {"code", status.error().code}, {"message", status.error().message}};
+      report["error"] = {
+          {"step", i}, {"code", status.error().code}, {"message", status.error().message}};
       return finish(2);
     }
   }

@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
   }
   std::printf("]\n");
   std::fprintf(stderr, "cut: %zu points, circumference %.4f, centroid %.4f %.4f %.4f\n",
-               poly.size(), cut->circumference, cut->centroid.x(), cut->centroid.y(), cut->centroid.z());
+               poly.size(), cut->circumference, cut->centroid.x(), cut->centroid.y(),
+               cut->centroid.z());
   return 0;
 }

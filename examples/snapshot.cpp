@@ -7,12 +7,12 @@
 // The mesh and the camera are the session's; --from views from another direction (the
 // camera's target kept; --fit frames the ROI instead).
 
+#include <stb_image_write.h>
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <stb_image_write.h>
 
 #include "selection/camera.h"
 #include "selection/mesh.h"
@@ -26,7 +26,9 @@ using Eigen::Vector3d;
 using nlohmann::json;
 using sketchbone::selection::Camera;
 
-Vector3d vec3(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+Vector3d vec3(const json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
 
 struct Image {
   int w, h;
@@ -73,8 +75,10 @@ void draw_mesh(Image& img, const Camera& cam, const sketchbone::selection::Mesh&
     const Vector2d a = p[0].px, b = p[1].px, c = p[2].px;
     const double area = (b - a).x() * (c - a).y() - (c - a).x() * (b - a).y();
     if (std::abs(area) < 1e-12) continue;
-    for (int y = std::max(0, static_cast<int>(y0)); y <= std::min(img.h - 1, static_cast<int>(y1)); ++y) {
-      for (int x = std::max(0, static_cast<int>(x0)); x <= std::min(img.w - 1, static_cast<int>(x1)); ++x) {
+    for (int y = std::max(0, static_cast<int>(y0)); y <= std::min(img.h - 1, static_cast<int>(y1));
+         ++y) {
+      for (int x = std::max(0, static_cast<int>(x0));
+           x <= std::min(img.w - 1, static_cast<int>(x1)); ++x) {
         const Vector2d q(x + 0.5, y + 0.5);
         const double w0 = ((b - q).x() * (c - q).y() - (c - q).x() * (b - q).y()) / area;
         const double w1 = ((c - q).x() * (a - q).y() - (a - q).x() * (c - q).y()) / area;
@@ -107,8 +111,10 @@ void draw_polyline(Image& img, const Camera& cam, const std::vector<Vector3d>& p
           const int x = static_cast<int>(q.x()) + dx, y = static_cast<int>(q.y()) + dy;
           if (x < 0 || y < 0 || x >= img.w || y >= img.h) continue;
           const bool visible = z <= img.depth[y * img.w + x] + tol;
-          if (visible) img.set(x, y, color);
-          else if (thickness > 1 && dx == 0 && dy == 0) img.set(x, y, 0.5 * color + Vector3d(0.5, 0.5, 0.5));
+          if (visible)
+            img.set(x, y, color);
+          else if (thickness > 1 && dx == 0 && dy == 0)
+            img.set(x, y, 0.5 * color + Vector3d(0.5, 0.5, 0.5));
         }
     }
   }
@@ -145,7 +151,8 @@ int main(int argc, char** argv) {
     mesh = std::move(loaded->mesh);
   } else {
     const int faces = session["mesh"].value("faces", 20000);
-    auto shape = sketchbone::selection::make_builtin(session["mesh"]["builtin"].get<std::string>(), {faces});
+    auto shape =
+        sketchbone::selection::make_builtin(session["mesh"]["builtin"].get<std::string>(), {faces});
     if (!shape.ok()) return 1;
     mesh = std::move(shape->mesh);
   }
@@ -171,8 +178,10 @@ int main(int argc, char** argv) {
   if (fit && sel) {
     Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
     for (int v : (*sel)["roi_vertices"]) {
-      lo = lo.cwiseMin(sketchbone::selection::position(mesh, sketchbone::selection::VertexHandle(v)));
-      hi = hi.cwiseMax(sketchbone::selection::position(mesh, sketchbone::selection::VertexHandle(v)));
+      lo = lo.cwiseMin(
+          sketchbone::selection::position(mesh, sketchbone::selection::VertexHandle(v)));
+      hi = hi.cwiseMax(
+          sketchbone::selection::position(mesh, sketchbone::selection::VertexHandle(v)));
     }
     const Vector3d dir = (cam.eye - cam.target).normalized();
     cam.target = 0.5 * (lo + hi);

@@ -16,7 +16,8 @@ std::vector<Anchor> anchors_along(const Mesh& mesh, const std::vector<Vector3d>&
                                   const std::vector<FaceHandle>& faces, int count) {
   assert(points.size() >= 2 && faces.size() + 1 == points.size());
   std::vector<double> arc(points.size(), 0);
-  for (std::size_t i = 1; i < points.size(); ++i) arc[i] = arc[i - 1] + (points[i] - points[i - 1]).norm();
+  for (std::size_t i = 1; i < points.size(); ++i)
+    arc[i] = arc[i - 1] + (points[i] - points[i - 1]).norm();
   const double total = arc.back();
   // Tangents averaged over a window of about one anchor spacing, so that the zigzag of a
   // discrete path does not turn the planes.
@@ -42,7 +43,8 @@ std::vector<Anchor> anchors_along(const Mesh& mesh, const std::vector<Vector3d>&
     Vector3d t = point_at(s + window).first - point_at(s - window).first;
     const Vector3d& n = a.surface.normal;
     t -= t.dot(n) * n;
-    if (t.norm() < 1e-12) t = (points.back() - points.front()) - (points.back() - points.front()).dot(n) * n;
+    if (t.norm() < 1e-12)
+      t = (points.back() - points.front()) - (points.back() - points.front()).dot(n) * n;
     a.tangent = t.normalized();
     a.binormal = n.cross(a.tangent);
     anchors.push_back(a);

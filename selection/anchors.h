@@ -11,10 +11,10 @@
 namespace sketchbone::selection {
 
 struct Anchor {
-  SurfacePoint surface;     // point, face, normal n
-  Eigen::Vector3d tangent;  // unit, in the tangent plane, along the curve (t)
-  Eigen::Vector3d binormal; // n x t: the in-plane axis about which beta tilts
-  double arc_length = 0;    // from the curve's start
+  SurfacePoint surface;      // point, face, normal n
+  Eigen::Vector3d tangent;   // unit, in the tangent plane, along the curve (t)
+  Eigen::Vector3d binormal;  // n x t: the in-plane axis about which beta tilts
+  double arc_length = 0;     // from the curve's start
 };
 
 /// The normal of the cutting plane at angles (alpha, beta) in radians:

@@ -6,8 +6,8 @@
 #include <cerrno>
 #include <random>
 
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -25,7 +25,8 @@ std::string temporary_path_for(const std::string& target) {
     char tag[16];
     std::snprintf(tag, sizeof tag, "%08x", static_cast<unsigned>(seed()));
     const std::string name =
-        (p.parent_path() / (".sketchbone-tmp-" + std::string(tag) + "-" + p.filename().string())).string();
+        (p.parent_path() / (".sketchbone-tmp-" + std::string(tag) + "-" + p.filename().string()))
+            .string();
     const int fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0666);
     if (fd >= 0) {
       ::close(fd);
@@ -54,8 +55,8 @@ Status write_atomically(const std::string& target,
   fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);
-    return make_error("write_failed", "could not move the finished file onto '" + target +
-                                          "': " + ec.message());
+    return make_error("write_failed",
+                      "could not move the finished file onto '" + target + "': " + ec.message());
   }
   return ok_status();
 }

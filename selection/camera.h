@@ -14,8 +14,8 @@ struct Camera {
   Eigen::Vector3d eye{0, 0, 5};
   Eigen::Vector3d target{0, 0, 0};
   Eigen::Vector3d up{0, 1, 0};
-  double fov_y_deg = 40;     // perspective when ortho_height is 0
-  double ortho_height = 0;   // > 0: orthographic, the view is this many world units tall
+  double fov_y_deg = 40;    // perspective when ortho_height is 0
+  double ortho_height = 0;  // > 0: orthographic, the view is this many world units tall
   int width = 1024;
   int height = 768;
 

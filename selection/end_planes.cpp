@@ -12,7 +12,7 @@ namespace {
 
 struct Pca {
   Vector3d centroid;
-  Vector3d axes[3];   // by decreasing variance
+  Vector3d axes[3];  // by decreasing variance
   double values[3];
 };
 
@@ -43,8 +43,8 @@ const SurfacePoint& anchor_for(const SurfaceStroke& stroke, const Plane& plane) 
   double best_score = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
     const double middle = std::abs(static_cast<double>(i) / (n - 1) - 0.5);
-    const double score = std::abs(plane.signed_distance(stroke.points[i].point)) +
-                         1e-3 * middle * stroke.length;
+    const double score =
+        std::abs(plane.signed_distance(stroke.points[i].point)) + 1e-3 * middle * stroke.length;
     if (score < best_score) {
       best_score = score;
       best = i;
@@ -83,7 +83,8 @@ void refine_naturally(const Mesh& mesh, const SurfaceStroke& stroke, const EndPl
     u.normalize();
     const Vector3d v = e.plane.normal.cross(u);
     const double delta = natural_rotation(e.plane, e.cut, v);
-    const Vector3d n = (std::cos(delta) * e.plane.normal + std::sin(delta) * v.cross(e.plane.normal)).normalized();
+    const Vector3d n =
+        (std::cos(delta) * e.plane.normal + std::sin(delta) * v.cross(e.plane.normal)).normalized();
     if (std::abs(n.dot(stroke_axis)) > std::sin(max_tilt)) return;
     const Plane plane{e.plane.point, n};
     const SurfacePoint& anchor = anchor_for(stroke, plane);
@@ -101,12 +102,13 @@ void refine_naturally(const Mesh& mesh, const SurfaceStroke& stroke, const EndPl
 Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& stroke,
                                        const EndPlaneOptions& options, const Camera* camera) {
   if (stroke.points.size() < 3)
-    return make_error("stroke_too_short", "an end stroke needs at least three points on the surface");
+    return make_error("stroke_too_short",
+                      "an end stroke needs at least three points on the surface");
   const Pca pca = principal_components(stroke);
   EndPlane out;
   const bool planar = pca.values[0] > 0 && pca.values[1] / pca.values[0] >= options.min_planarity;
-  const bool view_plane =
-      camera && is_view_plane(Plane{pca.centroid, pca.axes[2].normalized()}, *camera, options.view_plane_sine);
+  const bool view_plane = camera && is_view_plane(Plane{pca.centroid, pca.axes[2].normalized()},
+                                                  *camera, options.view_plane_sine);
   if (options.method == EndPlaneMethod::kRegression && planar && !view_plane) {
     out.plane = Plane{pca.centroid, pca.axes[2].normalized()};
     out.anchor = anchor_for(stroke, out.plane);
@@ -139,7 +141,8 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
   };
   std::vector<Try> tries;
   const double deg = std::numbers::pi / 180;
-  for (double a = -options.axis_range_deg; a <= options.axis_range_deg + 1e-9; a += options.axis_step_deg) {
+  for (double a = -options.axis_range_deg; a <= options.axis_range_deg + 1e-9;
+       a += options.axis_step_deg) {
     const Plane plane{pca.centroid, (std::cos(a * deg) * e3 + std::sin(a * deg) * e2).normalized()};
     const SurfacePoint& anchor = anchor_for(stroke, plane);
     auto cut = cut_mesh(mesh, plane, anchor.face, anchor.point, options.cut);

@@ -18,23 +18,23 @@ enum class EndPlaneMethod {
 
 struct EndPlaneOptions {
   EndPlaneMethod method = EndPlaneMethod::kRegression;
-  double axis_range_deg = 80;      // rotations tried about the axis: -range..range
+  double axis_range_deg = 80;  // rotations tried about the axis: -range..range
   double axis_step_deg = 2;
-  double max_axis_tilt_deg = 15;   // the axis may turn this far from the stroke's main
-                                   // direction in the natural refinement (§5.3)
-  int refine_iterations = 4;       // natural refinement steps of the axis method
-  double min_planarity = 0.01;     // regression needs lambda2 / lambda1 above this (a bent
-                                   // stroke); a straight stroke falls back to the axis method
-  double view_plane_sine = 0.05;   // a regression plane that (nearly) contains the eye, or
-                                   // the view direction of an orthographic camera, is just
-                                   // the viewing plane of a straight screen stroke: it says
-                                   // nothing about depth, so the axis method is used
+  double max_axis_tilt_deg = 15;  // the axis may turn this far from the stroke's main
+                                  // direction in the natural refinement (§5.3)
+  int refine_iterations = 4;      // natural refinement steps of the axis method
+  double min_planarity = 0.01;    // regression needs lambda2 / lambda1 above this (a bent
+                                  // stroke); a straight stroke falls back to the axis method
+  double view_plane_sine = 0.05;  // a regression plane that (nearly) contains the eye, or
+                                  // the view direction of an orthographic camera, is just
+                                  // the viewing plane of a straight screen stroke: it says
+                                  // nothing about depth, so the axis method is used
   CutOptions cut;
 };
 
 struct EndPlane {
   Plane plane;
-  SurfacePoint anchor;   // the stroke point the cut goes through
+  SurfacePoint anchor;  // the stroke point the cut goes through
   Cut cut;
   std::optional<std::pair<Plane, Cut>> unrefined;  // the axis method's plane before the
                                                    // natural refinement, if that moved it

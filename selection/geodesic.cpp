@@ -88,7 +88,8 @@ struct PassResult {
   int source = -1, target = -1;
 };
 
-PassResult dijkstra(const Graph& g, const std::vector<int>& sources, const std::vector<int>& targets) {
+PassResult dijkstra(const Graph& g, const std::vector<int>& sources,
+                    const std::vector<int>& targets) {
   const std::size_t n = g.pos.size();
   std::vector<double> dist(n, std::numeric_limits<double>::infinity());
   std::vector<int> parent(n, -1);
@@ -144,8 +145,8 @@ std::vector<PathEnd> cut_path_ends(const Mesh& mesh, const Cut& cut) {
   std::vector<PathEnd> ends;
   for (std::size_t i = 0; i < cut.polygon.size(); ++i) {
     const HalfedgeHandle h = cut.crossed[i];
-    ends.push_back({cut.polygon[i], mesh.face_handle(h),
-                    mesh.face_handle(mesh.opposite_halfedge_handle(h))});
+    ends.push_back(
+        {cut.polygon[i], mesh.face_handle(h), mesh.face_handle(mesh.opposite_halfedge_handle(h))});
   }
   return ends;
 }
@@ -154,7 +155,9 @@ Result<SurfacePath> shortest_path(const Mesh& mesh, const std::vector<PathEnd>& 
                                   const std::vector<PathEnd>& targets,
                                   const std::vector<char>* face_mask,
                                   const GeodesicOptions& options) {
-  auto allowed = [&](FaceHandle f) { return f.is_valid() && (!face_mask || (*face_mask)[f.idx()]); };
+  auto allowed = [&](FaceHandle f) {
+    return f.is_valid() && (!face_mask || (*face_mask)[f.idx()]);
+  };
   std::vector<FaceHandle> active;
   for (auto f : mesh.faces())
     if (allowed(f)) active.push_back(f);
@@ -168,8 +171,7 @@ Result<SurfacePath> shortest_path(const Mesh& mesh, const std::vector<PathEnd>& 
     const std::vector<int> dst_nodes = add_ends(g, targets);
     PassResult r = dijkstra(g, src_nodes, dst_nodes);
     if (r.nodes.empty()) {
-      if (pass == 0)
-        return make_error("no_path", "no path on the surface joins the two ends");
+      if (pass == 0) return make_error("no_path", "no path on the surface joins the two ends");
       break;  // keep the previous pass's path
     }
     best = SurfacePath{};
@@ -207,7 +209,8 @@ Result<SurfacePath> shortest_path(const Mesh& mesh, const std::vector<PathEnd>& 
     }
     active.clear();
     for (int f : band) active.push_back(FaceHandle(f));
-    std::sort(active.begin(), active.end(), [](FaceHandle x, FaceHandle y) { return x.idx() < y.idx(); });
+    std::sort(active.begin(), active.end(),
+              [](FaceHandle x, FaceHandle y) { return x.idx() < y.idx(); });
   }
   return best;
 }

@@ -19,20 +19,20 @@ struct PathEnd {
 };
 
 struct GeodesicOptions {
-  int initial_steiner = 1;                  // Steiner points per edge in the first pass (the
-                                            // edge graph alone can run far from the geodesic)
+  int initial_steiner = 1;                     // Steiner points per edge in the first pass (the
+                                               // edge graph alone can run far from the geodesic)
   std::vector<int> refined_steiner = {4, 10};  // per refinement pass, in the band only
-  int band_rings = 3;                       // face rings around the previous path
+  int band_rings = 3;                          // face rings around the previous path
 };
 
 struct SurfacePath {
   std::vector<Eigen::Vector3d> points;  // from the chosen source to the chosen target
   std::vector<FaceHandle> faces;        // per segment: a face that holds it
   double length = 0;
-  int source = -1;                      // index of the source it starts at
-  int target = -1;                      // index of the target it ends at
+  int source = -1;  // index of the source it starts at
+  int target = -1;  // index of the target it ends at
   int passes = 0;
-  std::size_t graph_nodes = 0;          // nodes in the last pass
+  std::size_t graph_nodes = 0;  // nodes in the last pass
 };
 
 /// The shortest path from any source to any target, within the faces of face_mask (all

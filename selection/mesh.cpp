@@ -44,7 +44,9 @@ class SoupImporter final : public OpenMesh::IO::BaseImporter {
     faces.push_back(std::move(f));
     return OpenMesh::FaceHandle(static_cast<int>(faces.size()) - 1);
   }
-  OpenMesh::FaceHandle add_face(OpenMesh::HalfedgeHandle) override { return OpenMesh::FaceHandle(); }
+  OpenMesh::FaceHandle add_face(OpenMesh::HalfedgeHandle) override {
+    return OpenMesh::FaceHandle();
+  }
   void set_point(OpenMesh::VertexHandle v, const OpenMesh::Vec3f& p) override {
     if (v.idx() >= 0 && v.idx() < static_cast<int>(points.size()))
       points[v.idx()] = Eigen::Vector3d(p[0], p[1], p[2]);
@@ -189,8 +191,7 @@ void update_normals(Mesh& mesh) {
       auto h = mesh.halfedge_handle(f);
       const Eigen::Vector3d a = position(mesh, mesh.from_vertex_handle(h));
       const Eigen::Vector3d b = position(mesh, mesh.to_vertex_handle(h));
-      const Eigen::Vector3d c =
-          position(mesh, mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+      const Eigen::Vector3d c = position(mesh, mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
       sum += (b - a).cross(c - a);  // twice the area times the unit normal
     }
     const double len = sum.norm();
@@ -225,8 +226,8 @@ Result<LoadedMesh> mesh_from_triangles(const std::vector<Eigen::Vector3d>& verti
   report.file_vertices = vertices.size();
   report.file_faces = polygons.size();
   if (vertices.empty() || polygons.empty()) {
-    return make_error("empty_mesh", "the mesh has " + plural(vertices.size(), "vertex") +
-                                        " and " + plural(polygons.size(), "face") +
+    return make_error("empty_mesh", "the mesh has " + plural(vertices.size(), "vertex") + " and " +
+                                        plural(polygons.size(), "face") +
                                         ": load a file with at least one triangle");
   }
   for (std::size_t i = 0; i < vertices.size(); ++i) {
@@ -254,8 +255,7 @@ Result<LoadedMesh> mesh_from_triangles(const std::vector<Eigen::Vector3d>& verti
     // Fan triangulation: the polygons in the meshes we read are small and convex.
     for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
       const int a = poly[0], b = poly[k], c = poly[k + 1];
-      if (a < 0 || b < 0 || c < 0 || a >= n || b >= n || c >= n || a == b || b == c ||
-          a == c) {
+      if (a < 0 || b < 0 || c < 0 || a >= n || b >= n || c >= n || a == b || b == c || a == c) {
         ++report.dropped_degenerate;
         continue;
       }
@@ -307,8 +307,8 @@ Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options
   silence_openmesh();
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
-    return make_error("unreadable_mesh", "cannot read the mesh '" + path +
-                                             "': no such file (check the path)");
+    return make_error("unreadable_mesh",
+                      "cannot read the mesh '" + path + "': no such file (check the path)");
   }
   {
     std::ifstream probe(path, std::ios::binary);
@@ -368,9 +368,10 @@ bool write_text_mesh(const Mesh& mesh, const std::string& path, const std::strin
   if (ext == ".off") {
     out << "OFF\n" << mesh.n_vertices() << ' ' << mesh.n_faces() << " 0\n";
   } else if (ext == ".ply") {
-    out << "ply\nformat ascii 1.0\ncomment written by sketchbone\nelement vertex " << mesh.n_vertices()
-        << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << mesh.n_faces()
-        << "\nproperty list uchar int vertex_indices\nend_header\n";
+    out << "ply\nformat ascii 1.0\ncomment written by sketchbone\nelement vertex "
+        << mesh.n_vertices()
+        << "\nproperty double x\nproperty double y\nproperty double z\nelement face "
+        << mesh.n_faces() << "\nproperty list uchar int vertex_indices\nend_header\n";
   } else {
     out << "# written by sketchbone\n";
   }
@@ -400,8 +401,8 @@ Status save_mesh(const Mesh& mesh, const std::string& path) {
   silence_openmesh();
   const std::string ext = lower_extension(path);
   if (!supported_extension(ext)) {
-    return make_error("unsupported_format", "cannot write '" + path + "': the extension '" +
-                                                ext + "' is not one of .obj .off .ply .stl");
+    return make_error("unsupported_format", "cannot write '" + path + "': the extension '" + ext +
+                                                "' is not one of .obj .off .ply .stl");
   }
   return write_atomically(path, [&](const std::string& tmp) {
     if (ext != ".stl") return write_text_mesh(mesh, tmp, ext);

@@ -49,13 +49,13 @@ struct LoadOptions {
 /// What the loader did to the file's faces, so a caller can tell a person.
 struct LoadReport {
   std::size_t file_vertices = 0;
-  std::size_t file_faces = 0;            // polygons as read
-  std::size_t triangulated_polygons = 0; // polygons with more than 3 corners, fanned
-  std::size_t dropped_degenerate = 0;    // faces with a repeated or out-of-range index
-  std::size_t dropped_non_manifold = 0;  // faces OpenMesh could not add manifoldly
-  std::size_t boundary_edges = 0;        // > 0: the mesh has holes
-  std::size_t isolated_vertices = 0;     // vertices no face uses (kept: indices stay)
-  std::vector<std::string> warnings;     // one sentence per thing a person should know
+  std::size_t file_faces = 0;             // polygons as read
+  std::size_t triangulated_polygons = 0;  // polygons with more than 3 corners, fanned
+  std::size_t dropped_degenerate = 0;     // faces with a repeated or out-of-range index
+  std::size_t dropped_non_manifold = 0;   // faces OpenMesh could not add manifoldly
+  std::size_t boundary_edges = 0;         // > 0: the mesh has holes
+  std::size_t isolated_vertices = 0;      // vertices no face uses (kept: indices stay)
+  std::vector<std::string> warnings;      // one sentence per thing a person should know
 };
 
 struct LoadedMesh {

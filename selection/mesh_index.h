@@ -11,13 +11,13 @@
 namespace sketchbone::selection {
 
 struct MeshIndex {
-  const Mesh* mesh = nullptr;      // not owned; must outlive the index
+  const Mesh* mesh = nullptr;  // not owned; must outlive the index
   RayCaster caster;
-  std::vector<int> component;      // per vertex; -1 for isolated vertices
+  std::vector<int> component;  // per vertex; -1 for isolated vertices
   int components = 0;
   double mean_edge = 0;
   double diagonal = 0;
-  bool closed = true;              // no boundary edges
+  bool closed = true;  // no boundary edges
 
   int face_component(FaceHandle f) const;
 };

@@ -206,8 +206,10 @@ Result<Cut> cut_mesh(const Mesh& mesh, const Plane& plane, FaceHandle anchor_fac
   if (fwd.hit_boundary) {
     // Open cut: walk the other way from the start and join the two halves.
     const HalfedgeHandle o = mesh.opposite_halfedge_handle(start);
-    if (!mesh.is_boundary(o)) bwd = walk_from(w, o, &length);
-    else bwd.hit_boundary = true;
+    if (!mesh.is_boundary(o))
+      bwd = walk_from(w, o, &length);
+    else
+      bwd.hit_boundary = true;
   }
   if (fwd.left_region || bwd.left_region)
     return make_error("cut_leaves_region", "the cut leaves the allowed region");
@@ -218,7 +220,8 @@ Result<Cut> cut_mesh(const Mesh& mesh, const Plane& plane, FaceHandle anchor_fac
   cut.closed = !fwd.hit_boundary;
   auto add = [&](HalfedgeHandle h, const Vector3d& p, const Vector3d& n) {
     // Store the half-edge that runs from the non-negative to the negative side.
-    cut.crossed.push_back(w.positive(mesh.from_vertex_handle(h)) ? h : mesh.opposite_halfedge_handle(h));
+    cut.crossed.push_back(
+        w.positive(mesh.from_vertex_handle(h)) ? h : mesh.opposite_halfedge_handle(h));
     cut.polygon.push_back(p);
     cut.point_normals.push_back(n);
   };
@@ -226,11 +229,13 @@ Result<Cut> cut_mesh(const Mesh& mesh, const Plane& plane, FaceHandle anchor_fac
   cut.crossed.reserve(n);
   cut.polygon.reserve(n);
   cut.point_normals.reserve(n);
-  for (std::size_t i = bwd.halfedges.size(); i-- > 0;) add(bwd.halfedges[i], bwd.points[i], bwd.normals[i]);
+  for (std::size_t i = bwd.halfedges.size(); i-- > 0;)
+    add(bwd.halfedges[i], bwd.points[i], bwd.normals[i]);
   Vector3d p0, n0;
   w.crossing(start, &p0, &n0);
   add(start, p0, n0);
-  for (std::size_t i = 0; i < fwd.halfedges.size(); ++i) add(fwd.halfedges[i], fwd.points[i], fwd.normals[i]);
+  for (std::size_t i = 0; i < fwd.halfedges.size(); ++i)
+    add(fwd.halfedges[i], fwd.points[i], fwd.normals[i]);
   // Counter-clockwise about the normal.
   if (describe_cut(plane, cut) < 0) reverse_polygon(plane, cut);
   return cut;

@@ -16,28 +16,28 @@ struct Plane {
 };
 
 struct Cut {
-  std::vector<Eigen::Vector3d> polygon;        // crossing points in order, counter-clockwise
-                                               // seen from the side the normal points to
-  std::vector<HalfedgeHandle> crossed;         // per polygon point: the crossed half-edge
-                                               // (from its non-negative to its negative side)
-  std::vector<Eigen::Vector3d> point_normals;  // per polygon point: interpolated vertex normal
-  std::vector<Eigen::Vector3d> segment_normals;// per segment i -> i+1 (closing one included
-                                               // when closed): mean of its end normals
+  std::vector<Eigen::Vector3d> polygon;          // crossing points in order, counter-clockwise
+                                                 // seen from the side the normal points to
+  std::vector<HalfedgeHandle> crossed;           // per polygon point: the crossed half-edge
+                                                 // (from its non-negative to its negative side)
+  std::vector<Eigen::Vector3d> point_normals;    // per polygon point: interpolated vertex normal
+  std::vector<Eigen::Vector3d> segment_normals;  // per segment i -> i+1 (closing one included
+                                                 // when closed): mean of its end normals
   std::vector<double> segment_lengths;
-  bool closed = false;                         // false: the walk reached a hole on both sides
+  bool closed = false;  // false: the walk reached a hole on both sides
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // area centroid
-  double circumference = 0;                    // length of the polygon (open: without chord)
-  double area = 0;                             // enclosed area (open: closed by its chord)
-  double form_factor = 0;                      // 4 pi A / P^2, 1 for a circle
+  double circumference = 0;  // length of the polygon (open: without chord)
+  double area = 0;           // enclosed area (open: closed by its chord)
+  double form_factor = 0;    // 4 pi A / P^2, 1 for a circle
 };
 
 struct CutOptions {
-  double max_circumference = 0;              // > 0: give up (cut_too_long) beyond this length
-  std::size_t max_points = 0;                // > 0: give up beyond this many crossings
+  double max_circumference = 0;                  // > 0: give up (cut_too_long) beyond this length
+  std::size_t max_points = 0;                    // > 0: give up beyond this many crossings
   const std::vector<char>* face_mask = nullptr;  // when set: faces the cut may cross (1);
-                                             // entering another gives cut_leaves_region
-  int search_rings = 3;                      // rings around the anchor's face searched when
-                                             // the plane misses it (it passes a corner)
+                                                 // entering another gives cut_leaves_region
+  int search_rings = 3;                          // rings around the anchor's face searched when
+                                                 // the plane misses it (it passes a corner)
 };
 
 /// The loop where the plane meets the mesh through the anchor (a point of the plane on or

@@ -91,8 +91,8 @@ std::vector<std::string> criterion_names() {
 }
 
 Weights default_weights() {
-  return {{"natural", 0.5},      {"angle", 1.0},       {"circumference", 1.0},
-          {"area", 0.5},         {"form_factor", 0.5}, {"intersection", 1.0}};
+  return {{"natural", 0.5}, {"angle", 1.0},       {"circumference", 1.0},
+          {"area", 0.5},    {"form_factor", 0.5}, {"intersection", 1.0}};
 }
 
 Status validate_weights(const Weights& weights) {
@@ -155,10 +155,12 @@ std::vector<Candidate> candidates_at(const Mesh& mesh, const Anchor& anchor,
     const Plane plane{anchor.surface.point, plane_normal(anchor, alpha, beta)};
     auto cut = cut_mesh(mesh, plane, anchor.surface.face, anchor.surface.point, options.cut);
     if (!cut.ok()) continue;
-    Candidate c = make_candidate(anchor, alpha, beta, plane, std::move(cut).value(), options.samples);
+    Candidate c =
+        make_candidate(anchor, alpha, beta, plane, std::move(cut).value(), options.samples);
     if (!options.keep_polygons) {
       // Descriptors, natural rotation and samples are all the criteria need.
-      for (auto* v : {&c.cut.polygon, &c.cut.point_normals, &c.cut.segment_normals}) std::vector<Eigen::Vector3d>().swap(*v);
+      for (auto* v : {&c.cut.polygon, &c.cut.point_normals, &c.cut.segment_normals})
+        std::vector<Eigen::Vector3d>().swap(*v);
       std::vector<HalfedgeHandle>().swap(c.cut.crossed);
       std::vector<double>().swap(c.cut.segment_lengths);
     }
@@ -167,12 +169,14 @@ std::vector<Candidate> candidates_at(const Mesh& mesh, const Anchor& anchor,
   return out;
 }
 
-Result<Cut> recut_candidate(const Mesh& mesh, const Candidate& candidate, const CutOptions& options) {
+Result<Cut> recut_candidate(const Mesh& mesh, const Candidate& candidate,
+                            const CutOptions& options) {
   if (!candidate.cut.polygon.empty()) return candidate.cut;
   return cut_mesh(mesh, candidate.plane, candidate.anchor_face, candidate.anchor_point, options);
 }
 
-DpResult least_cost_path(const std::vector<std::vector<Candidate>>& layers, const Weights& weights) {
+DpResult least_cost_path(const std::vector<std::vector<Candidate>>& layers,
+                         const Weights& weights) {
   std::vector<std::pair<double, std::unique_ptr<UnaryCriterion>>> unary;
   std::vector<std::pair<double, std::unique_ptr<PairCriterion>>> pair;
   for (const auto& [name, w] : weights) {
@@ -226,7 +230,8 @@ DpResult least_cost_path(const std::vector<std::vector<Candidate>>& layers, cons
     for (const auto& [w, crit] : unary) result.cost_by_criterion[crit->name()] += w * crit->cost(c);
     if (i == 0) continue;
     const Candidate& a = layers[i - 1][result.choice[i - 1]];
-    for (const auto& [w, crit] : pair) result.cost_by_criterion[crit->name()] += w * crit->cost(a, c);
+    for (const auto& [w, crit] : pair)
+      result.cost_by_criterion[crit->name()] += w * crit->cost(a, c);
   }
   return result;
 }

@@ -17,13 +17,13 @@ namespace sketchbone::selection {
 
 /// A candidate plane at one anchor with its cut and what the criteria need of it.
 struct Candidate {
-  double alpha = 0, beta = 0;   // radians (seed §4); ends given from outside have 0, 0
-  Plane plane;                  // normal points along the stroke
-  FaceHandle anchor_face;       // the cut goes through the anchor in this face
+  double alpha = 0, beta = 0;  // radians (seed §4); ends given from outside have 0, 0
+  Plane plane;                 // normal points along the stroke
+  FaceHandle anchor_face;      // the cut goes through the anchor in this face
   Eigen::Vector3d anchor_point = Eigen::Vector3d::Zero();
-  Cut cut;                      // descriptors always; the polygon only if kept (see
-                                // CandidateOptions::keep_polygons and recut_candidate)
-  double natural = 0;           // signed "natural" rotation about the tilt axis (radians)
+  Cut cut;                               // descriptors always; the polygon only if kept (see
+                                         // CandidateOptions::keep_polygons and recut_candidate)
+  double natural = 0;                    // signed "natural" rotation about the tilt axis (radians)
   std::vector<Eigen::Vector3d> samples;  // a few evenly spaced points of the cut polygon
 };
 
@@ -84,11 +84,12 @@ std::vector<Candidate> candidates_at(const Mesh& mesh, const Anchor& anchor,
 
 /// The candidate's full cut again (the walk is deterministic), for a candidate whose
 /// polygon was not kept.
-Result<Cut> recut_candidate(const Mesh& mesh, const Candidate& candidate, const CutOptions& options);
+Result<Cut> recut_candidate(const Mesh& mesh, const Candidate& candidate,
+                            const CutOptions& options);
 
 struct DpResult {
-  std::vector<int> choice;                 // per layer: index of the chosen candidate
-  double cost = 0;                         // total
+  std::vector<int> choice;                          // per layer: index of the chosen candidate
+  double cost = 0;                                  // total
   std::map<std::string, double> cost_by_criterion;  // weighted, summed along the path
 };
 

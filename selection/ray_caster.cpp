@@ -43,7 +43,8 @@ Result<RayCaster> RayCaster::build(const Mesh& mesh) {
   impl->mesh = &mesh;
   impl->device = rtcNewDevice(nullptr);
   auto fail = [](const char* what) {
-    return make_error("ray_caster_failed", std::string("building the ray-casting structure failed: ") + what);
+    return make_error("ray_caster_failed",
+                      std::string("building the ray-casting structure failed: ") + what);
   };
   if (!impl->device) return fail("no Embree device");
   impl->scene = rtcNewScene(impl->device);
@@ -51,12 +52,12 @@ Result<RayCaster> RayCaster::build(const Mesh& mesh) {
   rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_ROBUST);
   impl->geometry = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree reads up to 16 bytes past the last vertex; one spare vertex keeps it in bounds.
-  float* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-      impl->geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-      mesh.n_vertices() + 1));
-  unsigned* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      impl->geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-      mesh.n_faces()));
+  float* vertices = static_cast<float*>(
+      rtcSetNewGeometryBuffer(impl->geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                              3 * sizeof(float), mesh.n_vertices() + 1));
+  unsigned* indices = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(impl->geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                              3 * sizeof(unsigned), mesh.n_faces()));
   if (!vertices || !indices) return fail("out of memory");
   vertices[3 * mesh.n_vertices()] = vertices[3 * mesh.n_vertices() + 1] =
       vertices[3 * mesh.n_vertices() + 2] = 0;

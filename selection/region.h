@@ -9,13 +9,13 @@
 namespace sketchbone::selection {
 
 struct Region {
-  std::vector<int> vertices;        // ascending vertex indices
-  std::vector<char> vertex_in;      // per vertex
-  std::vector<char> face_in;        // per face: at least one corner in the region
+  std::vector<int> vertices;    // ascending vertex indices
+  std::vector<char> vertex_in;  // per vertex
+  std::vector<char> face_in;    // per face: at least one corner in the region
   // The parts beyond each loop are explored only until the smaller one is complete: its
   // count is exact, the other's a lower bound. The root of a rig is the larger side.
-  std::size_t beyond_first = 0;     // vertices reached on the far side of the first loop
-  std::size_t beyond_last = 0;      // vertices reached on the far side of the last loop
+  std::size_t beyond_first = 0;  // vertices reached on the far side of the first loop
+  std::size_t beyond_last = 0;   // vertices reached on the far side of the last loop
   bool first_side_larger = true;
 };
 

@@ -14,20 +14,20 @@
 namespace sketchbone::selection {
 
 struct Selection {
-  std::string mode;                                      // "one_stroke" | "two_strokes"
-  std::string method;                                    // what produced the planes
-  std::string end_planes;                                // two strokes: "regression" | "axis"
+  std::string mode;        // "one_stroke" | "two_strokes"
+  std::string method;      // what produced the planes
+  std::string end_planes;  // two strokes: "regression" | "axis"
   std::vector<std::vector<Eigen::Vector3d>> surface_strokes;
-  std::optional<SurfacePath> geodesic;                   // two strokes
-  std::vector<Plane> planes;                             // first to last
-  std::vector<Cut> cuts;                                 // one per plane
-  std::vector<Eigen::Vector3d> skeleton;                 // cut centroids, first to last
+  std::optional<SurfacePath> geodesic;    // two strokes
+  std::vector<Plane> planes;              // first to last
+  std::vector<Cut> cuts;                  // one per plane
+  std::vector<Eigen::Vector3d> skeleton;  // cut centroids, first to last
   Region roi;
-  bool root_at_first = true;     // the first end cut is attached to the larger rest
+  bool root_at_first = true;  // the first end cut is attached to the larger rest
   int interpretations = 1;
-  double cost = 0;                                       // optimiser's total cost
+  double cost = 0;  // optimiser's total cost
   std::map<std::string, double> cost_by_criterion;
-  std::vector<std::string> warnings;                     // e.g. a fallback taken
+  std::vector<std::string> warnings;                       // e.g. a fallback taken
   std::vector<std::pair<std::string, double>> timings_ms;  // per stage, in order
 };
 

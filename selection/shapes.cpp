@@ -55,11 +55,11 @@ enum class EndCap { kFlat, kApex };
 // Sweeps rings around a centreline; radius(s, theta) with s the ring index fraction.
 // The first ring's cap is flat; the last is flat or closes to an apex point.
 struct TubeSpec {
-  std::vector<Vector3d> centreline;               // one point per ring
+  std::vector<Vector3d> centreline;  // one point per ring
   std::function<double(int ring, double theta)> radius;
   int segments = 32;
   EndCap end_cap = EndCap::kFlat;
-  Vector3d apex = Vector3d::Zero();               // for kApex
+  Vector3d apex = Vector3d::Zero();  // for kApex
 };
 
 Mesh sweep_tube(const TubeSpec& spec) {
@@ -227,7 +227,9 @@ Mesh polygonise(const ImplicitShape& f, int target_faces) {
   hi += Vector3d::Constant(2 * h);
   const Eigen::Vector3i n = ((hi - lo) / h).array().ceil().cast<int>();
   const std::int64_t nx = n.x() + 1, ny = n.y() + 1;
-  auto grid_id = [&](int i, int j, int k) { return i + nx * (j + ny * static_cast<std::int64_t>(k)); };
+  auto grid_id = [&](int i, int j, int k) {
+    return i + nx * (j + ny * static_cast<std::int64_t>(k));
+  };
   auto grid_point = [&](int i, int j, int k) { return Vector3d(lo + h * Vector3d(i, j, k)); };
 
   std::vector<Vector3d> verts;
@@ -322,7 +324,9 @@ Mesh polygonise(const ImplicitShape& f, int target_faces) {
   {
     std::vector<int> parent(verts.size());
     std::iota(parent.begin(), parent.end(), 0);
-    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    std::function<int(int)> find = [&](int x) {
+      return parent[x] == x ? x : parent[x] = find(parent[x]);
+    };
     for (const auto& t : faces) parent[find(t[0])] = find(t[1]), parent[find(t[1])] = find(t[2]);
     std::unordered_map<int, std::size_t> size;
     for (const auto& t : faces) ++size[find(t[0])];
@@ -362,8 +366,8 @@ Mesh polygonise(const ImplicitShape& f, int target_faces) {
         ++count;
       }
       const Vector3d p = position(mesh, v);
-      next[v.idx()] = project_to_surface(f, count ? Vector3d(0.5 * p + 0.5 * avg / count) : p,
-                                         0.25 * h);
+      next[v.idx()] =
+          project_to_surface(f, count ? Vector3d(0.5 * p + 0.5 * avg / count) : p, 0.25 * h);
     }
     // Keep a move only if no incident triangle flips or collapses.
     for (auto v : mesh.vertices()) {
@@ -654,8 +658,8 @@ Result<Shape> make_builtin(const std::string& name, const ShapeOptions& options)
   }
   std::string names;
   for (const auto& n : builtin_shape_names()) names += (names.empty() ? "" : ", ") + n;
-  return make_error("unknown_builtin", "no bundled shape is called '" + name + "': use one of " +
-                                           names);
+  return make_error("unknown_builtin",
+                    "no bundled shape is called '" + name + "': use one of " + names);
 }
 
 }  // namespace sketchbone::selection

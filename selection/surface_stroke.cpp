@@ -19,7 +19,8 @@ std::vector<Point> resample_evenly(const std::vector<Point>& points, int count) 
   if (points.empty() || count <= 0) return out;
   double total = 0;
   for (std::size_t i = 1; i < points.size(); ++i) total += (points[i] - points[i - 1]).norm();
-  if (points.size() == 1 || count == 1 || total <= 0) return std::vector<Point>(std::max(count, 1), points[0]);
+  if (points.size() == 1 || count == 1 || total <= 0)
+    return std::vector<Point>(std::max(count, 1), points[0]);
   std::size_t seg = 1;
   double acc = 0;  // arc length at points[seg - 1]
   for (int k = 0; k < count; ++k) {
@@ -97,9 +98,8 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
                         "the stroke has a NaN or infinite pixel position: draw it again");
   }
   const Mesh& mesh = *index.mesh;
-  const ScreenStroke dense =
-      smooth(resample_screen(pixels, options.max_sample_spacing_px),
-             options.smoothing_px / options.max_sample_spacing_px);
+  const ScreenStroke dense = smooth(resample_screen(pixels, options.max_sample_spacing_px),
+                                    options.smoothing_px / options.max_sample_spacing_px);
 
   // Cast every sample. Where neighbouring hits lie far apart in 3D (grazing views near a
   // silhouette), bisect in pixels until they are close or the pixels are; a real jump to
@@ -112,7 +112,8 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     if (!hit) return std::nullopt;
     return Sample{px, *hit};
   };
-  std::function<void(const Sample&, const Sample&, int)> refine = [&](const Sample& a, const Sample& b, int depth) {
+  std::function<void(const Sample&, const Sample&, int)> refine = [&](const Sample& a,
+                                                                      const Sample& b, int depth) {
     if (depth == 0 || (a.hit.point - b.hit.point).norm() <= 0.5 * spacing) return;
     const auto mid = cast(0.5 * (a.pixel + b.pixel));
     if (!mid) return;
@@ -138,7 +139,8 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
       const Vector3d& prev = run.back().hit.point;
       const double step_px = (sample->pixel - run.back().pixel).norm();
       const double allowed = options.jump_factor * std::max(step_px, 0.01) *
-                                 pixel_footprint(camera, sample->hit.point) + index.mean_edge;
+                                 pixel_footprint(camera, sample->hit.point) +
+                             index.mean_edge;
       if ((sample->hit.point - prev).norm() > allowed ||
           index.face_component(sample->hit.face) != index.face_component(run.back().hit.face)) {
         runs.emplace_back();
@@ -168,11 +170,14 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     total_hits += run.size();
     if (run.empty()) continue;
     double len = 0;
-    for (std::size_t i = 1; i < run.size(); ++i) len += (run[i].hit.point - run[i - 1].hit.point).norm();
+    for (std::size_t i = 1; i < run.size(); ++i)
+      len += (run[i].hit.point - run[i - 1].hit.point).norm();
     // Screen distance of the run from the stroke's middle (0 when it covers it).
     const double lo = screen_arc(run.front().pixel), hi = screen_arc(run.back().pixel);
     const double mid = 0.5 * screen_total;
-    const double gap = mid < std::min(lo, hi) ? std::min(lo, hi) - mid : (mid > std::max(lo, hi) ? mid - std::max(lo, hi) : 0);
+    const double gap = mid < std::min(lo, hi)
+                           ? std::min(lo, hi) - mid
+                           : (mid > std::max(lo, hi) ? mid - std::max(lo, hi) : 0);
     const bool covers = gap == 0;
     const bool better = best == nullptr || (covers && best_gap > 0) ||
                         (covers == (best_gap == 0) && len > best_len);
@@ -189,10 +194,10 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
   result.cut_samples = static_cast<int>(total_hits - best->size());
   const double min_len = options.min_length_edges * index.mean_edge;
   if (best->size() < 2 || best_len < min_len) {
-    return make_error("stroke_too_short",
-                      "the stroke covers too little of the surface (" +
-                          std::to_string(best_len) + " units, at least " +
-                          std::to_string(min_len) + " needed): draw a longer stroke");
+    return make_error("stroke_too_short", "the stroke covers too little of the surface (" +
+                                              std::to_string(best_len) + " units, at least " +
+                                              std::to_string(min_len) +
+                                              " needed): draw a longer stroke");
   }
 
   // Resample evenly by 3D arc length, casting again through interpolated pixels so every
@@ -210,9 +215,11 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     const double t = len > 0 ? std::clamp((s - arc[seg - 1]) / len, 0.0, 1.0) : 0.0;
     // Interpolate along the 3D chord and cast through its pixel: at grazing angles a pixel
     // spans much surface, so interpolating pixels would space the points unevenly.
-    const Vector3d chord = run[seg - 1].hit.point + t * (run[seg].hit.point - run[seg - 1].hit.point);
+    const Vector3d chord =
+        run[seg - 1].hit.point + t * (run[seg].hit.point - run[seg - 1].hit.point);
     const auto chord_px = project_to_pixel(camera, chord);
-    const Vector2d px = chord_px ? *chord_px : run[seg - 1].pixel + t * (run[seg].pixel - run[seg - 1].pixel);
+    const Vector2d px =
+        chord_px ? *chord_px : run[seg - 1].pixel + t * (run[seg].pixel - run[seg - 1].pixel);
     std::optional<RayHit> hit = index.caster.intersect(pixel_ray(camera, px));
     const RayHit& near = t < 0.5 ? run[seg - 1].hit : run[seg].hit;
     if (!hit || (hit->point - near.point).norm() > len + index.mean_edge) hit = near;

@@ -103,7 +103,8 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
     for (const auto& p : s->points) pts.push_back(p.point);
     sel.surface_strokes.push_back(std::move(pts));
   }
-  if (index.face_component(first.points.front().face) != index.face_component(last.points.front().face)) {
+  if (index.face_component(first.points.front().face) !=
+      index.face_component(last.points.front().face)) {
     return make_error("strokes_on_separate_components",
                       "the two strokes lie on separate parts of the mesh: draw both across the "
                       "same limb");
@@ -116,9 +117,10 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
   if (!end_b.ok()) return make_error(end_b.error().code, "second stroke: " + end_b.error().message);
   for (const auto* e : {&*end_a, &*end_b})
     if (e->fell_back)
-      sel.warnings.push_back("an end stroke's regression plane said nothing about depth (a "
-                             "straight stroke), so its plane was found as a rotation about the "
-                             "stroke (axis method)");
+      sel.warnings.push_back(
+          "an end stroke's regression plane said nothing about depth (a "
+          "straight stroke), so its plane was found as a rotation about the "
+          "stroke (axis method)");
   clock.lap("end_planes");
   const double overlap_scale = 0.05 * std::min(end_a->cut.circumference, end_b->cut.circumference);
   if (cuts_cross(end_a->plane, end_a->cut, end_b->plane, end_b->cut) ||
@@ -141,8 +143,9 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
     }
     roi = region_between_cuts(mesh, end_a->cut, end_b->cut);
     if (roi.ok())
-      sel.warnings.push_back("the refined end planes did not separate the region; the planes "
-                             "before refinement were used");
+      sel.warnings.push_back(
+          "the refined end planes did not separate the region; the planes "
+          "before refinement were used");
   }
   if (!roi.ok()) return roi.error();
   clock.lap("roi");
@@ -156,8 +159,9 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
     return make_error("overlapping_ends", "the two end cuts touch: draw the strokes apart");
 
   // Anchors along it; the ends are the end planes, oriented along the path.
-  const int count = options.anchors > 0 ? std::max(options.anchors, 3)
-                                        : automatic_anchor_count(path->length, end_a->cut, end_b->cut);
+  const int count = options.anchors > 0
+                        ? std::max(options.anchors, 3)
+                        : automatic_anchor_count(path->length, end_a->cut, end_b->cut);
   const std::vector<Anchor> anchors = anchors_along(mesh, path->points, path->faces, count);
   clock.lap("anchors");
 
@@ -174,8 +178,9 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
   cand.cut.max_circumference =
       options.max_cut_growth * std::max(end_a->cut.circumference, end_b->cut.circumference);
   std::vector<std::vector<Candidate>> inner(anchors.size() - 2);
-  parallel_for(inner.size(), [&](std::size_t i) { inner[i] = candidates_at(mesh, anchors[i + 1], cand); },
-               options.threads);
+  parallel_for(
+      inner.size(), [&](std::size_t i) { inner[i] = candidates_at(mesh, anchors[i + 1], cand); },
+      options.threads);
   int dropped = 0;
   for (auto& layer : inner) {
     if (layer.empty()) {

@@ -20,11 +20,11 @@ struct TwoStrokeOptions {
   GeodesicOptions geodesic;
   CandidateOptions candidates;
   Weights weights = default_weights();
-  int anchors = 0;              // anchors along the geodesic, ends included; 0: automatic
-                                // (about three per limb radius, 8 to 96)
-  double max_cut_growth = 3;    // inner cuts longer than this times the longer end cut
-                                // are no candidates
-  unsigned threads = 0;         // for the candidate cuts; 0: one per core
+  int anchors = 0;            // anchors along the geodesic, ends included; 0: automatic
+                              // (about three per limb radius, 8 to 96)
+  double max_cut_growth = 3;  // inner cuts longer than this times the longer end cut
+                              // are no candidates
+  unsigned threads = 0;       // for the candidate cuts; 0: one per core
 };
 
 /// Selects between two screen strokes seen through the camera.
@@ -37,7 +37,8 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camer
 
 /// The same from strokes already on the surface (drawn through camera, when given).
 Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke& first,
-                                     const SurfaceStroke& last, const TwoStrokeOptions& options = {},
+                                     const SurfaceStroke& last,
+                                     const TwoStrokeOptions& options = {},
                                      const Camera* camera = nullptr);
 
 /// True when the two cut polygons pass through each other.

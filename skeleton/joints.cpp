@@ -37,8 +37,8 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
   }
   // Index (fractional) along the polyline at arc length s.
   auto param_at = [&](double s) {
-    const std::size_t i = std::min<std::size_t>(
-        std::upper_bound(arc.begin(), arc.end(), s) - arc.begin(), n - 1);
+    const std::size_t i =
+        std::min<std::size_t>(std::upper_bound(arc.begin(), arc.end(), s) - arc.begin(), n - 1);
     const std::size_t seg = std::max<std::size_t>(i, 1) - 1;
     const double len = arc[seg + 1] - arc[seg];
     return static_cast<double>(seg) + (len > 0 ? std::clamp((s - arc[seg]) / len, 0.0, 1.0) : 0);
@@ -53,7 +53,8 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
     double s = bone * j;
     if (j > 0 && j < bones && options.narrowing_window > 0) {
       // Move toward the narrowest cut within the window, if it is a real local minimum.
-      const double lo = s - options.narrowing_window * bone, hi = s + options.narrowing_window * bone;
+      const double lo = s - options.narrowing_window * bone,
+                   hi = s + options.narrowing_window * bone;
       std::size_t best = n;
       for (std::size_t i = 1; i + 1 < n; ++i) {
         if (arc[i] < lo || arc[i] > hi) continue;

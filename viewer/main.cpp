@@ -8,13 +8,15 @@
 #include "deform/session_file.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"sketchbone: select a limb with strokes, get its 3D skeleton and region of interest"};
+  CLI::App app{
+      "sketchbone: select a limb with strokes, get its 3D skeleton and region of interest"};
   app.require_subcommand(1);
   std::string session_path, out_dir;
   bool quiet = false;
   CLI::App* run = app.add_subcommand("run", "replay a session file without a window");
   run->add_option("session", session_path, "the session file (sketchbone-session/1)")->required();
-  run->add_option("--out", out_dir, "folder for report.json and the files the steps write")->required();
+  run->add_option("--out", out_dir, "folder for report.json and the files the steps write")
+      ->required();
   run->add_flag("--quiet,-q", quiet, "print nothing; the report says everything");
   try {
     app.parse(argc, argv);

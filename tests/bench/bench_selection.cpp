@@ -26,7 +26,8 @@ Scene& scene(int faces) {
   if (!s) {
     s = std::make_unique<Scene>();
     s->shape = selection::make_creature({faces});
-    s->index = std::make_unique<selection::MeshIndex>(std::move(selection::index_mesh(s->shape.mesh)).value());
+    s->index = std::make_unique<selection::MeshIndex>(
+        std::move(selection::index_mesh(s->shape.mesh)).value());
     const auto& leg = *s->shape.limb("front_left_leg");
     s->camera = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
     s->first = cross_stroke(*s->index, s->camera, leg, 0.42);
@@ -70,7 +71,11 @@ void BM_TwoStrokeSelection(benchmark::State& state) {
   for (const auto& [stage, ms] : stage_ms)
     state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_TwoStrokeSelection)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TwoStrokeSelection)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sketchbone::testing

@@ -27,7 +27,10 @@ json demo_session() {
   };
   json camera = {{"eye", {cam.eye.x(), cam.eye.y(), cam.eye.z()}},
                  {"target", {cam.target.x(), cam.target.y(), cam.target.z()}},
-                 {"up", {0, 1, 0}}, {"fov_y_deg", cam.fov_y_deg}, {"width", cam.width}, {"height", cam.height}};
+                 {"up", {0, 1, 0}},
+                 {"fov_y_deg", cam.fov_y_deg},
+                 {"width", cam.width},
+                 {"height", cam.height}};
   return {{"format", "sketchbone-session/1"},
           {"mesh", {{"builtin", "creature"}, {"faces", 8000}}},
           {"camera", camera},
@@ -38,7 +41,9 @@ json demo_session() {
 
 class SessionFile : public ::testing::Test {
  protected:
-  std::string write(const std::string& name, const std::string& text) { return tmp_.write(name, text); }
+  std::string write(const std::string& name, const std::string& text) {
+    return tmp_.write(name, text);
+  }
   std::pair<int, json> run(const json& session) { return run_text(session.dump()); }
   std::pair<int, json> run_text(const std::string& text) {
     const auto path = write("session.json", text);
@@ -67,8 +72,8 @@ TEST_F(SessionFile, ADemoSessionReportsEveryField) {
     EXPECT_TRUE(s.contains("kind"));
   }
   const json& sel = report["steps"][0]["selection"];
-  for (const char* key : {"mode", "method", "surface_strokes", "geodesic", "planes", "cuts", "skeleton",
-                          "joints", "roi_vertices", "interpretations", "timings_ms"})
+  for (const char* key : {"mode", "method", "surface_strokes", "geodesic", "planes", "cuts",
+                          "skeleton", "joints", "roi_vertices", "interpretations", "timings_ms"})
     EXPECT_TRUE(sel.contains(key)) << key;
   EXPECT_EQ(sel["mode"], "two_strokes");
   EXPECT_EQ(sel["surface_strokes"].size(), 2u);
@@ -80,7 +85,8 @@ TEST_F(SessionFile, ADemoSessionReportsEveryField) {
   EXPECT_TRUE(sel["planes"][0].contains("point") && sel["planes"][0].contains("normal"));
   EXPECT_GE(sel["joints"].size(), 2u);
   EXPECT_GE(sel["interpretations"].get<int>(), 1);
-  for (const char* stage : {"projection", "end_planes", "roi", "geodesic", "cuts", "optimisation", "total"})
+  for (const char* stage :
+       {"projection", "end_planes", "roi", "geodesic", "cuts", "optimisation", "total"})
     EXPECT_TRUE(sel["timings_ms"].contains(stage)) << stage;
   const auto roi = sel["roi_vertices"].get<std::vector<int>>();
   EXPECT_FALSE(roi.empty());
@@ -130,7 +136,8 @@ TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
   s.erase("mesh");
   EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
   // A session file that cannot be read at all.
-  const auto outcome = deform::run_session_file((dir_ / "absent.json").string(), (dir_ / "out").string());
+  const auto outcome =
+      deform::run_session_file((dir_ / "absent.json").string(), (dir_ / "out").string());
   EXPECT_EQ(outcome.exit_code, 1);
   EXPECT_NE(outcome.report_json.find("unreadable_session"), std::string::npos);
 }
@@ -159,13 +166,19 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
     s["steps"] = steps;
     const auto [code, report] = run(s);
     EXPECT_EQ(code, report["ok"].get<bool>() ? 0 : 2);
-    return report["ok"].get<bool>() ? std::string("ok") : report["error"]["code"].get<std::string>();
+    return report["ok"].get<bool>() ? std::string("ok")
+                                    : report["error"]["code"].get<std::string>();
   };
   EXPECT_EQ(error_of({{{"save_selection", "x.obj"}}}), "no_selection");
   EXPECT_EQ(error_of({{{"undo", json::object()}}}), "nothing_to_undo");
   EXPECT_EQ(error_of({{{"redo", json::object()}}}), "nothing_to_redo");
-  EXPECT_EQ(error_of({"SELECT", {{"undo", json::object()}}, {{"save_selection", "x.obj"}}}), "no_selection");
-  EXPECT_EQ(error_of({"SELECT", {{"undo", json::object()}}, {{"redo", json::object()}}, {{"save_selection", "x.obj"}}}), "ok");
+  EXPECT_EQ(error_of({"SELECT", {{"undo", json::object()}}, {{"save_selection", "x.obj"}}}),
+            "no_selection");
+  EXPECT_EQ(error_of({"SELECT",
+                      {{"undo", json::object()}},
+                      {{"redo", json::object()}},
+                      {{"save_selection", "x.obj"}}}),
+            "ok");
   EXPECT_EQ(error_of({"SELECT", {{"interpretation", 0}}}), "ok");
   EXPECT_EQ(error_of({"SELECT", {{"interpretation", 5}}}), "no_such_interpretation");
   EXPECT_EQ(error_of({{{"interpretation", 0}}}), "no_selection");

@@ -40,9 +40,8 @@ struct Expected {
 // dino_tail: its first stroke is seen edge-on (a straight line on the screen), so its
 // plane comes from the axis method, refined about its second axis (seed 5.3).
 const std::map<std::string, Expected> kSeen = {
-    {"creature_front_leg", {276, 305}}, {"dino_leg", {104, 115}}, {"dino_tail", {59, 65}},
-    {"elephant_leg", {63, 71}}, {"hand_finger", {383, 424}},
-    {"human_arm", {319, 353}},
+    {"creature_front_leg", {276, 305}}, {"dino_leg", {104, 115}},    {"dino_tail", {59, 65}},
+    {"elephant_leg", {63, 71}},         {"hand_finger", {383, 424}}, {"human_arm", {319, 353}},
 };
 
 class Example : public ::testing::TestWithParam<std::string> {};
@@ -55,10 +54,11 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
   const bool shared = session["mesh"].is_string();
   if (shared && shared_data_dir().empty())
     GTEST_SKIP() << name << " reads ../shared/data, which is absent";
-  const fs::path out = fs::temp_directory_path() / ("sketchbone_example_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path out =
+      fs::temp_directory_path() / ("sketchbone_example_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(out);
-  const std::string cmd = std::string(SKETCHBONE_BINARY) + " run '" + session_path.string() + "' --out '" +
-                          out.string() + "' --quiet";
+  const std::string cmd = std::string(SKETCHBONE_BINARY) + " run '" + session_path.string() +
+                          "' --out '" + out.string() + "' --quiet";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream rin(out / "report.json");
   const json report = json::parse(rin);
@@ -67,11 +67,13 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
   // The mesh, to check the result against.
   selection::Mesh mesh;
   if (shared) {
-    auto loaded = selection::load_mesh((session_path.parent_path() / session["mesh"].get<std::string>()).string());
+    auto loaded = selection::load_mesh(
+        (session_path.parent_path() / session["mesh"].get<std::string>()).string());
     ASSERT_TRUE(loaded.ok());
     mesh = std::move(loaded->mesh);
   } else {
-    auto shape = selection::make_builtin(session["mesh"]["builtin"], {session["mesh"].value("faces", 20000)});
+    auto shape = selection::make_builtin(session["mesh"]["builtin"],
+                                         {session["mesh"].value("faces", 20000)});
     ASSERT_TRUE(shape.ok());
     mesh = std::move(shape->mesh);
   }
@@ -89,13 +91,17 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     for (const auto& p : sel["skeleton"]) skeleton.push_back(vec(p));
     double max_radius = 0;
     for (std::size_t i = 0; i < skeleton.size(); ++i) {
-      EXPECT_TRUE(inside(index, skeleton[i])) << name << ": skeleton point " << i << " is outside the mesh";
+      EXPECT_TRUE(inside(index, skeleton[i]))
+          << name << ": skeleton point " << i << " is outside the mesh";
       const json& cut = sel["cuts"][i];
-      for (const auto& p : cut["polygon"]) max_radius = std::max(max_radius, (vec(p) - skeleton[i]).norm());
+      for (const auto& p : cut["polygon"])
+        max_radius = std::max(max_radius, (vec(p) - skeleton[i]).norm());
     }
     // The ROI lies between the end planes and near the skeleton: nothing of the body.
-    const selection::Plane first{vec(sel["planes"].front()["point"]), vec(sel["planes"].front()["normal"])};
-    const selection::Plane last{vec(sel["planes"].back()["point"]), vec(sel["planes"].back()["normal"])};
+    const selection::Plane first{vec(sel["planes"].front()["point"]),
+                                 vec(sel["planes"].front()["normal"])};
+    const selection::Plane last{vec(sel["planes"].back()["point"]),
+                                vec(sel["planes"].back()["normal"])};
     const double tol = 1e-9;
     std::size_t outside_planes = 0, far = 0;
     for (int v : roi) {
@@ -128,7 +134,9 @@ std::vector<std::string> example_names() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, Example, ::testing::ValuesIn(example_names()),
-                         [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& param_info) {
+                           return param_info.param;
+                         });
 
 TEST(Program, ExitCodesFollowTheFormat) {
   const fs::path dir = fs::temp_directory_path() / ("sketchbone_cli_" + std::to_string(::getpid()));
@@ -136,12 +144,18 @@ TEST(Program, ExitCodesFollowTheFormat) {
   fs::create_directories(dir);
   const std::string bin = SKETCHBONE_BINARY;
   EXPECT_EQ(WEXITSTATUS(std::system((bin + " run >/dev/null 2>&1").c_str())), 1);  // arguments
-  EXPECT_EQ(WEXITSTATUS(std::system((bin + " run " + dir.string() + "/none.json --out " + dir.string() + "/o -q").c_str())), 1);
+  EXPECT_EQ(
+      WEXITSTATUS(std::system(
+          (bin + " run " + dir.string() + "/none.json --out " + dir.string() + "/o -q").c_str())),
+      1);
   EXPECT_TRUE(fs::exists(dir / "o" / "report.json"));
   std::ofstream(dir / "bad.json") << R"({"format": "sketchbone-session/1", "mesh": "nope.obj",
     "camera": {"eye": [0,0,5], "target": [0,0,0], "up": [0,1,0], "fov_y_deg": 40, "width": 64, "height": 64},
     "steps": []})";
-  EXPECT_EQ(WEXITSTATUS(std::system((bin + " run " + dir.string() + "/bad.json --out " + dir.string() + "/o2 -q").c_str())), 2);
+  EXPECT_EQ(
+      WEXITSTATUS(std::system(
+          (bin + " run " + dir.string() + "/bad.json --out " + dir.string() + "/o2 -q").c_str())),
+      2);
   fs::remove_all(dir);
 }
 

@@ -17,7 +17,8 @@ TEST(Camera, ProjectionFollowsTheSessionFormat) {
   c.width = 800;
   c.height = 600;
   // The format's formula, written out independently.
-  const Vector3d f = (c.target - c.eye).normalized(), s = f.cross(c.up).normalized(), u = s.cross(f);
+  const Vector3d f = (c.target - c.eye).normalized(), s = f.cross(c.up).normalized(),
+                 u = s.cross(f);
   const Vector3d world(0.2, 1.3, -0.4);
   const Vector3d d = world - c.eye;
   const Vector3d cs(s.dot(d), u.dot(d), -f.dot(d));
@@ -59,7 +60,7 @@ TEST(Camera, OrthographicViewIsOrthoHeightTall) {
   c.ortho_height = 2;
   c.width = 400;
   c.height = 200;
-  EXPECT_NEAR(project_to_pixel(c, Vector3d(0, 1, 0))->y(), 0, 1e-9);   // top edge
+  EXPECT_NEAR(project_to_pixel(c, Vector3d(0, 1, 0))->y(), 0, 1e-9);     // top edge
   EXPECT_NEAR(project_to_pixel(c, Vector3d(2, 0, -7))->x(), 400, 1e-9);  // right edge, any depth
 }
 

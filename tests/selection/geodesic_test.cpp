@@ -49,7 +49,8 @@ TEST(Geodesic, HelixOnACylinderWithinOnePercent) {
     selection::GeodesicOptions coarse;
     coarse.initial_steiner = 0;
     coarse.refined_steiner.clear();
-    auto rough = selection::shortest_path(mesh, {vertex_end(mesh, a)}, {vertex_end(mesh, b)}, nullptr, coarse);
+    auto rough = selection::shortest_path(mesh, {vertex_end(mesh, a)}, {vertex_end(mesh, b)},
+                                          nullptr, coarse);
     ASSERT_TRUE(rough.ok());
     EXPECT_GT(rough->length, path->length);
   }
@@ -58,7 +59,8 @@ TEST(Geodesic, HelixOnACylinderWithinOnePercent) {
 TEST(Geodesic, GreatCircleOnASphereWithinOnePercent) {
   const auto sphere = selection::make_sphere(1.0, 5);
   const auto& mesh = sphere.mesh;
-  for (const Vector3d& target : {Vector3d(0, 0, 1), Vector3d(-1, 0.2, 0.3), Vector3d(0.1, -1, -0.2)}) {
+  for (const Vector3d& target :
+       {Vector3d(0, 0, 1), Vector3d(-1, 0.2, 0.3), Vector3d(0.1, -1, -0.2)}) {
     const auto a = nearest_vertex(mesh, Vector3d(1, 0, 0));
     const auto b = nearest_vertex(mesh, target.normalized());
     const Vector3d pa = selection::position(mesh, a), pb = selection::position(mesh, b);
@@ -77,7 +79,8 @@ TEST(Geodesic, MultipleSourcesAndTargetsAndMasks) {
   const auto a1 = nearest_vertex(mesh, Vector3d(0, 0.5, 0.25));
   const auto a2 = nearest_vertex(mesh, Vector3d(0, 0.9, -0.25));
   const auto b = nearest_vertex(mesh, Vector3d(0, 1.5, -0.25));
-  auto path = selection::shortest_path(mesh, {vertex_end(mesh, a1), vertex_end(mesh, a2)}, {vertex_end(mesh, b)});
+  auto path = selection::shortest_path(mesh, {vertex_end(mesh, a1), vertex_end(mesh, a2)},
+                                       {vertex_end(mesh, b)});
   ASSERT_TRUE(path.ok());
   EXPECT_EQ(path->source, 1);  // the nearer source
   EXPECT_EQ(path->faces.size() + 1, path->points.size());
@@ -87,7 +90,9 @@ TEST(Geodesic, MultipleSourcesAndTargetsAndMasks) {
     const auto c = selection::face_corners(mesh, f);
     if ((c[0] + c[1] + c[2]).y() / 3 > 1.1 && (c[0] + c[1] + c[2]).y() / 3 < 1.2) mask[f.idx()] = 0;
   }
-  EXPECT_EQ(selection::shortest_path(mesh, {vertex_end(mesh, a2)}, {vertex_end(mesh, b)}, &mask).error().code,
+  EXPECT_EQ(selection::shortest_path(mesh, {vertex_end(mesh, a2)}, {vertex_end(mesh, b)}, &mask)
+                .error()
+                .code,
             "no_path");
 }
 

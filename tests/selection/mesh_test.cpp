@@ -13,7 +13,9 @@ using selection::load_mesh;
 
 class MeshFiles : public ::testing::Test {
  protected:
-  std::string write(const std::string& name, const std::string& text) { return tmp_.write(name, text); }
+  std::string write(const std::string& name, const std::string& text) {
+    return tmp_.write(name, text);
+  }
   TempDir tmp_;
   const fs::path& dir_ = tmp_.path();
 };
@@ -30,7 +32,8 @@ TEST_F(MeshFiles, ObjFaceFormsLoadWithTheFilesVertexOrder) {
       "f 1//1 3//1 2//1\nf 1//1 2//1 4//1\nf 1//1 4//1 3//1\nf 2//1 3//1 4//1\n",
       "f 1/1/1 3/3/1 2/2/1\nf 1/1/1 2/2/1 4/1/1\nf 1/1/1 4/1/1 3/3/1\nf 2/2/1 3/3/1 4/1/1\n"};
   for (std::size_t i = 0; i < forms.size(); ++i) {
-    auto m = load_mesh(write("tet" + std::to_string(i) + ".obj", std::string(kTetVertices) + forms[i]));
+    auto m =
+        load_mesh(write("tet" + std::to_string(i) + ".obj", std::string(kTetVertices) + forms[i]));
     ASSERT_TRUE(m.ok()) << "form " << i << ": " << m.error().message;
     EXPECT_EQ(m->mesh.n_vertices(), 4u);
     EXPECT_EQ(m->mesh.n_faces(), 4u);
@@ -41,19 +44,24 @@ TEST_F(MeshFiles, ObjFaceFormsLoadWithTheFilesVertexOrder) {
 }
 
 TEST_F(MeshFiles, OffCoffPlyAndStlLoad) {
-  const std::string off = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string off =
+      "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   const std::string coff =
       "COFF\n4 4 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n0 0 1 9 9 9 255\n"
       "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   const std::string ply =
-      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float "
+      "z\n"
       "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
       "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   std::string stl = "solid t\n";
   const double v[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  for (const auto& f : std::vector<std::array<int, 3>>{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}) {
+  for (const auto& f :
+       std::vector<std::array<int, 3>>{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}) {
     stl += "facet normal 0 0 0\nouter loop\n";
-    for (int k : f) stl += "vertex " + std::to_string(v[k][0]) + " " + std::to_string(v[k][1]) + " " + std::to_string(v[k][2]) + "\n";
+    for (int k : f)
+      stl += "vertex " + std::to_string(v[k][0]) + " " + std::to_string(v[k][1]) + " " +
+             std::to_string(v[k][2]) + "\n";
     stl += "endloop\nendfacet\n";
   }
   stl += "endsolid t\n";
@@ -73,15 +81,17 @@ TEST_F(MeshFiles, ErrorsHaveStableCodes) {
   EXPECT_EQ(load_mesh(write("verts.obj", "v 0 0 0\nv 1 0 0\n")).error().code, "empty_mesh");
   EXPECT_EQ(load_mesh(write("nan.obj", "v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")).error().code,
             "invalid_coordinates");
-  EXPECT_EQ(load_mesh(write("inf.off", "OFF\n3 1 0\n0 0 inf\n1 0 0\n0 1 0\n3 0 1 2\n")).error().code,
-            "invalid_coordinates");
+  EXPECT_EQ(
+      load_mesh(write("inf.off", "OFF\n3 1 0\n0 0 inf\n1 0 0\n0 1 0\n3 0 1 2\n")).error().code,
+      "invalid_coordinates");
   EXPECT_EQ(load_mesh(write("garbage.off", "OFF\nthis is not a mesh\n")).ok(), false);
   EXPECT_FALSE(load_mesh(dir_.string()).ok());  // a folder
 }
 
 TEST_F(MeshFiles, NonManifoldFacesAreDroppedAndReportedOrRefused) {
   // Three triangles on the edge 0-1: the third cannot join a manifold mesh.
-  const std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
+  const std::string text =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
   auto dropped = load_mesh(write("nm.obj", text));
   ASSERT_TRUE(dropped.ok());
   EXPECT_EQ(dropped->mesh.n_faces(), 2u);
@@ -92,8 +102,8 @@ TEST_F(MeshFiles, NonManifoldFacesAreDroppedAndReportedOrRefused) {
   strict.drop_non_manifold_faces = false;
   EXPECT_EQ(load_mesh(write("nm2.obj", text), strict).error().code, "non_manifold_mesh");
   // Degenerate faces (a repeated or missing vertex) are dropped and counted too.
-  auto degenerate = selection::mesh_from_triangles(
-      {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 0, 1}, {0, 1, 7}, {1, 2}});
+  auto degenerate = selection::mesh_from_triangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
+                                                   {{0, 1, 2}, {0, 0, 1}, {0, 1, 7}, {1, 2}});
   ASSERT_TRUE(degenerate.ok());
   EXPECT_EQ(degenerate->report.dropped_degenerate, 3u);
   EXPECT_EQ(degenerate->mesh.n_faces(), 1u);
@@ -123,7 +133,8 @@ TEST_F(MeshFiles, SaveRoundTripsExactlyAndIsAtomic) {
     for (auto v : shape.mesh.vertices()) {
       const Vector3d p = selection::position(shape.mesh, v);
       const Vector3d q = selection::position(back->mesh, v);
-      for (int k = 0; k < 3; ++k) ASSERT_EQ(q[k], static_cast<double>(static_cast<float>(p[k]))) << ext;
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(q[k], static_cast<double>(static_cast<float>(p[k]))) << ext;
     }
     // A loaded mesh saved again is read back identically.
     const std::string again = (dir_ / (std::string("again") + ext)).string();
@@ -134,11 +145,14 @@ TEST_F(MeshFiles, SaveRoundTripsExactlyAndIsAtomic) {
       ASSERT_EQ(selection::position(back->mesh, v), selection::position(twice->mesh, v)) << ext;
   }
   // A failed write leaves nothing behind.
-  EXPECT_EQ(selection::save_mesh(shape.mesh, (dir_ / "no_such_dir" / "x.obj").string()).error().code,
-            "write_failed");
-  EXPECT_EQ(selection::save_mesh(shape.mesh, (dir_ / "x.abc").string()).error().code, "unsupported_format");
+  EXPECT_EQ(
+      selection::save_mesh(shape.mesh, (dir_ / "no_such_dir" / "x.obj").string()).error().code,
+      "write_failed");
+  EXPECT_EQ(selection::save_mesh(shape.mesh, (dir_ / "x.abc").string()).error().code,
+            "unsupported_format");
   std::size_t files = 0;
-  for (const auto& e : fs::directory_iterator(dir_)) files += e.path().filename().string().starts_with(".sketchbone-tmp");
+  for (const auto& e : fs::directory_iterator(dir_))
+    files += e.path().filename().string().starts_with(".sketchbone-tmp");
   EXPECT_EQ(files, 0u);
 }
 

@@ -10,7 +10,8 @@ using selection::cut_mesh;
 using selection::Plane;
 
 // The face the camera-less way: the surface point straight out along +z from (x, y).
-selection::RayHit surface_hit(const selection::MeshIndex& index, const Vector3d& from, const Vector3d& dir) {
+selection::RayHit surface_hit(const selection::MeshIndex& index, const Vector3d& from,
+                              const Vector3d& dir) {
   auto hit = index.caster.intersect({from, dir.normalized()});
   EXPECT_TRUE(hit);
   return *hit;
@@ -40,7 +41,8 @@ TEST(PlaneCut, CylinderCrossSectionHasExactDescriptors) {
     EXPECT_NEAR(cut->area, 0.5 * n * r * r * std::sin(2 * pi / n), 1e-9);
     // The plane passes through the hit point (float-accurate ray hit), not exactly y.
     EXPECT_NEAR((cut->centroid - Vector3d(0, hit.point.y(), 0)).norm(), 0, 1e-12);
-    EXPECT_NEAR(cut->form_factor, 4 * pi * cut->area / (cut->circumference * cut->circumference), 1e-12);
+    EXPECT_NEAR(cut->form_factor, 4 * pi * cut->area / (cut->circumference * cut->circumference),
+                1e-12);
     EXPECT_GT(cut->form_factor, 0.99);
     EXPECT_EQ(cut->segment_normals.size(), cut->polygon.size());
     for (const auto& m : cut->segment_normals) EXPECT_LT(std::abs(m.y()), 1e-9);  // radial
@@ -62,14 +64,16 @@ TEST(PlaneCut, PlanesThroughVerticesAndAlongEdgesGiveClosedLoops) {
   }
   ASSERT_GT(ring_y, 0);
   const auto hit = surface_hit(index, Vector3d(0.01, ring_y + 1e-3, 2), Vector3d(0, 0, -1));
-  auto cut = cut_mesh(shape.mesh, Plane{Vector3d(0, ring_y, 0), Vector3d(0, 1, 0)}, hit.face, hit.point);
+  auto cut =
+      cut_mesh(shape.mesh, Plane{Vector3d(0, ring_y, 0), Vector3d(0, 1, 0)}, hit.face, hit.point);
   ASSERT_TRUE(cut.ok());
   EXPECT_TRUE(cut->closed);
   EXPECT_NEAR(cut->circumference, n * 2 * 0.25 * std::sin(std::numbers::pi / n), 1e-9);
   // Along the axis, through the vertex column at angle 0 (the +z side): a loop over the
   // caps and down both sides.
   const auto side = surface_hit(index, Vector3d(0, 1, 2), Vector3d(0, 0, -1));
-  auto along = cut_mesh(shape.mesh, Plane{Vector3d(0, 1, 0), Vector3d(1, 0, 0)}, side.face, side.point);
+  auto along =
+      cut_mesh(shape.mesh, Plane{Vector3d(0, 1, 0), Vector3d(1, 0, 0)}, side.face, side.point);
   ASSERT_TRUE(along.ok());
   EXPECT_TRUE(along->closed);
   EXPECT_NEAR(along->circumference, 2 * 2.0 + 4 * 0.25, 0.01);
@@ -107,7 +111,8 @@ TEST(PlaneCut, TheLoopIsTheOneThroughTheAnchor) {
   for (const char* name : {"front_left_leg", "hind_right_leg"}) {
     const auto& leg = *shape.limb(name);
     const Vector3d c = leg.point_at(0.5);
-    const auto hit = surface_hit(index, c + Vector3d(0, 0, c.z() > 0 ? 1 : -1), Vector3d(0, 0, c.z() > 0 ? -1 : 1));
+    const auto hit = surface_hit(index, c + Vector3d(0, 0, c.z() > 0 ? 1 : -1),
+                                 Vector3d(0, 0, c.z() > 0 ? -1 : 1));
     auto cut = cut_mesh(shape.mesh, Plane{hit.point, Vector3d(0, 1, 0)}, hit.face, hit.point);
     ASSERT_TRUE(cut.ok());
     EXPECT_TRUE(cut->closed);
@@ -123,12 +128,14 @@ TEST(PlaneCut, LimitsAndErrors) {
   const Plane across{hit.point, Vector3d(0, 1, 0)};
   selection::CutOptions short_limit;
   short_limit.max_circumference = 0.5;
-  EXPECT_EQ(cut_mesh(shape.mesh, across, hit.face, hit.point, short_limit).error().code, "cut_too_long");
+  EXPECT_EQ(cut_mesh(shape.mesh, across, hit.face, hit.point, short_limit).error().code,
+            "cut_too_long");
   std::vector<char> mask(shape.mesh.n_faces(), 0);
   mask[hit.face.idx()] = 1;
   selection::CutOptions masked;
   masked.face_mask = &mask;
-  EXPECT_EQ(cut_mesh(shape.mesh, across, hit.face, hit.point, masked).error().code, "cut_leaves_region");
+  EXPECT_EQ(cut_mesh(shape.mesh, across, hit.face, hit.point, masked).error().code,
+            "cut_leaves_region");
   // A plane far from the anchor's face does not cut there.
   const Plane away{Vector3d(0, 1.8, 0), Vector3d(0, 1, 0)};
   EXPECT_EQ(cut_mesh(shape.mesh, away, hit.face, hit.point).error().code, "no_cut");

@@ -92,7 +92,8 @@ TEST(PlaneDp, NaturalRotationPointsBackToTheCrossSection) {
   anchor.binormal = anchor.surface.normal.cross(anchor.tangent);
   for (double beta_deg : {-30.0, -10.0, 0.0, 20.0}) {
     const double beta = beta_deg * std::numbers::pi / 180;
-    const selection::Plane plane{hit->point, selection::plane_normal(anchor, std::numbers::pi / 2, beta)};
+    const selection::Plane plane{hit->point,
+                                 selection::plane_normal(anchor, std::numbers::pi / 2, beta)};
     auto cut = selection::cut_mesh(shape.mesh, plane, hit->face, hit->point);
     ASSERT_TRUE(cut.ok());
     const double natural = selection::natural_rotation(plane, *cut, anchor.binormal);
@@ -108,8 +109,9 @@ TEST(PlaneDp, WeightsAreValidatedAndZeroDropsACriterion) {
   EXPECT_EQ(selection::validate_weights({{"angle", -1}}).error().code, "invalid_weights");
   for (const auto& name : selection::criterion_names())
     EXPECT_TRUE(selection::default_weights().count(name)) << name;
-  std::vector<std::vector<Candidate>> layers{{synthetic(Vector3d(0, 0, 1), 2, 1, 0.5)},
-                                             {synthetic(Vector3d(0, 1, 1), 3, 1, 0.5, Vector3d(0, 0, 1))}};
+  std::vector<std::vector<Candidate>> layers{
+      {synthetic(Vector3d(0, 0, 1), 2, 1, 0.5)},
+      {synthetic(Vector3d(0, 1, 1), 3, 1, 0.5, Vector3d(0, 0, 1))}};
   auto w = selection::default_weights();
   w["angle"] = 0;
   const auto dp = selection::least_cost_path(layers, w);

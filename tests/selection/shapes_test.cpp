@@ -50,7 +50,8 @@ TEST(Shapes, EveryShapeIsClosedManifoldAndOutwardAtSeveralResolutions) {
 
 TEST(Shapes, FaceCountFollowsTheRequest) {
   for (int faces : {2000, 20000, 200000}) {
-    for (const auto& name : {"cylinder", "cone", "bent_tube", "bump_cylinder", "star", "creature"}) {
+    for (const auto& name :
+         {"cylinder", "cone", "bent_tube", "bump_cylinder", "star", "creature"}) {
       auto s = selection::make_builtin(name, {faces});
       ASSERT_TRUE(s.ok());
       const double ratio = static_cast<double>(s->mesh.n_faces()) / faces;
@@ -63,7 +64,8 @@ TEST(Shapes, FaceCountFollowsTheRequest) {
 
 TEST(Shapes, SurfacesLieAtTheirLimbsRadius) {
   // On the tubes every lateral vertex is at the true radius from the true axis.
-  for (const auto& s : {selection::make_cylinder(0.25, 2, {8000}), selection::make_bent_tube(0.2, 0.8, 90, 0.6, {8000})}) {
+  for (const auto& s : {selection::make_cylinder(0.25, 2, {8000}),
+                        selection::make_bent_tube(0.2, 0.8, 90, 0.6, {8000})}) {
     const auto& limb = s.limbs.front();
     for (auto v : s.mesh.vertices()) {
       const Vector3d p = selection::position(s.mesh, v);

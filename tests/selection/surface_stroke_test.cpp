@@ -70,11 +70,13 @@ TEST_F(StrokeOnCylinder, SamplesOffTheMeshAreDropped) {
 
 TEST_F(StrokeOnCylinder, ErrorsHaveStableCodes) {
   EXPECT_EQ(project_stroke(index_, camera_, {}).error().code, "invalid_stroke");
-  EXPECT_EQ(project_stroke(index_, camera_, {{1, 1}, {std::nan(""), 2}}).error().code, "invalid_stroke");
+  EXPECT_EQ(project_stroke(index_, camera_, {{1, 1}, {std::nan(""), 2}}).error().code,
+            "invalid_stroke");
   EXPECT_EQ(project_stroke(index_, camera_, {{5, 5}, {60, 5}}).error().code, "stroke_misses_mesh");
   const auto centre = *selection::project_to_pixel(camera_, Vector3d(0, 1, 0.25));
-  EXPECT_EQ(project_stroke(index_, camera_, {centre, centre + Eigen::Vector2d(0.3, 0)}).error().code,
-            "stroke_too_short");
+  EXPECT_EQ(
+      project_stroke(index_, camera_, {centre, centre + Eigen::Vector2d(0.3, 0)}).error().code,
+      "stroke_too_short");
 }
 
 TEST(Stroke, AJumpAcrossASilhouetteIsCutOff) {
@@ -89,7 +91,8 @@ TEST(Stroke, AJumpAcrossASilhouetteIsCutOff) {
   for (int k = 1; k <= 60; ++k) s.push_back(b + dir * k);
   auto stroke = project_stroke(index, cam, s);
   ASSERT_TRUE(stroke.ok());
-  for (const auto& p : stroke->points) EXPECT_LT(leg.distance_to_axis(p.point), 1.2 * leg.radius_at(0.55));
+  for (const auto& p : stroke->points)
+    EXPECT_LT(leg.distance_to_axis(p.point), 1.2 * leg.radius_at(0.55));
 }
 
 TEST(Stroke, ThePartUnderTheMiddleIsKeptWhenTheOvershootIsLonger) {
@@ -102,7 +105,8 @@ TEST(Stroke, ThePartUnderTheMiddleIsKeptWhenTheOvershootIsLonger) {
   for (const auto* part : {&thin, &wide}) {
     const Vector3d offset = part == &thin ? Vector3d(0, 0, 0.5) : Vector3d(0, 0, -1.5);
     const int base = static_cast<int>(verts.size());
-    for (auto v : part->mesh.vertices()) verts.push_back(selection::position(part->mesh, v) + offset);
+    for (auto v : part->mesh.vertices())
+      verts.push_back(selection::position(part->mesh, v) + offset);
     for (auto f : part->mesh.faces()) {
       std::vector<int> tri;
       for (auto v : part->mesh.fv_range(f)) tri.push_back(base + v.idx());

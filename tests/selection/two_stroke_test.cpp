@@ -118,18 +118,18 @@ Shape creature() { return selection::make_creature({40000}); }
 INSTANTIATE_TEST_SUITE_P(
     Shapes, TwoStrokeOnShapes,
     ::testing::Values(
-        Case{"cylinder", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis", 0.5, 1.5,
-             Vector3d(0.3, 0.2, 1)},
-        Case{"cylinder_oblique_view", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis",
-             0.4, 1.6, Vector3d(1, 0.9, 0.6)},
-        Case{"cylinder_orthographic", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis",
-             0.5, 1.5, Vector3d(0.2, -0.3, 1), 2.5},
+        Case{"cylinder", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis", 0.5,
+             1.5, Vector3d(0.3, 0.2, 1)},
+        Case{"cylinder_oblique_view", [] { return selection::make_cylinder(0.25, 2, {20000}); },
+             "axis", 0.4, 1.6, Vector3d(1, 0.9, 0.6)},
+        Case{"cylinder_orthographic", [] { return selection::make_cylinder(0.25, 2, {20000}); },
+             "axis", 0.5, 1.5, Vector3d(0.2, -0.3, 1), 2.5},
         Case{"cone", [] { return selection::make_cone(0.5, 1.5, {30000}); }, "axis", 0.3, 0.95,
              Vector3d(0.1, 0.3, 1)},
-        Case{"bent_tube", [] { return selection::make_bent_tube(0.2, 0.8, 90, 0.6, {30000}); }, "axis",
-             0.3, 2.15, Vector3d(0, 0, 1)},
-        Case{"bump_cylinder", [] { return selection::make_bump_cylinder(0.25, 2, 0.12, {30000}); }, "axis",
-             0.45, 1.55, Vector3d(1, 0.2, 0.4), 0, 1.6},
+        Case{"bent_tube", [] { return selection::make_bent_tube(0.2, 0.8, 90, 0.6, {30000}); },
+             "axis", 0.3, 2.15, Vector3d(0, 0, 1)},
+        Case{"bump_cylinder", [] { return selection::make_bump_cylinder(0.25, 2, 0.12, {30000}); },
+             "axis", 0.45, 1.55, Vector3d(1, 0.2, 0.4), 0, 1.6},
         Case{"star_prong", [] { return selection::make_star({40000}); }, "prong0", 0.75, 1.35,
              Vector3d(0.2, 0.1, 1)},
         Case{"creature_front_leg", creature, "front_left_leg", 0.42, 0.74, Vector3d(0.3, 0.15, 1)},
@@ -158,7 +158,8 @@ TEST_F(TwoStrokeCylinder, RoiIsExactlyTheVerticesBetweenTheEndPlanes) {
   std::size_t expected = 0, wrong = 0;
   for (auto v : shape_.mesh.vertices()) {
     const Vector3d p = selection::position(shape_.mesh, v);
-    const bool between = sel->planes.front().signed_distance(p) >= 0 && sel->planes.back().signed_distance(p) < 0;
+    const bool between =
+        sel->planes.front().signed_distance(p) >= 0 && sel->planes.back().signed_distance(p) < 0;
     expected += between;
     wrong += between != static_cast<bool>(sel->roi.vertex_in[v.idx()]);
   }
@@ -196,15 +197,19 @@ TEST_F(TwoStrokeCylinder, StrokeOrderSetsTheDirectionAndTheRoot) {
 }
 
 TEST_F(TwoStrokeCylinder, OverlappingEndsAreRefused) {
-  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), at(1.0)).error().code, "overlapping_ends");
-  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), at(1.01)).error().code, "overlapping_ends");
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), at(1.0)).error().code,
+            "overlapping_ends");
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), at(1.01)).error().code,
+            "overlapping_ends");
   // A second stroke whose plane crosses the first cut inside the tube.
   const auto tilted = [&] {
     std::vector<Vector3d> loop;
-    for (const auto& p : cross_section(limb_, 1.0)) loop.push_back(Vector3d(p.x(), 1.0 + 0.8 * p.x(), p.z()));
+    for (const auto& p : cross_section(limb_, 1.0))
+      loop.push_back(Vector3d(p.x(), 1.0 + 0.8 * p.x(), p.z()));
     return visible_stroke(index_, cam_, loop, 0.05);
   }();
-  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), tilted).error().code, "overlapping_ends");
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(1.0), tilted).error().code,
+            "overlapping_ends");
 }
 
 TEST_F(TwoStrokeCylinder, StrokeErrorsHaveStableCodes) {
@@ -221,7 +226,8 @@ TEST_F(TwoStrokeCylinder, StrokeErrorsHaveStableCodes) {
   EXPECT_EQ(code(at(0.5), {{1, 1}, {std::nan(""), 4}}), "invalid_stroke");
   selection::TwoStrokeOptions bad;
   bad.weights["sharpness"] = 1;
-  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(0.5), at(1.5), bad).error().code, "invalid_weights");
+  EXPECT_EQ(selection::select_two_strokes(index_, cam_, at(0.5), at(1.5), bad).error().code,
+            "invalid_weights");
 }
 
 // The stroke a person most often draws across a limb: a straight line on the screen, a
@@ -254,7 +260,8 @@ TEST(TwoStroke, StraightScreenStrokesGiveCrossSections) {
     auto index = std::move(selection::index_mesh(c.shape.mesh)).value();
     const Limb& limb = *c.shape.limb(c.limb);
     for (double elevation : {0.0, 0.35, 0.7}) {
-      const Camera cam = look_at(limb.point_at(0.5 * (c.s0 + c.s1)), Vector3d(0.25, elevation, 1), 3.5);
+      const Camera cam =
+          look_at(limb.point_at(0.5 * (c.s0 + c.s1)), Vector3d(0.25, elevation, 1), 3.5);
       auto sel = selection::select_two_strokes(index, cam, straight_screen_stroke(cam, limb, c.s0),
                                                straight_screen_stroke(cam, limb, c.s1));
       ASSERT_TRUE(sel.ok()) << c.name << " " << elevation << ": " << sel.error().message;
@@ -273,7 +280,8 @@ TEST(TwoStroke, StrokesOnSeparateComponentsAreRefused) {
   std::vector<std::vector<int>> faces;
   for (double dx : {-0.5, 0.5}) {
     const int base = static_cast<int>(verts.size());
-    for (auto v : one.mesh.vertices()) verts.push_back(selection::position(one.mesh, v) + Vector3d(dx, 0, 0));
+    for (auto v : one.mesh.vertices())
+      verts.push_back(selection::position(one.mesh, v) + Vector3d(dx, 0, 0));
     for (auto f : one.mesh.faces()) {
       std::vector<int> tri;
       for (auto v : one.mesh.fv_range(f)) tri.push_back(base + v.idx());

@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 #include <numbers>
 #include <string>
 
@@ -29,8 +29,9 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("sketchbone_" + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
+    path_ =
+        std::filesystem::temp_directory_path() / ("sketchbone_" + std::to_string(::getpid()) + "_" +
+                                                  info->test_suite_name() + "_" + info->name());
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
@@ -55,10 +56,11 @@ inline std::string shared_data_dir() {
   return std::filesystem::is_directory(dir) ? dir : std::string();
 }
 
-#define SKETCHBONE_REQUIRE_SHARED_DATA(dir)                                                 \
-  const std::string dir = ::sketchbone::testing::shared_data_dir();                         \
-  if (dir.empty()) GTEST_SKIP() << "../shared/data is absent: real-mesh test skipped (set " \
-                                   "SKETCHBONE_SHARED_DATA to the folder of the meshes)"
+#define SKETCHBONE_REQUIRE_SHARED_DATA(dir)                                \
+  const std::string dir = ::sketchbone::testing::shared_data_dir();        \
+  if (dir.empty())                                                         \
+  GTEST_SKIP() << "../shared/data is absent: real-mesh test skipped (set " \
+                  "SKETCHBONE_SHARED_DATA to the folder of the meshes)"
 
 /// A camera at `distance` from target looking along -view_dir... i.e. placed at
 /// target + distance * from_dir.
@@ -75,7 +77,8 @@ inline Camera look_at(const Vector3d& target, const Vector3d& from_dir, double d
 }
 
 /// Points of the true circular cross-section of a limb at arc length s.
-inline std::vector<Vector3d> cross_section(const selection::Limb& limb, double s, int samples = 720) {
+inline std::vector<Vector3d> cross_section(const selection::Limb& limb, double s,
+                                           int samples = 720) {
   const Vector3d c = limb.point_at(s), t = limb.tangent_at(s);
   const Vector3d seed = std::abs(t.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
   const Vector3d u = t.cross(seed).normalized(), v = t.cross(u);
@@ -113,7 +116,10 @@ inline ScreenStroke visible_stroke(const selection::MeshIndex& index, const Came
       best_start = start;
     }
   }
-  if (best_start < 0 && vis[0]) { best_start = 0; best_len = n; }
+  if (best_start < 0 && vis[0]) {
+    best_start = 0;
+    best_len = n;
+  }
   ScreenStroke stroke;
   for (int k = 0; k < best_len; ++k) stroke.push_back(px[(best_start + k) % n]);
   return stroke;
@@ -122,7 +128,8 @@ inline ScreenStroke visible_stroke(const selection::MeshIndex& index, const Came
 /// The stroke a person draws across a limb at arc length s: its visible cross-section.
 inline ScreenStroke cross_stroke(const selection::MeshIndex& index, const Camera& camera,
                                  const selection::Limb& limb, double s) {
-  return visible_stroke(index, camera, cross_section(limb, s), 0.08 * limb.radius_at(s) + 2 * index.mean_edge);
+  return visible_stroke(index, camera, cross_section(limb, s),
+                        0.08 * limb.radius_at(s) + 2 * index.mean_edge);
 }
 
 /// Angle in degrees between two lines (sign of the direction ignored).
