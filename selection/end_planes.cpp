@@ -134,10 +134,10 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
   e3.normalize();
   const Vector3d e2 = axis.cross(e3);
   struct Try {
-    double score;
     Plane plane;
     SurfacePoint anchor;
     Cut cut;
+    double natural;  // the natural rotation about the axis
   };
   std::vector<Try> tries;
   const double deg = std::numbers::pi / 180;
@@ -148,8 +148,7 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
     auto cut = cut_mesh(mesh, plane, anchor.face, anchor.point, options.cut);
     if (!cut.ok() || !cut->closed) continue;
     const double natural = natural_rotation(plane, *cut, axis);
-    tries.push_back({0.0, plane, anchor, std::move(cut).value()});
-    tries.back().score = natural;  // kept temporarily; combined below
+    tries.push_back({plane, anchor, std::move(cut).value(), natural});
   }
   if (tries.empty())
     return make_error("no_cut", "no plane through the stroke's main direction cuts the mesh there");
@@ -158,7 +157,7 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
   std::size_t best = 0;
   double best_score = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < tries.size(); ++i) {
-    const double score = tries[i].cut.circumference / min_c - 1 + 0.5 * std::abs(tries[i].score);
+    const double score = tries[i].cut.circumference / min_c - 1 + 0.5 * std::abs(tries[i].natural);
     if (score < best_score) {
       best_score = score;
       best = i;

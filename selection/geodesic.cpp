@@ -200,8 +200,8 @@ Result<SurfacePath> shortest_path(const Mesh& mesh, const std::vector<PathEnd>& 
           if (allowed(nb) && band.insert(nb.idx()).second) next.push_back(nb);
       frontier.swap(next);
     }
-    // Faces around path vertices that touch mesh vertices (a path through a vertex may
-    // continue through any face around it).
+    // Close the band over vertex neighbours: a path through a vertex may continue through
+    // any face around it.
     for (const auto& f_idx : std::vector<int>(band.begin(), band.end())) {
       for (auto v : mesh.fv_range(FaceHandle(f_idx)))
         for (auto nb : mesh.vf_range(v))

@@ -75,6 +75,7 @@ double pixel_footprint(const Camera& camera, const Vector3d& p) {
 struct Sample {
   Vector2d pixel;
   RayHit hit;
+  double arc = 0;  // screen arc length along the (resampled) stroke
 };
 
 }  // namespace
@@ -107,22 +108,24 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
   const double spacing = options.spacing > 0 ? options.spacing : 0.5 * index.mean_edge;
   SurfaceStroke result;
   std::vector<std::optional<Sample>> samples;
-  auto cast = [&](const Vector2d& px) -> std::optional<Sample> {
+  auto cast = [&](const Vector2d& px, double arc) -> std::optional<Sample> {
     auto hit = index.caster.intersect(pixel_ray(camera, px));
     if (!hit) return std::nullopt;
-    return Sample{px, *hit};
+    return Sample{px, *hit, arc};
   };
   std::function<void(const Sample&, const Sample&, int)> refine = [&](const Sample& a,
                                                                       const Sample& b, int depth) {
     if (depth == 0 || (a.hit.point - b.hit.point).norm() <= 0.5 * spacing) return;
-    const auto mid = cast(0.5 * (a.pixel + b.pixel));
+    const auto mid = cast(0.5 * (a.pixel + b.pixel), 0.5 * (a.arc + b.arc));
     if (!mid) return;
     refine(a, *mid, depth - 1);
     samples.push_back(mid);
     refine(*mid, b, depth - 1);
   };
-  for (const auto& px : dense) {
-    auto sample = cast(px);
+  double screen_total = 0;
+  for (std::size_t i = 0; i < dense.size(); ++i) {
+    if (i) screen_total += (dense[i] - dense[i - 1]).norm();
+    auto sample = cast(dense[i], screen_total);
     if (sample && !samples.empty() && samples.back()) refine(*samples.back(), *sample, 10);
     samples.push_back(sample);
   }
@@ -152,17 +155,6 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
   // a stroke on what they mean and overshoots its silhouettes, where the rays may land on
   // whatever lies behind (a body behind a leg can be the longer run). When the middle
   // misses, the longest run in 3D.
-  double screen_total = 0;
-  for (std::size_t i = 1; i < dense.size(); ++i) screen_total += (dense[i] - dense[i - 1]).norm();
-  auto screen_arc = [&](const Vector2d& px) {  // arc length of the nearest dense sample
-    double acc = 0, best_d = 1e300, best_s = 0;
-    for (std::size_t i = 0; i < dense.size(); ++i) {
-      if (i) acc += (dense[i] - dense[i - 1]).norm();
-      const double d = (dense[i] - px).squaredNorm();
-      if (d < best_d) best_d = d, best_s = acc;
-    }
-    return best_s;
-  };
   const std::vector<Sample>* best = nullptr;
   double best_len = -1, best_gap = 1e300;
   std::size_t total_hits = 0;
@@ -173,7 +165,7 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     for (std::size_t i = 1; i < run.size(); ++i)
       len += (run[i].hit.point - run[i - 1].hit.point).norm();
     // Screen distance of the run from the stroke's middle (0 when it covers it).
-    const double lo = screen_arc(run.front().pixel), hi = screen_arc(run.back().pixel);
+    const double lo = run.front().arc, hi = run.back().arc;
     const double mid = 0.5 * screen_total;
     const double gap = mid < std::min(lo, hi)
                            ? std::min(lo, hi) - mid
