@@ -40,9 +40,20 @@ void Session::push(SessionState state) {
 Status Session::select(const SelectRequest& request) {
   if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
   if (request.strokes.size() == 1) {
-    return make_error("one_stroke_unavailable",
-                      "one-stroke selection is not available in this version: draw two strokes, "
-                      "one where the region begins and one where it ends");
+    selection::OneStrokeOptions options;
+    if (request.end_planes) {
+      return make_error("invalid_step",
+                        "end_planes applies to two strokes; one stroke takes \"method\"");
+    }
+    if (request.method) {
+      auto method = selection::parse_one_stroke_method(*request.method);
+      if (!method.ok()) return method.error();
+      options.method = *method;
+    }
+    options.anchors = request.anchors;
+    for (const auto& [name, w] : request.weights) options.weights[name] = w;
+    return push_selection(
+        selection::select_one_stroke(*index_, camera_, request.strokes[0], options));
   }
   if (request.strokes.size() != 2)
     return make_error("invalid_step", "a selection takes one or two strokes");
@@ -64,10 +75,14 @@ Status Session::select(const SelectRequest& request) {
   }
   options.anchors = request.anchors;
   for (const auto& [name, w] : request.weights) options.weights[name] = w;
-  auto sel = selection::select_two_strokes(*index_, camera_, request.strokes[0], request.strokes[1],
-                                           options);
+  return push_selection(selection::select_two_strokes(*index_, camera_, request.strokes[0],
+                                                      request.strokes[1], options));
+}
+
+Status Session::push_selection(Result<selection::Selection> sel, int interpretation) {
   if (!sel.ok()) return sel.error();
   SessionState state;
+  state.interpretation = interpretation;
   state.joints = skeleton::place_joints(*sel);
   state.selection = std::move(sel).value();
   push(std::move(state));
@@ -78,16 +93,8 @@ Status Session::choose_interpretation(int k) {
   const SessionState& cur = state();
   if (!cur.selection)
     return make_error("no_selection", "there is no selection to reinterpret: select first");
-  if (k < 0 || k >= cur.selection->interpretations) {
-    return make_error("no_such_interpretation", "interpretation " + std::to_string(k) +
-                                                    " does not exist: this selection has " +
-                                                    std::to_string(cur.selection->interpretations));
-  }
-  if (k == cur.interpretation) return ok_status();
-  SessionState next = cur;
-  next.interpretation = k;
-  push(std::move(next));
-  return ok_status();
+  if (k == cur.interpretation && k < cur.selection->interpretations) return ok_status();
+  return push_selection(selection::interpretation_of(*index_, *cur.selection, k), k);
 }
 
 Status Session::undo() {

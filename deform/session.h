@@ -10,6 +10,7 @@
 #include "selection/camera.h"
 #include "selection/mesh.h"
 #include "selection/mesh_index.h"
+#include "selection/one_stroke.h"
 #include "selection/selection.h"
 #include "selection/shapes.h"
 #include "selection/two_stroke.h"
@@ -65,6 +66,8 @@ class Session {
  private:
   Session() = default;
   void push(SessionState state);
+  /// Pushes a new selection (with its joints) onto the history. @return ok, or its error
+  Status push_selection(Result<selection::Selection> sel, int interpretation = 0);
 
   MeshSource source_;
   std::unique_ptr<selection::Mesh> mesh_;

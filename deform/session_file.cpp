@@ -267,6 +267,7 @@ json selection_json(const selection::Selection& sel, const skeleton::Joints& joi
   j["root"] = sel.root_at_first ? "first" : "last";
   j["roi_vertices"] = sel.roi.vertices;
   j["interpretations"] = sel.interpretations;
+  j["interpretation"] = sel.interpretation;
   j["cost"] = sel.cost;
   j["cost_by_criterion"] = sel.cost_by_criterion;
   j["warnings"] = sel.warnings;
@@ -311,6 +312,7 @@ struct Runner {
   Status run_one(const InterpretationStep& s, json& report) {
     if (auto ok = session.choose_interpretation(s.k); !ok.ok()) return ok;
     report["interpretation"] = s.k;
+    report["selection"] = selection_json(*session.state().selection, *session.state().joints);
     return ok_status();
   }
   Status run_one(const UndoStep&, json&) { return session.undo(); }

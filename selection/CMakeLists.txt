@@ -6,6 +6,7 @@ add_library(sketchbone_selection
   geodesic.cpp
   mesh.cpp
   mesh_index.cpp
+  one_stroke.cpp
   plane_cut.cpp
   plane_dp.cpp
   ray_caster.cpp

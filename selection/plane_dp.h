@@ -5,6 +5,7 @@
 // criterion with its own weight (as the OpenMesh decimater's modules); the least-cost path
 // through the layered graph in O(k^2 n).
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -24,6 +25,8 @@ struct Candidate {
   Cut cut;                               // descriptors always; the polygon only if kept (see
                                          // CandidateOptions::keep_polygons and recut_candidate)
   double natural = 0;                    // signed "natural" rotation about the tilt axis (radians)
+  double relative_size = 0;              // (P - P_min) / P_min against the shortest cut P_min
+                                         // among its anchor's candidates
   std::vector<Eigen::Vector3d> samples;  // a few evenly spaced points of the cut polygon
 };
 
@@ -45,7 +48,11 @@ class PairCriterion {
 
 /// The criteria by name, all scale-free (angles in radians, relative differences):
 ///   unary: "natural"  — |natural rotation| along the cut (length-weighted normals)
+///          "size"     — how much longer the cut is than its anchor's shortest (relative)
 ///   pair:  "angle"    — angle between the plane normals
+///          "orthogonality" — angle between the skeleton segment joining the two cut
+///                       centres and the planes' mean normal (planes orthogonal to the
+///                       skeleton, which is what the selection is made of)
 ///          "circumference", "area" — relative difference of the cuts'
 ///          "form_factor" — difference of 4 pi A / P^2
 ///          "intersection" — fraction of each cut beyond the other's plane (§4.1)
@@ -78,9 +85,26 @@ double natural_rotation(const Plane& plane, const Cut& cut, const Eigen::Vector3
 Candidate make_candidate(const Anchor& anchor, double alpha, double beta, const Plane& plane,
                          Cut cut, int samples = 16);
 
-/// Candidates at one anchor: every beta whose cut exists within the limits.
+/// Candidates at one anchor: every beta whose cut exists within the limits, alpha fixed.
 std::vector<Candidate> candidates_at(const Mesh& mesh, const Anchor& anchor,
                                      const CandidateOptions& options);
+
+/// Candidates at one anchor over a grid of angles (radians; options' angles unused).
+std::vector<Candidate> candidates_over(const Mesh& mesh, const Anchor& anchor,
+                                       const std::vector<double>& alphas,
+                                       const std::vector<double>& betas,
+                                       const CandidateOptions& options);
+
+/// The tilts of options' range in radians.
+std::vector<double> candidate_betas(const CandidateOptions& options);
+
+/// Sets every candidate's relative_size against the shortest cut among them.
+void set_relative_sizes(std::vector<Candidate>& candidates);
+
+/// Seed §4.5's pruning: keeps the candidates within `reach` steps of a zero of the natural
+/// rotation or of a local minimum of circumference or area, in candidate order (all of
+/// them when none qualifies).
+void prune_candidates(std::vector<Candidate>& candidates, int reach = 1);
 
 /// The candidate's full cut again (the walk is deterministic), for a candidate whose
 /// polygon was not kept.
@@ -95,5 +119,12 @@ struct DpResult {
 
 /// The least-cost path through the layers (each layer a non-empty list of candidates).
 DpResult least_cost_path(const std::vector<std::vector<Candidate>>& layers, const Weights& weights);
+
+/// Alternatives (seed §4.6): for every candidate, the least-cost path through it, in order
+/// of cost, each path once; the first is the least-cost path. `accept` sees each path
+/// (its choices) and says whether to keep it; the search ends after `max_paths` kept.
+std::vector<DpResult> alternative_paths(
+    const std::vector<std::vector<Candidate>>& layers, const Weights& weights,
+    const std::function<bool(const std::vector<int>& choice)>& accept, int max_paths);
 
 }  // namespace sketchbone::selection

@@ -2,6 +2,8 @@
 // The result of a selection: cutting planes and their cuts in order, the 3D skeleton
 // through the cut centres, the region of interest and how it was found.
 
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -9,9 +11,17 @@
 
 #include "selection/geodesic.h"
 #include "selection/plane_cut.h"
+#include "selection/plane_dp.h"
 #include "selection/region.h"
 
 namespace sketchbone::selection {
+
+/// One interpretation of a one-stroke selection: the chosen candidate per anchor.
+struct Interpretation {
+  std::vector<Candidate> planes;  // first to last (descriptors; polygons walked again)
+  double cost = 0;
+  std::map<std::string, double> cost_by_criterion;
+};
 
 struct Selection {
   std::string mode;        // "one_stroke" | "two_strokes"
@@ -25,6 +35,11 @@ struct Selection {
   Region roi;
   bool root_at_first = true;  // the first end cut is attached to the larger rest
   int interpretations = 1;
+  int interpretation = 0;  // which one this is (0 = most likely)
+  // One stroke, dp: every interpretation offered, and the cut limits they were found with,
+  // so that another can be assembled (interpretation_of) without a new optimisation.
+  std::shared_ptr<const std::vector<Interpretation>> alternatives;
+  CutOptions alternative_cuts;
   double cost = 0;  // optimiser's total cost
   std::map<std::string, double> cost_by_criterion;
   std::vector<std::string> warnings;                       // e.g. a fallback taken

@@ -1,6 +1,7 @@
 #include "selection/two_stroke.h"
 
 #include "selection/parallel.h"
+#include "selection/stage_clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,20 +14,6 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
-
-class StageClock {
- public:
-  explicit StageClock(std::vector<std::pair<std::string, double>>* out) : out_(out) {}
-  void lap(const std::string& stage) {
-    const auto now = std::chrono::steady_clock::now();
-    out_->emplace_back(stage, std::chrono::duration<double, std::milli>(now - last_).count());
-    last_ = now;
-  }
-
- private:
-  std::vector<std::pair<std::string, double>>* out_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
 
 // Winding-number test of q (in the plane) against a polygon in the same plane.
 bool inside_polygon(const Plane& plane, const Cut& cut, const Vector3d& q) {

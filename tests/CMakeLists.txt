@@ -48,3 +48,11 @@ target_compile_definitions(e2e_tests PRIVATE
 target_link_libraries(e2e_tests PRIVATE sketchbone::selection nlohmann_json::nlohmann_json sketchbone_test_support)
 add_dependencies(e2e_tests sketchbone)
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
+
+# The table of every one-stroke optimiser (README); on small meshes it is also a test of
+# the goals that dynamic programming with the default weights must meet.
+add_executable(method_table table/method_table.cpp)
+target_compile_options(method_table PRIVATE ${SKETCHBONE_WARNINGS})
+target_include_directories(method_table PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(method_table PRIVATE sketchbone::selection CLI11::CLI11)
+add_test(NAME method_table_goals COMMAND method_table --scale 0.35 --check)

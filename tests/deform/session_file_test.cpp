@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "selection/mesh_index.h"
@@ -186,9 +187,35 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   EXPECT_EQ(error_of({{{"save_mesh", "/tmp/abs.obj"}}}), "invalid_path");
   EXPECT_EQ(error_of({{{"save_mesh", "mesh.xyz"}}}), "unsupported_format");
   EXPECT_EQ(error_of({{{"deform", {{"target", json::array()}}}}}), "unsupported_step");
+  // One stroke: the options of two strokes and shapes no optimiser can read are refused.
   json one = demo_session()["steps"][0];
   one["select"]["strokes"].erase(1);
-  EXPECT_EQ(error_of({one}), "one_stroke_unavailable");
+  json stroke = one["select"]["strokes"][0];
+  one["select"]["method"] = "guess";
+  EXPECT_EQ(error_of({one}), "invalid_method");
+  one["select"].erase("method");
+  one["select"]["end_planes"] = "axis";
+  EXPECT_EQ(error_of({one}), "invalid_step");
+  one["select"].erase("end_planes");
+  const double u = stroke.back()[0], v = stroke.back()[1];
+  json reversed = stroke;
+  for (std::size_t i = stroke.size(); i-- > 0;)
+    reversed.push_back({stroke[i][0].get<double>(), stroke[i][1].get<double>() + 2});
+  one["select"]["strokes"] = {reversed};
+  EXPECT_EQ(error_of({one}), "stroke_reverses");
+  json looped = stroke;
+  const auto dir =
+      Eigen::Vector2d(u - stroke[0][0].get<double>(), v - stroke[0][1].get<double>()).normalized();
+  const Eigen::Vector2d side(-dir.y(), dir.x());
+  for (int i = 1; i <= 48; ++i) {  // a circle of 15 px through the end, then on
+    const double a = 2 * std::numbers::pi * i / 48;
+    const Eigen::Vector2d p =
+        Eigen::Vector2d(u, v) + 15 * (std::sin(a) * dir + (1 - std::cos(a)) * side);
+    looped.push_back({p.x(), p.y()});
+  }
+  for (int i = 1; i <= 10; ++i) looped.push_back({u + 3 * i * dir.x(), v + 3 * i * dir.y()});
+  one["select"]["strokes"] = {looped};
+  EXPECT_EQ(error_of({one}), "stroke_has_loop");
   json axis = demo_session()["steps"][0];
   axis["select"]["end_planes"] = "axis";
   EXPECT_EQ(error_of({axis}), "ok");
