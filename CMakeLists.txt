@@ -22,6 +22,11 @@ find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(Ceres 2.1 REQUIRED CONFIG)
 
 set(SKETCHBONE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 at -O3 reports members of std::string and std::vector inlined from libstdc++
+  # as "maybe uninitialized": false positives of its flow analysis, in code we do not own.
+  list(APPEND SKETCHBONE_WARNINGS -Wno-maybe-uninitialized)
+endif()
 if(SKETCHBONE_SANITIZE)
   # -O1: AddressSanitizer's advice, and an order of magnitude faster than -O0 here.
   add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
