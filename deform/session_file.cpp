@@ -254,6 +254,7 @@ json selection_json(const selection::Selection& sel, const skeleton::Joints& joi
         {{"point", to_json(sel.planes[i].point)}, {"normal", to_json(sel.planes[i].normal)}});
     const auto& c = sel.cuts[i];
     cuts.push_back({{"centroid", to_json(c.centroid)},
+                    {"centre", to_json(c.centre)},
                     {"circumference", c.circumference},
                     {"area", c.area},
                     {"form_factor", c.form_factor},

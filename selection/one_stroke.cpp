@@ -240,7 +240,7 @@ Status assemble(const Mesh& mesh, std::vector<Plane> planes, std::vector<Cut> cu
   if (!roi.ok()) return roi.error();
   sel.planes = std::move(planes);
   sel.skeleton.clear();
-  for (const auto& c : cuts) sel.skeleton.push_back(c.centroid);
+  for (const auto& c : cuts) sel.skeleton.push_back(c.centre);
   sel.cuts = std::move(cuts);
   sel.roi = std::move(roi).value();
   sel.root_at_first = sel.roi.first_side_larger;
@@ -331,19 +331,25 @@ std::vector<std::string> one_stroke_method_names() {
 Status check_stroke_shape(const ScreenStroke& stroke, double scale_px) {
   for (const auto& p : stroke)
     if (!p.allFinite()) return ok_status();  // project_stroke names it
-  // Resampled at the scale, then smoothed, so that jitter below it makes no loop.
-  std::vector<Vector2d> q;
   if (stroke.empty()) return ok_status();
-  q.push_back(stroke.front());
-  double carry = 0;
-  for (std::size_t i = 1; i < stroke.size(); ++i) {
-    const Vector2d a = stroke[i - 1], b = stroke[i];
-    const double len = (b - a).norm();
-    double s = scale_px - carry;
-    for (; s <= len; s += scale_px) q.push_back(a + (s / len) * (b - a));
-    carry = len - (s - scale_px);
+  // Jitter below the scale is averaged away first: each sample becomes the mean of its
+  // neighbours along the stroke within `scale_px` of it. Then the stroke is resampled by
+  // distance, not by arc length (a jittery stroke's arc length grows with its jitter), and
+  // smoothed lightly, so that what is left is the drawn shape.
+  const std::size_t n = stroke.size();
+  std::vector<Vector2d> mean(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Vector2d sum = stroke[i];
+    int count = 1;
+    auto near = [&](std::size_t j) { return (stroke[j] - stroke[i]).norm() <= scale_px; };
+    for (std::size_t j = i; j > 0 && near(j - 1); --j, ++count) sum += stroke[j - 1];
+    for (std::size_t j = i + 1; j < n && near(j); ++j, ++count) sum += stroke[j];
+    mean[i] = sum / count;
   }
-  if ((q.back() - stroke.back()).norm() > 0.25 * scale_px) q.push_back(stroke.back());
+  std::vector<Vector2d> q{mean.front()};
+  for (std::size_t i = 1; i < n; ++i)
+    if ((mean[i] - q.back()).norm() >= scale_px) q.push_back(mean[i]);
+  if ((q.back() - mean.back()).norm() > 0.25 * scale_px) q.push_back(mean.back());
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<Vector2d> r = q;
     for (std::size_t i = 1; i + 1 < q.size(); ++i)

@@ -1,7 +1,9 @@
 #include "selection/plane_cut.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_set>
 
@@ -142,6 +144,56 @@ std::pair<Vector3d, Vector3d> plane_basis(const Vector3d& normal) {
   return {u, normal.cross(u)};
 }
 
+namespace {
+
+// The centroid of a bent (crescent-shaped) cut can fall outside it, and outside the limb.
+// Then the centre is the middle of the span inside the cut, nearest the centroid, of the
+// line through the centroid across the cut's narrow side (its minor principal axis).
+Vector3d inner_centre(const Plane& plane, const Cut& cut) {
+  const std::size_t n = cut.polygon.size();
+  if (!cut.closed || n < 3) return cut.centroid;
+  const auto [u, v] = plane_basis(plane.normal);
+  std::vector<Eigen::Vector2d> q(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vector3d d = cut.polygon[i] - cut.centroid;
+    q[i] = {d.dot(u), d.dot(v)};
+  }
+  bool inside = false;  // even-odd rule for the centroid, now the origin
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+    if ((q[i].y() > 0) != (q[j].y() > 0) &&
+        0 < q[j].x() + (q[i].x() - q[j].x()) * (0 - q[j].y()) / (q[i].y() - q[j].y()))
+      inside = !inside;
+  if (inside) return cut.centroid;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : q) mean += p;
+  mean /= static_cast<double>(n);
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : q) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  const Eigen::Vector2d m = eig.eigenvectors().col(0);  // smallest eigenvalue first
+  // Where the line t m crosses the polygon's edges, in order: spans between the crossings
+  // alternate inside and outside, starting outside.
+  std::vector<double> ts;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d a = q[i], b = q[(i + 1) % n], e = b - a;
+    const double den = m.x() * (-e.y()) - m.y() * (-e.x());
+    if (std::abs(den) < 1e-300) continue;
+    const double t = (a.x() * (-e.y()) - a.y() * (-e.x())) / den;  // a + s e = t m
+    const double s = (m.x() * a.y() - m.y() * a.x()) / den;
+    if (s >= 0 && s < 1) ts.push_back(t);
+  }
+  std::sort(ts.begin(), ts.end());
+  double best = std::numeric_limits<double>::infinity(), mid_best = 0;
+  for (std::size_t k = 0; k + 1 < ts.size(); k += 2) {
+    const double mid = 0.5 * (ts[k] + ts[k + 1]);
+    if (std::abs(mid) < best) best = std::abs(mid), mid_best = mid;
+  }
+  if (!std::isfinite(best)) return cut.centroid;
+  return cut.centroid + mid_best * (m.x() * u + m.y() * v);
+}
+
+}  // namespace
+
 double describe_cut(const Plane& plane, Cut& cut) {
   const auto& poly = cut.polygon;
   const std::size_t n = poly.size();
@@ -189,6 +241,7 @@ double describe_cut(const Plane& plane, Cut& cut) {
   cut.form_factor = perimeter > 0 ? 4 * std::numbers::pi * cut.area / (perimeter * perimeter) : 0;
   // Centroid exactly on the plane (the crossings are, up to rounding).
   cut.centroid -= plane.signed_distance(cut.centroid) * plane.normal;
+  cut.centre = inner_centre(plane, cut);
   return signed_area;
 }
 

@@ -26,6 +26,10 @@ struct Cut {
   std::vector<double> segment_lengths;
   bool closed = false;  // false: the walk reached a hole on both sides
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // area centroid
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();    // the skeleton's point: the centroid,
+                                                       // or where that falls outside a
+                                                       // bent cut, the middle of the cut's
+                                                       // span across its narrow side there
   double circumference = 0;  // length of the polygon (open: without chord)
   double area = 0;           // enclosed area (open: closed by its chord)
   double form_factor = 0;    // 4 pi A / P^2, 1 for a circle

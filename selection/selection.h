@@ -31,7 +31,7 @@ struct Selection {
   std::optional<SurfacePath> geodesic;    // two strokes
   std::vector<Plane> planes;              // first to last
   std::vector<Cut> cuts;                  // one per plane
-  std::vector<Eigen::Vector3d> skeleton;  // cut centroids, first to last
+  std::vector<Eigen::Vector3d> skeleton;  // cut centres, first to last
   Region roi;
   bool root_at_first = true;  // the first end cut is attached to the larger rest
   int interpretations = 1;

@@ -190,7 +190,7 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
     auto cut = recut_candidate(mesh, c, cand.cut);
     assert(cut.ok() && "a candidate's cut can be walked again");
     sel.planes.push_back(c.plane);
-    sel.skeleton.push_back(cut->centroid);
+    sel.skeleton.push_back(cut->centre);
     sel.cuts.push_back(std::move(cut).value());
   }
   sel.cost = dp.cost;

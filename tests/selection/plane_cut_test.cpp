@@ -158,6 +158,29 @@ TEST(PlaneCut, DescriptorsOfAKnownPolygon) {
   selection::describe_cut(plane, ell);
   EXPECT_NEAR(ell.area, 3, 1e-12);
   EXPECT_NEAR((ell.centroid - Vector3d(5.0 / 6, 5.0 / 6, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((ell.centre - ell.centroid).norm(), 0, 1e-12);  // inside: the centroid itself
+}
+
+// A cut bent like a crescent (a half ring): its centroid lies in the hollow, outside the
+// cut; the centre is the middle of the ring's width on the line through the centroid.
+TEST(PlaneCut, TheCentreOfABentCutIsInsideIt) {
+  selection::Cut ring;
+  ring.closed = true;
+  const int k = 32;
+  for (int i = 0; i <= k; ++i) {  // outer arc, radius 1, from angle 0 to pi
+    const double a = std::numbers::pi * i / k;
+    ring.polygon.emplace_back(std::cos(a), std::sin(a), 0);
+  }
+  for (int i = k; i >= 0; --i) {  // inner arc, radius 0.8, back
+    const double a = std::numbers::pi * i / k;
+    ring.polygon.emplace_back(0.8 * std::cos(a), 0.8 * std::sin(a), 0);
+  }
+  const Plane plane{Vector3d::Zero(), Vector3d(0, 0, 1)};
+  selection::describe_cut(plane, ring);
+  EXPECT_LT(ring.centroid.norm(), 0.8);  // in the hollow
+  EXPECT_NEAR(ring.centre.x(), 0, 1e-9);
+  EXPECT_NEAR(ring.centre.y(), 0.9, 0.01);  // on the ring, midway across it
+  EXPECT_NEAR(ring.centre.z(), 0, 1e-12);
 }
 
 }  // namespace
