@@ -11,6 +11,7 @@ add_executable(selection_tests
   selection/camera_test.cpp
   selection/geodesic_test.cpp
   selection/mesh_test.cpp
+  selection/one_stroke_test.cpp
   selection/plane_cut_test.cpp
   selection/plane_dp_test.cpp
   selection/shapes_test.cpp

@@ -7,6 +7,7 @@
 
 #include "selection/mesh_index.h"
 #include "support/fixtures.h"
+#include "support/limb_strokes.h"
 
 namespace sketchbone::testing {
 namespace {
@@ -221,6 +222,45 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   EXPECT_EQ(error_of({axis}), "ok");
   axis["select"]["end_planes"] = "guess";
   EXPECT_EQ(error_of({axis}), "invalid_step");
+}
+
+// One stroke along the creature's front leg; the `interpretation` step switches between the
+// readings offered and back, each reported with its selection.
+TEST_F(SessionFile, OneStrokeInterpretationsAreSwitched) {
+  const auto shape = selection::make_creature({8000});
+  const auto leg = to_tip(*shape.limb("front_left_leg"));
+  const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3.5);
+  AlongStroke o;
+  o.from = 0.25;
+  o.to = 0.82;
+  o.past_end_px = 12;
+  json stroke = json::array();
+  for (const auto& p : along_stroke(cam, leg, o)) stroke.push_back({p.x(), p.y()});
+  json s = demo_session();
+  s["steps"] = {{{"select", {{"strokes", {stroke}}}}}};
+  auto [code, report] = run(s);
+  ASSERT_EQ(code, 0) << report.dump(2).substr(0, 2000);
+  const json first = report["steps"][0]["selection"];
+  EXPECT_EQ(first["mode"], "one_stroke");
+  EXPECT_EQ(first["method"], "dp");
+  EXPECT_EQ(first["interpretation"], 0);
+  const int count = first["interpretations"].get<int>();
+  ASSERT_GE(count, 2) << "the leg's junction with the body offers another reading";
+  s["steps"] = {s["steps"][0],
+                {{"interpretation", 1}},
+                {{"interpretation", 0}},
+                {{"save_selection", "leg.obj"}}};
+  std::tie(code, report) = run(s);
+  ASSERT_EQ(code, 0) << report.dump(2).substr(0, 2000);
+  const json second = report["steps"][1]["selection"];
+  EXPECT_EQ(second["interpretation"], 1);
+  EXPECT_EQ(second["interpretations"], count);
+  EXPECT_GE(second["cost"].get<double>(), first["cost"].get<double>());
+  EXPECT_NE(second["planes"], first["planes"]);
+  const json back = report["steps"][2]["selection"];
+  EXPECT_EQ(back["interpretation"], 0);
+  EXPECT_EQ(back["roi_vertices"], first["roi_vertices"]);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "leg.obj"));
 }
 
 TEST_F(SessionFile, InputsAreNeverOverwritten) {

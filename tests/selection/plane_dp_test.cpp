@@ -1,6 +1,7 @@
 #include "selection/plane_dp.h"
 
 #include <random>
+#include <set>
 
 #include "selection/mesh_index.h"
 #include "support/fixtures.h"
@@ -57,6 +58,89 @@ TEST(PlaneDp, LeastCostPathEqualsBruteForce) {
     for (const auto& [name, c] : dp.cost_by_criterion) sum += c;
     EXPECT_NEAR(sum, dp.cost, 1e-9);
   }
+}
+
+// Random layers for the tests against brute force: a few candidates per anchor, tilted
+// planes with random cut descriptors, the anchors stacked along z.
+std::vector<std::vector<Candidate>> random_layers(std::mt19937& rng, int n, int k) {
+  std::uniform_real_distribution<double> u(-0.4, 0.4), pos(0.5, 2.0);
+  std::vector<std::vector<Candidate>> layers(n);
+  for (int i = 0; i < n; ++i)
+    for (int q = 0; q < k; ++q)
+      layers[i].push_back(synthetic(Vector3d(u(rng), u(rng), 1), pos(rng), pos(rng), pos(rng) / 2,
+                                    Vector3d(0, 0, 0.3 * i)));
+  return layers;
+}
+
+// Every path through the layers with its cost, by enumeration.
+std::vector<std::pair<std::vector<int>, double>> every_path(
+    const std::vector<std::vector<Candidate>>& layers, const selection::Weights& weights) {
+  std::vector<std::pair<std::vector<int>, double>> paths;
+  std::vector<int> pick(layers.size(), 0);
+  std::function<void(std::size_t)> rec = [&](std::size_t i) {
+    if (i == layers.size()) {
+      std::vector<std::vector<Candidate>> one(layers.size());
+      for (std::size_t j = 0; j < layers.size(); ++j) one[j] = {layers[j][pick[j]]};
+      paths.emplace_back(pick, selection::least_cost_path(one, weights).cost);
+      return;
+    }
+    for (std::size_t q = 0; q < layers[i].size(); ++q) {
+      pick[i] = static_cast<int>(q);
+      rec(i + 1);
+    }
+  };
+  rec(0);
+  return paths;
+}
+
+TEST(PlaneDp, AlternativesAreTheCheapestPathsThroughEachCandidate) {
+  std::mt19937 rng(7);
+  const auto weights = selection::default_weights();
+  for (int trial = 0; trial < 12; ++trial) {
+    const int n = 3 + trial % 3, k = 2 + trial % 4;
+    const auto layers = random_layers(rng, n, k);
+    const auto all = every_path(layers, weights);
+    const auto alternatives = selection::alternative_paths(
+        layers, weights, [](const std::vector<int>&) { return true; }, 1000);
+    ASSERT_FALSE(alternatives.empty());
+    EXPECT_EQ(alternatives.front().choice, selection::least_cost_path(layers, weights).choice);
+    std::set<std::vector<int>> distinct;
+    for (std::size_t a = 0; a < alternatives.size(); ++a) {
+      distinct.insert(alternatives[a].choice);
+      if (a > 0) {
+        EXPECT_LE(alternatives[a - 1].cost, alternatives[a].cost + 1e-12);
+      }
+    }
+    EXPECT_EQ(distinct.size(), alternatives.size());
+    // For every candidate, the cheapest offered path through it is as cheap as the
+    // cheapest of all paths through it.
+    for (int i = 0; i < n; ++i)
+      for (int q = 0; q < k; ++q) {
+        double best = 1e300, offered = 1e300;
+        for (const auto& [choice, cost] : all)
+          if (choice[i] == q) best = std::min(best, cost);
+        for (const auto& alt : alternatives)
+          if (alt.choice[i] == q) offered = std::min(offered, alt.cost);
+        EXPECT_NEAR(offered, best, 1e-9) << "layer " << i << " candidate " << q;
+      }
+  }
+}
+
+TEST(PlaneDp, AlternativesHonourTheFilterAndTheLimit) {
+  std::mt19937 rng(11);
+  const auto weights = selection::default_weights();
+  const auto layers = random_layers(rng, 5, 4);
+  // Refuse every path through candidate 0 of the middle layer.
+  const auto refused = selection::alternative_paths(
+      layers, weights, [](const std::vector<int>& choice) { return choice[2] != 0; }, 1000);
+  ASSERT_FALSE(refused.empty());
+  for (const auto& alt : refused) EXPECT_NE(alt.choice[2], 0);
+  const auto two = selection::alternative_paths(
+      layers, weights, [](const std::vector<int>&) { return true; }, 2);
+  EXPECT_EQ(two.size(), 2u);
+  EXPECT_TRUE(selection::alternative_paths(
+                  layers, weights, [](const std::vector<int>&) { return true; }, 0)
+                  .empty());
 }
 
 TEST(PlaneDp, EachCriterionMeasuresWhatItNames) {

@@ -55,6 +55,15 @@ inline selection::ScreenStroke along_stroke(const selection::Camera& camera,
   return out;
 }
 
+/// A limb whose axis ends at the centre of a rounded tip, carried on to the tip itself: the
+/// cuts over the tip are measured against the axis they belong to.
+inline selection::Limb to_tip(selection::Limb limb) {
+  const double s = limb.length();
+  limb.axis.push_back(limb.point_at(s) + limb.radius.back() * limb.tangent_at(s));
+  limb.radius.push_back(limb.radius.back());
+  return limb;
+}
+
 /// Two limbs joined into one axis: the first walked from its tip back to its start, then
 /// the second from its start to its tip (a stroke spanning two prongs of the star).
 inline selection::Limb joined_limbs(const selection::Limb& a, const selection::Limb& b) {

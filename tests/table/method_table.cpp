@@ -63,15 +63,6 @@ struct Case {
   bool tip = false;                             // the limbs end in rounded tips
 };
 
-// A limb whose axis ends at the centre of a rounded tip, carried on to the tip itself: the
-// cuts over the tip are measured against the axis they belong to.
-Limb to_tip(Limb limb) {
-  const double s = limb.length();
-  limb.axis.push_back(limb.point_at(s) + limb.radius.back() * limb.tangent_at(s));
-  limb.radius.push_back(limb.radius.back());
-  return limb;
-}
-
 struct Row {
   bool ok = false;
   std::string error;
@@ -289,7 +280,7 @@ int main(int argc, char** argv) {
     const selection::MeshIndex& index = indices.at(c.shape);
     std::vector<Limb> limbs, between;
     for (const auto& name : c.limbs)
-      limbs.push_back(c.tip ? to_tip(*shape.limb(name)) : *shape.limb(name));
+      limbs.push_back(c.tip ? testing::to_tip(*shape.limb(name)) : *shape.limb(name));
     for (const auto& name : c.also_between) between.push_back(*shape.limb(name));
     const Limb drawn = limbs.size() == 2 ? testing::joined_limbs(limbs[0], limbs[1]) : limbs[0];
     const double mid = 0.5 * (c.stroke.from + c.stroke.to);
