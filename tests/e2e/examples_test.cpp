@@ -36,12 +36,22 @@ struct Expected {
   std::size_t roi_min, roi_max;  // what was seen when the result was checked by eye, +-5%
 };
 
-// ROI sizes seen when the saved selections were looked at (see the README's pictures).
+// ROI sizes seen when the saved selections were looked at (see the README's pictures), one
+// per selection of the session, in order.
 // dino_tail: its first stroke is seen edge-on (a straight line on the screen), so its
 // plane comes from the axis method, refined about its second axis (seed 5.3).
-const std::map<std::string, Expected> kSeen = {
-    {"creature_front_leg", {276, 305}}, {"dino_leg", {104, 115}},    {"dino_tail", {59, 65}},
-    {"elephant_leg", {63, 71}},         {"hand_finger", {383, 424}}, {"human_arm", {319, 353}},
+const std::map<std::string, std::vector<Expected>> kSeen = {
+    {"creature_front_leg", {{276, 305}}},
+    {"dino_leg", {{104, 115}}},
+    {"dino_leg_one_stroke", {{261, 289}}},
+    {"dino_tail", {{59, 65}}},
+    {"dino_tail_one_stroke", {{123, 135}}},
+    {"elephant_leg", {{63, 71}}},
+    {"hand_finger", {{383, 424}}},
+    {"hand_finger_one_stroke", {{613, 677}}},
+    {"human_arm", {{319, 353}}},
+    {"human_arm_one_stroke", {{389, 429}}},
+    {"scorpion_legs_one_stroke", {{263, 291}, {336, 372}}},
 };
 
 class Example : public ::testing::TestWithParam<std::string> {};
@@ -78,14 +88,16 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     mesh = std::move(shape->mesh);
   }
   auto index = std::move(selection::index_mesh(mesh)).value();
+  ASSERT_TRUE(kSeen.count(name)) << name << ": look at its selections and pin them here";
+  std::size_t selections = 0;
   for (const auto& step : report["steps"]) {
     if (!step.contains("selection")) continue;
     const json& sel = step["selection"];
     const auto roi = sel["roi_vertices"].get<std::vector<int>>();
-    if (kSeen.count(name)) {
-      EXPECT_GE(roi.size(), kSeen.at(name).roi_min) << name;
-      EXPECT_LE(roi.size(), kSeen.at(name).roi_max) << name;
-    }
+    ASSERT_LT(selections, kSeen.at(name).size()) << name;
+    const Expected& seen = kSeen.at(name)[selections++];
+    EXPECT_GE(roi.size(), seen.roi_min) << name << ", selection " << selections;
+    EXPECT_LE(roi.size(), seen.roi_max) << name << ", selection " << selections;
     // The skeleton is inside the mesh and inside its own cut.
     std::vector<Vector3d> skeleton;
     for (const auto& p : sel["skeleton"]) skeleton.push_back(vec(p));
@@ -122,6 +134,7 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
       }
     }
   }
+  EXPECT_EQ(selections, kSeen.at(name).size()) << name;
   fs::remove_all(out);
 }
 
