@@ -50,6 +50,12 @@ Status Session::select(const SelectRequest& request) {
       if (!method.ok()) return method.error();
       options.method = *method;
     }
+    if (request.alpha) {
+      auto mode = selection::parse_alpha_mode(*request.alpha);
+      if (!mode.ok()) return mode.error();
+      options.joint = *mode;
+    }
+    if (request.prune) options.prune = *request.prune;
     options.anchors = request.anchors;
     for (const auto& [name, w] : request.weights) options.weights[name] = w;
     return push_selection(
@@ -66,6 +72,10 @@ Status Session::select(const SelectRequest& request) {
     } else {
       return make_error("invalid_step", "end_planes must be \"regression\" or \"axis\"");
     }
+  }
+  if (request.alpha || request.prune) {
+    return make_error("invalid_step",
+                      "alpha and prune apply to one stroke; two strokes fix alpha at 90°");
   }
   if (request.method && *request.method != "dp") {
     return make_error("invalid_step",

@@ -38,6 +38,8 @@ struct SelectRequest {
   std::optional<std::string> end_planes;         // two strokes: "regression" | "axis"
   int anchors = 0;                               // 0: automatic
   selection::Weights weights;                    // overrides of the defaults
+  std::optional<std::string> alpha;              // one stroke, dp: "fixed" | "alternate" | "grid"
+  std::optional<bool> prune;                     // one stroke, dp: seed §4.5's pruning
 };
 
 class Session {

@@ -139,6 +139,13 @@ SelectStep parse_select(const json& j, const std::string& where) {
       if (!value.is_number_integer() || value.get<int>() < 3 || value.get<int>() > 1024)
         fail(where + ".anchors", "expected a whole number from 3 to 1024");
       s.request.anchors = value.get<int>();
+    } else if (key == "alpha") {
+      if (!value.is_string())
+        fail(where + ".alpha", "expected \"fixed\", \"alternate\" or \"grid\"");
+      s.request.alpha = value.get<std::string>();
+    } else if (key == "prune") {
+      if (!value.is_boolean()) fail(where + ".prune", "expected true or false");
+      s.request.prune = value.get<bool>();
     } else if (key == "weights") {
       if (!value.is_object()) fail(where + ".weights", "expected {\"criterion\": weight, ...}");
       for (const auto& [name, w] : value.items()) {

@@ -324,6 +324,14 @@ std::string method_name(OneStrokeMethod method) {
   return "dp";
 }
 
+Result<JointAlphaBeta> parse_alpha_mode(const std::string& name) {
+  if (name == "fixed") return JointAlphaBeta::kNone;
+  if (name == "alternate") return JointAlphaBeta::kAlternate;
+  if (name == "grid") return JointAlphaBeta::kGrid;
+  return make_error("invalid_step",
+                    "alpha must be \"fixed\", \"alternate\" or \"grid\", not \"" + name + "\"");
+}
+
 std::vector<std::string> one_stroke_method_names() {
   return {"normals", "local", "sweep", "cluster", "dp"};
 }

@@ -55,12 +55,17 @@ struct ClusterOptions {
 };
 
 /// How alpha joins the optimisation in "dp" (the seed fixes alpha and could not afford
-/// optimising both; §4.6 suggests alternating passes).
+/// optimising both; §4.6 suggests alternating passes). Alternating is the default: on the
+/// method table it is never worse than alpha fixed and halves the plane-normal error on
+/// most shapes, at 1.7 times the time; the grid is ten times slower and no better.
 enum class JointAlphaBeta {
   kNone,       // alpha = 90° (perpendicular to the stroke), beta by DP
   kAlternate,  // DP over beta, then over alpha with beta kept, then beta again
   kGrid,       // one DP over a grid of (alpha, beta) candidates
 };
+
+/// "fixed", "alternate", "grid". @return the mode, or Error{invalid_step}
+Result<JointAlphaBeta> parse_alpha_mode(const std::string& name);
 
 struct OneStrokeOptions {
   StrokeOptions stroke;
@@ -69,7 +74,7 @@ struct OneStrokeOptions {
   Weights weights = default_weights();
   LocalOptions local;
   ClusterOptions cluster;
-  JointAlphaBeta joint = JointAlphaBeta::kNone;
+  JointAlphaBeta joint = JointAlphaBeta::kAlternate;
   double alpha_span_deg = 24;       // joint: alpha candidates within 90° ± this
   double alpha_step_deg = 3;        // alternate: alpha candidate spacing
   double grid_alpha_step_deg = 12;  // grid: alpha spacing (beta keeps its spacing)

@@ -198,6 +198,13 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   one["select"]["end_planes"] = "axis";
   EXPECT_EQ(error_of({one}), "invalid_step");
   one["select"].erase("end_planes");
+  one["select"]["alpha"] = "sideways";
+  EXPECT_EQ(error_of({one}), "invalid_step");
+  one["select"]["alpha"] = "fixed";
+  one["select"]["prune"] = true;
+  EXPECT_EQ(error_of({one}), "ok");
+  one["select"].erase("alpha");
+  one["select"].erase("prune");
   const double u = stroke.back()[0], v = stroke.back()[1];
   json reversed = stroke;
   for (std::size_t i = stroke.size(); i-- > 0;)
@@ -221,6 +228,9 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   axis["select"]["end_planes"] = "axis";
   EXPECT_EQ(error_of({axis}), "ok");
   axis["select"]["end_planes"] = "guess";
+  EXPECT_EQ(error_of({axis}), "invalid_step");
+  axis["select"]["end_planes"] = "axis";
+  axis["select"]["alpha"] = "alternate";
   EXPECT_EQ(error_of({axis}), "invalid_step");
 }
 

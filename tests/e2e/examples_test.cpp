@@ -43,15 +43,15 @@ struct Expected {
 const std::map<std::string, std::vector<Expected>> kSeen = {
     {"creature_front_leg", {{276, 305}}},
     {"dino_leg", {{104, 115}}},
-    {"dino_leg_one_stroke", {{261, 289}}},
+    {"dino_leg_one_stroke", {{174, 192}}},
     {"dino_tail", {{59, 65}}},
-    {"dino_tail_one_stroke", {{123, 135}}},
+    {"dino_tail_one_stroke", {{115, 127}}},
     {"elephant_leg", {{63, 71}}},
     {"hand_finger", {{383, 424}}},
     {"hand_finger_one_stroke", {{613, 677}}},
     {"human_arm", {{319, 353}}},
-    {"human_arm_one_stroke", {{389, 429}}},
-    {"scorpion_legs_one_stroke", {{263, 291}, {336, 372}}},
+    {"human_arm_one_stroke", {{385, 425}}},
+    {"scorpion_legs_one_stroke", {{261, 289}, {334, 370}}},
 };
 
 class Example : public ::testing::TestWithParam<std::string> {};

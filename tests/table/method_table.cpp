@@ -6,9 +6,10 @@
 //
 //   method_table [--scale F] [--check] [--only NAME]
 //
-// --check exits 1 unless dynamic programming with the default weights meets the goals on
-// every shape (skeleton median <= 5% of the radius, normals <= 5° median, the star's
-// clusters); ctest runs it so on small meshes.
+// --check exits 1 unless dynamic programming with the default weights, both the seed's (alpha
+// fixed) and the default (alpha and beta alternating), meets the goals on every shape (skeleton
+// median <= 5% of the radius, normals <= 5° median, the star's clusters); ctest runs it so on small
+// meshes.
 
 #include <CLI/CLI.hpp>
 
@@ -157,6 +158,7 @@ Row measure(const Shape& shape, const selection::MeshIndex& index, const std::ve
 struct Method {
   std::string name;
   std::function<void(selection::OneStrokeOptions&)> set;
+  bool goals = false;  // --check holds it to the goals
 };
 
 }  // namespace
@@ -253,9 +255,14 @@ int main(int argc, char** argv) {
       {"local", [](auto& o) { o.method = selection::OneStrokeMethod::kLocal; }},
       {"sweep", [](auto& o) { o.method = selection::OneStrokeMethod::kSweep; }},
       {"cluster", [](auto& o) { o.method = selection::OneStrokeMethod::kCluster; }},
-      {"dp", [](auto&) {}},
-      {"dp, pruned", [](auto& o) { o.prune = true; }},
-      {"dp, alternating α/β", [](auto& o) { o.joint = selection::JointAlphaBeta::kAlternate; }},
+      {"dp, α fixed (the seed's)", [](auto& o) { o.joint = selection::JointAlphaBeta::kNone; },
+       true},
+      {"dp, α fixed, pruned",
+       [](auto& o) {
+         o.joint = selection::JointAlphaBeta::kNone;
+         o.prune = true;
+       }},
+      {"dp (α, β alternating, the default)", [](auto&) {}, true},
       {"dp, (α, β) grid", [](auto& o) { o.joint = selection::JointAlphaBeta::kGrid; }},
   };
 
@@ -306,7 +313,7 @@ int main(int argc, char** argv) {
                     row.interpretations, row.ms);
       }
       std::fflush(stdout);
-      if (!check || m.name != "dp") continue;
+      if (!check || !m.goals) continue;
       std::vector<std::string> why;
       if (!row.ok) why.push_back("fails: " + row.error);
       if (row.ok && row.skel_median > 0.05) why.push_back("skeleton median above 5%");
@@ -326,7 +333,8 @@ int main(int argc, char** argv) {
         if (across < 0.9 * sel->planes.size()) why.push_back("planes not across the prongs");
       }
       for (const auto& w : why) {
-        std::fprintf(stderr, "goal missed: %s, dp: %s\n", c.name.c_str(), w.c_str());
+        std::fprintf(stderr, "goal missed: %s, %s: %s\n", c.name.c_str(), m.name.c_str(),
+                     w.c_str());
         ++failures;
       }
     }
