@@ -1,7 +1,9 @@
 add_library(sketchbone_deform
+  pose_fit.cpp
   selection_export.cpp
   session.cpp
   session_file.cpp
+  skinning.cpp
 )
 add_library(sketchbone::deform ALIAS sketchbone_deform)
 target_compile_options(sketchbone_deform PRIVATE ${SKETCHBONE_WARNINGS})

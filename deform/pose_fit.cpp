@@ -1,0 +1,380 @@
+#include "deform/pose_fit.h"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+namespace sketchbone::deform {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+// What the projection needs of a camera, as plain numbers (for the templated residuals).
+struct Projector {
+  Vector3d eye, right, up, forward;
+  double focal = 1, aspect = 1, half_h = 0;  // half_h > 0: orthographic
+  double width = 1, height = 1;
+
+  explicit Projector(const selection::Camera& c) {
+    const auto fr = selection::camera_frame(c);
+    eye = c.eye;
+    right = fr.right;
+    up = fr.up;
+    forward = fr.forward;
+    aspect = c.aspect();
+    half_h = c.orthographic() ? 0.5 * c.ortho_height : 0;
+    focal = 1.0 / std::tan(0.5 * c.fov_y_deg * std::numbers::pi / 180);
+    width = c.width;
+    height = c.height;
+  }
+
+  // As selection::project_to_pixel; points behind a perspective camera are clamped to a
+  // small depth so that the residual stays finite and pulls them forward.
+  template <typename T>
+  void project(const T* p, T* px) const {
+    const T d[3] = {p[0] - T(eye.x()), p[1] - T(eye.y()), p[2] - T(eye.z())};
+    const T cx = T(right.x()) * d[0] + T(right.y()) * d[1] + T(right.z()) * d[2];
+    const T cy = T(up.x()) * d[0] + T(up.y()) * d[1] + T(up.z()) * d[2];
+    T x, y;
+    if (half_h > 0) {
+      x = cx / T(half_h * aspect);
+      y = cy / T(half_h);
+    } else {
+      T depth = T(forward.x()) * d[0] + T(forward.y()) * d[1] + T(forward.z()) * d[2];
+      if (depth < T(1e-6)) depth = T(1e-6);
+      x = T(focal / aspect) * cx / depth;
+      y = T(focal) * cy / depth;
+    }
+    px[0] = (x + T(1)) / T(2) * T(width);
+    px[1] = (T(1) - y) / T(2) * T(height);
+  }
+};
+
+// A target stroke resampled by arc length, turned so that it starts at the root.
+struct Track {
+  std::vector<Vector2d> points;
+  std::vector<double> arc;
+  double length = 0;
+
+  Vector2d at(double fraction) const {
+    const double s = std::clamp(fraction, 0.0, 1.0) * length;
+    const std::size_t i = std::min<std::size_t>(
+        std::upper_bound(arc.begin(), arc.end(), s) - arc.begin(), points.size() - 1);
+    const std::size_t a = std::max<std::size_t>(i, 1) - 1;
+    const double len = arc[a + 1] - arc[a];
+    const double t = len > 0 ? (s - arc[a]) / len : 0;
+    return points[a] + t * (points[a + 1] - points[a]);
+  }
+};
+
+Result<Track> make_track(const Target& target, const Vector2d& root_px) {
+  Track t;
+  for (const auto& p : target.stroke) {
+    if (!p.allFinite()) return make_error("invalid_stroke", "the target stroke has a NaN pixel");
+    if (t.points.empty() || (p - t.points.back()).norm() > 1e-9) t.points.push_back(p);
+  }
+  if (t.points.size() < 2)
+    return make_error("invalid_stroke", "the target stroke needs at least two distinct points");
+  if ((t.points.back() - root_px).norm() < (t.points.front() - root_px).norm())
+    std::reverse(t.points.begin(), t.points.end());
+  t.arc.assign(t.points.size(), 0);
+  for (std::size_t i = 1; i < t.points.size(); ++i)
+    t.arc[i] = t.arc[i - 1] + (t.points[i] - t.points[i - 1]).norm();
+  t.length = t.arc.back();
+  if (t.length < 2)
+    return make_error("invalid_stroke", "the target stroke is shorter than 2 pixels");
+  return t;
+}
+
+// The chain's rest geometry and where the samples sit on it.
+struct ChainSamples {
+  Vector3d root;
+  std::vector<Vector3d> rest_bone;  // joint b+1 - joint b at rest
+  std::vector<int> bone;            // per sample
+  std::vector<double> t;            // per sample: fraction along its bone
+  std::vector<double> fraction;     // per sample: fraction of the chain's length from the root
+  double total = 0;
+};
+
+ChainSamples chain_samples(const skeleton::Rig& rig, int per_bone) {
+  ChainSamples c;
+  c.root = rig.joints[0];
+  std::vector<double> cum{0};
+  for (int b = 0; b < rig.bones(); ++b) {
+    c.rest_bone.push_back(rig.joints[b + 1] - rig.joints[b]);
+    cum.push_back(cum.back() + c.rest_bone.back().norm());
+  }
+  c.total = cum.back();
+  for (int b = 0; b < rig.bones(); ++b) {
+    for (int k = 1; k <= per_bone; ++k) {
+      const double t = static_cast<double>(k) / per_bone;
+      c.bone.push_back(b);
+      c.t.push_back(t);
+      c.fraction.push_back((cum[b] + t * c.rest_bone[b].norm()) / c.total);
+    }
+  }
+  return c;
+}
+
+// Forward kinematics in the residuals: joint j from the rotations of the bones before it.
+template <typename T>
+void chain_joints(const ChainSamples& c, T const* const* q, std::vector<std::array<T, 3>>& j) {
+  const std::size_t bones = c.rest_bone.size();
+  j.resize(bones + 1);
+  j[0] = {T(c.root.x()), T(c.root.y()), T(c.root.z())};
+  for (std::size_t b = 0; b < bones; ++b) {
+    const T r[3] = {T(c.rest_bone[b].x()), T(c.rest_bone[b].y()), T(c.rest_bone[b].z())};
+    T out[3];
+    ceres::UnitQuaternionRotatePoint(q[b], r, out);
+    for (int k = 0; k < 3; ++k) j[b + 1][k] = j[b][k] + out[k];
+  }
+}
+
+// Every sample of the chain, projected, against the track; divided by the track's length.
+struct ProjectionCost {
+  const ChainSamples* chain;
+  Projector camera;
+  std::vector<Vector2d> goal;
+  double scale;
+
+  template <typename T>
+  bool operator()(T const* const* q, T* residual) const {
+    std::vector<std::array<T, 3>> j;
+    chain_joints(*chain, q, j);
+    for (std::size_t s = 0; s < goal.size(); ++s) {
+      const int b = chain->bone[s];
+      const T t(chain->t[s]);
+      const T p[3] = {j[b][0] + t * (j[b + 1][0] - j[b][0]), j[b][1] + t * (j[b + 1][1] - j[b][1]),
+                      j[b][2] + t * (j[b + 1][2] - j[b][2])};
+      T px[2];
+      camera.project(p, px);
+      residual[2 * s] = (px[0] - T(goal[s].x())) * T(scale);
+      residual[2 * s + 1] = (px[1] - T(goal[s].y())) * T(scale);
+    }
+    return true;
+  }
+};
+
+// Joints moving along the newest view's depth, relative to the chain's length.
+struct DepthCost {
+  const ChainSamples* chain;
+  Vector3d forward;
+  std::vector<Vector3d> previous;  // joints 1.. of the previous pose
+  double weight;
+
+  template <typename T>
+  bool operator()(T const* const* q, T* residual) const {
+    std::vector<std::array<T, 3>> j;
+    chain_joints(*chain, q, j);
+    for (std::size_t k = 1; k < j.size(); ++k) {
+      T d = T(0);
+      for (int a = 0; a < 3; ++a) d += (j[k][a] - T(previous[k - 1][a])) * T(forward[a]);
+      residual[k - 1] = T(weight / chain->total) * d;
+    }
+    return true;
+  }
+};
+
+// The rotation between consecutive bones (2 vec(q_b+1 q_b^-1), about the angle).
+struct SmoothCost {
+  double weight;
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* residual) const {
+    const T a_inv[4] = {a[0], -a[1], -a[2], -a[3]};
+    T d[4];
+    ceres::QuaternionProduct(b, a_inv, d);
+    const T sign = d[0] < T(0) ? T(-1) : T(1);
+    for (int k = 0; k < 3; ++k) residual[k] = T(2 * weight) * sign * d[k + 1];
+    return true;
+  }
+};
+
+// The turn about the bone's previous direction since the previous pose.
+struct TwistCost {
+  double weight;
+  std::array<double, 4> previous;  // w, x, y, z
+  Vector3d axis;                   // the bone's direction in the previous pose
+
+  template <typename T>
+  bool operator()(const T* q, T* residual) const {
+    const T p_inv[4] = {T(previous[0]), T(-previous[1]), T(-previous[2]), T(-previous[3])};
+    T d[4];
+    ceres::QuaternionProduct(q, p_inv, d);
+    const T sign = d[0] < T(0) ? T(-1) : T(1);
+    residual[0] =
+        T(2 * weight) * sign * (d[1] * T(axis.x()) + d[2] * T(axis.y()) + d[3] * T(axis.z()));
+    return true;
+  }
+};
+
+constexpr int kStride = 4;
+
+}  // namespace
+
+ViewFit measure_fit(const skeleton::Rig& rig, const Pose& pose, const Target& target,
+                    int samples_per_bone) {
+  ViewFit fit;
+  const auto joints = posed_joints(rig, pose);
+  const auto root_px = selection::project_to_pixel(target.camera, joints[0]);
+  if (!root_px) return {1e9, 1e9};
+  auto track = make_track(target, *root_px);
+  if (!track.ok()) return fit;
+  // Each sample against the stroke at its fraction of the projected chain's length.
+  const ChainSamples chain = chain_samples(rig, std::max(1, samples_per_bone));
+  std::vector<Vector2d> px;
+  std::vector<double> arc;
+  double total = 0;
+  for (std::size_t s = 0; s < chain.bone.size(); ++s) {
+    const int b = chain.bone[s];
+    const auto p = selection::project_to_pixel(
+        target.camera, joints[b] + chain.t[s] * (joints[b + 1] - joints[b]));
+    if (!p) return {1e9, 1e9};
+    total += (*p - (px.empty() ? *root_px : px.back())).norm();
+    px.push_back(*p);
+    arc.push_back(total);
+  }
+  double sum = 0;
+  for (std::size_t s = 0; s < px.size(); ++s) {
+    const double e = (px[s] - track->at(total > 0 ? arc[s] / total : 0)).norm();
+    sum += e * e;
+    fit.max_px = std::max(fit.max_px, e);
+  }
+  fit.rms_px = std::sqrt(sum / static_cast<double>(std::max<std::size_t>(px.size(), 1)));
+  return fit;
+}
+
+Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& targets, Pose& pose,
+                           const FitOptions& options) {
+  const int bones = rig.bones();
+  if (bones < 1 || static_cast<int>(pose.rotations.size()) != bones)
+    return make_error("no_selection", "the rig has no bones to pose");
+  if (targets.empty()) return make_error("invalid_stroke", "no target stroke");
+  for (const auto& t : targets)
+    if (auto ok = selection::validate_camera(t.camera); !ok.ok()) return ok.error();
+
+  const Pose previous = pose;
+  const auto previous_joints = posed_joints(rig, previous);
+  const ChainSamples chain = chain_samples(rig, std::max(1, options.samples_per_bone));
+
+  std::vector<std::array<double, 4>> q(bones);
+  for (int b = 0; b < bones; ++b) {
+    const Eigen::Quaterniond r = pose.rotations[b].normalized();
+    q[b] = {r.w(), r.x(), r.y(), r.z()};
+  }
+  std::vector<double*> blocks;
+  for (auto& b : q) blocks.push_back(b.data());
+
+  std::vector<Track> tracks;
+  std::vector<Projector> cameras;
+  for (const auto& target : targets) {
+    const auto root_px = selection::project_to_pixel(target.camera, previous_joints[0]);
+    if (!root_px)
+      return make_error("invalid_camera", "the limb's root is behind a target's camera");
+    auto track = make_track(target, *root_px);
+    if (!track.ok()) return track.error();
+    tracks.push_back(std::move(track).value());
+    cameras.emplace_back(target.camera);
+  }
+
+  // Where each sample lies along the chain as seen through a camera: the fraction of the
+  // projected chain's length (foreshortening moves it from the 3D fraction).
+  auto seen_fractions = [&](const selection::Camera& camera) {
+    Pose now;
+    for (const auto& r : q) now.rotations.emplace_back(r[0], r[1], r[2], r[3]);
+    const auto joints = posed_joints(rig, now);
+    std::vector<Vector2d> px;
+    for (std::size_t s = 0; s < chain.bone.size(); ++s) {
+      const int b = chain.bone[s];
+      px.push_back(
+          selection::project_to_pixel(camera, joints[b] + chain.t[s] * (joints[b + 1] - joints[b]))
+              .value_or(Vector2d::Zero()));
+    }
+    const Vector2d root = selection::project_to_pixel(camera, joints[0]).value_or(Vector2d::Zero());
+    std::vector<double> arc(px.size());
+    double total = 0;
+    for (std::size_t s = 0; s < px.size(); ++s) {
+      total += (px[s] - (s == 0 ? root : px[s - 1])).norm();
+      arc[s] = total;
+    }
+    for (auto& a : arc) a = total > 0 ? a / total : 0;
+    return arc;
+  };
+
+  // Solved three times: the samples' places on the target strokes are found again from the
+  // pose each solve gives, so that the correspondence is by arc length on the screen.
+  ceres::Solver::Summary summary;
+  int iterations = 0;
+  for (int round = 0; round < 3; ++round) {
+    ceres::Problem problem;
+    for (std::size_t v = 0; v < targets.size(); ++v) {
+      auto* cost = new ProjectionCost{&chain, cameras[v], {}, 1.0 / tracks[v].length};
+      const auto fractions = round == 0 ? chain.fraction : seen_fractions(targets[v].camera);
+      for (double f : fractions) cost->goal.push_back(tracks[v].at(f));
+      auto* fn = new ceres::DynamicAutoDiffCostFunction<ProjectionCost, kStride>(cost);
+      for (int b = 0; b < bones; ++b) fn->AddParameterBlock(4);
+      fn->SetNumResiduals(static_cast<int>(2 * cost->goal.size()));
+      problem.AddResidualBlock(fn, nullptr, blocks);
+    }
+    {
+      auto* cost = new DepthCost{&chain,
+                                 cameras.back().forward,
+                                 {previous_joints.begin() + 1, previous_joints.end()},
+                                 options.depth};
+      auto* fn = new ceres::DynamicAutoDiffCostFunction<DepthCost, kStride>(cost);
+      for (int b = 0; b < bones; ++b) fn->AddParameterBlock(4);
+      fn->SetNumResiduals(bones);
+      problem.AddResidualBlock(fn, nullptr, blocks);
+    }
+    for (int b = 0; b + 1 < bones; ++b) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<SmoothCost, 3, 4, 4>(new SmoothCost{options.smoothness}),
+          nullptr, q[b].data(), q[b + 1].data());
+    }
+    for (int b = 0; b < bones; ++b) {
+      const Vector3d axis = (previous_joints[b + 1] - previous_joints[b]).normalized();
+      const auto& p = previous.rotations[b];
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TwistCost, 1, 4>(new TwistCost{
+                                   options.twist, {p.w(), p.x(), p.y(), p.z()}, axis}),
+                               nullptr, q[b].data());
+    }
+    for (auto& b : q) problem.SetManifold(b.data(), new ceres::QuaternionManifold);
+
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = options.max_iterations;
+    so.function_tolerance = 1e-12;
+    so.gradient_tolerance = 1e-14;
+    so.parameter_tolerance = 1e-12;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    ceres::Solve(so, &problem, &summary);
+    iterations += static_cast<int>(summary.iterations.size());
+  }
+
+  for (int b = 0; b < bones; ++b)
+    pose.rotations[b] = Eigen::Quaterniond(q[b][0], q[b][1], q[b][2], q[b][3]).normalized();
+  FitReport report;
+  report.iterations = iterations;
+  report.converged = summary.termination_type == ceres::CONVERGENCE;
+  for (const auto& t : targets)
+    report.views.push_back(measure_fit(rig, pose, t, options.samples_per_bone));
+  report.rms_px = report.views.back().rms_px;
+  report.max_px = report.views.back().max_px;
+  const auto posed = posed_joints(rig, pose);
+  for (int b = 0; b < bones; ++b) {
+    const double rest = (rig.joints[b + 1] - rig.joints[b]).norm();
+    const double now = (posed[b + 1] - posed[b]).norm();
+    if (rest > 0)
+      report.bone_length_change = std::max(report.bone_length_change, std::abs(now - rest) / rest);
+  }
+  return report;
+}
+
+}  // namespace sketchbone::deform

@@ -1,0 +1,138 @@
+#include "deform/skinning.h"
+
+#include <algorithm>
+#include <thread>
+
+namespace sketchbone::deform {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+using Eigen::Vector4d;
+
+Pose Pose::rest(const skeleton::Rig& rig) {
+  Pose p;
+  p.rotations.assign(static_cast<std::size_t>(std::max(rig.bones(), 0)), Quaterniond::Identity());
+  return p;
+}
+
+std::vector<Vector3d> posed_joints(const skeleton::Rig& rig, const Pose& pose) {
+  std::vector<Vector3d> j(rig.joints.size());
+  if (j.empty()) return j;
+  j[0] = rig.joints[0];
+  for (int b = 0; b < rig.bones(); ++b)
+    j[b + 1] = j[b] + pose.rotations[b] * (rig.joints[b + 1] - rig.joints[b]);
+  return j;
+}
+
+std::vector<RigidMotion> bone_motions(const skeleton::Rig& rig, const Pose& pose) {
+  const auto posed = posed_joints(rig, pose);
+  std::vector<RigidMotion> m(static_cast<std::size_t>(rig.bones()));
+  for (int b = 0; b < rig.bones(); ++b) {
+    m[b].rotation = pose.rotations[b].normalized();
+    m[b].translation = posed[b] - m[b].rotation * rig.joints[b];
+  }
+  return m;
+}
+
+namespace {
+
+// A unit dual quaternion (real, dual) as two 4-vectors (x, y, z, w), for blending.
+struct DualQuat {
+  Vector4d real, dual;
+};
+
+DualQuat to_dual(const RigidMotion& m) {
+  const Quaterniond& q = m.rotation;
+  const Quaterniond t(0, m.translation.x(), m.translation.y(), m.translation.z());
+  const Quaterniond d = t * q;
+  return {q.coeffs(), 0.5 * d.coeffs()};
+}
+
+Vector3d apply_blended(const DualQuat& b, const Vector3d& x) {
+  const double n = b.real.norm();
+  const Quaterniond r(b.real.w() / n, b.real.x() / n, b.real.y() / n, b.real.z() / n);
+  const Quaterniond d(b.dual.w() / n, b.dual.x() / n, b.dual.y() / n, b.dual.z() / n);
+  const Quaterniond t = d * r.conjugate();
+  return r * x + 2 * t.vec();
+}
+
+template <typename Body>
+void parallel_for(std::size_t n, unsigned threads, const Body& body) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  if (n < 4096) threads = 1;
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, n > 0 ? n : 1));
+  if (threads <= 1) {
+    body(std::size_t{0}, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const std::size_t chunk = (n + threads - 1) / threads;
+  for (unsigned t = 1; t < threads; ++t) {
+    const std::size_t lo = std::min(n, t * chunk), hi = std::min(n, lo + chunk);
+    pool.emplace_back([&body, lo, hi] { body(lo, hi); });
+  }
+  body(0, std::min(n, chunk));
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace
+
+void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d>& rest,
+          std::vector<Vector3d>& positions, const SkinOptions& options) {
+  if (positions.size() != rest.size()) positions = rest;
+  const auto motions = bone_motions(rig, pose);
+  std::vector<DualQuat> duals;
+  for (const auto& m : motions) duals.push_back(to_dual(m));
+  const DualQuat identity{Vector4d(0, 0, 0, 1), Vector4d::Zero()};
+  const RigidMotion fixed;
+  const bool dqs = options.method == Skinning::kDualQuaternion;
+  parallel_for(rig.vertices.size(), options.threads, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t k = lo; k < hi; ++k) {
+      const int v = rig.vertices[k];
+      const skeleton::Influences& inf = rig.influences[k];
+      const Vector3d& x = rest[v];
+      if (inf.count == 1) {
+        positions[v] = inf.bone[0] < 0 ? x : motions[inf.bone[0]].apply(x);
+        continue;
+      }
+      if (dqs) {
+        DualQuat b{Vector4d::Zero(), Vector4d::Zero()};
+        const Vector4d pivot = inf.bone[0] < 0 ? identity.real : duals[inf.bone[0]].real;
+        for (int i = 0; i < inf.count; ++i) {
+          const DualQuat& d = inf.bone[i] < 0 ? identity : duals[inf.bone[i]];
+          const double w = d.real.dot(pivot) < 0 ? -inf.weight[i] : inf.weight[i];
+          b.real += w * d.real;
+          b.dual += w * d.dual;
+        }
+        positions[v] = apply_blended(b, x);
+      } else {
+        Vector3d p = Vector3d::Zero();
+        for (int i = 0; i < inf.count; ++i)
+          p += inf.weight[i] * (inf.bone[i] < 0 ? fixed : motions[inf.bone[i]]).apply(x);
+        positions[v] = p;
+      }
+    }
+  });
+}
+
+void apply_positions(const skeleton::Rig& rig, const std::vector<Vector3d>& positions,
+                     selection::Mesh& mesh) {
+  for (int v : rig.vertices)
+    mesh.set_point(selection::VertexHandle(v), selection::to_point(positions[v]));
+  std::vector<char> touched(mesh.n_vertices(), 0);
+  for (int f : rig.faces) {
+    const selection::FaceHandle fh(f);
+    mesh.set_normal(fh, mesh.calc_face_normal(fh));
+    for (auto v : mesh.fv_range(fh)) touched[v.idx()] = 1;
+  }
+  for (std::size_t v = 0; v < touched.size(); ++v) {
+    if (!touched[v]) continue;
+    const selection::VertexHandle vh(static_cast<int>(v));
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (auto f : mesh.vf_range(vh)) n += selection::to_eigen(mesh.normal(f));
+    if (n.norm() > 0) n.normalize();
+    mesh.set_normal(vh, selection::to_point(n));
+  }
+}
+
+}  // namespace sketchbone::deform

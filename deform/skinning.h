@@ -1,0 +1,52 @@
+#pragma once
+// A pose of a rig and the skinned mesh. A pose gives every bone a rotation from its rest
+// orientation; the root joint stays where it is and every other joint follows from the
+// bones before it, so bone lengths are kept exactly. The ROI is skinned by dual-quaternion
+// blending (no candy-wrapper collapse at a twisted joint) or linear blending.
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "selection/mesh.h"
+#include "skeleton/rig.h"
+
+namespace sketchbone::deform {
+
+struct Pose {
+  std::vector<Eigen::Quaterniond> rotations;  // per bone: rest direction to posed (unit)
+
+  static Pose rest(const skeleton::Rig& rig);
+};
+
+/// Posed joints, root first: the root at rest, each next one a bone length further along
+/// the bone's rotated rest direction.
+std::vector<Eigen::Vector3d> posed_joints(const skeleton::Rig& rig, const Pose& pose);
+
+/// A rigid motion x -> rotation * x + translation.
+struct RigidMotion {
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return rotation * x + translation; }
+};
+
+/// Each bone's motion from rest to pose (about its rest start joint).
+std::vector<RigidMotion> bone_motions(const skeleton::Rig& rig, const Pose& pose);
+
+enum class Skinning { kDualQuaternion, kLinear };
+
+struct SkinOptions {
+  Skinning method = Skinning::kDualQuaternion;
+  unsigned threads = 0;  // 0: one per core (small ROIs use one)
+};
+
+/// Writes the skinned positions of the rig's vertices into `positions` (indexed by vertex,
+/// the rest positions for every other vertex), from the rest positions `rest`.
+void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Eigen::Vector3d>& rest,
+          std::vector<Eigen::Vector3d>& positions, const SkinOptions& options = {});
+
+/// Sets the mesh's points to `positions` for the rig's vertices and updates the face and
+/// vertex normals around them.
+void apply_positions(const skeleton::Rig& rig, const std::vector<Eigen::Vector3d>& positions,
+                     selection::Mesh& mesh);
+
+}  // namespace sketchbone::deform

@@ -1,0 +1,204 @@
+// The rig, skinning and the Ceres pose fit on a cylinder, where the answer is known: a pose
+// of the limb's true axis is made with known rotations and projected through a camera as
+// the target stroke.
+
+#include <numbers>
+
+#include "deform/pose_fit.h"
+#include "deform/skinning.h"
+#include "selection/two_stroke.h"
+#include "skeleton/rig.h"
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+using deform::Pose;
+using Eigen::AngleAxisd;
+using Eigen::Quaterniond;
+
+// A cylinder along +y (radius 0.25, y from 0 to 2), its upper part selected between two
+// cross strokes (the root at the lower cut: more mesh lies below it), four bones.
+struct Limb {
+  selection::Shape shape = selection::make_cylinder(0.25, 2, {20000});
+  selection::MeshIndex index = std::move(selection::index_mesh(shape.mesh)).value();
+  const selection::Limb& axis = *shape.limb("axis");
+  Camera front = look_at(Vector3d(0, 1.2, 0), Vector3d(0, 0, 1), 5);
+  selection::Selection sel;
+  skeleton::Rig rig;
+  std::vector<Vector3d> rest;
+
+  explicit Limb(int bones = 4) {
+    auto s = selection::select_two_strokes(index, front, cross_stroke(index, front, axis, 0.7),
+                                           cross_stroke(index, front, axis, 1.8));
+    EXPECT_TRUE(s.ok()) << s.error().message;
+    sel = std::move(s).value();
+    skeleton::JointOptions jo;
+    jo.bones = bones;
+    jo.narrowing_window = 0;
+    rig = std::move(skeleton::bind(shape.mesh, sel, skeleton::place_joints(sel, jo))).value();
+    for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
+  }
+};
+
+// A target stroke: the posed chain's projection, finely sampled.
+std::vector<Vector2d> projected_chain(const std::vector<Vector3d>& joints, const Camera& cam) {
+  std::vector<Vector2d> px;
+  for (std::size_t j = 0; j + 1 < joints.size(); ++j)
+    for (int k = 0; k < 20; ++k)
+      px.push_back(
+          *selection::project_to_pixel(cam, joints[j] + (k / 20.0) * (joints[j + 1] - joints[j])));
+  px.push_back(*selection::project_to_pixel(cam, joints.back()));
+  return px;
+}
+
+Pose bent(int bones, const Vector3d& axis, double degrees_per_bone) {
+  Pose p;
+  for (int b = 0; b < bones; ++b)
+    p.rotations.push_back(Quaterniond(
+        AngleAxisd((b + 1) * degrees_per_bone * std::numbers::pi / 180, axis.normalized())));
+  return p;
+}
+
+TEST(Rig, BindsTheRoiAndTheTipToTheBones) {
+  Limb limb;
+  const auto& rig = limb.rig;
+  ASSERT_EQ(rig.bones(), 4);
+  EXPECT_NEAR(rig.joints.front().y(), 0.7, 0.02);  // root at the lower cut
+  EXPECT_NEAR(rig.joints.back().y(), 1.8, 0.02);
+  EXPECT_GT(rig.beyond_tip, 0u);  // the cap above the tip cut
+  for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
+    const auto& inf = rig.influences[k];
+    double sum = 0;
+    for (int i = 0; i < inf.count; ++i) sum += inf.weight[i];
+    EXPECT_NEAR(sum, 1, 1e-12);
+    EXPECT_LE(inf.count, 4);
+    const double y = limb.rest[rig.vertices[k]].y();
+    EXPECT_GT(y, 0.69);  // nothing below the root cut moves
+    if (y > 1.81) {      // beyond the tip: the last bone alone
+      EXPECT_EQ(inf.count, 1);
+      EXPECT_EQ(inf.bone[0], 3);
+    }
+    if (y < 0.705) {
+      EXPECT_GT(inf.weight[0], 0.99);  // at the root cut: the fixed mesh
+    }
+  }
+}
+
+TEST(PoseFit, FollowsATargetInItsViewWithBoneLengthsKept) {
+  Limb limb;
+  const Pose truth = bent(4, Vector3d(0, 0, 1), 15);  // a bend in the front view's plane
+  const auto target_joints = deform::posed_joints(limb.rig, truth);
+  Pose pose = Pose::rest(limb.rig);
+  auto fit =
+      deform::fit_pose(limb.rig, {{limb.front, projected_chain(target_joints, limb.front)}}, pose);
+  ASSERT_TRUE(fit.ok()) << fit.error().message;
+  EXPECT_LT(fit->rms_px, 1.0);
+  EXPECT_LT(fit->bone_length_change, 1e-9);
+  const auto joints = deform::posed_joints(limb.rig, pose);
+  const double length = limb.rig.joint_arc.back() - limb.rig.joint_arc.front();
+  for (std::size_t j = 0; j < joints.size(); ++j)
+    EXPECT_LT((joints[j] - target_joints[j]).norm(), 0.02 * length) << j;
+}
+
+TEST(PoseFit, TwoViewsPinTheJointsIn3D) {
+  Limb limb;
+  const Pose truth = bent(4, Vector3d(1, 0, 1), 14);  // out of the front view's plane
+  const auto target_joints = deform::posed_joints(limb.rig, truth);
+  const Camera side = look_at(Vector3d(0, 1.2, 0), Vector3d(1, 0, 0.2), 5);  // 79° away
+  Pose pose = Pose::rest(limb.rig);
+  std::vector<deform::Target> targets{{limb.front, projected_chain(target_joints, limb.front)}};
+  ASSERT_TRUE(deform::fit_pose(limb.rig, targets, pose).ok());
+  targets.push_back({side, projected_chain(target_joints, side)});
+  auto fit = deform::fit_pose(limb.rig, targets, pose);
+  ASSERT_TRUE(fit.ok());
+  ASSERT_EQ(fit->views.size(), 2u);
+  for (const auto& v : fit->views) EXPECT_LT(v.rms_px, 1.5);
+  const auto joints = deform::posed_joints(limb.rig, pose);
+  const double length = limb.rig.joint_arc.back() - limb.rig.joint_arc.front();
+  for (std::size_t j = 0; j < joints.size(); ++j)
+    EXPECT_LT((joints[j] - target_joints[j]).norm(), 0.02 * length) << j;
+  EXPECT_LT(fit->bone_length_change, 1e-9);
+}
+
+double volume(const selection::Mesh& mesh) {
+  double v = 0;
+  for (auto f : mesh.faces()) {
+    std::vector<Vector3d> p;
+    for (auto vh : mesh.fv_range(f)) p.push_back(selection::position(mesh, vh));
+    v += p[0].dot(p[1].cross(p[2])) / 6;
+  }
+  return v;
+}
+
+// Triangles turned over: the posed normal against the rest normal carried by the rotation
+// of the bone that weighs most at the face's first corner (a face far along a 90° bend
+// turns by 90°; a flip is a face turned over relative to that).
+int flipped(const skeleton::Rig& rig, const Pose& pose, const selection::Mesh& before,
+            const selection::Mesh& after) {
+  std::vector<int> dominant(before.n_vertices(), -1);
+  for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
+    const auto& inf = rig.influences[k];
+    int best = 0;
+    for (int i = 1; i < inf.count; ++i)
+      if (inf.weight[i] > inf.weight[best]) best = i;
+    dominant[rig.vertices[k]] = inf.bone[best];
+  }
+  int n = 0;
+  for (auto f : before.faces()) {
+    std::vector<Vector3d> a, b;
+    int bone = -1;
+    for (auto vh : before.fv_range(f)) {
+      a.push_back(selection::position(before, vh));
+      if (a.size() == 1) bone = dominant[vh.idx()];
+    }
+    for (auto vh : after.fv_range(f)) b.push_back(selection::position(after, vh));
+    Vector3d na = (a[1] - a[0]).cross(a[2] - a[0]);
+    const Vector3d nb = (b[1] - b[0]).cross(b[2] - b[0]);
+    if (bone >= 0) na = pose.rotations[bone] * na;
+    n += na.dot(nb) < 0;
+  }
+  return n;
+}
+
+// A 90° bend of the cylinder: outside the ROI nothing moves, the tip moves rigidly, no
+// triangle flips, and the volume stays (dual quaternions; linear blending reported).
+TEST(Skinning, ABentCylinderKeepsItsVolumeAndNoTriangleFlips) {
+  Limb limb(3);
+  const Pose pose = bent(3, Vector3d(0, 0, 1), 30);  // 30, 60, 90 degrees
+  const double v0 = volume(limb.shape.mesh);
+  for (auto method : {deform::Skinning::kDualQuaternion, deform::Skinning::kLinear}) {
+    std::vector<Vector3d> out;
+    deform::SkinOptions so;
+    so.method = method;
+    deform::skin(limb.rig, pose, limb.rest, out, so);
+    selection::Mesh mesh = limb.shape.mesh;
+    deform::apply_positions(limb.rig, out, mesh);
+    std::vector<char> moved(limb.rest.size(), 0);
+    for (int v : limb.rig.vertices) moved[v] = 1;
+    for (std::size_t v = 0; v < limb.rest.size(); ++v)
+      if (!moved[v]) {
+        EXPECT_EQ(out[v], limb.rest[v]);
+      }
+    // Beyond the tip: distances between its vertices are kept (one rigid motion).
+    std::vector<int> tip;
+    for (std::size_t k = 0; k < limb.rig.vertices.size(); ++k)
+      if (limb.rest[limb.rig.vertices[k]].y() > 1.85) tip.push_back(limb.rig.vertices[k]);
+    ASSERT_GT(tip.size(), 10u);
+    for (std::size_t i = 1; i < tip.size(); i += 7)
+      EXPECT_NEAR((out[tip[i]] - out[tip[0]]).norm(),
+                  (limb.rest[tip[i]] - limb.rest[tip[0]]).norm(), 1e-9);
+    const double change = volume(mesh) / v0 - 1;
+    const int flips = flipped(limb.rig, pose, limb.shape.mesh, mesh);
+    std::printf("%s: volume change %.2f%%, %d flipped triangles\n",
+                method == deform::Skinning::kLinear ? "linear" : "dual quaternion", 100 * change,
+                flips);
+    if (method == deform::Skinning::kDualQuaternion) {
+      EXPECT_LT(std::abs(change), 0.03);
+      EXPECT_EQ(flips, 0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sketchbone::testing
