@@ -1,5 +1,10 @@
 #include "deform/session.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
 namespace sketchbone::deform {
 
 using selection::Camera;
@@ -22,6 +27,8 @@ Result<std::unique_ptr<Session>> Session::open(const MeshSource& source) {
   auto index = selection::index_mesh(*s->mesh_);
   if (!index.ok()) return index.error();
   s->index_ = std::make_unique<selection::MeshIndex>(std::move(index).value());
+  s->rest_.resize(s->mesh_->n_vertices());
+  for (auto v : s->mesh_->vertices()) s->rest_[v.idx()] = selection::position(*s->mesh_, v);
   return s;
 }
 
@@ -94,9 +101,48 @@ Status Session::push_selection(Result<selection::Selection> sel, int interpretat
   SessionState state;
   state.interpretation = interpretation;
   state.joints = skeleton::place_joints(*sel);
+  auto rig = skeleton::bind(*mesh_, *sel, *state.joints);
+  if (!rig.ok()) return rig.error();
+  state.rig = std::make_shared<const skeleton::Rig>(std::move(rig).value());
+  state.pose = Pose::rest(*state.rig);
   state.selection = std::move(sel).value();
   push(std::move(state));
   return ok_status();
+}
+
+Status Session::deform(const selection::ScreenStroke& target, double same_view_deg) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SessionState& cur = state();
+  if (!cur.selection || !cur.rig)
+    return make_error("no_selection", "there is no selection to deform: select first");
+  if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
+  SessionState next = cur;
+  // A target from nearly the same view replaces the earlier one.
+  const Eigen::Vector3d forward = selection::camera_frame(camera_).forward;
+  std::erase_if(next.targets, [&](const Target& t) {
+    const double c = std::clamp(selection::camera_frame(t.camera).forward.dot(forward), -1.0, 1.0);
+    return std::acos(c) * 180 / std::numbers::pi < same_view_deg;
+  });
+  next.targets.push_back({camera_, target});
+  auto fit = fit_pose(*next.rig, next.targets, next.pose);
+  if (!fit.ok()) return fit.error();
+  const auto t1 = std::chrono::steady_clock::now();
+  auto positions = std::make_shared<std::vector<Eigen::Vector3d>>();
+  skin(*next.rig, next.pose, rest_, *positions);
+  const auto t2 = std::chrono::steady_clock::now();
+  next.positions = std::move(positions);
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  next.deform =
+      DeformReport{*fit, {{"fit", ms(t0, t1)}, {"skin", ms(t1, t2)}, {"total", ms(t0, t2)}}};
+  push(std::move(next));
+  return ok_status();
+}
+
+selection::Mesh Session::current_mesh() const {
+  selection::Mesh mesh = *mesh_;
+  const SessionState& cur = state();
+  if (cur.positions && cur.rig) apply_positions(*cur.rig, *cur.positions, mesh);
+  return mesh;
 }
 
 Status Session::choose_interpretation(int k) {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "deform/pose_fit.h"
+#include "deform/skinning.h"
 #include "selection/camera.h"
 #include "selection/mesh.h"
 #include "selection/mesh_index.h"
@@ -15,6 +17,7 @@
 #include "selection/shapes.h"
 #include "selection/two_stroke.h"
 #include "skeleton/joints.h"
+#include "skeleton/rig.h"
 
 namespace sketchbone::deform {
 
@@ -25,11 +28,23 @@ struct MeshSource {
   int builtin_faces = 20000;
 };
 
-/// One state of the history.
+/// What the last deformation measured.
+struct DeformReport {
+  FitReport fit;
+  std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, normals, total
+};
+
+/// One state of the history. A selection binds a rig; each deformation adds a pose, the
+/// targets still in force and the skinned positions (shared, never modified).
 struct SessionState {
   std::optional<selection::Selection> selection;
   std::optional<skeleton::Joints> joints;
   int interpretation = 0;
+  std::shared_ptr<const skeleton::Rig> rig;
+  Pose pose;
+  std::vector<Target> targets;                                    // oldest first
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> positions;  // null: the rest mesh
+  std::optional<DeformReport> deform;
 };
 
 struct SelectRequest {
@@ -61,9 +76,16 @@ class Session {
   /// Switches the current selection to its k-th interpretation.
   /// @return ok, or Error{no_selection | no_such_interpretation}
   Status choose_interpretation(int k);
+  /// Poses the selected limb so that, seen through the current camera, its skeleton
+  /// follows the target stroke; targets from other views stay, one from nearly the same
+  /// view (within `same_view_deg`) replaces the earlier one.
+  /// @return ok, or Error{no_selection | invalid_stroke | invalid_camera}
+  Status deform(const selection::ScreenStroke& target, double same_view_deg = 20);
   /// @return ok, or Error{nothing_to_undo | nothing_to_redo}
   Status undo();
   Status redo();
+  /// The mesh as it is now: the rest mesh with the current deformation applied.
+  selection::Mesh current_mesh() const;
 
  private:
   Session() = default;
@@ -75,6 +97,7 @@ class Session {
   std::unique_ptr<selection::Mesh> mesh_;
   selection::LoadReport load_report_;
   std::unique_ptr<selection::MeshIndex> index_;
+  std::vector<Eigen::Vector3d> rest_;  // the rest mesh's points
   selection::Camera camera_;
   std::vector<SessionState> history_{SessionState{}};
   std::size_t cursor_ = 0;

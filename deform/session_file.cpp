@@ -44,12 +44,15 @@ struct SaveMeshStep {
 struct SaveSelectionStep {
   std::string path;
 };
+struct DeformStep {
+  selection::ScreenStroke target;
+};
 struct UnavailableStep {
   std::string kind;
 };  // in the format, not yet in this version
 
 using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
-                          SaveMeshStep, SaveSelectionStep, UnavailableStep>;
+                          SaveMeshStep, SaveSelectionStep, DeformStep, UnavailableStep>;
 
 struct SessionSpec {
   MeshSource mesh;
@@ -171,8 +174,12 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
   if (kind == "redo") return RedoStep{};
   if (kind == "save_mesh") return SaveMeshStep{parse_out_path(v, where)};
   if (kind == "save_selection") return SaveSelectionStep{parse_out_path(v, where)};
-  if (kind == "deform" || kind == "resolve_intersections" || kind == "render" ||
-      kind == "export_gltf")
+  if (kind == "deform") {
+    if (!v.is_object() || !v.contains("target"))
+      fail(where, "a deform step is {\"target\": STROKE}");
+    return DeformStep{parse_stroke(v["target"], where + ".target")};
+  }
+  if (kind == "resolve_intersections" || kind == "render" || kind == "export_gltf")
     return UnavailableStep{kind};
   fail(where, "unknown step \"" + kind + "\"");
 }
@@ -328,7 +335,7 @@ struct Runner {
   Status run_one(const SaveMeshStep& s, json& report) {
     auto path = output_path(out_dir, s.path, session.mesh_path());
     if (!path.ok()) return path.error();
-    if (auto ok = selection::save_mesh(session.mesh(), *path); !ok.ok()) return ok;
+    if (auto ok = selection::save_mesh(session.current_mesh(), *path); !ok.ok()) return ok;
     report["file"] = s.path;
     return ok_status();
   }
@@ -342,6 +349,22 @@ struct Runner {
     if (auto ok = save_selection(session.mesh(), *session.state().selection, *path); !ok.ok())
       return ok;
     report["files"] = {s.path, selection_ply_path(s.path)};
+    return ok_status();
+  }
+  Status run_one(const DeformStep& s, json& report) {
+    if (auto ok = session.deform(s.target); !ok.ok()) return ok;
+    const SessionState& st = session.state();
+    const FitReport& fit = st.deform->fit;
+    report["fit"] = {{"rms_px", fit.rms_px},
+                     {"max_px", fit.max_px},
+                     {"iterations", fit.iterations},
+                     {"converged", fit.converged}};
+    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
+    report["bone_length_change"] = fit.bone_length_change;
+    json views = json::array();
+    for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
+    report["views"] = views;
+    report["timings_ms"] = timings_json(st.deform->timings_ms);
     return ok_status();
   }
   Status run_one(const UnavailableStep& s, json&) {

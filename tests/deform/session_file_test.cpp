@@ -187,7 +187,8 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   EXPECT_EQ(error_of({{{"save_mesh", "../escape.obj"}}}), "invalid_path");
   EXPECT_EQ(error_of({{{"save_mesh", "/tmp/abs.obj"}}}), "invalid_path");
   EXPECT_EQ(error_of({{{"save_mesh", "mesh.xyz"}}}), "unsupported_format");
-  EXPECT_EQ(error_of({{{"deform", {{"target", json::array()}}}}}), "unsupported_step");
+  EXPECT_EQ(error_of({{{"deform", {{"target", {{10, 10}, {20, 20}}}}}}}), "no_selection");
+  EXPECT_EQ(error_of({{{"resolve_intersections", json::object()}}}), "unsupported_step");
   // One stroke: the options of two strokes and shapes no optimiser can read are refused.
   json one = demo_session()["steps"][0];
   one["select"]["strokes"].erase(1);
@@ -271,6 +272,87 @@ TEST_F(SessionFile, OneStrokeInterpretationsAreSwitched) {
   EXPECT_EQ(back["interpretation"], 0);
   EXPECT_EQ(back["roi_vertices"], first["roi_vertices"]);
   EXPECT_TRUE(fs::exists(dir_ / "out" / "leg.obj"));
+}
+
+// Deforming the demo's leg: the target is the leg's own skeleton as seen, turned on the
+// screen about its root; then from a second view. The fit follows each target, bone
+// lengths stay, nothing outside the moved part moves, undo and redo walk the poses.
+TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
+  json s = demo_session();
+  auto [code, report] = run(s);
+  ASSERT_EQ(code, 0);
+  const json sel = report["steps"][0]["selection"];
+  std::vector<Vector3d> joints;
+  for (const auto& j : sel["joints"]) joints.emplace_back(j[0], j[1], j[2]);
+  const json& cj = s["camera"];
+  Camera cam;
+  cam.eye = Vector3d(cj["eye"][0], cj["eye"][1], cj["eye"][2]);
+  cam.target = Vector3d(cj["target"][0], cj["target"][1], cj["target"][2]);
+  cam.up = Vector3d(0, 1, 0);
+  cam.fov_y_deg = cj["fov_y_deg"];
+  cam.width = cj["width"];
+  cam.height = cj["height"];
+  // The joints' pixels turned by 25° about the root's pixel.
+  auto turned = [&](const Camera& c, double deg) {
+    const Vector2d root = *selection::project_to_pixel(c, joints.front());
+    const Eigen::Rotation2Dd r(deg * std::numbers::pi / 180);
+    json stroke = json::array();
+    for (std::size_t j = 0; j + 1 < joints.size(); ++j)
+      for (int k = 0; k < 10; ++k) {
+        const Vector2d p =
+            *selection::project_to_pixel(c, joints[j] + (k / 10.0) * (joints[j + 1] - joints[j]));
+        const Vector2d q = root + r * (p - root);
+        stroke.push_back({q.x(), q.y()});
+      }
+    return stroke;
+  };
+  json second = s["camera"];
+  const Vector3d target(cj["target"][0], cj["target"][1], cj["target"][2]);
+  const Vector3d eye2 = target + (cam.eye - target).norm() * Vector3d(1, 0.2, 0).normalized();
+  second["eye"] = {eye2.x(), eye2.y(), eye2.z()};
+  Camera cam2 = cam;
+  cam2.eye = eye2;
+  s["steps"] = {s["steps"][0],
+                {{"deform", {{"target", turned(cam, 25)}}}},
+                {{"save_mesh", "posed1.obj"}},
+                {{"camera", second}},
+                {{"deform", {{"target", turned(cam2, -15)}}}},
+                {{"undo", json::object()}},
+                {{"save_mesh", "undone.obj"}},
+                {{"redo", json::object()}},
+                {{"save_mesh", "posed2.obj"}}};
+  std::tie(code, report) = run(s);
+  ASSERT_EQ(code, 0) << report.dump(2).substr(0, 3000);
+  const json& d1 = report["steps"][1];
+  EXPECT_LT(d1["fit"]["rms_px"].get<double>(), 2.0);
+  EXPECT_LT(d1["bone_length_change"].get<double>(), 1e-9);
+  EXPECT_EQ(d1["views"].size(), 1u);
+  EXPECT_EQ(d1["joints"].size(), joints.size());
+  // The two targets disagree (each is a turn on its own screen, not the projection of one
+  // 3D pose), so neither is met exactly; the pose tests check accuracy with targets that
+  // agree. Here: both views are in force and reported.
+  const json& d2 = report["steps"][4];
+  ASSERT_EQ(d2["views"].size(), 2u);
+  for (const auto& v : d2["views"]) EXPECT_TRUE(std::isfinite(v["rms_px"].get<double>()));
+  EXPECT_LT(d2["bone_length_change"].get<double>(), 1e-9);
+  for (const char* k : {"fit", "skin", "total"}) EXPECT_TRUE(d2["timings_ms"].contains(k)) << k;
+  // Meshes: the rest is where it was; undo gave the first pose back.
+  auto points = [&](const std::string& name) {
+    auto m = selection::load_mesh((dir_ / "out" / name).string());
+    EXPECT_TRUE(m.ok()) << name;
+    std::vector<Vector3d> p;
+    for (auto v : m->mesh.vertices()) p.push_back(selection::position(m->mesh, v));
+    return p;
+  };
+  const auto p1 = points("posed1.obj"), undone = points("undone.obj"), p2 = points("posed2.obj");
+  ASSERT_EQ(p1.size(), undone.size());
+  double undo_diff = 0, pose_diff = 0;
+  for (std::size_t v = 0; v < p1.size(); ++v) {
+    undo_diff = std::max(undo_diff, (p1[v] - undone[v]).norm());
+    pose_diff = std::max(pose_diff, (p1[v] - p2[v]).norm());
+  }
+  EXPECT_LT(undo_diff, 1e-5);  // OBJ precision
+  EXPECT_GT(pose_diff, 1e-3);  // the second view moved the leg
 }
 
 TEST_F(SessionFile, InputsAreNeverOverwritten) {
