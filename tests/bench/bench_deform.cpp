@@ -1,0 +1,143 @@
+// Benchmarks of the deformation: the Ceres pose fit at 8, 16 and 32 bones; skinning of 10k,
+// 100k and 1M vertices, dual quaternions and linear, one and two threads; a whole deform
+// (fit, skin, normals) of a cylinder whose ROI holds about 100k vertices.
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <numbers>
+#include <random>
+
+#include "deform/pose_fit.h"
+#include "deform/skinning.h"
+#include "selection/two_stroke.h"
+#include "skeleton/rig.h"
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+struct Scene {
+  selection::Shape shape;
+  std::unique_ptr<selection::MeshIndex> index;
+  Camera camera;
+  skeleton::Rig rig;
+  std::vector<Vector3d> rest;
+  deform::Target target;
+};
+
+// A cylinder of radius 0.25 along +y, selected from y = 0.3 to 3.7, with `bones` bones;
+// the target is the projection of a gentle bend.
+Scene& scene(int faces, int bones) {
+  static std::map<std::pair<int, int>, std::unique_ptr<Scene>> scenes;
+  auto& s = scenes[{faces, bones}];
+  if (s) return *s;
+  s = std::make_unique<Scene>();
+  s->shape = selection::make_cylinder(0.25, 4, {faces});
+  s->index = std::make_unique<selection::MeshIndex>(
+      std::move(selection::index_mesh(s->shape.mesh)).value());
+  s->camera = look_at(Vector3d(0, 2, 0), Vector3d(0, 0, 1), 8);
+  const auto& axis = *s->shape.limb("axis");
+  auto sel = selection::select_two_strokes(*s->index, s->camera,
+                                           cross_stroke(*s->index, s->camera, axis, 0.3),
+                                           cross_stroke(*s->index, s->camera, axis, 3.7));
+  if (!sel.ok()) return *s;
+  skeleton::JointOptions jo;
+  jo.bones = bones;
+  jo.narrowing_window = 0;
+  s->rig = std::move(skeleton::bind(s->shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
+  for (auto v : s->shape.mesh.vertices()) s->rest.push_back(selection::position(s->shape.mesh, v));
+  deform::Pose bent;
+  for (int b = 0; b < s->rig.bones(); ++b)
+    bent.rotations.emplace_back(
+        Eigen::AngleAxisd((b + 1) * 0.5 * std::numbers::pi / bones, Vector3d::UnitZ()));
+  const auto joints = deform::posed_joints(s->rig, bent);
+  s->target.camera = s->camera;
+  for (std::size_t j = 0; j + 1 < joints.size(); ++j)
+    for (int k = 0; k < 8; ++k)
+      s->target.stroke.push_back(*selection::project_to_pixel(
+          s->camera, joints[j] + (k / 8.0) * (joints[j + 1] - joints[j])));
+  s->target.stroke.push_back(*selection::project_to_pixel(s->camera, joints.back()));
+  return *s;
+}
+
+void BM_PoseFit(benchmark::State& state) {
+  Scene& s = scene(20000, static_cast<int>(state.range(0)));
+  if (s.rig.bones() < 1) return state.SkipWithError("no rig");
+  double rms = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    deform::Pose pose = deform::Pose::rest(s.rig);
+    auto fit = deform::fit_pose(s.rig, {s.target}, pose);
+    rms = fit->rms_px;
+    iterations = fit->iterations;
+    benchmark::DoNotOptimize(pose);
+  }
+  state.counters["bones"] = s.rig.bones();
+  state.counters["rms_px"] = rms;
+  state.counters["iterations"] = iterations;
+}
+BENCHMARK(BM_PoseFit)->Arg(8)->Arg(16)->Arg(32)->Unit(benchmark::kMillisecond);
+
+// Skinning throughput on a synthetic rig: n points along 16 bones, two influences each.
+void BM_Skin(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const bool dqs = state.range(1) == 0;
+  const auto threads = static_cast<unsigned>(state.range(2));
+  skeleton::Rig rig;
+  const int bones = 16;
+  for (int j = 0; j <= bones; ++j) rig.joints.emplace_back(0, 0.25 * j, 0);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Vector3d> rest(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    rest[i] = Vector3d(u(rng) - 0.5, 4 * u(rng), u(rng) - 0.5);
+    rig.vertices.push_back(static_cast<int>(i));
+    const int b = std::min(bones - 2, static_cast<int>(rest[i].y() / 0.25));
+    skeleton::Influences inf;
+    inf.bone = {b, b + 1, -1, -1};
+    const double w = u(rng);
+    inf.weight = {w, 1 - w, 0, 0};
+    inf.count = 2;
+    rig.influences.push_back(inf);
+  }
+  deform::Pose pose;
+  for (int b = 0; b < bones; ++b)
+    pose.rotations.emplace_back(Eigen::AngleAxisd(0.05 * (b + 1), Vector3d(1, 0, 1).normalized()));
+  std::vector<Vector3d> out = rest;
+  deform::SkinOptions so;
+  so.method = dqs ? deform::Skinning::kDualQuaternion : deform::Skinning::kLinear;
+  so.threads = threads;
+  for (auto _ : state) {
+    deform::skin(rig, pose, rest, out, so);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["vertices_per_ms"] = benchmark::Counter(
+      static_cast<double>(n) / 1000, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Skin)
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}, {1, 2}})
+    ->ArgNames({"vertices", "linear", "threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// A whole deform of the cylinder: fit, skin and normals.
+void BM_DeformStep(benchmark::State& state) {
+  Scene& s = scene(static_cast<int>(state.range(0)), 8);
+  if (s.rig.bones() < 1) return state.SkipWithError("no rig");
+  selection::Mesh mesh = s.shape.mesh;
+  std::vector<Vector3d> out;
+  for (auto _ : state) {
+    deform::Pose pose = deform::Pose::rest(s.rig);
+    auto fit = deform::fit_pose(s.rig, {s.target}, pose);
+    benchmark::DoNotOptimize(fit);
+    deform::skin(s.rig, pose, s.rest, out);
+    deform::apply_positions(s.rig, out, mesh);
+  }
+  state.counters["roi_vertices"] = static_cast<double>(s.rig.vertices.size());
+}
+BENCHMARK(BM_DeformStep)->Arg(250'000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace sketchbone::testing
