@@ -48,12 +48,14 @@ DualQuat to_dual(const RigidMotion& m) {
   return {q.coeffs(), 0.5 * d.coeffs()};
 }
 
+// The blended dual quaternion, normalised, applied to x: with r = (rw, rv) and d = (dw, dv)
+// divided by |r|, x' = x + 2 rv x (rv x x + rw x) + 2 (rw dv - dw rv + rv x dv).
 Vector3d apply_blended(const DualQuat& b, const Vector3d& x) {
-  const double n = b.real.norm();
-  const Quaterniond r(b.real.w() / n, b.real.x() / n, b.real.y() / n, b.real.z() / n);
-  const Quaterniond d(b.dual.w() / n, b.dual.x() / n, b.dual.y() / n, b.dual.z() / n);
-  const Quaterniond t = d * r.conjugate();
-  return r * x + 2 * t.vec();
+  const double inv = 1.0 / b.real.norm();
+  const Vector3d rv = inv * b.real.head<3>(), dv = inv * b.dual.head<3>();
+  const double rw = inv * b.real.w(), dw = inv * b.dual.w();
+  const Vector3d t = 2 * (rw * dv - dw * rv + rv.cross(dv));
+  return x + 2 * rv.cross(rv.cross(x) + rw * x) + t;
 }
 
 template <typename Body>
