@@ -28,11 +28,12 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
   for (std::size_t i = 1; i < n; ++i) arc[i] = arc[i - 1] + (pts[i] - pts[i - 1]).norm();
   const double total = arc.back();
   int bones = options.bones;
+  double mean_c = 0;
+  for (const auto& c : selection.cuts) mean_c += c.circumference;
+  mean_c /= static_cast<double>(std::max<std::size_t>(selection.cuts.size(), 1));
+  const double radius = mean_c / (2 * std::numbers::pi);
   if (bones <= 0) {
-    double mean_c = 0;
-    for (const auto& c : selection.cuts) mean_c += c.circumference;
-    mean_c /= static_cast<double>(selection.cuts.size());
-    const double diameter = mean_c / std::numbers::pi;
+    const double diameter = 2 * radius;
     bones = std::clamp(static_cast<int>(std::round(total / (3 * diameter))), 1, 8);
   }
   // Index (fractional) along the polyline at arc length s.
@@ -61,7 +62,29 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
         if (area[i] < area[i - 1] && area[i] <= area[i + 1] && (best == n || area[i] < area[best]))
           best = i;
       }
-      if (best < n) s = arc[best];
+      if (best < n) {
+        s = arc[best];
+      } else if (options.min_bend_deg > 0) {
+        // No narrowing: the sharpest bend within the window, if it bends enough. The turn
+        // at i is measured between points about a limb radius before and after it.
+        const double reach = std::max(0.5 * radius, 1e-12);
+        double sharpest = options.min_bend_deg * std::numbers::pi / 180;
+        for (std::size_t i = 1; i + 1 < n; ++i) {
+          if (arc[i] < lo || arc[i] > hi) continue;
+          std::size_t a = i, b = i;
+          while (a > 0 && arc[i] - arc[a] < reach) --a;
+          while (b + 1 < n && arc[b] - arc[i] < reach) ++b;
+          const Vector3d in = pts[i] - pts[a], out = pts[b] - pts[i];
+          if (in.norm() <= 0 || out.norm() <= 0) continue;
+          const double turn =
+              std::acos(std::clamp(in.normalized().dot(out.normalized()), -1.0, 1.0));
+          if (turn > sharpest) {
+            sharpest = turn;
+            best = i;
+          }
+        }
+        if (best < n) s = arc[best];
+      }
     }
     const double param = param_at(s);
     joints.positions.push_back(point_at(param));

@@ -1,7 +1,8 @@
 #pragma once
 // Joints of the deformation skeleton along the selection's skeleton (cut centres): the
 // root at the end cut attached to the larger rest of the mesh, inner joints evenly spaced
-// and moved to nearby narrowings of the cut area (knees, knuckles).
+// and moved to nearby narrowings of the cut area (knees, knuckles) or, failing one, to a
+// nearby bend of the skeleton.
 
 #include <vector>
 
@@ -13,7 +14,10 @@ struct JointOptions {
   int bones = 0;                  // bones between root and tip; 0: automatic (about one per
                                   // three limb diameters, 1 to 8)
   double narrowing_window = 0.3;  // an inner joint may move this fraction of a bone's length
-                                  // toward a local minimum of the cut area
+                                  // toward a local minimum of the cut area (a knee) or,
+                                  // where there is none, to the sharpest bend
+  double min_bend_deg = 15;       // a bend counts when the skeleton turns this much within
+                                  // about a limb radius; 0: bends are not looked for
 };
 
 struct Joints {

@@ -56,5 +56,22 @@ TEST(Joints, InnerJointsMoveToANearbyNarrowing) {
   EXPECT_NEAR(skeleton::place_joints(far, opt).positions[1].y(), 2.0, 1e-9);
 }
 
+// A skeleton that bends by 60° at y = 2.3 (no narrowing): the middle joint moves to the
+// bend; a straight one keeps it in the middle.
+TEST(Joints, InnerJointsMoveToANearbyBend) {
+  auto sel = straight(41, 4.0);
+  const Vector3d knee(0, 2.3, 0),
+      dir(std::sin(std::numbers::pi / 3), std::cos(std::numbers::pi / 3), 0);
+  for (auto& p : sel.skeleton)
+    if (p.y() > knee.y()) p = knee + (p.y() - knee.y()) * dir;
+  skeleton::JointOptions opt;
+  opt.bones = 2;
+  const auto j = skeleton::place_joints(sel, opt);
+  ASSERT_EQ(j.positions.size(), 3u);
+  EXPECT_NEAR((j.positions[1] - knee).norm(), 0, 1e-9);
+  opt.min_bend_deg = 0;
+  EXPECT_NEAR(skeleton::place_joints(sel, opt).positions[1].y(), 2.0, 0.11);
+}
+
 }  // namespace
 }  // namespace sketchbone::testing
