@@ -218,6 +218,30 @@ constexpr int kStride = 4;
 
 }  // namespace
 
+// The chain's samples seen through a camera, and each one's fraction of the projected
+// chain's length from the root (foreshortening moves it from the 3D fraction).
+// @return false when a point lies behind a perspective camera
+bool projected_samples(const ChainSamples& chain, const std::vector<Vector3d>& joints,
+                       const selection::Camera& camera, std::vector<Vector2d>& px,
+                       std::vector<double>& fraction) {
+  px.clear();
+  fraction.clear();
+  const auto root = selection::project_to_pixel(camera, joints[0]);
+  if (!root) return false;
+  double total = 0;
+  for (std::size_t s = 0; s < chain.bone.size(); ++s) {
+    const int b = chain.bone[s];
+    const auto p =
+        selection::project_to_pixel(camera, joints[b] + chain.t[s] * (joints[b + 1] - joints[b]));
+    if (!p) return false;
+    total += (*p - (px.empty() ? *root : px.back())).norm();
+    px.push_back(*p);
+    fraction.push_back(total);
+  }
+  for (auto& f : fraction) f = total > 0 ? f / total : 0;
+  return true;
+}
+
 ViewFit measure_fit(const skeleton::Rig& rig, const Pose& pose, const Target& target,
                     int samples_per_bone) {
   ViewFit fit;
@@ -229,20 +253,11 @@ ViewFit measure_fit(const skeleton::Rig& rig, const Pose& pose, const Target& ta
   // Each sample against the stroke at its fraction of the projected chain's length.
   const ChainSamples chain = chain_samples(rig, std::max(1, samples_per_bone));
   std::vector<Vector2d> px;
-  std::vector<double> arc;
-  double total = 0;
-  for (std::size_t s = 0; s < chain.bone.size(); ++s) {
-    const int b = chain.bone[s];
-    const auto p = selection::project_to_pixel(
-        target.camera, joints[b] + chain.t[s] * (joints[b + 1] - joints[b]));
-    if (!p) return {1e9, 1e9};
-    total += (*p - (px.empty() ? *root_px : px.back())).norm();
-    px.push_back(*p);
-    arc.push_back(total);
-  }
+  std::vector<double> fraction;
+  if (!projected_samples(chain, joints, target.camera, px, fraction)) return {1e9, 1e9};
   double sum = 0;
   for (std::size_t s = 0; s < px.size(); ++s) {
-    const double e = (px[s] - track->at(total > 0 ? arc[s] / total : 0)).norm();
+    const double e = (px[s] - track->at(fraction[s])).norm();
     sum += e * e;
     fit.max_px = std::max(fit.max_px, e);
   }
@@ -283,28 +298,15 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
     cameras.emplace_back(target.camera);
   }
 
-  // Where each sample lies along the chain as seen through a camera: the fraction of the
-  // projected chain's length (foreshortening moves it from the 3D fraction).
+  // Where each sample lies along the chain as seen through a camera, in the current pose.
   auto seen_fractions = [&](const selection::Camera& camera) {
     Pose now;
     for (const auto& r : q) now.rotations.emplace_back(r[0], r[1], r[2], r[3]);
-    const auto joints = posed_joints(rig, now);
     std::vector<Vector2d> px;
-    for (std::size_t s = 0; s < chain.bone.size(); ++s) {
-      const int b = chain.bone[s];
-      px.push_back(
-          selection::project_to_pixel(camera, joints[b] + chain.t[s] * (joints[b + 1] - joints[b]))
-              .value_or(Vector2d::Zero()));
-    }
-    const Vector2d root = selection::project_to_pixel(camera, joints[0]).value_or(Vector2d::Zero());
-    std::vector<double> arc(px.size());
-    double total = 0;
-    for (std::size_t s = 0; s < px.size(); ++s) {
-      total += (px[s] - (s == 0 ? root : px[s - 1])).norm();
-      arc[s] = total;
-    }
-    for (auto& a : arc) a = total > 0 ? a / total : 0;
-    return arc;
+    std::vector<double> fraction;
+    if (!projected_samples(chain, posed_joints(rig, now), camera, px, fraction))
+      return chain.fraction;
+    return fraction;
   };
 
   // Solved three times: the samples' places on the target strokes are found again from the

@@ -105,7 +105,7 @@ Status Session::push_selection(Result<selection::Selection> sel, int interpretat
   if (!rig.ok()) return rig.error();
   state.rig = std::make_shared<const skeleton::Rig>(std::move(rig).value());
   state.pose = Pose::rest(*state.rig);
-  state.selection = std::move(sel).value();
+  state.selection = std::make_shared<const selection::Selection>(std::move(sel).value());
   push(std::move(state));
   return ok_status();
 }

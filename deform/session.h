@@ -35,9 +35,10 @@ struct DeformReport {
 };
 
 /// One state of the history. A selection binds a rig; each deformation adds a pose, the
-/// targets still in force and the skinned positions (shared, never modified).
+/// targets still in force and the skinned positions. Selections, rigs and positions are
+/// shared between states, never modified, so a deformation copies none of them.
 struct SessionState {
-  std::optional<selection::Selection> selection;
+  std::shared_ptr<const selection::Selection> selection;  // shared by the states after it
   std::optional<skeleton::Joints> joints;
   int interpretation = 0;
   std::shared_ptr<const skeleton::Rig> rig;
