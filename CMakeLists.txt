@@ -20,6 +20,7 @@ find_package(embree 3.13 REQUIRED CONFIG)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(Ceres 2.1 REQUIRED CONFIG)
+find_package(TinyGLTF 2.7 REQUIRED CONFIG)
 
 set(SKETCHBONE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

@@ -10,7 +10,7 @@ cd "$(dirname "$0")"
 PACKAGES=(
   cmake ninja-build g++ pkg-config
   libopenmesh-dev libeigen3-dev libceres-dev libembree-dev
-  nlohmann-json3-dev libcli11-dev libstb-dev
+  nlohmann-json3-dev libcli11-dev libstb-dev libtinygltf-dev
   libgtest-dev libbenchmark-dev
 )
 

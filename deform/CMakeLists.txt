@@ -1,4 +1,5 @@
 add_library(sketchbone_deform
+  gltf_export.cpp
   pose_fit.cpp
   selection_export.cpp
   session.cpp
@@ -7,7 +8,7 @@ add_library(sketchbone_deform
 )
 add_library(sketchbone::deform ALIAS sketchbone_deform)
 target_compile_options(sketchbone_deform PRIVATE ${SKETCHBONE_WARNINGS})
-# Ceres stays private to deform: no public header includes it.
+# Ceres and tinygltf stay private to deform: no public header includes them.
 target_link_libraries(sketchbone_deform
   PUBLIC sketchbone::skeleton
-  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
+  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres TinyGLTF::TinyGLTF)

@@ -1,5 +1,7 @@
 #include "deform/session.h"
 
+#include "deform/gltf_export.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -136,6 +138,24 @@ Status Session::deform(const selection::ScreenStroke& target, double same_view_d
       DeformReport{*fit, {{"fit", ms(t0, t1)}, {"skin", ms(t1, t2)}, {"total", ms(t0, t2)}}};
   push(std::move(next));
   return ok_status();
+}
+
+std::vector<Pose> Session::keyframes() const {
+  const SessionState& cur = state();
+  std::vector<Pose> poses;
+  if (!cur.rig) return poses;
+  std::size_t first = cursor_;
+  while (first > 0 && history_[first - 1].rig == cur.rig) --first;
+  poses.push_back(Pose::rest(*cur.rig));
+  for (std::size_t i = first; i <= cursor_; ++i)
+    if (history_[i].deform) poses.push_back(history_[i].pose);
+  return poses;
+}
+
+Status Session::export_gltf(const std::string& path) const {
+  const SessionState& cur = state();
+  if (!cur.rig) return make_error("no_selection", "there is no rig to export: select first");
+  return deform::export_gltf(*mesh_, *cur.rig, keyframes(), Skinning::kDualQuaternion, path);
 }
 
 selection::Mesh Session::current_mesh() const {

@@ -87,6 +87,12 @@ class Session {
   Status redo();
   /// The mesh as it is now: the rest mesh with the current deformation applied.
   selection::Mesh current_mesh() const;
+  /// The poses of the current selection so far, the rest pose first, then one per
+  /// deformation up to the current state (what undo left out is not among them).
+  std::vector<Pose> keyframes() const;
+  /// Writes the rest mesh, the current rig and its keyframes as glTF 2.0.
+  /// @return ok, or Error{no_selection | unsupported_format | write_failed}
+  Status export_gltf(const std::string& path) const;
 
  private:
   Session() = default;

@@ -44,6 +44,9 @@ struct SaveMeshStep {
 struct SaveSelectionStep {
   std::string path;
 };
+struct ExportGltfStep {
+  std::string path;
+};
 struct DeformStep {
   selection::ScreenStroke target;
 };
@@ -51,8 +54,9 @@ struct UnavailableStep {
   std::string kind;
 };  // in the format, not yet in this version
 
-using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
-                          SaveMeshStep, SaveSelectionStep, DeformStep, UnavailableStep>;
+using Step =
+    std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep, SaveMeshStep,
+                 SaveSelectionStep, DeformStep, ExportGltfStep, UnavailableStep>;
 
 struct SessionSpec {
   MeshSource mesh;
@@ -179,8 +183,8 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
       fail(where, "a deform step is {\"target\": STROKE}");
     return DeformStep{parse_stroke(v["target"], where + ".target")};
   }
-  if (kind == "resolve_intersections" || kind == "render" || kind == "export_gltf")
-    return UnavailableStep{kind};
+  if (kind == "export_gltf") return ExportGltfStep{parse_out_path(v, where)};
+  if (kind == "resolve_intersections" || kind == "render") return UnavailableStep{kind};
   fail(where, "unknown step \"" + kind + "\"");
 }
 
@@ -365,6 +369,14 @@ struct Runner {
     for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
     report["views"] = views;
     report["timings_ms"] = timings_json(st.deform->timings_ms);
+    return ok_status();
+  }
+  Status run_one(const ExportGltfStep& s, json& report) {
+    auto path = output_path(out_dir, s.path, session.mesh_path());
+    if (!path.ok()) return path.error();
+    if (auto ok = session.export_gltf(*path); !ok.ok()) return ok;
+    report["file"] = s.path;
+    report["keyframes"] = session.keyframes().size();
     return ok_status();
   }
   Status run_one(const UnavailableStep& s, json&) {

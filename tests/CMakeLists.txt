@@ -43,7 +43,8 @@ gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(deform_tests deform/pose_test.cpp deform/session_file_test.cpp)
 target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
-target_link_libraries(deform_tests PRIVATE sketchbone::deform nlohmann_json::nlohmann_json sketchbone_test_support)
+target_link_libraries(deform_tests PRIVATE sketchbone::deform nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
+  sketchbone_test_support)
 gtest_discover_tests(deform_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(e2e_tests e2e/examples_test.cpp)

@@ -1,6 +1,9 @@
 #include "deform/session_file.h"
 
+#include <tiny_gltf.h>
+
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -39,6 +42,55 @@ json demo_session() {
           {"steps", json::array({{{"select", {{"strokes", {stroke(0.42), stroke(0.74)}}}}},
                                  {{"save_selection", "leg.obj"}},
                                  {{"save_mesh", "mesh.off"}}})}};
+}
+
+std::vector<Vector3d> points_of(const json& a) {
+  std::vector<Vector3d> p;
+  for (const auto& j : a)
+    p.emplace_back(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+  return p;
+}
+
+Camera camera_of(const json& cj) {
+  Camera c;
+  c.eye = points_of(json::array({cj["eye"]}))[0];
+  c.target = points_of(json::array({cj["target"]}))[0];
+  c.up = points_of(json::array({cj["up"]}))[0];
+  c.fov_y_deg = cj["fov_y_deg"];
+  c.width = cj["width"];
+  c.height = cj["height"];
+  return c;
+}
+
+json camera_json(const Camera& c) {
+  return {{"eye", {c.eye.x(), c.eye.y(), c.eye.z()}},
+          {"target", {c.target.x(), c.target.y(), c.target.z()}},
+          {"up", {c.up.x(), c.up.y(), c.up.z()}},
+          {"fov_y_deg", c.fov_y_deg},
+          {"width", c.width},
+          {"height", c.height}};
+}
+
+// The same camera turned to look from the side (about 80° away).
+Camera side_camera(const Camera& c) {
+  Camera side = c;
+  side.eye = c.target + (c.eye - c.target).norm() * Vector3d(1, 0.2, 0).normalized();
+  return side;
+}
+
+// A target stroke: the joints' pixels turned by `deg` about the root's pixel.
+json turned_target(const std::vector<Vector3d>& joints, const Camera& c, double deg) {
+  const Vector2d root = *selection::project_to_pixel(c, joints.front());
+  const Eigen::Rotation2Dd r(deg * std::numbers::pi / 180);
+  json stroke = json::array();
+  for (std::size_t j = 0; j + 1 < joints.size(); ++j)
+    for (int k = 0; k < 10; ++k) {
+      const Vector2d p =
+          *selection::project_to_pixel(c, joints[j] + (k / 10.0) * (joints[j + 1] - joints[j]));
+      const Vector2d q = root + r * (p - root);
+      stroke.push_back({q.x(), q.y()});
+    }
+  return stroke;
 }
 
 class SessionFile : public ::testing::Test {
@@ -282,36 +334,11 @@ TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
   auto [code, report] = run(s);
   ASSERT_EQ(code, 0);
   const json sel = report["steps"][0]["selection"];
-  std::vector<Vector3d> joints;
-  for (const auto& j : sel["joints"]) joints.emplace_back(j[0], j[1], j[2]);
-  const json& cj = s["camera"];
-  Camera cam;
-  cam.eye = Vector3d(cj["eye"][0], cj["eye"][1], cj["eye"][2]);
-  cam.target = Vector3d(cj["target"][0], cj["target"][1], cj["target"][2]);
-  cam.up = Vector3d(0, 1, 0);
-  cam.fov_y_deg = cj["fov_y_deg"];
-  cam.width = cj["width"];
-  cam.height = cj["height"];
-  // The joints' pixels turned by 25° about the root's pixel.
-  auto turned = [&](const Camera& c, double deg) {
-    const Vector2d root = *selection::project_to_pixel(c, joints.front());
-    const Eigen::Rotation2Dd r(deg * std::numbers::pi / 180);
-    json stroke = json::array();
-    for (std::size_t j = 0; j + 1 < joints.size(); ++j)
-      for (int k = 0; k < 10; ++k) {
-        const Vector2d p =
-            *selection::project_to_pixel(c, joints[j] + (k / 10.0) * (joints[j + 1] - joints[j]));
-        const Vector2d q = root + r * (p - root);
-        stroke.push_back({q.x(), q.y()});
-      }
-    return stroke;
-  };
-  json second = s["camera"];
-  const Vector3d target(cj["target"][0], cj["target"][1], cj["target"][2]);
-  const Vector3d eye2 = target + (cam.eye - target).norm() * Vector3d(1, 0.2, 0).normalized();
-  second["eye"] = {eye2.x(), eye2.y(), eye2.z()};
-  Camera cam2 = cam;
-  cam2.eye = eye2;
+  const auto joints = points_of(sel["joints"]);
+  const Camera cam = camera_of(s["camera"]);
+  const Camera cam2 = side_camera(cam);
+  auto turned = [&](const Camera& c, double deg) { return turned_target(joints, c, deg); };
+  const json second = camera_json(cam2);
   s["steps"] = {s["steps"][0],
                 {{"deform", {{"target", turned(cam, 25)}}}},
                 {{"save_mesh", "posed1.obj"}},
@@ -353,6 +380,125 @@ TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
   }
   EXPECT_LT(undo_diff, 1e-5);  // OBJ precision
   EXPECT_GT(pose_diff, 1e-3);  // the second view moved the leg
+}
+
+// glTF export: the file loads back (tinygltf), and skinning its rest mesh with keyframe k —
+// joint matrices from the node hierarchy and the animation, the inverse bind matrices, the
+// joints and weights of each vertex, blended as the file's extras say (dual quaternions) —
+// gives the mesh that save_mesh wrote after deformation k.
+TEST_F(SessionFile, GltfExportPlaysTheSessionBack) {
+  json s = demo_session();
+  auto [code, report] = run(s);
+  ASSERT_EQ(code, 0);
+  const auto joints = points_of(report["steps"][0]["selection"]["joints"]);
+  const Camera cam = camera_of(s["camera"]), cam2 = side_camera(cam);
+  s["steps"] = {s["steps"][0],
+                {{"deform", {{"target", turned_target(joints, cam, 25)}}}},
+                {{"save_mesh", "posed1.obj"}},
+                {{"camera", camera_json(cam2)}},
+                {{"deform", {{"target", turned_target(joints, cam2, -15)}}}},
+                {{"save_mesh", "posed2.obj"}},
+                {{"export_gltf", "rig.glb"}}};
+  std::tie(code, report) = run(s);
+  ASSERT_EQ(code, 0) << report.dump(2).substr(0, 3000);
+  EXPECT_EQ(report["steps"][6]["keyframes"], 3);
+
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, (dir_ / "out" / "rig.glb").string()))
+      << err;
+  EXPECT_EQ(model.asset.extras.Get("sketchbone").Get("skinning").Get<std::string>(),
+            "dual_quaternion");
+  auto floats = [&](int accessor) {
+    const auto& a = model.accessors[accessor];
+    const auto& v = model.bufferViews[a.bufferView];
+    const float* p = reinterpret_cast<const float*>(model.buffers[v.buffer].data.data() +
+                                                    v.byteOffset + a.byteOffset);
+    return std::vector<float>(p, p + v.byteLength / sizeof(float));
+  };
+  const auto& prim = model.meshes[0].primitives[0];
+  const auto pos = floats(prim.attributes.at("POSITION"));
+  const auto wts = floats(prim.attributes.at("WEIGHTS_0"));
+  const auto& ja = model.accessors[prim.attributes.at("JOINTS_0")];
+  const auto& jv = model.bufferViews[ja.bufferView];
+  const auto* jnt =
+      reinterpret_cast<const std::uint16_t*>(model.buffers[0].data.data() + jv.byteOffset);
+  const auto ibm = floats(model.skins[0].inverseBindMatrices);
+  const auto& skin = model.skins[0];
+  const std::size_t n = pos.size() / 3;
+
+  // Global joint transforms at keyframe k, from the node tree and the animation.
+  auto joint_matrices = [&](int k) {
+    std::vector<Eigen::Isometry3d> local(model.nodes.size(), Eigen::Isometry3d::Identity());
+    for (std::size_t i = 0; i < model.nodes.size(); ++i) {
+      const auto& nd = model.nodes[i];
+      if (nd.translation.size() == 3)
+        local[i].translation() = Vector3d(nd.translation[0], nd.translation[1], nd.translation[2]);
+    }
+    for (const auto& ch : model.animations[0].channels) {
+      const auto rot = floats(model.animations[0].samplers[ch.sampler].output);
+      const Eigen::Quaterniond q(rot[4 * k + 3], rot[4 * k], rot[4 * k + 1], rot[4 * k + 2]);
+      local[ch.target_node].linear() = q.normalized().toRotationMatrix();
+    }
+    std::vector<Eigen::Isometry3d> global(model.nodes.size(), Eigen::Isometry3d::Identity());
+    std::function<void(int, const Eigen::Isometry3d&)> walk = [&](int i,
+                                                                  const Eigen::Isometry3d& parent) {
+      global[i] = parent * local[i];
+      for (int c : model.nodes[i].children) walk(c, global[i]);
+    };
+    for (int root : model.scenes[0].nodes) walk(root, Eigen::Isometry3d::Identity());
+    std::vector<Eigen::Isometry3d> m;
+    for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+      Eigen::Matrix4d inv;
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) inv(r, c) = ibm[16 * j + 4 * c + r];  // column-major
+      m.push_back(global[skin.joints[j]] * Eigen::Isometry3d(inv));
+    }
+    return m;
+  };
+  auto dqs = [](const std::vector<Eigen::Isometry3d>& m, const std::uint16_t* jt, const float* w,
+                const Vector3d& x) {
+    Eigen::Quaterniond pivot(m[jt[0]].rotation());
+    Eigen::Vector4d real = Eigen::Vector4d::Zero(), dual = Eigen::Vector4d::Zero();
+    for (int i = 0; i < 4; ++i) {
+      if (w[i] == 0) continue;
+      const Eigen::Quaterniond q(m[jt[i]].rotation());
+      const Vector3d t = m[jt[i]].translation();
+      const Eigen::Quaterniond d = Eigen::Quaterniond(0, t.x(), t.y(), t.z()) * q;
+      const double sign = q.coeffs().dot(pivot.coeffs()) < 0 ? -1 : 1;
+      real += sign * w[i] * q.coeffs();
+      dual += sign * w[i] * 0.5 * d.coeffs();
+    }
+    const double norm = real.norm();
+    const Eigen::Quaterniond r(Eigen::Vector4d(real / norm)), dq(Eigen::Vector4d(dual / norm));
+    return Vector3d(r * x + 2 * (dq * r.conjugate()).vec());
+  };
+  auto saved = [&](const std::string& name) {
+    auto m = selection::load_mesh((dir_ / "out" / name).string());
+    EXPECT_TRUE(m.ok());
+    std::vector<Vector3d> p;
+    for (auto v : m->mesh.vertices()) p.push_back(selection::position(m->mesh, v));
+    return p;
+  };
+  Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
+  for (std::size_t v = 0; v < n; ++v) {
+    const Vector3d p(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double diagonal = (hi - lo).norm();
+  for (int k : {1, 2}) {
+    const auto m = joint_matrices(k);
+    const auto expected = saved(k == 1 ? "posed1.obj" : "posed2.obj");
+    ASSERT_EQ(expected.size(), n);
+    double worst = 0;
+    for (std::size_t v = 0; v < n; ++v) {
+      const Vector3d x(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+      worst = std::max(worst, (dqs(m, jnt + 4 * v, wts.data() + 4 * v, x) - expected[v]).norm());
+    }
+    EXPECT_LT(worst, 1e-5 * diagonal) << "keyframe " << k;
+  }
 }
 
 TEST_F(SessionFile, InputsAreNeverOverwritten) {
