@@ -123,63 +123,116 @@ ChainSamples chain_samples(const skeleton::Rig& rig, int per_bone) {
   return c;
 }
 
-// Forward kinematics in the residuals: joint j from the rotations of the bones before it.
-template <typename T>
-void chain_joints(const ChainSamples& c, T const* const* q, std::vector<std::array<T, 3>>& j) {
-  const std::size_t bones = c.rest_bone.size();
-  j.resize(bones + 1);
-  j[0] = {T(c.root.x()), T(c.root.y()), T(c.root.z())};
-  for (std::size_t b = 0; b < bones; ++b) {
-    const T r[3] = {T(c.rest_bone[b].x()), T(c.rest_bone[b].y()), T(c.rest_bone[b].z())};
-    T out[3];
-    ceres::UnitQuaternionRotatePoint(q[b], r, out);
-    for (int k = 0; k < 3; ++k) j[b + 1][k] = j[b][k] + out[k];
+// A rest bone vector v turned by the unit quaternion q = (w, x, y, z) (Ceres's order),
+// v + 2w (u x v) + 2 u x (u x v) with u = (x, y, z), and its derivative by q (3 x 4).
+// Off the unit sphere the formula is not a rotation, but along the sphere's tangent — all
+// the quaternion manifold moves in — its derivative is the rotation's.
+Vector3d rotate(const double* q, const Vector3d& v, Eigen::Matrix<double, 3, 4>* d) {
+  const double w = q[0];
+  const Vector3d u(q[1], q[2], q[3]);
+  const Vector3d uv = u.cross(v);
+  if (d) {
+    Eigen::Matrix3d skew_v;
+    skew_v << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    d->col(0) = 2 * uv;
+    d->rightCols<3>() = -2 * w * skew_v + 2 * u.dot(v) * Eigen::Matrix3d::Identity() +
+                        2 * u * v.transpose() - 4 * v * u.transpose();
   }
+  return v + 2 * w * uv + 2 * u.cross(uv);
 }
 
-// Every sample of the chain, projected, against the track; divided by the track's length.
-struct ProjectionCost {
-  const ChainSamples* chain;
-  Projector camera;
-  std::vector<Vector2d> goal;
-  double scale;
+// One sample of the chain (on bone b, a fraction t along it), projected, against its goal
+// pixel, divided by the track's length. It depends on bones 0..b only.
+class SampleCost final : public ceres::CostFunction {
+ public:
+  SampleCost(const ChainSamples& chain, const Projector& camera, std::size_t sample,
+             const Vector2d& goal, double scale)
+      : chain_(chain), camera_(camera), bone_(chain.bone[sample]), t_(chain.t[sample]),
+        goal_(goal), scale_(scale) {
+    set_num_residuals(2);
+    for (int b = 0; b <= bone_; ++b) mutable_parameter_block_sizes()->push_back(4);
+  }
 
-  template <typename T>
-  bool operator()(T const* const* q, T* residual) const {
-    std::vector<std::array<T, 3>> j;
-    chain_joints(*chain, q, j);
-    for (std::size_t s = 0; s < goal.size(); ++s) {
-      const int b = chain->bone[s];
-      const T t(chain->t[s]);
-      const T p[3] = {j[b][0] + t * (j[b + 1][0] - j[b][0]), j[b][1] + t * (j[b + 1][1] - j[b][1]),
-                      j[b][2] + t * (j[b + 1][2] - j[b][2])};
-      T px[2];
-      camera.project(p, px);
-      residual[2 * s] = (px[0] - T(goal[s].x())) * T(scale);
-      residual[2 * s + 1] = (px[1] - T(goal[s].y())) * T(scale);
+  bool Evaluate(double const* const* q, double* residual, double** jacobians) const override {
+    std::vector<Eigen::Matrix<double, 3, 4>> dv(jacobians ? bone_ + 1 : 0);
+    Vector3d p = chain_.root;
+    for (int b = 0; b <= bone_; ++b)
+      p += (b < bone_ ? 1.0 : t_) * rotate(q[b], chain_.rest_bone[b], jacobians ? &dv[b] : nullptr);
+    const Vector3d d = p - camera_.eye;
+    const double cx = camera_.right.dot(d), cy = camera_.up.dot(d);
+    Eigen::Matrix<double, 2, 3> dpx;
+    double x, y;
+    if (camera_.half_h > 0) {
+      x = cx / (camera_.half_h * camera_.aspect);
+      y = cy / camera_.half_h;
+      dpx.row(0) = camera_.right.transpose() / (camera_.half_h * camera_.aspect);
+      dpx.row(1) = camera_.up.transpose() / camera_.half_h;
+    } else {
+      double depth = camera_.forward.dot(d);
+      const bool clamped = depth < 1e-6;
+      if (clamped) depth = 1e-6;
+      const double fx = camera_.focal / camera_.aspect, fy = camera_.focal;
+      x = fx * cx / depth;
+      y = fy * cy / depth;
+      const Eigen::RowVector3d f = clamped ? Eigen::RowVector3d::Zero() : Eigen::RowVector3d(camera_.forward);
+      dpx.row(0) = fx * (camera_.right.transpose() / depth - cx * f / (depth * depth));
+      dpx.row(1) = fy * (camera_.up.transpose() / depth - cy * f / (depth * depth));
+    }
+    residual[0] = ((x + 1) / 2 * camera_.width - goal_.x()) * scale_;
+    residual[1] = ((1 - y) / 2 * camera_.height - goal_.y()) * scale_;
+    if (!jacobians) return true;
+    dpx.row(0) *= camera_.width / 2 * scale_;
+    dpx.row(1) *= -camera_.height / 2 * scale_;
+    for (int b = 0; b <= bone_; ++b) {
+      if (!jacobians[b]) continue;
+      Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>> j(jacobians[b]);
+      j = (b < bone_ ? 1.0 : t_) * dpx * dv[b];
     }
     return true;
   }
+
+ private:
+  const ChainSamples& chain_;
+  const Projector& camera_;
+  int bone_;
+  double t_;
+  Vector2d goal_;
+  double scale_;
 };
 
-// Joints moving along the newest view's depth, relative to the chain's length.
-struct DepthCost {
-  const ChainSamples* chain;
-  Vector3d forward;
-  std::vector<Vector3d> previous;  // joints 1.. of the previous pose
-  double weight;
+// Joint k (k >= 1) moving along the newest view's depth since the previous pose, relative
+// to the chain's length. It depends on bones 0..k-1.
+class DepthCost final : public ceres::CostFunction {
+ public:
+  DepthCost(const ChainSamples& chain, const Vector3d& forward, int joint,
+            const Vector3d& previous, double weight)
+      : chain_(chain), forward_(forward), joint_(joint), previous_(previous),
+        weight_(weight / chain.total) {
+    set_num_residuals(1);
+    for (int b = 0; b < joint_; ++b) mutable_parameter_block_sizes()->push_back(4);
+  }
 
-  template <typename T>
-  bool operator()(T const* const* q, T* residual) const {
-    std::vector<std::array<T, 3>> j;
-    chain_joints(*chain, q, j);
-    for (std::size_t k = 1; k < j.size(); ++k) {
-      T d = T(0);
-      for (int a = 0; a < 3; ++a) d += (j[k][a] - T(previous[k - 1][a])) * T(forward[a]);
-      residual[k - 1] = T(weight / chain->total) * d;
+  bool Evaluate(double const* const* q, double* residual, double** jacobians) const override {
+    Vector3d p = chain_.root;
+    Eigen::Matrix<double, 3, 4> dv;
+    for (int b = 0; b < joint_; ++b) {
+      const bool want = jacobians && jacobians[b];
+      p += rotate(q[b], chain_.rest_bone[b], want ? &dv : nullptr);
+      if (want) {
+        Eigen::Map<Eigen::RowVector4d> j(jacobians[b]);
+        j = weight_ * forward_.transpose() * dv;
+      }
     }
+    residual[0] = weight_ * (p - previous_).dot(forward_);
     return true;
   }
+
+ private:
+  const ChainSamples& chain_;
+  Vector3d forward_;
+  int joint_;
+  Vector3d previous_;
+  double weight_;
 };
 
 // The rotation between consecutive bones (2 vec(q_b+1 q_b^-1), about the angle).
@@ -213,8 +266,6 @@ struct TwistCost {
     return true;
   }
 };
-
-constexpr int kStride = 4;
 
 }  // namespace
 
@@ -315,24 +366,22 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
   int iterations = 0;
   for (int round = 0; round < 3; ++round) {
     ceres::Problem problem;
+    std::vector<double*> chain_blocks;
     for (std::size_t v = 0; v < targets.size(); ++v) {
-      auto* cost = new ProjectionCost{&chain, cameras[v], {}, 1.0 / tracks[v].length};
       const auto fractions = round == 0 ? chain.fraction : seen_fractions(targets[v].camera);
-      for (double f : fractions) cost->goal.push_back(tracks[v].at(f));
-      auto* fn = new ceres::DynamicAutoDiffCostFunction<ProjectionCost, kStride>(cost);
-      for (int b = 0; b < bones; ++b) fn->AddParameterBlock(4);
-      fn->SetNumResiduals(static_cast<int>(2 * cost->goal.size()));
-      problem.AddResidualBlock(fn, nullptr, blocks);
+      for (std::size_t k = 0; k < fractions.size(); ++k) {
+        chain_blocks.assign(blocks.begin(), blocks.begin() + chain.bone[k] + 1);
+        problem.AddResidualBlock(new SampleCost(chain, cameras[v], k, tracks[v].at(fractions[k]),
+                                                1.0 / tracks[v].length),
+                                 nullptr, chain_blocks);
+      }
     }
-    {
-      auto* cost = new DepthCost{&chain,
-                                 cameras.back().forward,
-                                 {previous_joints.begin() + 1, previous_joints.end()},
-                                 options.depth};
-      auto* fn = new ceres::DynamicAutoDiffCostFunction<DepthCost, kStride>(cost);
-      for (int b = 0; b < bones; ++b) fn->AddParameterBlock(4);
-      fn->SetNumResiduals(bones);
-      problem.AddResidualBlock(fn, nullptr, blocks);
+    const Vector3d forward = cameras.back().forward;
+    for (int k = 1; k <= bones; ++k) {
+      chain_blocks.assign(blocks.begin(), blocks.begin() + k);
+      problem.AddResidualBlock(
+          new DepthCost(chain, forward, k, previous_joints[k], options.depth), nullptr,
+          chain_blocks);
     }
     for (int b = 0; b + 1 < bones; ++b) {
       problem.AddResidualBlock(
@@ -349,7 +398,7 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
     for (auto& b : q) problem.SetManifold(b.data(), new ceres::QuaternionManifold);
 
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
+    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = options.max_iterations;
     so.function_tolerance = 1e-12;
     so.gradient_tolerance = 1e-14;
