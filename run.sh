@@ -43,8 +43,10 @@ case $cmd in
     build build -DCMAKE_BUILD_TYPE=Release
     rm -rf out/demo
     ./build/viewer/sketchbone run examples/creature_front_leg.json --out out/demo
-    echo "run.sh: the demo wrote out/demo/report.json, out/demo/front_leg.obj (cuts and skeleton)"
-    echo "        and out/demo/front_leg.ply (the creature with its front leg's ROI coloured)"
+    echo "run.sh: the demo wrote out/demo/report.json, out/demo/front_leg.obj (cuts and skeleton),"
+    echo "        out/demo/front_leg.ply (the creature with its front leg's ROI coloured),"
+    echo "        out/demo/front_leg_posed.obj (the leg posed from two views) and"
+    echo "        out/demo/front_leg.glb (the rigged creature with the session as an animation)"
     ;;
   test)
     install_missing

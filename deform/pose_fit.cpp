@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <array>
@@ -147,8 +148,12 @@ class SampleCost final : public ceres::CostFunction {
  public:
   SampleCost(const ChainSamples& chain, const Projector& camera, std::size_t sample,
              const Vector2d& goal, double scale)
-      : chain_(chain), camera_(camera), bone_(chain.bone[sample]), t_(chain.t[sample]),
-        goal_(goal), scale_(scale) {
+      : chain_(chain),
+        camera_(camera),
+        bone_(chain.bone[sample]),
+        t_(chain.t[sample]),
+        goal_(goal),
+        scale_(scale) {
     set_num_residuals(2);
     for (int b = 0; b <= bone_; ++b) mutable_parameter_block_sizes()->push_back(4);
   }
@@ -174,7 +179,8 @@ class SampleCost final : public ceres::CostFunction {
       const double fx = camera_.focal / camera_.aspect, fy = camera_.focal;
       x = fx * cx / depth;
       y = fy * cy / depth;
-      const Eigen::RowVector3d f = clamped ? Eigen::RowVector3d::Zero() : Eigen::RowVector3d(camera_.forward);
+      const Eigen::RowVector3d f =
+          clamped ? Eigen::RowVector3d::Zero() : Eigen::RowVector3d(camera_.forward);
       dpx.row(0) = fx * (camera_.right.transpose() / depth - cx * f / (depth * depth));
       dpx.row(1) = fy * (camera_.up.transpose() / depth - cy * f / (depth * depth));
     }
@@ -204,9 +210,12 @@ class SampleCost final : public ceres::CostFunction {
 // to the chain's length. It depends on bones 0..k-1.
 class DepthCost final : public ceres::CostFunction {
  public:
-  DepthCost(const ChainSamples& chain, const Vector3d& forward, int joint,
-            const Vector3d& previous, double weight)
-      : chain_(chain), forward_(forward), joint_(joint), previous_(previous),
+  DepthCost(const ChainSamples& chain, const Vector3d& forward, int joint, const Vector3d& previous,
+            double weight)
+      : chain_(chain),
+        forward_(forward),
+        joint_(joint),
+        previous_(previous),
         weight_(weight / chain.total) {
     set_num_residuals(1);
     for (int b = 0; b < joint_; ++b) mutable_parameter_block_sizes()->push_back(4);
@@ -360,15 +369,40 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
     return fraction;
   };
 
-  // Solved three times: the samples' places on the target strokes are found again from the
-  // pose each solve gives, so that the correspondence is by arc length on the screen.
+  // The direction the views see least: a view sees across its forward direction, so the
+  // smallest eigenvector of the sum of (I - f f^T). One view: its depth, unseen, is held
+  // to the previous pose; views 30° or more apart see every direction, and it fades out.
+  Eigen::Matrix3d seen = Eigen::Matrix3d::Zero();
+  for (const auto& c : cameras)
+    seen += Eigen::Matrix3d::Identity() - c.forward * c.forward.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(seen);
+  const Vector3d unseen = eig.eigenvectors().col(0);
+  const double depth_weight =
+      options.depth *
+      std::max(0.0, 1 - eig.eigenvalues()(0) / (1 - std::cos(std::numbers::pi / 6)));
+
+  // Solved again until the correspondence settles: each solve's pose gives the samples'
+  // places on the target strokes (arc length on the screen) for the next one; at most
+  // `options.max_rounds` solves, stopping once no sample's place moves by 0.1% of a stroke
+  // (the correspondence converges linearly: a large change of view may end a little short).
   ceres::Solver::Summary summary;
   int iterations = 0;
-  for (int round = 0; round < 3; ++round) {
+  std::vector<std::vector<double>> last(targets.size());
+  for (int round = 0; round < std::max(1, options.max_rounds); ++round) {
+    std::vector<std::vector<double>> now(targets.size());
+    double moved = round == 0 ? 1 : 0;  // fractions of the stroke
+    for (std::size_t v = 0; v < targets.size(); ++v) {
+      now[v] = round == 0 ? chain.fraction : seen_fractions(targets[v].camera);
+      if (round > 0)
+        for (std::size_t k = 0; k < now[v].size(); ++k)
+          moved = std::max(moved, std::abs(now[v][k] - last[v][k]));
+    }
+    if (moved < 1e-3) break;
+    last = now;
     ceres::Problem problem;
     std::vector<double*> chain_blocks;
     for (std::size_t v = 0; v < targets.size(); ++v) {
-      const auto fractions = round == 0 ? chain.fraction : seen_fractions(targets[v].camera);
+      const auto& fractions = now[v];
       for (std::size_t k = 0; k < fractions.size(); ++k) {
         chain_blocks.assign(blocks.begin(), blocks.begin() + chain.bone[k] + 1);
         problem.AddResidualBlock(new SampleCost(chain, cameras[v], k, tracks[v].at(fractions[k]),
@@ -376,12 +410,12 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
                                  nullptr, chain_blocks);
       }
     }
-    const Vector3d forward = cameras.back().forward;
-    for (int k = 1; k <= bones; ++k) {
-      chain_blocks.assign(blocks.begin(), blocks.begin() + k);
-      problem.AddResidualBlock(
-          new DepthCost(chain, forward, k, previous_joints[k], options.depth), nullptr,
-          chain_blocks);
+    if (depth_weight > 0) {
+      for (int k = 1; k <= bones; ++k) {
+        chain_blocks.assign(blocks.begin(), blocks.begin() + k);
+        problem.AddResidualBlock(new DepthCost(chain, unseen, k, previous_joints[k], depth_weight),
+                                 nullptr, chain_blocks);
+      }
     }
     for (int b = 0; b + 1 < bones; ++b) {
       problem.AddResidualBlock(

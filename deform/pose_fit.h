@@ -6,7 +6,7 @@
 // each target's camera against the target stroke at the same fraction of arc length from
 // the root (which end of the stroke is the root is found from the root joint's
 // projection); smoothness between consecutive bones; little twist about the bones; little
-// change along the newest view's depth, which it cannot see. Earlier targets, from other
+// change along the depth that no view sees. Earlier targets, from other
 // views, stay as constraints: two views pin the pose in 3D.
 
 #include <Eigen/Core>
@@ -25,11 +25,12 @@ struct Target {
 };
 
 struct FitOptions {
-  int samples_per_bone = 6;  // points per bone matched against the stroke
-  double smoothness = 0.02;  // per radian of rotation between consecutive bones
-  double twist = 0.05;       // per radian of turn about a bone since the previous pose
-  double depth = 0.02;       // per limb length of joint motion along the newest view
-  int max_iterations = 100;
+  int samples_per_bone = 6;   // points per bone matched against the stroke
+  double smoothness = 0.005;  // per radian of rotation between consecutive bones
+  double twist = 0.05;        // per radian of turn about a bone since the previous pose
+  double depth = 0.02;        // per limb length of joint motion along the newest view
+  int max_iterations = 100;   // per solve
+  int max_rounds = 8;         // solves, each with the correspondence the last one gave
 };
 
 struct ViewFit {

@@ -68,7 +68,8 @@ Status Session::select(const SelectRequest& request) {
     options.anchors = request.anchors;
     for (const auto& [name, w] : request.weights) options.weights[name] = w;
     return push_selection(
-        selection::select_one_stroke(*index_, camera_, request.strokes[0], options));
+        selection::select_one_stroke(*index_, camera_, request.strokes[0], options), 0,
+        request.bones);
   }
   if (request.strokes.size() != 2)
     return make_error("invalid_step", "a selection takes one or two strokes");
@@ -95,14 +96,18 @@ Status Session::select(const SelectRequest& request) {
   options.anchors = request.anchors;
   for (const auto& [name, w] : request.weights) options.weights[name] = w;
   return push_selection(selection::select_two_strokes(*index_, camera_, request.strokes[0],
-                                                      request.strokes[1], options));
+                                                      request.strokes[1], options),
+                        0, request.bones);
 }
 
-Status Session::push_selection(Result<selection::Selection> sel, int interpretation) {
+Status Session::push_selection(Result<selection::Selection> sel, int interpretation, int bones) {
   if (!sel.ok()) return sel.error();
   SessionState state;
   state.interpretation = interpretation;
-  state.joints = skeleton::place_joints(*sel);
+  state.bones_requested = bones;
+  skeleton::JointOptions joint_options;
+  joint_options.bones = bones;
+  state.joints = skeleton::place_joints(*sel, joint_options);
   auto rig = skeleton::bind(*mesh_, *sel, *state.joints);
   if (!rig.ok()) return rig.error();
   state.rig = std::make_shared<const skeleton::Rig>(std::move(rig).value());
@@ -170,7 +175,8 @@ Status Session::choose_interpretation(int k) {
   if (!cur.selection)
     return make_error("no_selection", "there is no selection to reinterpret: select first");
   if (k == cur.interpretation && k < cur.selection->interpretations) return ok_status();
-  return push_selection(selection::interpretation_of(*index_, *cur.selection, k), k);
+  return push_selection(selection::interpretation_of(*index_, *cur.selection, k), k,
+                        cur.bones_requested);
 }
 
 Status Session::undo() {

@@ -41,6 +41,7 @@ struct SessionState {
   std::shared_ptr<const selection::Selection> selection;  // shared by the states after it
   std::optional<skeleton::Joints> joints;
   int interpretation = 0;
+  int bones_requested = 0;  // as the select step asked (0: automatic)
   std::shared_ptr<const skeleton::Rig> rig;
   Pose pose;
   std::vector<Target> targets;                                    // oldest first
@@ -56,6 +57,7 @@ struct SelectRequest {
   selection::Weights weights;                    // overrides of the defaults
   std::optional<std::string> alpha;              // one stroke, dp: "fixed" | "alternate" | "grid"
   std::optional<bool> prune;                     // one stroke, dp: seed §4.5's pruning
+  int bones = 0;                                 // bones of the rig; 0: automatic
 };
 
 class Session {
@@ -98,7 +100,7 @@ class Session {
   Session() = default;
   void push(SessionState state);
   /// Pushes a new selection (with its joints) onto the history. @return ok, or its error
-  Status push_selection(Result<selection::Selection> sel, int interpretation = 0);
+  Status push_selection(Result<selection::Selection> sel, int interpretation = 0, int bones = 0);
 
   MeshSource source_;
   std::unique_ptr<selection::Mesh> mesh_;

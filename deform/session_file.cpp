@@ -146,6 +146,10 @@ SelectStep parse_select(const json& j, const std::string& where) {
       if (!value.is_number_integer() || value.get<int>() < 3 || value.get<int>() > 1024)
         fail(where + ".anchors", "expected a whole number from 3 to 1024");
       s.request.anchors = value.get<int>();
+    } else if (key == "bones") {
+      if (!value.is_number_integer() || value.get<int>() < 1 || value.get<int>() > 32)
+        fail(where + ".bones", "expected a whole number from 1 to 32");
+      s.request.bones = value.get<int>();
     } else if (key == "alpha") {
       if (!value.is_string())
         fail(where + ".alpha", "expected \"fixed\", \"alternate\" or \"grid\"");

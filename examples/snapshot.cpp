@@ -3,6 +3,7 @@
 // z-buffer renderer. A tool for looking at results without a display.
 //
 //   snapshot SESSION.json OUT_DIR/report.json OUT.png [--from x y z] [--fit] [--size W H]
+//            [--step K] [--mesh POSED.obj [--deform K]]
 //
 // The mesh and the camera are the session's; --from views from another direction (the
 // camera's target kept; --fit frames the ROI instead).
@@ -136,6 +137,12 @@ int main(int argc, char** argv) {
   app.add_flag("--fit", fit, "frame the region of interest");
   app.add_option("--step", select_step, "which select step's result to draw (default: the last)");
   app.add_option("--size", size, "picture size in pixels (default: the camera's)")->expected(2);
+  std::string posed_path;
+  int deform_step = -1;
+  app.add_option("--mesh", posed_path,
+                 "draw this mesh (a posed one that save_mesh wrote) with the posed skeleton of a "
+                 "deform step instead of the selection's cuts");
+  app.add_option("--deform", deform_step, "with --mesh: which deform step (default: the last)");
   CLI11_PARSE(app, argc, argv);
 
   std::ifstream sin(session_path), rin(report_path);
@@ -155,6 +162,14 @@ int main(int argc, char** argv) {
         sketchbone::selection::make_builtin(session["mesh"]["builtin"].get<std::string>(), {faces});
     if (!shape.ok()) return 1;
     mesh = std::move(shape->mesh);
+  }
+  if (!posed_path.empty()) {
+    auto posed = sketchbone::selection::load_mesh(posed_path);
+    if (!posed.ok() || posed->mesh.n_vertices() != mesh.n_vertices()) {
+      std::fprintf(stderr, "%s: not a posed copy of the session's mesh\n", posed_path.c_str());
+      return 1;
+    }
+    mesh = std::move(posed->mesh);
   }
   Camera cam;
   const json& c = session["camera"];
@@ -200,7 +215,21 @@ int main(int argc, char** argv) {
   Image img(cam.width, cam.height);
   draw_mesh(img, cam, mesh, colors);
   const double tol = 0.01 * (cam.eye - cam.target).norm();
-  if (sel) {
+  const json* deformed = nullptr;
+  int deforms = 0;
+  for (const auto& s : report["steps"]) {
+    if (!s.contains("fit")) continue;
+    if (deform_step < 0 || deforms++ == deform_step) deformed = &s;
+  }
+  if (!posed_path.empty()) {
+    if (deformed) {
+      std::vector<Vector3d> joints;
+      for (const auto& p : (*deformed)["joints"]) joints.push_back(vec3(p));
+      draw_polyline(img, cam, joints, false, Vector3d(0.1, 0.2, 0.95), 1e300, 3);
+      for (const auto& p : joints)
+        draw_polyline(img, cam, {p, p}, false, Vector3d(0.0, 0.0, 0.4), 1e300, 7);
+    }
+  } else if (sel) {
     for (const auto& s : (*sel)["surface_strokes"]) {
       std::vector<Vector3d> pts;
       for (const auto& p : s) pts.push_back(vec3(p));

@@ -135,6 +135,50 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     }
   }
   EXPECT_EQ(selections, kSeen.at(name).size()) << name;
+
+  // Deformations: every example's targets are projections of one 3D pose, so each view is
+  // met within a pixel; bone lengths stay; a posed mesh moves nothing behind the root cut.
+  const json* last_selection = nullptr;
+  for (const auto& step : report["steps"]) {
+    if (step.contains("selection")) last_selection = &step["selection"];
+    if (!step.contains("fit")) continue;
+    for (const auto& v : step["views"]) EXPECT_LT(v["rms_px"].get<double>(), 1.0) << name;
+    EXPECT_LT(step["bone_length_change"].get<double>(), 1e-9) << name;
+  }
+  for (const auto& s : session["steps"]) {
+    if (s.contains("export_gltf")) {
+      EXPECT_TRUE(fs::exists(out / s["export_gltf"].get<std::string>()));
+    }
+    if (!s.contains("save_mesh") || !last_selection) continue;
+    auto posed = selection::load_mesh((out / s["save_mesh"].get<std::string>()).string());
+    ASSERT_TRUE(posed.ok());
+    ASSERT_EQ(posed->mesh.n_vertices(), mesh.n_vertices());
+    const json& sel = *last_selection;
+    const bool root_first = sel["root"] == "first";
+    const json& rp = root_first ? sel["planes"].front() : sel["planes"].back();
+    // The root plane's normal, turned to point into the ROI.
+    selection::Plane root{vec(rp["point"]), vec(rp["normal"])};
+    if (!root_first) root.normal = -root.normal;
+    std::vector<char> in_roi(mesh.n_vertices(), 0);
+    for (int v : sel["roi_vertices"]) in_roi[v] = 1;
+    // Meshes are read back in single precision (OpenMesh's readers).
+    Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
+    for (auto v : mesh.vertices()) {
+      lo = lo.cwiseMin(selection::position(mesh, v));
+      hi = hi.cwiseMax(selection::position(mesh, v));
+    }
+    const double tol = 1e-6 * (hi - lo).norm();
+    std::size_t moved_behind = 0, moved = 0;
+    for (auto v : mesh.vertices()) {
+      const Vector3d p = selection::position(mesh, v);
+      const double d = (selection::position(posed->mesh, v) - p).norm();
+      moved += d > tol;
+      if (in_roi[v.idx()] || root.signed_distance(p) > -1e-9) continue;
+      moved_behind += d > tol;
+    }
+    EXPECT_GT(moved, 0u) << name << ": the posed mesh did not move";
+    EXPECT_EQ(moved_behind, 0u) << name;
+  }
   fs::remove_all(out);
 }
 
