@@ -158,6 +158,8 @@ class SampleCost final : public ceres::CostFunction {
     for (int b = 0; b <= bone_; ++b) mutable_parameter_block_sizes()->push_back(4);
   }
 
+  void set_goal(const Vector2d& goal) { goal_ = goal; }
+
   bool Evaluate(double const* const* q, double* residual, double** jacobians) const override {
     std::vector<Eigen::Matrix<double, 3, 4>> dv(jacobians ? bone_ + 1 : 0);
     Vector3d p = chain_.root;
@@ -385,6 +387,47 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
   // places on the target strokes (arc length on the screen) for the next one; at most
   // `options.max_rounds` solves, stopping once no sample's place moves by 0.1% of a stroke
   // (the correspondence converges linearly: a large change of view may end a little short).
+  // One problem; between solves only the samples' goals change.
+  ceres::Problem problem;
+  std::vector<std::vector<SampleCost*>> samples(targets.size());
+  std::vector<double*> chain_blocks;
+  for (std::size_t v = 0; v < targets.size(); ++v) {
+    for (std::size_t k = 0; k < chain.bone.size(); ++k) {
+      chain_blocks.assign(blocks.begin(), blocks.begin() + chain.bone[k] + 1);
+      samples[v].push_back(
+          new SampleCost(chain, cameras[v], k, Vector2d::Zero(), 1.0 / tracks[v].length));
+      problem.AddResidualBlock(samples[v].back(), nullptr, chain_blocks);
+    }
+  }
+  if (depth_weight > 0) {
+    for (int k = 1; k <= bones; ++k) {
+      chain_blocks.assign(blocks.begin(), blocks.begin() + k);
+      problem.AddResidualBlock(new DepthCost(chain, unseen, k, previous_joints[k], depth_weight),
+                               nullptr, chain_blocks);
+    }
+  }
+  for (int b = 0; b + 1 < bones; ++b) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<SmoothCost, 3, 4, 4>(new SmoothCost{options.smoothness}),
+        nullptr, q[b].data(), q[b + 1].data());
+  }
+  for (int b = 0; b < bones; ++b) {
+    const Vector3d axis = (previous_joints[b + 1] - previous_joints[b]).normalized();
+    const auto& p = previous.rotations[b];
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TwistCost, 1, 4>(
+                                 new TwistCost{options.twist, {p.w(), p.x(), p.y(), p.z()}, axis}),
+                             nullptr, q[b].data());
+  }
+  for (auto& b : q) problem.SetManifold(b.data(), new ceres::QuaternionManifold);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-12;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+
   ceres::Solver::Summary summary;
   int iterations = 0;
   std::vector<std::vector<double>> last(targets.size());
@@ -399,46 +442,9 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
     }
     if (moved < 1e-3) break;
     last = now;
-    ceres::Problem problem;
-    std::vector<double*> chain_blocks;
-    for (std::size_t v = 0; v < targets.size(); ++v) {
-      const auto& fractions = now[v];
-      for (std::size_t k = 0; k < fractions.size(); ++k) {
-        chain_blocks.assign(blocks.begin(), blocks.begin() + chain.bone[k] + 1);
-        problem.AddResidualBlock(new SampleCost(chain, cameras[v], k, tracks[v].at(fractions[k]),
-                                                1.0 / tracks[v].length),
-                                 nullptr, chain_blocks);
-      }
-    }
-    if (depth_weight > 0) {
-      for (int k = 1; k <= bones; ++k) {
-        chain_blocks.assign(blocks.begin(), blocks.begin() + k);
-        problem.AddResidualBlock(new DepthCost(chain, unseen, k, previous_joints[k], depth_weight),
-                                 nullptr, chain_blocks);
-      }
-    }
-    for (int b = 0; b + 1 < bones; ++b) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<SmoothCost, 3, 4, 4>(new SmoothCost{options.smoothness}),
-          nullptr, q[b].data(), q[b + 1].data());
-    }
-    for (int b = 0; b < bones; ++b) {
-      const Vector3d axis = (previous_joints[b + 1] - previous_joints[b]).normalized();
-      const auto& p = previous.rotations[b];
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TwistCost, 1, 4>(new TwistCost{
-                                   options.twist, {p.w(), p.x(), p.y(), p.z()}, axis}),
-                               nullptr, q[b].data());
-    }
-    for (auto& b : q) problem.SetManifold(b.data(), new ceres::QuaternionManifold);
-
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    so.max_num_iterations = options.max_iterations;
-    so.function_tolerance = 1e-12;
-    so.gradient_tolerance = 1e-14;
-    so.parameter_tolerance = 1e-12;
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
+    for (std::size_t v = 0; v < targets.size(); ++v)
+      for (std::size_t k = 0; k < now[v].size(); ++k)
+        samples[v][k]->set_goal(tracks[v].at(now[v][k]));
     ceres::Solve(so, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
   }

@@ -43,6 +43,7 @@ struct Expected {
 const std::map<std::string, std::vector<Expected>> kSeen = {
     {"creature_front_leg", {{276, 305}}},
     {"dino_leg", {{104, 115}}},
+    {"dino_leg_deform", {{104, 115}}},
     {"dino_leg_one_stroke", {{174, 192}}},
     {"dino_tail", {{59, 65}}},
     {"dino_tail_one_stroke", {{115, 127}}},
@@ -50,6 +51,7 @@ const std::map<std::string, std::vector<Expected>> kSeen = {
     {"hand_finger", {{383, 424}}},
     {"hand_finger_one_stroke", {{613, 677}}},
     {"human_arm", {{319, 353}}},
+    {"human_arm_deform", {{319, 353}}},
     {"human_arm_one_stroke", {{385, 425}}},
     {"scorpion_legs_one_stroke", {{261, 289}, {334, 370}}},
 };
