@@ -117,7 +117,8 @@ Status Session::push_selection(Result<selection::Selection> sel, int interpretat
   return ok_status();
 }
 
-Status Session::deform(const selection::ScreenStroke& target, double same_view_deg) {
+Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
+                       double same_view_deg) {
   const auto t0 = std::chrono::steady_clock::now();
   const SessionState& cur = state();
   if (!cur.selection || !cur.rig)
@@ -135,7 +136,10 @@ Status Session::deform(const selection::ScreenStroke& target, double same_view_d
   if (!fit.ok()) return fit.error();
   const auto t1 = std::chrono::steady_clock::now();
   auto positions = std::make_shared<std::vector<Eigen::Vector3d>>();
-  skin(*next.rig, next.pose, rest_, *positions);
+  SkinOptions skin_options;
+  skin_options.method = skinning;
+  skin(*next.rig, next.pose, rest_, *positions, skin_options);
+  next.skinning = skinning;
   const auto t2 = std::chrono::steady_clock::now();
   next.positions = std::move(positions);
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
@@ -160,7 +164,7 @@ std::vector<Pose> Session::keyframes() const {
 Status Session::export_gltf(const std::string& path) const {
   const SessionState& cur = state();
   if (!cur.rig) return make_error("no_selection", "there is no rig to export: select first");
-  return deform::export_gltf(*mesh_, *cur.rig, keyframes(), Skinning::kDualQuaternion, path);
+  return deform::export_gltf(*mesh_, *cur.rig, keyframes(), cur.skinning, path);
 }
 
 selection::Mesh Session::current_mesh() const {

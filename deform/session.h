@@ -47,6 +47,7 @@ struct SessionState {
   std::vector<Target> targets;                                    // oldest first
   std::shared_ptr<const std::vector<Eigen::Vector3d>> positions;  // null: the rest mesh
   std::optional<DeformReport> deform;
+  Skinning skinning = Skinning::kDualQuaternion;  // how the positions were skinned
 };
 
 struct SelectRequest {
@@ -83,7 +84,8 @@ class Session {
   /// follows the target stroke; targets from other views stay, one from nearly the same
   /// view (within `same_view_deg`) replaces the earlier one.
   /// @return ok, or Error{no_selection | invalid_stroke | invalid_camera}
-  Status deform(const selection::ScreenStroke& target, double same_view_deg = 20);
+  Status deform(const selection::ScreenStroke& target,
+                Skinning skinning = Skinning::kDualQuaternion, double same_view_deg = 20);
   /// @return ok, or Error{nothing_to_undo | nothing_to_redo}
   Status undo();
   Status redo();

@@ -49,6 +49,7 @@ struct ExportGltfStep {
 };
 struct DeformStep {
   selection::ScreenStroke target;
+  Skinning skinning = Skinning::kDualQuaternion;
 };
 struct UnavailableStep {
   std::string kind;
@@ -185,7 +186,16 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
   if (kind == "deform") {
     if (!v.is_object() || !v.contains("target"))
       fail(where, "a deform step is {\"target\": STROKE}");
-    return DeformStep{parse_stroke(v["target"], where + ".target")};
+    DeformStep d{parse_stroke(v["target"], where + ".target")};
+    if (v.contains("skinning")) {
+      const json& m = v["skinning"];
+      if (m == "linear") {
+        d.skinning = Skinning::kLinear;
+      } else if (m != "dual_quaternion") {
+        fail(where + ".skinning", "expected \"dual_quaternion\" or \"linear\"");
+      }
+    }
+    return d;
   }
   if (kind == "export_gltf") return ExportGltfStep{parse_out_path(v, where)};
   if (kind == "resolve_intersections" || kind == "render") return UnavailableStep{kind};
@@ -360,7 +370,7 @@ struct Runner {
     return ok_status();
   }
   Status run_one(const DeformStep& s, json& report) {
-    if (auto ok = session.deform(s.target); !ok.ok()) return ok;
+    if (auto ok = session.deform(s.target, s.skinning); !ok.ok()) return ok;
     const SessionState& st = session.state();
     const FitReport& fit = st.deform->fit;
     report["fit"] = {{"rms_px", fit.rms_px},
@@ -373,6 +383,7 @@ struct Runner {
     for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
     report["views"] = views;
     report["timings_ms"] = timings_json(st.deform->timings_ms);
+    report["skinning"] = st.skinning == Skinning::kLinear ? "linear" : "dual_quaternion";
     return ok_status();
   }
   Status run_one(const ExportGltfStep& s, json& report) {

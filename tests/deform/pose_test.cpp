@@ -188,6 +188,25 @@ TEST(Skinning, ABentCylinderKeepsItsVolumeAndNoTriangleFlips) {
     for (std::size_t i = 1; i < tip.size(); i += 7)
       EXPECT_NEAR((out[tip[i]] - out[tip[0]]).norm(),
                   (limb.rest[tip[i]] - limb.rest[tip[0]]).norm(), 1e-9);
+    // No gap at either end cut: the edges the root and tip cuts cross (one end on each side)
+    // keep their length.
+    const selection::Cut& root_cut =
+        limb.sel.root_at_first ? limb.sel.cuts.front() : limb.sel.cuts.back();
+    const selection::Cut& tip_cut =
+        limb.sel.root_at_first ? limb.sel.cuts.back() : limb.sel.cuts.front();
+    double end_stretch = 0, worst_stretch = 0;
+    auto stretch = [&](selection::HalfedgeHandle h) {
+      const int a = limb.shape.mesh.from_vertex_handle(h).idx(),
+                b = limb.shape.mesh.to_vertex_handle(h).idx();
+      return std::abs((out[a] - out[b]).norm() / (limb.rest[a] - limb.rest[b]).norm() - 1);
+    };
+    for (const auto* cut : {&root_cut, &tip_cut})
+      for (auto h : cut->crossed) end_stretch = std::max(end_stretch, stretch(h));
+    for (auto h : limb.shape.mesh.halfedges()) worst_stretch = std::max(worst_stretch, stretch(h));
+    std::printf("%s: edges across the end cuts stretch by at most %.1f%%, any edge by %.1f%%\n",
+                method == deform::Skinning::kLinear ? "linear" : "dual quaternion",
+                100 * end_stretch, 100 * worst_stretch);
+    EXPECT_LT(end_stretch, 0.25);  // the outside of the bend itself stretches (reported)
     const double change = volume(mesh) / v0 - 1;
     const int flips = flipped(limb.rig, pose, limb.shape.mesh, mesh);
     std::printf("%s: volume change %.2f%%, %d flipped triangles\n",

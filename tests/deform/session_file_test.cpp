@@ -385,18 +385,22 @@ TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
 // glTF export: the file loads back (tinygltf), and skinning its rest mesh with keyframe k —
 // joint matrices from the node hierarchy and the animation, the inverse bind matrices, the
 // joints and weights of each vertex, blended as the file's extras say (dual quaternions) —
-// gives the mesh that save_mesh wrote after deformation k.
-TEST_F(SessionFile, GltfExportPlaysTheSessionBack) {
+// gives the mesh that save_mesh wrote after deformation k. With linear skinning chosen, the
+// file plays back exactly in any glTF player (which blends linearly).
+class GltfExport : public SessionFile, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(GltfExport, PlaysTheSessionBack) {
+  const std::string method = GetParam();
   json s = demo_session();
   auto [code, report] = run(s);
   ASSERT_EQ(code, 0);
   const auto joints = points_of(report["steps"][0]["selection"]["joints"]);
   const Camera cam = camera_of(s["camera"]), cam2 = side_camera(cam);
   s["steps"] = {s["steps"][0],
-                {{"deform", {{"target", turned_target(joints, cam, 25)}}}},
+                {{"deform", {{"target", turned_target(joints, cam, 25)}, {"skinning", method}}}},
                 {{"save_mesh", "posed1.obj"}},
                 {{"camera", camera_json(cam2)}},
-                {{"deform", {{"target", turned_target(joints, cam2, -15)}}}},
+                {{"deform", {{"target", turned_target(joints, cam2, -15)}, {"skinning", method}}}},
                 {{"save_mesh", "posed2.obj"}},
                 {{"export_gltf", "rig.glb"}}};
   std::tie(code, report) = run(s);
@@ -408,8 +412,8 @@ TEST_F(SessionFile, GltfExportPlaysTheSessionBack) {
   std::string err, warn;
   ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, (dir_ / "out" / "rig.glb").string()))
       << err;
-  EXPECT_EQ(model.asset.extras.Get("sketchbone").Get("skinning").Get<std::string>(),
-            "dual_quaternion");
+  EXPECT_EQ(report["steps"][4]["skinning"], method);
+  EXPECT_EQ(model.asset.extras.Get("sketchbone").Get("skinning").Get<std::string>(), method);
   auto floats = [&](int accessor) {
     const auto& a = model.accessors[accessor];
     const auto& v = model.bufferViews[a.bufferView];
@@ -474,6 +478,12 @@ TEST_F(SessionFile, GltfExportPlaysTheSessionBack) {
     const Eigen::Quaterniond r(Eigen::Vector4d(real / norm)), dq(Eigen::Vector4d(dual / norm));
     return Vector3d(r * x + 2 * (dq * r.conjugate()).vec());
   };
+  auto lbs = [](const std::vector<Eigen::Isometry3d>& m, const std::uint16_t* jt, const float* w,
+                const Vector3d& x) {
+    Vector3d p = Vector3d::Zero();
+    for (int i = 0; i < 4; ++i) p += w[i] * (m[jt[i]] * x);
+    return p;
+  };
   auto saved = [&](const std::string& name) {
     auto m = selection::load_mesh((dir_ / "out" / name).string());
     EXPECT_TRUE(m.ok());
@@ -495,11 +505,15 @@ TEST_F(SessionFile, GltfExportPlaysTheSessionBack) {
     double worst = 0;
     for (std::size_t v = 0; v < n; ++v) {
       const Vector3d x(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-      worst = std::max(worst, (dqs(m, jnt + 4 * v, wts.data() + 4 * v, x) - expected[v]).norm());
+      const Vector3d p = method == "linear" ? lbs(m, jnt + 4 * v, wts.data() + 4 * v, x)
+                                            : dqs(m, jnt + 4 * v, wts.data() + 4 * v, x);
+      worst = std::max(worst, (p - expected[v]).norm());
     }
     EXPECT_LT(worst, 1e-5 * diagonal) << "keyframe " << k;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Skinning, GltfExport, ::testing::Values("dual_quaternion", "linear"));
 
 TEST_F(SessionFile, InputsAreNeverOverwritten) {
   // A mesh file in the output folder itself, saved onto by name.
