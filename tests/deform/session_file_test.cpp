@@ -347,9 +347,13 @@ TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
                 {{"undo", json::object()}},
                 {{"save_mesh", "undone.obj"}},
                 {{"redo", json::object()}},
-                {{"save_mesh", "posed2.obj"}}};
+                {{"save_mesh", "posed2.obj"}},
+                {{"camera", camera_json(cam)}},
+                {{"deform", {{"target", turned_target(joints, cam, 30)}}}}};
   std::tie(code, report) = run(s);
   ASSERT_EQ(code, 0) << report.dump(2).substr(0, 3000);
+  // Back in the first view, the new target replaces that view's earlier one.
+  EXPECT_EQ(report["steps"][10]["views"].size(), 2u);
   const json& d1 = report["steps"][1];
   EXPECT_LT(d1["fit"]["rms_px"].get<double>(), 2.0);
   EXPECT_LT(d1["bone_length_change"].get<double>(), 1e-9);
