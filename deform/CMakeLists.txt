@@ -1,5 +1,6 @@
 add_library(sketchbone_deform
   gltf_export.cpp
+  intersections.cpp
   pose_fit.cpp
   selection_export.cpp
   session.cpp
@@ -11,4 +12,4 @@ target_compile_options(sketchbone_deform PRIVATE ${SKETCHBONE_WARNINGS})
 # Ceres and tinygltf stay private to deform: no public header includes them.
 target_link_libraries(sketchbone_deform
   PUBLIC sketchbone::skeleton
-  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres TinyGLTF::TinyGLTF)
+  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres TinyGLTF::TinyGLTF embree)

@@ -1,6 +1,7 @@
 // Benchmarks of the deformation: the Ceres pose fit at 8, 16 and 32 bones; skinning of 10k,
 // 100k and 1M vertices, dual quaternions and linear, one and two threads; a whole deform
-// (fit, skin, normals) of a cylinder whose ROI holds about 100k vertices.
+// (fit, skin, normals) of a cylinder whose ROI holds about 100k vertices; the exact
+// self-intersection test at 10k, 100k and 1M faces.
 
 #include <benchmark/benchmark.h>
 
@@ -9,6 +10,7 @@
 #include <numbers>
 #include <random>
 
+#include "deform/intersections.h"
 #include "deform/pose_fit.h"
 #include "deform/skinning.h"
 #include "selection/two_stroke.h"
@@ -138,6 +140,58 @@ void BM_DeformStep(benchmark::State& state) {
   state.counters["roi_vertices"] = static_cast<double>(s.rig.vertices.size());
 }
 BENCHMARK(BM_DeformStep)->Arg(250'000)->Unit(benchmark::kMillisecond);
+
+// The exact self-intersection test (Embree BVH collision of face bounds, then exact
+// triangle pairs) on the whole creature.
+void BM_IntersectingFaces(benchmark::State& state) {
+  static std::map<int, selection::Shape> shapes;
+  const int faces = static_cast<int>(state.range(0));
+  if (!shapes.count(faces)) shapes.emplace(faces, selection::make_creature({faces}));
+  const auto& mesh = shapes.at(faces).mesh;
+  std::size_t pairs = 0;
+  for (auto _ : state) pairs = deform::intersecting_face_pairs(mesh).size();
+  state.counters["faces"] = static_cast<double>(mesh.n_faces());
+  state.counters["pairs"] = static_cast<double>(pairs);
+}
+BENCHMARK(BM_IntersectingFaces)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The new-pair test after a pose: the faces of the creature's front leg move (shifted a
+// little), the BVH of the rest was built once.
+void BM_NewFacePairs(benchmark::State& state) {
+  const auto shape = selection::make_creature({static_cast<int>(state.range(0))});
+  const auto& leg = *shape.limb("front_left_leg");
+  std::vector<Vector3d> posed;
+  std::vector<char> moving(shape.mesh.n_vertices(), 0);
+  for (auto v : shape.mesh.vertices()) {
+    const Vector3d p = selection::position(shape.mesh, v);
+    moving[v.idx()] = leg.distance_to_axis(p) < 2 * leg.radius.front();
+    posed.push_back(moving[v.idx()] ? Vector3d(p + Vector3d(0.002, 0, 0)) : p);
+  }
+  std::vector<int> faces;
+  for (auto f : shape.mesh.faces())
+    for (auto v : shape.mesh.fv_range(f))
+      if (moving[v.idx()]) {
+        faces.push_back(f.idx());
+        break;
+      }
+  const deform::SelfIntersections tester(shape.mesh, faces);
+  std::size_t fresh = 0;
+  for (auto _ : state) fresh = tester.new_pairs(posed).size();
+  state.counters["faces"] = static_cast<double>(shape.mesh.n_faces());
+  state.counters["moving_faces"] = static_cast<double>(faces.size());
+  state.counters["new_pairs"] = static_cast<double>(fresh);
+}
+BENCHMARK(BM_NewFacePairs)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sketchbone::testing

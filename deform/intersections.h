@@ -1,0 +1,50 @@
+#pragma once
+// The exact self-intersection test of a (posed) mesh: candidate face pairs from Embree's BVH
+// collision of the faces' bounding boxes, then an exact triangle-triangle test (Möller's
+// interval test, coplanar triangles by their edges and corners). Faces that share a vertex
+// are neighbours, not intersections, and are skipped.
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "selection/mesh.h"
+
+namespace sketchbone::deform {
+
+/// Whether two triangles share a point (closed triangles: touching counts).
+bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                         const Eigen::Vector3d& a2, const Eigen::Vector3d& b0,
+                         const Eigen::Vector3d& b1, const Eigen::Vector3d& b2);
+
+/// Every pair of faces (f < g, sharing no vertex) whose triangles intersect, with the
+/// vertices at `positions` (indexed by vertex; the mesh's own points when empty), sorted.
+std::vector<std::pair<int, int>> intersecting_face_pairs(
+    const selection::Mesh& mesh, const std::vector<Eigen::Vector3d>& positions = {});
+
+/// The test after each pose of a rig: only faces with a moving corner can make new pairs,
+/// so the BVH of the others is built once, at rest, with the input's own pairs.
+class SelfIntersections {
+ public:
+  SelfIntersections(const selection::Mesh& mesh, std::vector<int> moving_faces);
+  ~SelfIntersections();
+  SelfIntersections(const SelfIntersections&) = delete;
+  SelfIntersections& operator=(const SelfIntersections&) = delete;
+
+  /// Intersecting pairs (sorted) with a moving face, the vertices at `positions`.
+  std::vector<std::pair<int, int>> pairs(const std::vector<Eigen::Vector3d>& positions) const;
+  /// Those of them the input mesh did not already have.
+  std::vector<std::pair<int, int>> new_pairs(const std::vector<Eigen::Vector3d>& positions) const;
+  /// The input's own pairs with a moving face.
+  const std::vector<std::pair<int, int>>& input_pairs() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The pairs of `now` that are not in `before` (both sorted).
+std::vector<std::pair<int, int>> new_pairs(const std::vector<std::pair<int, int>>& before,
+                                           const std::vector<std::pair<int, int>>& now);
+
+}  // namespace sketchbone::deform

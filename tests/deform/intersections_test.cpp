@@ -1,0 +1,127 @@
+// The exact self-intersection test against cases whose answer is known.
+
+#include "deform/intersections.h"
+
+#include "selection/shapes.h"
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+using deform::triangles_intersect;
+
+TEST(Triangles, KnownCases) {
+  const Vector3d a0(0, 0, 0), a1(1, 0, 0), a2(0, 1, 0);
+  // Piercing: a triangle standing through the first one's middle.
+  EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.2, 0.2, -1}, {0.3, 0.2, 1}, {0.25, 0.4, 0.5}));
+  // Above it, parallel: apart.
+  EXPECT_FALSE(triangles_intersect(a0, a1, a2, {0, 0, 0.1}, {1, 0, 0.1}, {0, 1, 0.1}));
+  // Crossing its plane outside it.
+  EXPECT_FALSE(triangles_intersect(a0, a1, a2, {2, 2, -1}, {3, 2, 1}, {2.5, 3, 0}));
+  // Touching at a corner, and along an edge.
+  EXPECT_TRUE(triangles_intersect(a0, a1, a2, {1, 0, 0}, {2, 0, 1}, {2, 0, -1}));
+  EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0, 0, 0}, {1, 0, 0}, {0, 0, 1}));
+  // In one plane: overlapping, one inside the other, disjoint.
+  EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.5, -0.5, 0}, {0.5, 0.5, 0}, {1.5, 0, 0}));
+  EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.1, 0.1, 0}, {0.2, 0.1, 0}, {0.1, 0.2, 0}));
+  EXPECT_FALSE(triangles_intersect(a0, a1, a2, {1, 1, 0}, {2, 1, 0}, {1, 2, 0}));
+  // Symmetric in its arguments.
+  EXPECT_TRUE(triangles_intersect({0.2, 0.2, -1}, {0.3, 0.2, 1}, {0.25, 0.4, 0.5}, a0, a1, a2));
+}
+
+// A closed axis-aligned box as 12 triangles, added to a mesh.
+void add_box(selection::Mesh& mesh, const Vector3d& lo, const Vector3d& hi) {
+  std::vector<selection::VertexHandle> v;
+  for (int i = 0; i < 8; ++i)
+    v.push_back(mesh.add_vertex(selection::to_point(
+        Vector3d(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z()))));
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    mesh.add_face(v[q[0]], v[q[1]], v[q[2]]);
+    mesh.add_face(v[q[0]], v[q[2]], v[q[3]]);
+  }
+}
+
+TEST(IntersectingFaces, ACleanMeshHasNone) {
+  const auto sphere = selection::make_sphere(1.0, 4);
+  EXPECT_TRUE(deform::intersecting_face_pairs(sphere.mesh).empty());
+  const auto creature = selection::make_creature({20000});
+  EXPECT_TRUE(deform::intersecting_face_pairs(creature.mesh).empty());
+}
+
+TEST(IntersectingFaces, TwoCrossingBoxes) {
+  selection::Mesh apart, crossing;
+  add_box(apart, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
+  add_box(apart, Vector3d(2, 0, 0), Vector3d(3, 1, 1));
+  EXPECT_TRUE(deform::intersecting_face_pairs(apart).empty());
+  add_box(crossing, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
+  add_box(crossing, Vector3d(0.5, 0.25, 0.25), Vector3d(1.5, 0.75, 0.75));
+  const auto pairs = deform::intersecting_face_pairs(crossing);
+  // The second box pierces the first one's +x side (2 triangles) with its 4 long sides
+  // (8 triangles), and its -x end lies inside: every pair is one face of each box.
+  ASSERT_FALSE(pairs.empty());
+  for (const auto& [f, g] : pairs) {
+    EXPECT_LT(f, 12);
+    EXPECT_GE(g, 12);
+  }
+  std::set<int> first, second;
+  for (const auto& [f, g] : pairs) {
+    first.insert(f);
+    second.insert(g);
+  }
+  EXPECT_EQ(first, (std::set<int>{10, 11}));  // the +x side of the first box
+  EXPECT_EQ(second.size(), 8u);               // the four long sides of the second
+}
+
+TEST(IntersectingFaces, AVertexPushedThroughTheOtherSide) {
+  auto sphere = selection::make_sphere(1.0, 4);
+  const auto before = deform::intersecting_face_pairs(sphere.mesh);
+  ASSERT_TRUE(before.empty());
+  // The vertex nearest +z pushed down to z = -1.3: its fan of faces now crosses the far side.
+  selection::VertexHandle top;
+  double best = -1;
+  for (auto v : sphere.mesh.vertices()) {
+    const double z = selection::position(sphere.mesh, v).z();
+    if (z > best) best = z, top = v;
+  }
+  std::vector<Vector3d> moved;
+  for (auto v : sphere.mesh.vertices()) moved.push_back(selection::position(sphere.mesh, v));
+  moved[top.idx()] = Vector3d(0, 0, -1.3);
+  const auto after = deform::intersecting_face_pairs(sphere.mesh, moved);
+  const auto fresh = deform::new_pairs(before, after);
+  EXPECT_FALSE(fresh.empty());
+  // Every new pair has a face of the pushed vertex's fan.
+  std::set<int> fan;
+  for (auto f : sphere.mesh.vf_range(top)) fan.insert(f.idx());
+  for (const auto& [f, g] : fresh) EXPECT_TRUE(fan.count(f) || fan.count(g)) << f << " " << g;
+  // The same from the tester that knows which faces may move.
+  const deform::SelfIntersections tester(sphere.mesh, {fan.begin(), fan.end()});
+  EXPECT_TRUE(tester.input_pairs().empty());
+  EXPECT_EQ(tester.new_pairs(moved), fresh);
+}
+
+// A pair the input already has is not new; one the pose makes is.
+TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
+  selection::Mesh mesh;
+  add_box(mesh, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
+  add_box(mesh, Vector3d(0.5, 0.25, 0.25), Vector3d(1.5, 0.75, 0.75));  // already crossing
+  add_box(mesh, Vector3d(3, 0, 0), Vector3d(4, 1, 1));                  // the one that moves
+  const auto input = deform::intersecting_face_pairs(mesh);
+  std::vector<int> third;
+  for (int f = 24; f < 36; ++f) third.push_back(f);
+  const deform::SelfIntersections tester(mesh, third);
+  EXPECT_TRUE(tester.input_pairs().empty());  // none of the input's pairs has a moving face
+  std::vector<Vector3d> posed;
+  for (auto v : mesh.vertices()) posed.push_back(selection::position(mesh, v));
+  EXPECT_TRUE(tester.new_pairs(posed).empty());
+  for (int v = 16; v < 24; ++v) posed[v] -= Vector3d(2.7, 0, 0);  // into the second box
+  const auto fresh = tester.new_pairs(posed);
+  ASSERT_FALSE(fresh.empty());
+  for (const auto& [f, g] : fresh) EXPECT_GE(g, 24);
+  const auto all = deform::intersecting_face_pairs(mesh, posed);
+  EXPECT_EQ(deform::new_pairs(input, all), fresh);
+}
+
+}  // namespace
+}  // namespace sketchbone::testing
