@@ -120,6 +120,48 @@ std::vector<int> beyond_tip(const Mesh& mesh, const selection::Cut& tip_cut,
 
 }  // namespace
 
+Influences influences_at(const Rig& rig, double s) {
+  const int bones = rig.bones();
+  const BindOptions& options = rig.options;
+  auto length = [&](int b) { return std::max(rig.joint_arc[b + 1] - rig.joint_arc[b], 1e-12); };
+  std::array<double, 2> w{1, 0};
+  std::array<int, 2> bone{0, -1};
+  int b = 0;
+  while (b + 1 < bones && s > rig.joint_arc[b + 1]) ++b;
+  bone[0] = b;
+  // The joint nearer to s, if within its blend.
+  for (int j : {b, b + 1}) {
+    if (j <= 0 || j >= bones) continue;
+    const double shorter = std::min(length(j - 1), length(j));
+    const double h = std::min(std::max(options.joint_blend * shorter, rig.radius), 0.45 * shorter);
+    if (h <= 0 || std::abs(s - rig.joint_arc[j]) >= h) continue;
+    const double t = smoothstep((s - (rig.joint_arc[j] - h)) / (2 * h));  // 0: bone j-1
+    bone = {j - 1, j};
+    w = {1 - t, t};
+  }
+  const double h0 =
+      std::min(std::max(options.root_blend * length(0), 2 * rig.radius), 0.9 * length(0));
+  const double fixed = h0 > 0 ? 1 - smoothstep((s - rig.joint_arc[0]) / h0) : 0.0;
+  Influences inf;
+  auto add = [&](int bn, double wt) {
+    if (wt <= 1e-12) return;
+    for (int k = 0; k < inf.count; ++k) {
+      if (inf.bone[k] == bn) {
+        inf.weight[k] += wt;
+        return;
+      }
+    }
+    inf.bone[inf.count] = bn;
+    inf.weight[inf.count] = wt;
+    ++inf.count;
+  };
+  add(-1, fixed);
+  add(bone[0], (1 - fixed) * w[0]);
+  if (bone[1] >= 0) add(bone[1], (1 - fixed) * w[1]);
+  if (inf.count == 0) add(-1, 1);
+  return inf;
+}
+
 Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints& joints,
                  const BindOptions& options) {
   if (sel.skeleton.size() < 2 || sel.planes.size() != sel.skeleton.size() ||
@@ -128,6 +170,7 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
   const Chain chain = root_first_chain(sel);
   const std::size_t m = chain.points.size();
   Rig rig;
+  rig.options = options;
   rig.joints = joints.positions;
   rig.root_plane = chain.planes.front();
   rig.tip_plane = chain.planes.back();
@@ -144,9 +187,7 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
     rig.joint_arc.push_back(chain.arc[i] + t * (chain.arc[i + 1] - chain.arc[i]));
   }
   const int bones = rig.bones();
-  std::vector<double> length(bones);
-  for (int b = 0; b < bones; ++b)
-    length[b] = std::max(rig.joint_arc[b + 1] - rig.joint_arc[b], 1e-12);
+  rig.cut_arc = chain.arc;
 
   // Frames: the first from the bone's direction, each next one turned by the least
   // rotation between the bones' directions (no twist).
@@ -166,46 +207,6 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
 
   // Weights at an arc length: the bone it falls in, blended with the neighbour across a
   // joint within the blend width, and the fixed mesh blended in from the root cut.
-  auto influences_at = [&](double s) {
-    std::array<double, 2> w{1, 0};
-    std::array<int, 2> bone{0, -1};
-    int b = 0;
-    while (b + 1 < bones && s > rig.joint_arc[b + 1]) ++b;
-    bone[0] = b;
-    // The joint nearer to s, if within its blend.
-    for (int j : {b, b + 1}) {
-      if (j <= 0 || j >= bones) continue;
-      const double shorter = std::min(length[j - 1], length[j]);
-      const double h =
-          std::min(std::max(options.joint_blend * shorter, rig.radius), 0.45 * shorter);
-      if (h <= 0 || std::abs(s - rig.joint_arc[j]) >= h) continue;
-      const double t = smoothstep((s - (rig.joint_arc[j] - h)) / (2 * h));  // 0: bone j-1
-      bone = {j - 1, j};
-      w = {1 - t, t};
-    }
-    const double h0 =
-        std::min(std::max(options.root_blend * length[0], 2 * rig.radius), 0.9 * length[0]);
-    const double fixed = h0 > 0 ? 1 - smoothstep((s - rig.joint_arc[0]) / h0) : 0.0;
-    Influences inf;
-    auto add = [&](int bn, double wt) {
-      if (wt <= 1e-12) return;
-      for (int k = 0; k < inf.count; ++k) {
-        if (inf.bone[k] == bn) {
-          inf.weight[k] += wt;
-          return;
-        }
-      }
-      inf.bone[inf.count] = bn;
-      inf.weight[inf.count] = wt;
-      ++inf.count;
-    };
-    add(-1, fixed);
-    add(bone[0], (1 - fixed) * w[0]);
-    if (bone[1] >= 0) add(bone[1], (1 - fixed) * w[1]);
-    if (inf.count == 0) add(-1, 1);
-    return inf;
-  };
-
   std::vector<char> moved(mesh.n_vertices(), 0);
   for (int v : sel.roi.vertices) moved[v] = 1;
   // The outer side of the root cut, to tell a beyond-tip flood that runs round to it.
@@ -234,7 +235,7 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
     const double s =
         chain.arc_of(selection::position(mesh, selection::VertexHandle(static_cast<int>(v))));
     rig.arc.push_back(s);
-    rig.influences.push_back(influences_at(s));
+    rig.influences.push_back(influences_at(rig, s));
   }
   for (auto f : mesh.faces()) {
     for (auto v : mesh.fv_range(f)) {

@@ -44,9 +44,14 @@ struct Rig {
   selection::Plane root_plane, tip_plane;  // the end cuts' planes, normals toward the tip
   std::vector<double> joint_arc;           // per joint: arc length from the root
   double radius = 0;                       // mean cut radius (circumference / 2 pi)
+  std::vector<double> cut_arc;             // per cut, root first: arc length from the root
+  BindOptions options;                     // what the weights were made with
 
   int bones() const { return static_cast<int>(joints.size()) - 1; }
 };
+
+/// The influences at arc length s from the root (what a vertex there is bound to).
+Influences influences_at(const Rig& rig, double s);
 
 /// Binds the mesh to the selection's joints.
 /// @return the rig, or Error{no_selection} for a selection without cuts or joints
