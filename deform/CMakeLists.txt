@@ -1,4 +1,5 @@
 add_library(sketchbone_deform
+  cut_cylinders.cpp
   gltf_export.cpp
   intersections.cpp
   pose_fit.cpp

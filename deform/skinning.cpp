@@ -58,6 +58,22 @@ Vector3d apply_blended(const DualQuat& b, const Vector3d& x) {
   return x + 2 * rv.cross(rv.cross(x) + rw * x) + t;
 }
 
+// Blends the influences' dual quaternions (sign-aligned to the first; the fixed mesh is
+// the identity) and applies the result to x.
+Vector3d dual_quaternion_skin(const std::vector<DualQuat>& duals, const skeleton::Influences& inf,
+                              const Vector3d& x) {
+  static const DualQuat identity{Vector4d(0, 0, 0, 1), Vector4d::Zero()};
+  DualQuat b{Vector4d::Zero(), Vector4d::Zero()};
+  const Vector4d& pivot = inf.bone[0] < 0 ? identity.real : duals[inf.bone[0]].real;
+  for (int i = 0; i < inf.count; ++i) {
+    const DualQuat& d = inf.bone[i] < 0 ? identity : duals[inf.bone[i]];
+    const double w = d.real.dot(pivot) < 0 ? -inf.weight[i] : inf.weight[i];
+    b.real += w * d.real;
+    b.dual += w * d.dual;
+  }
+  return apply_blended(b, x);
+}
+
 template <typename Body>
 void parallel_for(std::size_t n, unsigned threads, const Body& body) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
@@ -85,7 +101,6 @@ void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d
   const auto motions = bone_motions(rig, pose);
   std::vector<DualQuat> duals;
   for (const auto& m : motions) duals.push_back(to_dual(m));
-  const DualQuat identity{Vector4d(0, 0, 0, 1), Vector4d::Zero()};
   const RigidMotion fixed;
   const bool dqs = options.method == Skinning::kDualQuaternion;
   parallel_for(rig.vertices.size(), options.threads, [&](std::size_t lo, std::size_t hi) {
@@ -98,15 +113,7 @@ void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d
         continue;
       }
       if (dqs) {
-        DualQuat b{Vector4d::Zero(), Vector4d::Zero()};
-        const Vector4d pivot = inf.bone[0] < 0 ? identity.real : duals[inf.bone[0]].real;
-        for (int i = 0; i < inf.count; ++i) {
-          const DualQuat& d = inf.bone[i] < 0 ? identity : duals[inf.bone[i]];
-          const double w = d.real.dot(pivot) < 0 ? -inf.weight[i] : inf.weight[i];
-          b.real += w * d.real;
-          b.dual += w * d.dual;
-        }
-        positions[v] = apply_blended(b, x);
+        positions[v] = dual_quaternion_skin(duals, inf, x);
       } else {
         Vector3d p = Vector3d::Zero();
         for (int i = 0; i < inf.count; ++i)
@@ -115,6 +122,17 @@ void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d
       }
     }
   });
+}
+
+std::vector<Vector3d> skin_points(const skeleton::Rig& rig, const Pose& pose,
+                                  const skeleton::Influences& influences,
+                                  const std::vector<Vector3d>& points) {
+  std::vector<DualQuat> duals;
+  for (const auto& m : bone_motions(rig, pose)) duals.push_back(to_dual(m));
+  std::vector<Vector3d> out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.push_back(dual_quaternion_skin(duals, influences, p));
+  return out;
 }
 
 void apply_positions(const skeleton::Rig& rig, const std::vector<Vector3d>& positions,

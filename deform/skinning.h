@@ -44,6 +44,11 @@ struct SkinOptions {
 void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Eigen::Vector3d>& rest,
           std::vector<Eigen::Vector3d>& positions, const SkinOptions& options = {});
 
+/// Points bound with the same influences (a cut's polygon) skinned by dual quaternions.
+std::vector<Eigen::Vector3d> skin_points(const skeleton::Rig& rig, const Pose& pose,
+                                         const skeleton::Influences& influences,
+                                         const std::vector<Eigen::Vector3d>& points);
+
 /// Sets the mesh's points to `positions` for the rig's vertices and updates the face and
 /// vertex normals around them.
 void apply_positions(const skeleton::Rig& rig, const std::vector<Eigen::Vector3d>& positions,

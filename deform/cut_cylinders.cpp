@@ -1,0 +1,140 @@
+#include "deform/cut_cylinders.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sketchbone::deform {
+
+using Eigen::Vector3d;
+
+namespace {
+
+CutRing ring_of(const Vector3d& centre, std::vector<Vector3d> polygon) {
+  CutRing r;
+  r.centre = centre;
+  for (const auto& p : polygon) r.radius += (p - centre).norm();
+  if (!polygon.empty()) r.radius /= static_cast<double>(polygon.size());
+  r.polygon = std::move(polygon);
+  return r;
+}
+
+void set_bounds(CutCylinder& c) {
+  c.bounds.clear();
+  for (std::size_t i = 0; i + 1 < c.rings.size(); ++i) {
+    Eigen::AlignedBox3d box;
+    for (const auto* ring : {&c.rings[i], &c.rings[i + 1]}) {
+      box.extend(ring->centre);
+      for (const auto& p : ring->polygon) box.extend(p);
+    }
+    c.bounds.push_back(box);
+  }
+}
+
+// Closest distance between segments p0p1 and q0q1.
+double segment_distance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0,
+                        const Vector3d& q1) {
+  const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= 1e-300 && e <= 1e-300) return r.norm();
+  if (a <= 1e-300) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-300) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), den = a * e - b * b;
+      s = den > 1e-300 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p0 + s * d1 - (q0 + t * d2)).norm();
+}
+
+}  // namespace
+
+CutCylinder rest_cylinder(const selection::Selection& sel) {
+  CutCylinder c;
+  std::vector<std::size_t> order(sel.cuts.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+    order[i] = sel.root_at_first ? i : order.size() - 1 - i;
+  for (std::size_t i : order) c.rings.push_back(ring_of(sel.cuts[i].centre, sel.cuts[i].polygon));
+  for (std::size_t i = 1; i < c.rings.size(); ++i)
+    c.rings[i].arc = c.rings[i - 1].arc + (c.rings[i].centre - c.rings[i - 1].centre).norm();
+  set_bounds(c);
+  return c;
+}
+
+CutCylinder posed_cylinder(const skeleton::Rig& rig, const CutCylinder& rest, const Pose& pose) {
+  CutCylinder c;
+  for (std::size_t i = 0; i < rest.rings.size(); ++i) {
+    const double arc = i < rig.cut_arc.size() ? rig.cut_arc[i] : rig.joint_arc.back();
+    const auto influences = skeleton::influences_at(rig, arc);
+    std::vector<Vector3d> points = rest.rings[i].polygon;
+    points.push_back(rest.rings[i].centre);
+    points = skin_points(rig, pose, influences, points);
+    const Vector3d centre = points.back();
+    points.pop_back();
+    c.rings.push_back(ring_of(centre, std::move(points)));
+    c.rings.back().arc = rest.rings[i].arc;
+  }
+  set_bounds(c);
+  return c;
+}
+
+Detection detect(const CutCylinder& posed, const std::vector<Vector3d>& positions,
+                 const std::vector<int>& still) {
+  Detection out;
+  const std::size_t segments = posed.bounds.size();
+  if (segments == 0) return out;
+  Eigen::AlignedBox3d all;
+  for (const auto& b : posed.bounds) all.extend(b);
+  for (int v : still) {
+    const Vector3d& p = positions[v];
+    if (!all.contains(p)) continue;
+    Penetration best;
+    for (std::size_t i = 0; i < segments; ++i) {
+      if (!posed.bounds[i].contains(p)) continue;
+      const CutRing &a = posed.rings[i], &b = posed.rings[i + 1];
+      const Vector3d axis = b.centre - a.centre;
+      const double len2 = axis.squaredNorm();
+      if (len2 <= 0) continue;
+      const double t = (p - a.centre).dot(axis) / len2;
+      if (t < 0 || t > 1) continue;
+      const Vector3d radial = p - (a.centre + t * axis);
+      const double r = (1 - t) * a.radius + t * b.radius, d = radial.norm();
+      if (d >= r || r - d <= best.depth) continue;
+      best.vertex = v;
+      best.segment = static_cast<int>(i);
+      best.depth = r - d;
+      best.outward = d > 1e-12 ? Vector3d(radial / d) : Vector3d(axis.unitOrthogonal());
+    }
+    if (best.vertex < 0) continue;
+    out.max_depth = std::max(out.max_depth, best.depth);
+    out.penetrating.push_back(best);
+  }
+  // The limb folding onto itself: segments far apart along it (three times their radii
+  // together: a bend that tight is a fold) whose axes come closer than those radii.
+  for (std::size_t i = 0; i < segments; ++i) {
+    for (std::size_t j = i + 1; j < segments; ++j) {
+      const CutRing &a0 = posed.rings[i], &a1 = posed.rings[i + 1];
+      const CutRing &b0 = posed.rings[j], &b1 = posed.rings[j + 1];
+      const double reach = 0.5 * (a0.radius + a1.radius) + 0.5 * (b0.radius + b1.radius);
+      if (b0.arc - a1.arc < 3 * reach || !posed.bounds[i].intersects(posed.bounds[j])) continue;
+      if (segment_distance(a0.centre, a1.centre, b0.centre, b1.centre) < reach)
+        out.folds.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    }
+  }
+  return out;
+}
+
+}  // namespace sketchbone::deform
