@@ -10,9 +10,11 @@
 #include <numbers>
 #include <random>
 
+#include "deform/cut_cylinders.h"
 #include "deform/intersections.h"
 #include "deform/pose_fit.h"
 #include "deform/skinning.h"
+#include "selection/mesh_index.h"
 #include "selection/two_stroke.h"
 #include "skeleton/rig.h"
 #include "support/fixtures.h"
@@ -191,6 +193,46 @@ BENCHMARK(BM_NewFacePairs)
     ->Arg(100'000)
     ->Arg(1'000'000)
     ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Cylinder detection after a pose: the creature's front leg (two strokes, three bones) bent
+// back toward the body; every vertex the rig does not move is tested.
+void BM_CylinderDetection(benchmark::State& state) {
+  const auto shape = selection::make_creature({static_cast<int>(state.range(0))});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
+  auto sel = selection::select_two_strokes(index, cam, cross_stroke(index, cam, leg, 0.42),
+                                           cross_stroke(index, cam, leg, 0.74));
+  if (!sel.ok()) return state.SkipWithError(sel.error().message.c_str());
+  skeleton::JointOptions jo;
+  jo.bones = 3;
+  const auto rig =
+      std::move(skeleton::bind(shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
+  std::vector<Vector3d> rest;
+  for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
+  std::vector<char> moves(rest.size(), 0);
+  for (int v : rig.vertices) moves[v] = 1;
+  std::vector<int> still;
+  for (std::size_t v = 0; v < rest.size(); ++v)
+    if (!moves[v]) still.push_back(static_cast<int>(v));
+  deform::Pose pose;
+  for (int b = 0; b < rig.bones(); ++b)
+    pose.rotations.emplace_back(Eigen::AngleAxisd(-0.6 * (b + 1), Vector3d::UnitZ()));
+  const auto cylinder = deform::rest_cylinder(*sel);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const auto posed = deform::posed_cylinder(rig, cylinder, pose);
+    found = deform::detect(posed, rest, still).penetrating.size();
+  }
+  state.counters["faces"] = static_cast<double>(shape.mesh.n_faces());
+  state.counters["rings"] = static_cast<double>(cylinder.rings.size());
+  state.counters["penetrating"] = static_cast<double>(found);
+}
+BENCHMARK(BM_CylinderDetection)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
