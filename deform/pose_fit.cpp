@@ -17,7 +17,8 @@ using Eigen::Vector3d;
 
 namespace {
 
-// What the projection needs of a camera, as plain numbers (for the templated residuals).
+// What the projection needs of a camera, as plain numbers (for the sample residuals, which
+// project as selection::project_to_pixel does, with the derivative).
 struct Projector {
   Vector3d eye, right, up, forward;
   double focal = 1, aspect = 1, half_h = 0;  // half_h > 0: orthographic
@@ -34,27 +35,6 @@ struct Projector {
     focal = 1.0 / std::tan(0.5 * c.fov_y_deg * std::numbers::pi / 180);
     width = c.width;
     height = c.height;
-  }
-
-  // As selection::project_to_pixel; points behind a perspective camera are clamped to a
-  // small depth so that the residual stays finite and pulls them forward.
-  template <typename T>
-  void project(const T* p, T* px) const {
-    const T d[3] = {p[0] - T(eye.x()), p[1] - T(eye.y()), p[2] - T(eye.z())};
-    const T cx = T(right.x()) * d[0] + T(right.y()) * d[1] + T(right.z()) * d[2];
-    const T cy = T(up.x()) * d[0] + T(up.y()) * d[1] + T(up.z()) * d[2];
-    T x, y;
-    if (half_h > 0) {
-      x = cx / T(half_h * aspect);
-      y = cy / T(half_h);
-    } else {
-      T depth = T(forward.x()) * d[0] + T(forward.y()) * d[1] + T(forward.z()) * d[2];
-      if (depth < T(1e-6)) depth = T(1e-6);
-      x = T(focal / aspect) * cx / depth;
-      y = T(focal) * cy / depth;
-    }
-    px[0] = (x + T(1)) / T(2) * T(width);
-    px[1] = (T(1) - y) / T(2) * T(height);
   }
 };
 
@@ -176,6 +156,7 @@ class SampleCost final : public ceres::CostFunction {
       dpx.row(1) = camera_.up.transpose() / camera_.half_h;
     } else {
       double depth = camera_.forward.dot(d);
+      // Behind a perspective camera the depth is clamped, so the residual stays finite.
       const bool clamped = depth < 1e-6;
       if (clamped) depth = 1e-6;
       const double fx = camera_.focal / camera_.aspect, fy = camera_.focal;

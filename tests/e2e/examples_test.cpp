@@ -164,12 +164,7 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     std::vector<char> in_roi(mesh.n_vertices(), 0);
     for (int v : sel["roi_vertices"]) in_roi[v] = 1;
     // Meshes are read back in single precision (OpenMesh's readers).
-    Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
-    for (auto v : mesh.vertices()) {
-      lo = lo.cwiseMin(selection::position(mesh, v));
-      hi = hi.cwiseMax(selection::position(mesh, v));
-    }
-    const double tol = 1e-6 * (hi - lo).norm();
+    const double tol = 1e-6 * index.diagonal;
     std::size_t moved_behind = 0, moved = 0;
     for (auto v : mesh.vertices()) {
       const Vector3d p = selection::position(mesh, v);
