@@ -227,6 +227,94 @@ class DepthCost final : public ceres::CostFunction {
   double weight_;
 };
 
+// A rest point bound by `inf` moved by linear blending of its bones' motions (bone k takes
+// x to R_k (x - rest joint k) + posed joint k; bone -1 leaves it), with its derivative by
+// each quaternion of bones 0..last (d[m], 3 x 4).
+Vector3d blend_point(const ChainSamples& chain, const std::vector<Vector3d>& rest_joints,
+                     double const* const* q, const skeleton::Influences& inf, const Vector3d& x,
+                     int last, std::vector<Eigen::Matrix<double, 3, 4>>* d) {
+  if (d) d->assign(last + 1, Eigen::Matrix<double, 3, 4>::Zero());
+  if (inf.count == 0) return x;
+  Vector3d out = Vector3d::Zero();
+  Eigen::Matrix<double, 3, 4> dv;
+  for (int i = 0; i < inf.count; ++i) {
+    const int k = inf.bone[i];
+    const double w = inf.weight[i];
+    if (k < 0) {
+      out += w * x;
+      continue;
+    }
+    out += w * (rotate(q[k], x - rest_joints[k], d ? &dv : nullptr) + chain.root);
+    if (d) (*d)[k] += w * dv;
+    for (int m = 0; m < k; ++m) {
+      out += w * rotate(q[m], chain.rest_bone[m], d ? &dv : nullptr);
+      if (d) (*d)[m] += w * dv;
+    }
+  }
+  return out;
+}
+
+int last_bone(const Contact& c) {
+  int last = -1;
+  for (const auto* inf : {&c.point_influences, &c.axis_influences[0], &c.axis_influences[1]})
+    for (int i = 0; i < inf->count; ++i) last = std::max(last, inf->bone[i]);
+  return last;
+}
+
+// A contact's missing clearance, max(0, clearance - |p - y|) with y the posed axis
+// segment's point nearest p, relative to the chain's length. The nearest point moves with
+// the pose, but the distance's derivative along the segment is zero there (or the point is
+// held at an end), so it is differentiated as fixed.
+class ContactCost final : public ceres::CostFunction {
+ public:
+  ContactCost(const ChainSamples& chain, const std::vector<Vector3d>& rest_joints,
+              const Contact& contact, double weight)
+      : chain_(chain),
+        rest_joints_(rest_joints),
+        contact_(contact),
+        last_(last_bone(contact)),
+        weight_(weight / chain.total) {
+    set_num_residuals(1);
+    for (int b = 0; b <= last_; ++b) mutable_parameter_block_sizes()->push_back(4);
+  }
+
+  bool Evaluate(double const* const* q, double* residual, double** jacobians) const override {
+    std::vector<Eigen::Matrix<double, 3, 4>> dp, da, db;
+    const bool want = jacobians != nullptr;
+    const Vector3d p = blend_point(chain_, rest_joints_, q, contact_.point_influences,
+                                   contact_.point, last_, want ? &dp : nullptr);
+    const Vector3d a = blend_point(chain_, rest_joints_, q, contact_.axis_influences[0],
+                                   contact_.axis[0], last_, want ? &da : nullptr);
+    const Vector3d b = blend_point(chain_, rest_joints_, q, contact_.axis_influences[1],
+                                   contact_.axis[1], last_, want ? &db : nullptr);
+    const Vector3d e = b - a;
+    const double len2 = e.squaredNorm();
+    const double t = len2 > 1e-300 ? std::clamp((p - a).dot(e) / len2, 0.0, 1.0) : 0.0;
+    const Vector3d diff = p - (a + t * e);
+    const double dist = diff.norm();
+    const double missing = contact_.clearance - dist;
+    const bool active = missing > 0 && dist > 1e-12;
+
+    residual[0] = active ? weight_ * missing : 0.0;
+    if (!want) return true;
+    const Eigen::RowVector3d u =
+        active ? Eigen::RowVector3d(diff.transpose() / dist) : Eigen::RowVector3d::Zero();
+    for (int m = 0; m <= last_; ++m) {
+      if (!jacobians[m]) continue;
+      Eigen::Map<Eigen::RowVector4d> j(jacobians[m]);
+      j = weight_ * (-u * dp[m] + (1 - t) * u * da[m] + t * u * db[m]);
+    }
+    return true;
+  }
+
+ private:
+  const ChainSamples& chain_;
+  const std::vector<Vector3d>& rest_joints_;
+  Contact contact_;
+  int last_;
+  double weight_;
+};
+
 // The rotation between consecutive bones (2 vec(q_b+1 q_b^-1), about the angle).
 struct SmoothCost {
   double weight;
@@ -398,6 +486,14 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TwistCost, 1, 4>(
                                  new TwistCost{options.twist, {p.w(), p.x(), p.y(), p.z()}, axis}),
                              nullptr, q[b].data());
+  }
+  std::vector<Vector3d> rest_joints(rig.joints.begin(), rig.joints.end());
+  for (const auto& c : options.contacts) {
+    const int last = last_bone(c);
+    if (last < 0) continue;  // nothing of it moves
+    chain_blocks.assign(blocks.begin(), blocks.begin() + last + 1);
+    problem.AddResidualBlock(new ContactCost(chain, rest_joints, c, options.contact), nullptr,
+                             chain_blocks);
   }
   for (auto& b : q) problem.SetManifold(b.data(), new ceres::QuaternionManifold);
   ceres::Solver::Options so;

@@ -10,6 +10,7 @@
 // views, stay as constraints: two views pin the pose in 3D.
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "deform/skinning.h"
@@ -24,13 +25,28 @@ struct Target {
   std::vector<Eigen::Vector2d> stroke;  // pixels, from either end
 };
 
+/// A point the posed limb's axis must stay `clearance` away from (the resolution at the
+/// pose, seed §6): a vertex of the rest of the mesh the limb entered (it does not move),
+/// or a point of the limb's own axis where the limb folds onto itself (it moves with its
+/// bones). Points are given at rest with their influences and move by linear blending of
+/// their bones' motions.
+struct Contact {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  skeleton::Influences point_influences;  // count 0: the point does not move
+  std::array<Eigen::Vector3d, 2> axis;    // a segment of the limb's axis at rest
+  std::array<skeleton::Influences, 2> axis_influences;
+  double clearance = 0;  // world units
+};
+
 struct FitOptions {
-  int samples_per_bone = 6;   // points per bone matched against the stroke
-  double smoothness = 0.005;  // per radian of rotation between consecutive bones
-  double twist = 0.05;        // per radian of turn about a bone since the previous pose
-  double depth = 0.02;        // per limb length of joint motion along the newest view
-  int max_iterations = 100;   // per solve
-  int max_rounds = 8;         // solves, each with the correspondence the last one gave
+  int samples_per_bone = 6;       // points per bone matched against the stroke
+  double smoothness = 0.005;      // per radian of rotation between consecutive bones
+  double twist = 0.05;            // per radian of turn about a bone since the previous pose
+  double depth = 0.02;            // per limb length of joint motion along the newest view
+  int max_iterations = 100;       // per solve
+  int max_rounds = 8;             // solves, each with the correspondence the last one gave
+  std::vector<Contact> contacts;  // kept clear (a one-sided penalty)
+  double contact = 20;            // per limb length of a contact's clearance missing
 };
 
 struct ViewFit {
