@@ -3,6 +3,7 @@ add_library(sketchbone_deform
   gltf_export.cpp
   intersections.cpp
   pose_fit.cpp
+  resolve.cpp
   selection_export.cpp
   session.cpp
   session_file.cpp

@@ -137,13 +137,22 @@ std::vector<Vector3d> skin_points(const skeleton::Rig& rig, const Pose& pose,
 
 void apply_positions(const skeleton::Rig& rig, const std::vector<Vector3d>& positions,
                      selection::Mesh& mesh) {
-  for (int v : rig.vertices)
-    mesh.set_point(selection::VertexHandle(v), selection::to_point(positions[v]));
+  apply_positions(rig.vertices, positions, mesh);
+}
+
+void apply_positions(const std::vector<int>& vertices, const std::vector<Vector3d>& positions,
+                     selection::Mesh& mesh) {
   std::vector<char> touched(mesh.n_vertices(), 0);
-  for (int f : rig.faces) {
-    const selection::FaceHandle fh(f);
-    mesh.set_normal(fh, mesh.calc_face_normal(fh));
-    for (auto v : mesh.fv_range(fh)) touched[v.idx()] = 1;
+  std::vector<char> face_done(mesh.n_faces(), 0);
+  for (int v : vertices)
+    mesh.set_point(selection::VertexHandle(v), selection::to_point(positions[v]));
+  for (int v : vertices) {
+    for (auto f : mesh.vf_range(selection::VertexHandle(v))) {
+      if (face_done[f.idx()]) continue;
+      face_done[f.idx()] = 1;
+      mesh.set_normal(f, mesh.calc_face_normal(f));
+      for (auto c : mesh.fv_range(f)) touched[c.idx()] = 1;
+    }
   }
   for (std::size_t v = 0; v < touched.size(); ++v) {
     if (!touched[v]) continue;

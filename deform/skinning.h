@@ -53,5 +53,8 @@ std::vector<Eigen::Vector3d> skin_points(const skeleton::Rig& rig, const Pose& p
 /// vertex normals around them.
 void apply_positions(const skeleton::Rig& rig, const std::vector<Eigen::Vector3d>& positions,
                      selection::Mesh& mesh);
+/// The same for the given vertices (ascending), whichever they are.
+void apply_positions(const std::vector<int>& vertices,
+                     const std::vector<Eigen::Vector3d>& positions, selection::Mesh& mesh);
 
 }  // namespace sketchbone::deform

@@ -1,0 +1,466 @@
+#include "deform/resolve.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "deform/intersections.h"
+
+namespace sketchbone::deform {
+
+using Eigen::Vector3d;
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The unit direction from segment ab's nearest point to p (any perpendicular when p is on it).
+Vector3d radial(const Vector3d& a, const Vector3d& b, const Vector3d& p) {
+  const Vector3d e = b - a;
+  const double len2 = e.squaredNorm();
+  const double t = len2 > 1e-300 ? std::clamp((p - a).dot(e) / len2, 0.0, 1.0) : 0.0;
+  const Vector3d d = p - (a + t * e);
+  const double n = d.norm();
+  return n > 1e-12 ? Vector3d(d / n) : Vector3d(e.unitOrthogonal());
+}
+
+Pose blend(const Pose& from, const Pose& to, double t) {
+  Pose p;
+  for (std::size_t b = 0; b < from.rotations.size(); ++b)
+    p.rotations.push_back(from.rotations[b].slerp(t, to.rotations[b]).normalized());
+  return p;
+}
+
+}  // namespace
+
+struct Resolver::Impl {
+  const selection::Mesh& mesh;
+  const skeleton::Rig& rig;
+  CutCylinder rest;
+  std::vector<skeleton::Influences> ring_influences;
+  std::vector<Vector3d> rest_points;
+  std::vector<std::array<int, 3>> corners;
+  std::vector<int> adjacency_start, adjacency;  // vertex neighbours (CSR)
+  std::vector<int> limb_segment;                // per vertex: its segment, -1 off the limb
+  std::vector<double> limb_arc;                 // per vertex: its arc length on the limb
+  std::vector<int> still;                       // vertices the rig does not move
+  std::vector<char> entered_at_rest;            // still vertices inside the rest cylinder
+  std::unique_ptr<SelfIntersections> rig_test;  // moving: the rig's faces
+
+  Impl(const selection::Mesh& m, const selection::Selection& sel, const skeleton::Rig& r)
+      : mesh(m), rig(r), rest(rest_cylinder(sel)) {
+    for (std::size_t i = 0; i < rest.rings.size(); ++i)
+      ring_influences.push_back(skeleton::influences_at(rig, ring_arc(static_cast<int>(i))));
+    rest_points.resize(mesh.n_vertices());
+    for (auto v : mesh.vertices()) rest_points[v.idx()] = selection::position(mesh, v);
+    for (auto f : mesh.faces()) {
+      std::array<int, 3> c{};
+      int k = 0;
+      for (auto v : mesh.fv_range(f)) c[k++] = v.idx();
+      corners.push_back(c);
+    }
+    adjacency_start.assign(mesh.n_vertices() + 1, 0);
+    for (auto v : mesh.vertices()) {
+      adjacency_start[v.idx() + 1] = adjacency_start[v.idx()];
+      for (auto n : mesh.vv_range(v)) {
+        adjacency.push_back(n.idx());
+        ++adjacency_start[v.idx() + 1];
+      }
+    }
+    limb_segment.assign(mesh.n_vertices(), -1);
+    limb_arc.assign(mesh.n_vertices(), 0);
+    const int segments = static_cast<int>(rest.bounds.size());
+    for (std::size_t i = 0; i < rig.vertices.size(); ++i) {
+      int s = 0;
+      while (s + 1 < segments && rig.arc[i] > ring_arc(s + 1)) ++s;
+      limb_segment[rig.vertices[i]] = std::max(0, std::min(s, segments - 1));
+      limb_arc[rig.vertices[i]] = rig.arc[i];
+    }
+    for (std::size_t v = 0; v < limb_segment.size(); ++v)
+      if (limb_segment[v] < 0) still.push_back(static_cast<int>(v));
+    entered_at_rest.assign(mesh.n_vertices(), 0);
+    for (const auto& p : detect(rest, rest_points, still).penetrating)
+      entered_at_rest[p.vertex] = 1;
+    rig_test = std::make_unique<SelfIntersections>(mesh, rig.faces);
+  }
+
+  double ring_arc(int i) const {
+    return i < static_cast<int>(rig.cut_arc.size()) ? rig.cut_arc[i] : rig.joint_arc.back();
+  }
+
+  Detection detection(const Pose& pose, const std::vector<Vector3d>& positions) const {
+    auto d = detect(posed_cylinder(rig, rest, pose), positions, still);
+    std::erase_if(d.penetrating, [&](const Penetration& p) { return entered_at_rest[p.vertex]; });
+    d.max_depth = 0;
+    for (const auto& p : d.penetrating) d.max_depth = std::max(d.max_depth, p.depth);
+    return d;
+  }
+
+  ContactMeasure measure(const Detection& d, std::size_t pairs) const {
+    ContactMeasure m;
+    m.intersecting_face_pairs = static_cast<int>(pairs);
+    m.penetrating_vertices = static_cast<int>(d.penetrating.size());
+    m.folds = static_cast<int>(d.folds.size());
+    m.max_depth = d.max_depth;
+    return m;
+  }
+
+  // Stage 1's contacts for a detection: the deepest few penetrations of each segment, and
+  // each fold's nearest points.
+  void add_contacts(const Detection& d, const CutCylinder& posed, const ResolveOptions& options,
+                    std::map<std::pair<int, int>, Contact>& contacts) const {
+    constexpr std::size_t per_segment = 8;
+    std::map<int, std::vector<const Penetration*>> by_segment;
+    for (const auto& p : d.penetrating) by_segment[p.segment].push_back(&p);
+    for (auto& [segment, list] : by_segment) {
+      std::sort(list.begin(), list.end(),
+                [](const Penetration* a, const Penetration* b) { return a->depth > b->depth; });
+      if (list.size() > per_segment) list.resize(per_segment);
+      for (const Penetration* p : list) {
+        const CutRing &a = posed.rings[segment], &b = posed.rings[segment + 1];
+        const Vector3d axis = b.centre - a.centre;
+        const double t = std::clamp(
+            (rest_points[p->vertex] - a.centre).dot(axis) / std::max(axis.squaredNorm(), 1e-300),
+            0.0, 1.0);
+        Contact c;
+        c.point = rest_points[p->vertex];
+        c.axis = {rest.rings[segment].centre, rest.rings[segment + 1].centre};
+        c.axis_influences = {ring_influences[segment], ring_influences[segment + 1]};
+        c.clearance = options.clearance * ((1 - t) * a.radius + t * b.radius);
+        contacts[{p->vertex, segment}] = c;
+      }
+    }
+    for (const auto& [i, j] : d.folds) {
+      const double t = closest_segment_parameters(posed.rings[i].centre, posed.rings[i + 1].centre,
+                                                  posed.rings[j].centre, posed.rings[j + 1].centre)
+                           .second;
+      Contact c;
+      c.point = (1 - t) * rest.rings[j].centre + t * rest.rings[j + 1].centre;
+      c.point_influences =
+          skeleton::influences_at(rig, (1 - t) * ring_arc(j) + t * ring_arc(j + 1));
+      c.axis = {rest.rings[i].centre, rest.rings[i + 1].centre};
+      c.axis_influences = {ring_influences[i], ring_influences[i + 1]};
+      const double ri = 0.5 * (posed.rings[i].radius + posed.rings[i + 1].radius);
+      const double rj = 0.5 * (posed.rings[j].radius + posed.rings[j + 1].radius);
+      c.clearance = options.clearance * (ri + rj);
+      contacts[{-1 - i, j}] = c;
+    }
+  }
+};
+
+Resolver::Resolver(const selection::Mesh& mesh, const selection::Selection& selection,
+                   const skeleton::Rig& rig)
+    : impl_(std::make_unique<Impl>(mesh, selection, rig)) {}
+
+Resolver::~Resolver() = default;
+
+ContactMeasure Resolver::measure(const Pose& pose, const std::vector<Vector3d>& positions) const {
+  return impl_->measure(impl_->detection(pose, positions),
+                        impl_->rig_test->new_pairs(positions).size());
+}
+
+ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
+                                std::vector<Vector3d>& positions,
+                                const ResolveOptions& options) const {
+  const Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  ResolveReport report;
+  for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
+  const Detection first = m.detection(pose, positions);
+  report.before = m.measure(first, m.rig_test->new_pairs(positions).size());
+  report.timings_ms.emplace_back("detect", ms_since(t0));
+
+  // Stage 1: the pose, kept within the fit budget.
+  const auto t1 = std::chrono::steady_clock::now();
+  const bool contact = report.before.penetrating_vertices > 0 || report.before.folds > 0 ||
+                       report.before.intersecting_face_pairs > 0;
+  if (options.pose && contact && !targets.empty()) {
+    std::map<std::pair<int, int>, Contact> contacts;
+    Pose freed = pose;
+    Detection d = first;
+    std::vector<Vector3d> skinned;
+    for (int round = 0; round < options.pose_rounds; ++round) {
+      if (d.penetrating.empty() && d.folds.empty()) break;
+      m.add_contacts(d, posed_cylinder(m.rig, m.rest, freed), options, contacts);
+      FitOptions fo;
+      for (const auto& [key, c] : contacts) fo.contacts.push_back(c);
+      Pose next = pose;  // from the fitted pose: the regularisers keep to it
+      if (!fit_pose(m.rig, targets, next, fo).ok()) break;
+      freed = next;
+      skin(m.rig, freed, m.rest_points, skinned, options.skin);
+      d = m.detection(freed, skinned);
+    }
+    report.contacts = static_cast<int>(contacts.size());
+    // As much of the contact-free pose as the budget allows (the loss grows with the blend).
+    auto loss = [&](const Pose& p) {
+      double worst = 0;
+      for (std::size_t v = 0; v < targets.size(); ++v)
+        worst =
+            std::max(worst, measure_fit(m.rig, p, targets[v]).rms_px - report.fit_before[v].rms_px);
+      return worst;
+    };
+    double lo = 0, hi = 1;
+    if (contacts.empty()) {
+      // nothing for the pose to keep clear: it stays
+    } else if (loss(freed) <= options.max_fit_loss_px) {
+      lo = 1;
+    } else {
+      for (int k = 0; k < 12; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (loss(blend(pose, freed, mid)) <= options.max_fit_loss_px ? lo : hi) = mid;
+      }
+    }
+    report.pose_blend = lo;
+    if (lo > 0) {
+      pose = blend(pose, freed, lo);
+      skin(m.rig, pose, m.rest_points, positions, options.skin);
+    }
+  }
+  report.timings_ms.emplace_back("pose", ms_since(t1));
+
+  // Stage 2: the surface. The faces that may move: the rig's, and those of the rest of the
+  // mesh near the posed limb (a step's spread never leaves them).
+  const auto t2 = std::chrono::steady_clock::now();
+  const double r = m.rig.radius;
+  const double reach = options.falloff * r;
+  const CutCylinder posed = posed_cylinder(m.rig, m.rest, pose);
+  std::vector<char> movable(positions.size(), 0);  // 1: the rest of the mesh, 2: the limb
+  {
+    std::vector<Eigen::AlignedBox3d> zones;
+    for (const auto& b : posed.bounds)
+      zones.emplace_back(b.min().array() - (reach + r), b.max().array() + (reach + r));
+    Eigen::AlignedBox3d tip;
+    for (std::size_t i = m.rig.vertices.size() - m.rig.beyond_tip; i < m.rig.vertices.size(); ++i)
+      tip.extend(positions[m.rig.vertices[i]]);
+    if (!tip.isEmpty()) zones.emplace_back(tip.min().array() - reach, tip.max().array() + reach);
+    // The rest of the mesh around the root cut is where limb and body join: it stays (the
+    // limb yields there), or pushing it would tear the joint.
+    const auto& root_ring = m.rest.rings.front();
+    auto at_joint = [&](int v) {
+      for (const auto& p : root_ring.polygon)
+        if ((m.rest_points[v] - p).squaredNorm() < 2.25 * r * r) return true;
+      return false;
+    };
+    for (int v : m.still)
+      for (const auto& z : zones)
+        if (z.contains(positions[v])) {
+          movable[v] = at_joint(v) ? 0 : 1;
+          break;
+        }
+    for (int v : m.rig.vertices) movable[v] = 2;
+  }
+  std::vector<int> zone_faces;
+  for (std::size_t f = 0; f < m.corners.size(); ++f)
+    for (int v : m.corners[f])
+      if (movable[v]) {
+        zone_faces.push_back(static_cast<int>(f));
+        break;
+      }
+  const SelfIntersections zone_test(m.mesh, zone_faces);
+  auto pairs = zone_test.new_pairs(positions);
+  report.timings_ms.emplace_back("surface_index", ms_since(t2));
+
+  const auto t3 = std::chrono::steady_clock::now();
+  if (options.surface && !pairs.empty()) {
+    const std::size_t n = positions.size();
+    const std::vector<Vector3d> base = positions;
+    const int segments = static_cast<int>(posed.bounds.size());
+    const double gap = 6 * r;  // along the limb: a part this far on can fold onto another
+    std::vector<int> candidates;
+    for (std::size_t v = 0; v < n; ++v)
+      if (movable[v]) candidates.push_back(static_cast<int>(v));
+    std::vector<double> extra(n, 0);                   // clearance grown where pairs stay
+    std::vector<Vector3d> nudge(n, Vector3d::Zero());  // steps where no segment holds it
+    std::vector<Vector3d> moved(n, Vector3d::Zero());  // the displacement
+    std::vector<char> pinned(n, 0);
+    std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
+    std::vector<double> weight(n, 0);
+    int serial = 0;
+    // Segments in the root's blend barely move: where they meet the rest of the mesh is
+    // the joint of limb and body, which they do not push.
+    std::vector<char> pushes_rest(segments, 0);
+    for (int i = 0; i < segments; ++i) {
+      double fixed = 0;
+      for (int k = 0; k < m.ring_influences[i + 1].count; ++k)
+        if (m.ring_influences[i + 1].bone[k] < 0) fixed += m.ring_influences[i + 1].weight[k];
+      pushes_rest[i] = fixed < 0.5;
+    }
+    auto face_segment = [&](int f) {
+      int s = -1;
+      for (int v : m.corners[f]) s = std::max(s, m.limb_segment[v]);
+      return s;
+    };
+    // Whether v lies across segment i (between its rings along the axis).
+    auto within = [&](int v, int i) {
+      const Vector3d axis = posed.rings[i + 1].centre - posed.rings[i].centre;
+      const double t =
+          (positions[v] - posed.rings[i].centre).dot(axis) / std::max(axis.squaredNorm(), 1e-300);
+      return t >= 0 && t <= 1;
+    };
+    // Which segments may push vertex v out: for the rest of the mesh all; for the limb
+    // (a fold) those at least `gap` before it along the limb (the part farther on yields).
+    auto may_push = [&](int v, int segment) {
+      return movable[v] == 1 ? pushes_rest[segment] != 0
+                             : m.limb_arc[v] >= m.ring_arc(segment + 1) + gap;
+    };
+    while (true) {
+      // 1. Every candidate inside a posed segment (by its clearance) goes to its surface.
+      for (int u : support) {
+        moved[u].setZero();
+        pinned[u] = 0;
+        weight[u] = 0;
+      }
+      support.clear();
+      std::vector<int> fixed;
+      for (int v : candidates) {
+        const Vector3d p = base[v] + nudge[v];
+        Vector3d push = Vector3d::Zero();
+        for (int i = 0; i < segments; ++i) {
+          if (!may_push(v, i)) continue;
+          const CutRing &a = posed.rings[i], &b = posed.rings[i + 1];
+          const double bound = std::max(a.radius, b.radius) * options.clearance + extra[v];
+          if (posed.bounds[i].exteriorDistance(p) > bound) continue;
+          const Vector3d axis = b.centre - a.centre;
+          const double len2 = axis.squaredNorm();
+          if (len2 <= 0) continue;
+          const double t = (p - a.centre).dot(axis) / len2;
+          if (t < 0 || t > 1) continue;
+          const Vector3d off = p - (a.centre + t * axis);
+          const double d = off.norm();
+          const double clear = ((1 - t) * a.radius + t * b.radius) * options.clearance + extra[v];
+          if (d >= clear) continue;
+          const Vector3d out = d > 1e-12 ? Vector3d(off / d) : Vector3d(axis.unitOrthogonal());
+          if (clear - d > push.norm()) push = (clear - d) * out;
+        }
+        const Vector3d total = nudge[v] + push;
+        if (total.squaredNorm() == 0) continue;
+        moved[v] = total;
+        pinned[v] = push.squaredNorm() > 0;  // a nudge alone is relaxed with the rest
+        weight[v] = total.norm();
+        fixed.push_back(v);
+      }
+      // 2. Each pinned vertex's move spread over its side of the mesh within `reach`, by a
+      //    smooth fall-off; where spreads overlap, the one of largest weighted size.
+      for (int c : fixed) {
+        support.push_back(c);
+        ++serial;
+        queue.assign(1, c);
+        stamp[c] = serial;
+        for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+          const int u = queue[qi];
+          if (u != c && !pinned[u]) {
+            const double d = (base[u] - base[c]).norm() / reach;
+            const double w = (1 - d * d) * (1 - d * d);
+            if (weight[u] == 0) support.push_back(u);
+            if (w * moved[c].norm() > weight[u]) {
+              weight[u] = w * moved[c].norm();
+              moved[u] = w * moved[c];
+            }
+          }
+          for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
+            const int nb = m.adjacency[k];
+            if (stamp[nb] == serial || movable[nb] != movable[c] ||
+                (base[nb] - base[c]).norm() >= reach)
+              continue;
+            stamp[nb] = serial;
+            queue.push_back(nb);
+          }
+        }
+      }
+      // 3. Relaxation of the displacement of the unpinned ones, so the moved part meets the
+      //    still one without a crease.
+      for (int sweep = 0; sweep < options.relax; ++sweep) {
+        std::vector<Vector3d> next(support.size());
+        for (std::size_t i = 0; i < support.size(); ++i) {
+          const int u = support[i];
+          next[i] = moved[u];
+          if (pinned[u]) continue;
+          Vector3d sum = Vector3d::Zero();
+          int count = 0;
+          for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
+            const int nb = m.adjacency[k];
+            if (movable[nb] != movable[u]) continue;
+            sum += moved[nb];
+            ++count;
+          }
+          if (count) next[i] = 0.5 * moved[u] + 0.5 * sum / count;
+        }
+        for (std::size_t i = 0; i < support.size(); ++i) moved[support[i]] = next[i];
+      }
+      for (int v : candidates) positions[v] = base[v] + moved[v];
+      pairs = zone_test.new_pairs(positions);
+      if (pairs.empty() || report.passes >= options.max_passes) break;
+      ++report.passes;
+      if (report.passes == 1) {
+        for (const auto& [f, g] : pairs)
+          for (int face : {f, g})
+            for (int v : m.corners[face]) report.contact_vertices.push_back(v);
+        std::sort(report.contact_vertices.begin(), report.contact_vertices.end());
+        report.contact_vertices.erase(
+            std::unique(report.contact_vertices.begin(), report.contact_vertices.end()),
+            report.contact_vertices.end());
+      }
+      // 4. Where pairs stay, the side that yields is pushed further. Against the limb, the
+      //    rest of the mesh yields where a segment holds it (its clearance grows); where
+      //    none does (at the root, where limb and body meet, or beyond the tip) the limb
+      //    yields toward its own axis. In a fold the part farther along the limb yields.
+      for (const auto& [f, g] : pairs) {
+        const int sf = face_segment(f), sg = face_segment(g);
+        if (sf < 0 && sg < 0) continue;  // two faces of the rest: nothing of the limb
+        const int limb_face = sf >= 0 && (sg < 0 || sf > sg) ? f : g;
+        const int other = limb_face == f ? g : f;
+        const int ls = face_segment(limb_face), os = face_segment(other);
+        bool held = false;
+        for (int v : m.corners[other]) {
+          if (!movable[v] || grown[v] == report.passes) continue;
+          if (os >= 0 ? false : (!pushes_rest[ls] || !within(v, ls))) continue;
+          grown[v] = report.passes;  // once per pass
+          extra[v] += options.step * r;
+          held = true;
+        }
+        if (held) continue;
+        const auto& oc = m.corners[other];
+        const Vector3d on = (positions[oc[1]] - positions[oc[0]])
+                                .cross(positions[oc[2]] - positions[oc[0]])
+                                .normalized();
+        for (int v : m.corners[limb_face]) {
+          if (movable[v] != 2 || grown[v] == report.passes) continue;
+          grown[v] = report.passes;
+          const int own = m.limb_segment[v];
+          Vector3d dir;
+          if (os >= 0 && m.limb_arc[v] >= m.ring_arc(os + 1) + gap && within(v, os)) {
+            dir = radial(posed.rings[os].centre, posed.rings[os + 1].centre, positions[v]);
+          } else if (os >= 0) {
+            dir = on;  // a crease of the limb: out in front of the other face
+          } else {
+            dir = -radial(posed.rings[own].centre, posed.rings[own + 1].centre, positions[v]);
+          }
+          nudge[v] += options.step * r * dir;
+        }
+      }
+    }
+    for (int v : candidates) {
+      const double d = (positions[v] - base[v]).norm();
+      if (d <= 0) continue;
+      ++report.moved_vertices;
+      report.max_move = std::max(report.max_move, d);
+    }
+  }
+  report.timings_ms.emplace_back("surface", ms_since(t3));
+
+  report.after = m.measure(m.detection(pose, positions), pairs.size());
+  report.resolved = pairs.empty();
+  for (const auto& t : targets) report.fit_after.push_back(measure_fit(m.rig, pose, t));
+  for (std::size_t v = 0; v < targets.size(); ++v)
+    report.fit_loss_px =
+        std::max(report.fit_loss_px, report.fit_after[v].rms_px - report.fit_before[v].rms_px);
+  report.timings_ms.emplace_back("total", ms_since(t0));
+  return report;
+}
+
+}  // namespace sketchbone::deform

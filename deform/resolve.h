@@ -1,0 +1,88 @@
+#pragma once
+// Resolving the self-intersections a pose made (seed §6: "moving the offending parts of
+// the mesh away from each other"), in two stages.
+//  1. At the pose: the fit is solved again with contacts (pose_fit's Contact) that keep the
+//     posed cut cylinder out of the rest of the mesh it entered and out of itself where it
+//     folds, then blended back toward the fitted pose as far as needed to keep the target
+//     fit within a budget of pixels: the pose resolves what it can without leaving the
+//     person's stroke.
+//  2. At the surface: what is left is pushed apart — each vertex of an intersecting face
+//     pair steps along the cylinder's radial direction (the rest of the mesh out of the
+//     limb, the limb toward its own axis, a fold's sides away from each other's axis), the
+//     step spread to its neighbours with a smooth fall-off and the displacement relaxed so
+//     no crease is left — until the exact test finds no new pair or a pass limit is
+//     reached (reported, never silent).
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "deform/cut_cylinders.h"
+#include "deform/pose_fit.h"
+#include "deform/skinning.h"
+#include "selection/mesh.h"
+#include "skeleton/rig.h"
+
+namespace sketchbone::deform {
+
+/// What the detection finds in one state of the mesh.
+struct ContactMeasure {
+  int intersecting_face_pairs = 0;  // new pairs: the input's own are not counted
+  int penetrating_vertices = 0;     // vertices of the rest of the mesh inside the limb
+  int folds = 0;                    // segment pairs of the limb that overlap
+  double max_depth = 0;             // deepest penetration, world units
+};
+
+struct ResolveOptions {
+  bool pose = true;            // stage 1
+  bool surface = true;         // stage 2
+  double max_fit_loss_px = 3;  // stage 1 gives up at most this much of any view's rms fit
+  double clearance = 1.05;     // stage 1 keeps this multiple of the ring radius clear
+  int pose_rounds = 4;         // stage 1: detect, add contacts, solve, repeated
+  int max_passes = 80;         // stage 2
+  double step = 0.025;         // stage 2, per pass, in limb radii
+  double falloff = 0.8;        // stage 2, radius of a step's spread, in limb radii
+  int relax = 8;               // stage 2, relaxation sweeps per pass
+  SkinOptions skin;            // how stage 1's pose is skinned
+};
+
+struct ResolveReport {
+  ContactMeasure before, after;
+  bool resolved = false;  // after: no new intersecting face pair
+  double pose_blend = 0;  // how much of the contact-free pose stage 1 kept (0..1)
+  std::vector<ViewFit> fit_before, fit_after;  // per target, oldest first
+  double fit_loss_px = 0;                      // largest rise of a view's rms
+  int contacts = 0;                            // stage 1's
+  int passes = 0;                              // stage 2's
+  std::vector<int> contact_vertices;           // stage 2's first: the vertices of the new pairs
+  int moved_vertices = 0;                      // by stage 2
+  double max_move = 0;                         // by stage 2, world units
+  std::vector<std::pair<std::string, double>> timings_ms;
+};
+
+/// What a rig's pose does to the mesh, for measuring and resolving it: built once per rig.
+class Resolver {
+ public:
+  /// `selection` is the one the rig was bound to; `mesh` the rest mesh.
+  Resolver(const selection::Mesh& mesh, const selection::Selection& selection,
+           const skeleton::Rig& rig);
+  ~Resolver();
+  Resolver(const Resolver&) = delete;
+  Resolver& operator=(const Resolver&) = delete;
+
+  /// Detection at `positions` (every vertex; the pose is what made them).
+  ContactMeasure measure(const Pose& pose, const std::vector<Eigen::Vector3d>& positions) const;
+
+  /// Resolves the intersections of `pose` (fitted to `targets`) and `positions` (its skinned
+  /// mesh, every vertex): both are updated.
+  ResolveReport resolve(const std::vector<Target>& targets, Pose& pose,
+                        std::vector<Eigen::Vector3d>& positions,
+                        const ResolveOptions& options = {}) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sketchbone::deform
