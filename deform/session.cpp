@@ -145,6 +145,34 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   next.deform =
       DeformReport{*fit, {{"fit", ms(t0, t1)}, {"skin", ms(t1, t2)}, {"total", ms(t0, t2)}}};
+  if (auto_resolve_) {
+    resolve_state(next, *auto_resolve_);
+    next.deform->timings_ms.insert(next.deform->timings_ms.end() - 1,
+                                   {"resolve", next.resolve->timings_ms.back().second});
+    next.deform->timings_ms.back().second = ms(t0, std::chrono::steady_clock::now());
+  }
+  push(std::move(next));
+  return ok_status();
+}
+
+void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
+  if (resolver_rig_ != state.rig) {
+    resolver_ = std::make_unique<Resolver>(*mesh_, *state.selection, *state.rig);
+    resolver_rig_ = state.rig;
+  }
+  auto positions = state.positions ? *state.positions : rest_;
+  ResolveOptions o = options;
+  o.skin.method = state.skinning;
+  state.resolve = resolver_->resolve(state.targets, state.pose, positions, o);
+  state.positions = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(positions));
+}
+
+Status Session::resolve_intersections(const ResolveOptions& options) {
+  const SessionState& cur = state();
+  if (!cur.selection || !cur.rig)
+    return make_error("no_selection", "there is nothing deformed to resolve: select first");
+  SessionState next = cur;
+  resolve_state(next, options);
   push(std::move(next));
   return ok_status();
 }
@@ -170,7 +198,15 @@ Status Session::export_gltf(const std::string& path) const {
 selection::Mesh Session::current_mesh() const {
   selection::Mesh mesh = *mesh_;
   const SessionState& cur = state();
-  if (cur.positions && cur.rig) apply_positions(*cur.rig, *cur.positions, mesh);
+  if (!cur.positions || !cur.rig) return mesh;
+  if (!cur.resolve) {
+    apply_positions(*cur.rig, *cur.positions, mesh);
+  } else {  // resolving may have moved vertices of the rest of the mesh too
+    std::vector<int> moved;
+    for (std::size_t v = 0; v < rest_.size(); ++v)
+      if ((*cur.positions)[v] != rest_[v]) moved.push_back(static_cast<int>(v));
+    apply_positions(moved, *cur.positions, mesh);
+  }
   return mesh;
 }
 

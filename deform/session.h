@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "deform/pose_fit.h"
+#include "deform/resolve.h"
 #include "deform/skinning.h"
 #include "selection/camera.h"
 #include "selection/mesh.h"
@@ -47,6 +48,7 @@ struct SessionState {
   std::vector<Target> targets;                                    // oldest first
   std::shared_ptr<const std::vector<Eigen::Vector3d>> positions;  // null: the rest mesh
   std::optional<DeformReport> deform;
+  std::optional<ResolveReport> resolve;           // the intersections resolved in this state
   Skinning skinning = Skinning::kDualQuaternion;  // how the positions were skinned
 };
 
@@ -86,6 +88,15 @@ class Session {
   /// @return ok, or Error{no_selection | invalid_stroke | invalid_camera}
   Status deform(const selection::ScreenStroke& target,
                 Skinning skinning = Skinning::kDualQuaternion, double same_view_deg = 20);
+  /// Detects the current deformation's self-intersections and moves the offending parts
+  /// apart (deform/resolve.h); pushes the resolved state, whose `resolve` says what was
+  /// found before and after.
+  /// @return ok, or Error{no_selection}
+  Status resolve_intersections(const ResolveOptions& options = {});
+  /// With options, every later deformation resolves its intersections at once (its state's
+  /// `resolve` holds the report); without, none does (the default).
+  void set_auto_resolve(std::optional<ResolveOptions> options) { auto_resolve_ = options; }
+  const std::optional<ResolveOptions>& auto_resolve() const { return auto_resolve_; }
   /// @return ok, or Error{nothing_to_undo | nothing_to_redo}
   Status undo();
   Status redo();
@@ -103,6 +114,8 @@ class Session {
   void push(SessionState state);
   /// Pushes a new selection (with its joints) onto the history. @return ok, or its error
   Status push_selection(Result<selection::Selection> sel, int interpretation = 0, int bones = 0);
+  /// Resolves `state` in place. The resolver is made once per rig.
+  void resolve_state(SessionState& state, const ResolveOptions& options);
 
   MeshSource source_;
   std::unique_ptr<selection::Mesh> mesh_;
@@ -112,6 +125,9 @@ class Session {
   selection::Camera camera_;
   std::vector<SessionState> history_{SessionState{}};
   std::size_t cursor_ = 0;
+  std::optional<ResolveOptions> auto_resolve_;
+  std::shared_ptr<const skeleton::Rig> resolver_rig_;  // the rig the resolver was made for
+  std::unique_ptr<Resolver> resolver_;
 };
 
 }  // namespace sketchbone::deform

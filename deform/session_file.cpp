@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <variant>
 
@@ -50,6 +51,10 @@ struct ExportGltfStep {
 struct DeformStep {
   selection::ScreenStroke target;
   Skinning skinning = Skinning::kDualQuaternion;
+  std::optional<ResolveOptions> resolve;  // resolve its intersections at once
+};
+struct ResolveStep {
+  ResolveOptions options;
 };
 struct UnavailableStep {
   std::string kind;
@@ -57,10 +62,11 @@ struct UnavailableStep {
 
 using Step =
     std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep, SaveMeshStep,
-                 SaveSelectionStep, DeformStep, ExportGltfStep, UnavailableStep>;
+                 SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep, UnavailableStep>;
 
 struct SessionSpec {
   MeshSource mesh;
+  std::optional<ResolveOptions> resolve_after_deform;
   Camera camera;
   std::vector<std::pair<std::string, Step>> steps;  // kind, step
 };
@@ -172,6 +178,36 @@ SelectStep parse_select(const json& j, const std::string& where) {
   return s;
 }
 
+// Options of a resolution: {} for the defaults, or some of {"pose", "surface",
+// "max_fit_loss_px", "max_passes"}.
+ResolveOptions parse_resolve(const json& v, const std::string& where) {
+  if (!v.is_object())
+    fail(where, "expected {} or {\"pose\", \"surface\", \"max_fit_loss_px\", ...}");
+  ResolveOptions o;
+  for (const auto& [key, value] : v.items()) {
+    if (key == "pose" || key == "surface") {
+      if (!value.is_boolean()) fail(where + "." + key, "expected true or false");
+      (key == "pose" ? o.pose : o.surface) = value.get<bool>();
+    } else if (key == "max_fit_loss_px") {
+      o.max_fit_loss_px = parse_number(value, where + "." + key);
+      if (!(o.max_fit_loss_px >= 0 && o.max_fit_loss_px < 1e6))
+        fail(where + "." + key, "expected a number of pixels >= 0");
+    } else if (key == "max_passes") {
+      if (!value.is_number_integer() || value.get<int>() < 0 || value.get<int>() > 10000)
+        fail(where + "." + key, "expected a whole number from 0 to 10000");
+      o.max_passes = value.get<int>();
+    }
+    // Other keys are options of later versions; they are ignored, as the format allows.
+  }
+  return o;
+}
+
+// true, false or the options of a resolution.
+std::optional<ResolveOptions> parse_resolve_switch(const json& v, const std::string& where) {
+  if (v.is_boolean()) return v.get<bool>() ? std::optional(ResolveOptions{}) : std::nullopt;
+  return parse_resolve(v, where);
+}
+
 Step parse_step(const std::string& kind, const json& v, const std::string& where) {
   if (kind == "camera") return CameraStep{parse_camera(v, where)};
   if (kind == "select") return parse_select(v, where);
@@ -186,7 +222,8 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
   if (kind == "deform") {
     if (!v.is_object() || !v.contains("target"))
       fail(where, "a deform step is {\"target\": STROKE}");
-    DeformStep d{parse_stroke(v["target"], where + ".target")};
+    DeformStep d;
+    d.target = parse_stroke(v["target"], where + ".target");
     if (v.contains("skinning")) {
       const json& m = v["skinning"];
       if (m == "linear") {
@@ -195,10 +232,14 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
         fail(where + ".skinning", "expected \"dual_quaternion\" or \"linear\"");
       }
     }
+    if (v.contains("resolve_intersections"))
+      d.resolve =
+          parse_resolve_switch(v["resolve_intersections"], where + ".resolve_intersections");
     return d;
   }
+  if (kind == "resolve_intersections") return ResolveStep{parse_resolve(v, where)};
   if (kind == "export_gltf") return ExportGltfStep{parse_out_path(v, where)};
-  if (kind == "resolve_intersections" || kind == "render") return UnavailableStep{kind};
+  if (kind == "render") return UnavailableStep{kind};
   fail(where, "unknown step \"" + kind + "\"");
 }
 
@@ -235,6 +276,9 @@ SessionSpec parse_session(const std::string& session_path) {
   } else {
     fail("mesh", "expected a path or {\"builtin\": NAME}");
   }
+  if (j.contains("resolve_after_deform"))
+    spec.resolve_after_deform =
+        parse_resolve_switch(j["resolve_after_deform"], "resolve_after_deform");
   if (!j.contains("camera")) fail("camera", "the session has no camera");
   spec.camera = parse_camera(j["camera"], "camera");
   if (!j.contains("steps") || !j["steps"].is_array()) fail("steps", "expected a list of steps");
@@ -260,13 +304,14 @@ json to_json(const std::vector<Eigen::Vector3d>& pts) {
 }
 
 json timings_json(const std::vector<std::pair<std::string, double>>& timings) {
+  // "total" is the sum of the stages unless a stage of that name measured it whole.
   json t = json::object();
   double total = 0;
   for (const auto& [stage, ms] : timings) {
     t[stage] = ms;
-    total += ms;
+    if (stage != "total") total += ms;
   }
-  t["total"] = total;
+  if (!t.contains("total")) t["total"] = total;
   return t;
 }
 
@@ -306,6 +351,33 @@ json selection_json(const selection::Selection& sel, const skeleton::Joints& joi
   j["warnings"] = sel.warnings;
   j["timings_ms"] = timings_json(sel.timings_ms);
   return j;
+}
+
+json contact_json(const ContactMeasure& m) {
+  return {{"intersecting_face_pairs", m.intersecting_face_pairs},
+          {"penetrating_vertices", m.penetrating_vertices},
+          {"max_depth", m.max_depth},
+          {"folds", m.folds}};
+}
+
+json resolve_json(const ResolveReport& r) {
+  json views = json::array();
+  for (std::size_t v = 0; v < r.fit_after.size(); ++v) {
+    views.push_back({{"rms_px_before", r.fit_before[v].rms_px},
+                     {"rms_px", r.fit_after[v].rms_px},
+                     {"max_px", r.fit_after[v].max_px}});
+  }
+  return {{"before", contact_json(r.before)},
+          {"after", contact_json(r.after)},
+          {"resolved", r.resolved},
+          {"pose_blend", r.pose_blend},
+          {"contacts", r.contacts},
+          {"fit_loss_px", r.fit_loss_px},
+          {"views", views},
+          {"passes", r.passes},
+          {"moved_vertices", r.moved_vertices},
+          {"max_move", r.max_move},
+          {"timings_ms", timings_json(r.timings_ms)}};
 }
 
 json error_json(const Error& e) { return {{"code", e.code}, {"message", e.message}}; }
@@ -370,7 +442,11 @@ struct Runner {
     return ok_status();
   }
   Status run_one(const DeformStep& s, json& report) {
-    if (auto ok = session.deform(s.target, s.skinning); !ok.ok()) return ok;
+    const auto session_default = session.auto_resolve();
+    if (s.resolve) session.set_auto_resolve(s.resolve);
+    const Status status = session.deform(s.target, s.skinning);
+    session.set_auto_resolve(session_default);
+    if (!status.ok()) return status;
     const SessionState& st = session.state();
     const FitReport& fit = st.deform->fit;
     report["fit"] = {{"rms_px", fit.rms_px},
@@ -384,6 +460,15 @@ struct Runner {
     report["views"] = views;
     report["timings_ms"] = timings_json(st.deform->timings_ms);
     report["skinning"] = st.skinning == Skinning::kLinear ? "linear" : "dual_quaternion";
+    if (st.resolve) report["intersections"] = resolve_json(*st.resolve);
+    return ok_status();
+  }
+  Status run_one(const ResolveStep& s, json& report) {
+    if (auto ok = session.resolve_intersections(s.options); !ok.ok()) return ok;
+    const SessionState& st = session.state();
+    const json r = resolve_json(*st.resolve);
+    for (const auto& [key, value] : r.items()) report[key] = value;
+    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
     return ok_status();
   }
   Status run_one(const ExportGltfStep& s, json& report) {
@@ -447,6 +532,7 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     report["error"] = {{"step", -1}, {"code", ok.error().code}, {"message", ok.error().message}};
     return finish(2);
   }
+  session.set_auto_resolve(spec.resolve_after_deform);
   Runner runner{session, out_dir};
   for (std::size_t i = 0; i < spec.steps.size(); ++i) {
     const auto& [kind, step] = spec.steps[i];
