@@ -42,7 +42,7 @@ target_link_libraries(skeleton_tests PRIVATE sketchbone::skeleton sketchbone_tes
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(deform_tests deform/cut_cylinders_test.cpp deform/intersections_test.cpp
-  deform/pose_test.cpp
+  deform/pose_test.cpp deform/resolve_test.cpp
   deform/session_file_test.cpp)
 target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(deform_tests PRIVATE sketchbone::deform nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF

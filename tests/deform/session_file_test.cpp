@@ -240,7 +240,8 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   EXPECT_EQ(error_of({{{"save_mesh", "/tmp/abs.obj"}}}), "invalid_path");
   EXPECT_EQ(error_of({{{"save_mesh", "mesh.xyz"}}}), "unsupported_format");
   EXPECT_EQ(error_of({{{"deform", {{"target", {{10, 10}, {20, 20}}}}}}}), "no_selection");
-  EXPECT_EQ(error_of({{{"resolve_intersections", json::object()}}}), "unsupported_step");
+  EXPECT_EQ(error_of({{{"resolve_intersections", json::object()}}}), "no_selection");
+  EXPECT_EQ(error_of({{{"render", "view.png"}}}), "unsupported_step");
   // One stroke: the options of two strokes and shapes no optimiser can read are refused.
   json one = demo_session()["steps"][0];
   one["select"]["strokes"].erase(1);
@@ -518,6 +519,45 @@ TEST_P(GltfExport, PlaysTheSessionBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Skinning, GltfExport, ::testing::Values("dual_quaternion", "linear"));
+
+TEST_F(SessionFile, IntersectionsAreResolvedByAStepOrAfterEveryDeform) {
+  json s = demo_session();
+  auto [code, report] = run(s);
+  ASSERT_EQ(code, 0);
+  const auto joints = points_of(report["steps"][0]["selection"]["joints"]);
+  const Camera cam = camera_of(s["camera"]);
+  s["steps"] = {
+      s["steps"][0],
+      {{"deform", {{"target", turned_target(joints, cam, 40)}}}},
+      {{"resolve_intersections", {{"max_fit_loss_px", 2}}}},
+      {{"deform", {{"target", turned_target(joints, cam, -40)}, {"resolve_intersections", true}}}},
+      {{"save_mesh", "resolved.obj"}}};
+  std::tie(code, report) = run(s);
+  ASSERT_EQ(code, 0) << report.dump(2).substr(0, 3000);
+  EXPECT_FALSE(report["steps"][1].contains("intersections"));  // off unless asked for
+  const json& r = report["steps"][2];
+  for (const char* side : {"before", "after"})
+    for (const char* key : {"intersecting_face_pairs", "penetrating_vertices", "max_depth"})
+      EXPECT_TRUE(r[side].contains(key)) << side << "." << key;
+  for (const char* key : {"resolved", "pose_blend", "fit_loss_px", "views", "passes",
+                          "moved_vertices", "timings_ms", "joints"})
+    EXPECT_TRUE(r.contains(key)) << key;
+  EXPECT_TRUE(r["resolved"].get<bool>());
+  EXPECT_LE(r["fit_loss_px"].get<double>(), 2 + 1e-9);
+  EXPECT_TRUE(report["steps"][3]["intersections"]["resolved"].get<bool>());
+  EXPECT_TRUE(report["steps"][3]["timings_ms"].contains("resolve"));
+  // The whole session resolving after every deform.
+  s["resolve_after_deform"] = true;
+  s["steps"] = {s["steps"][0], {{"deform", {{"target", turned_target(joints, cam, 40)}}}}};
+  std::tie(code, report) = run(s);
+  ASSERT_EQ(code, 0);
+  EXPECT_TRUE(report["steps"][1].contains("intersections"));
+  // Options it cannot use are refused before anything runs.
+  s["resolve_after_deform"] = {{"max_passes", -1}};
+  std::tie(code, report) = run(s);
+  EXPECT_EQ(code, 1);
+  EXPECT_EQ(report["error"]["code"], "malformed_session");
+}
 
 TEST_F(SessionFile, InputsAreNeverOverwritten) {
   // A mesh file in the output folder itself, saved onto by name.

@@ -1,0 +1,273 @@
+// Resolving self-intersections (issue 5): the intersection-resolution tests the user named
+// — the creature's leg bent into its body, a bent tube folded until it touches itself, a
+// finger of hand_closed.obj pushed into its neighbour, and a pose with no contact — each
+// through a session, as a person would: select, deform with a target stroke, resolve.
+#include "deform/resolve.h"
+
+#include <array>
+#include <numbers>
+
+#include "deform/intersections.h"
+#include "deform/session.h"
+#include "support/fixtures.h"
+
+namespace sketchbone::testing {
+namespace {
+
+using deform::Pose;
+using deform::Session;
+
+// The stroke a person would draw for a pose: the posed skeleton through the camera.
+ScreenStroke target_of(const skeleton::Rig& rig, const Pose& pose, const Camera& camera) {
+  const auto joints = deform::posed_joints(rig, pose);
+  ScreenStroke s;
+  for (int b = 0; b < rig.bones(); ++b)
+    for (int k = b == 0 ? 0 : 1; k <= 20; ++k)
+      if (auto p = selection::project_to_pixel(camera,
+                                               joints[b] + k / 20.0 * (joints[b + 1] - joints[b])))
+        s.push_back(*p);
+  return s;
+}
+
+// Each bone turned by its own angle about `axis` on top of the one before it.
+Pose bend(const std::vector<double>& degrees, const Vector3d& axis) {
+  Pose p;
+  double total = 0;
+  for (double d : degrees) {
+    total += d;
+    p.rotations.emplace_back(Eigen::AngleAxisd(total * std::numbers::pi / 180, axis.normalized()));
+  }
+  return p;
+}
+
+std::unique_ptr<Session> open(const deform::MeshSource& src, const Camera& cam,
+                              const std::vector<ScreenStroke>& strokes, int bones) {
+  auto s = Session::open(src);
+  EXPECT_TRUE(s.ok()) << s.error().message;
+  auto session = std::move(s).value();
+  EXPECT_TRUE(session->set_camera(cam).ok());
+  deform::SelectRequest req;
+  req.strokes = strokes;
+  req.bones = bones;
+  auto ok = session->select(req);
+  EXPECT_TRUE(ok.ok()) << ok.error().message;
+  return session;
+}
+
+Camera camera(const Vector3d& eye, const Vector3d& target) {
+  Camera c;
+  c.eye = eye;
+  c.target = target;
+  c.up = Vector3d::UnitY();
+  c.fov_y_deg = 40;
+  c.width = 1024;
+  c.height = 768;
+  return c;
+}
+
+// What every resolution must show (issue 5): after it the exact test finds no new pair;
+// the fit worsens by at most a few pixels; what the surface stage moved lies within two
+// limb radii of the contact, and nothing of the rest of the mesh farther away moved at
+// all; no triangle flipped. Returns the report.
+deform::ResolveReport check_resolution(Session& session, bool contact_expected) {
+  const auto rig = session.state().rig;
+  const Pose fitted = session.state().pose;
+  EXPECT_TRUE(session.resolve_intersections().ok());
+  const auto& st = session.state();
+  EXPECT_TRUE(st.resolve.has_value());
+  const deform::ResolveReport r = *st.resolve;
+  // What was measured, for the notes.
+  std::printf(
+      "before: %d new pairs, %d penetrating (depth %.4f), %d folds; after: %d pairs; pose blend "
+      "%.3f, fit loss %.3f px; %d passes moved %d vertices by <= %.4f (limb radius %.4f); %.1f "
+      "ms\n",
+      r.before.intersecting_face_pairs, r.before.penetrating_vertices, r.before.max_depth,
+      r.before.folds, r.after.intersecting_face_pairs, r.pose_blend, r.fit_loss_px, r.passes,
+      r.moved_vertices, r.max_move, rig->radius, r.timings_ms.back().second);
+  const bool found = r.before.intersecting_face_pairs > 0 || r.before.penetrating_vertices > 0 ||
+                     r.before.folds > 0;
+  EXPECT_EQ(found, contact_expected);
+  EXPECT_TRUE(r.resolved);
+  EXPECT_EQ(r.after.intersecting_face_pairs, 0);
+  EXPECT_LE(r.fit_loss_px, 3.0);
+  // The surface stage against the resolved pose's skinned mesh.
+  std::vector<Vector3d> rest, posed;
+  for (auto v : session.mesh().vertices()) rest.push_back(selection::position(session.mesh(), v));
+  deform::SkinOptions so;
+  so.method = st.skinning;
+  deform::skin(*rig, st.pose, rest, posed, so);
+  const auto& now = *st.positions;
+  std::vector<char> limb(rest.size(), 0);
+  for (int v : rig->vertices) limb[v] = 1;
+  double farthest = 0;
+  for (std::size_t v = 0; v < rest.size(); ++v) {
+    if (now[v] == posed[v]) continue;
+    double d = 1e300;
+    for (int c : r.contact_vertices) d = std::min(d, (posed[c] - posed[v]).norm());
+    farthest = std::max(farthest, d);
+    if (!limb[v]) {
+      EXPECT_LT(d, 2 * rig->radius) << "vertex " << v << " of the rest moved";
+    }
+  }
+  EXPECT_LT(farthest, 2 * rig->radius);
+  if (!contact_expected) {  // nothing moves at all
+    EXPECT_EQ(r.moved_vertices, 0);
+    EXPECT_EQ(r.pose_blend, 0);
+    for (std::size_t b = 0; b < fitted.rotations.size(); ++b)
+      EXPECT_TRUE(fitted.rotations[b].isApprox(st.pose.rotations[b], 0)) << b;
+  }
+  // No flipped triangle: every face keeps its side against the unresolved pose's.
+  int flipped = 0;
+  for (auto f : session.mesh().faces()) {
+    std::array<int, 3> c{};
+    int k = 0;
+    for (auto v : session.mesh().fv_range(f)) c[k++] = v.idx();
+    const Vector3d a = (posed[c[1]] - posed[c[0]]).cross(posed[c[2]] - posed[c[0]]);
+    const Vector3d b = (now[c[1]] - now[c[0]]).cross(now[c[2]] - now[c[0]]);
+    if (a.dot(b) <= 0) ++flipped;
+  }
+  EXPECT_EQ(flipped, 0);
+  return r;
+}
+
+// The demo's selection of the creature's front leg (examples/creature_front_leg.json).
+std::unique_ptr<Session> creature_leg(const Camera& cam) {
+  return open({"", "creature", 20000}, cam,
+              {{{531.7, 469.3},
+                {542.9, 472.5},
+                {552.4, 473.3},
+                {565.4, 473.3},
+                {574.7, 472.5},
+                {582.9, 470.0}},
+               {{533.7, 554.8},
+                {540.4, 560.8},
+                {551.5, 562.5},
+                {564.3, 562.5},
+                {574.8, 561.0},
+                {581.4, 557.0}}},
+              3);
+}
+
+const Camera kCreatureView = camera({2.0, 1.3, 4.2}, {0.3, 0.9, 0.0});
+
+TEST(IntersectionResolution, TheCreaturesLegBentIntoItsBody) {
+  auto session = creature_leg(kCreatureView);
+  const auto& rig = *session->state().rig;
+  // Swung back 75° under the belly, the lower bones curled 20° more each: the leg presses
+  // into the belly.
+  const Pose into_body = bend({-75, -20, -20}, Vector3d::UnitZ());
+  ASSERT_TRUE(session->deform(target_of(rig, into_body, kCreatureView)).ok());
+  EXPECT_LT(session->state().deform->fit.rms_px, 1);
+  const auto r = check_resolution(*session, true);
+  EXPECT_GT(r.before.intersecting_face_pairs, 0);
+  EXPECT_GT(r.before.penetrating_vertices, 0);
+  EXPECT_GT(r.pose_blend, 0);  // the pose gave way
+}
+
+TEST(IntersectionResolution, APoseWithNoContact) {
+  auto session = creature_leg(kCreatureView);
+  const auto& rig = *session->state().rig;
+  const Pose forward = bend({30, 10, 10}, Vector3d::UnitZ());  // swung forward, away
+  ASSERT_TRUE(session->deform(target_of(rig, forward, kCreatureView)).ok());
+  const auto r = check_resolution(*session, false);
+  EXPECT_EQ(r.before.intersecting_face_pairs, 0);
+  EXPECT_EQ(r.before.penetrating_vertices, 0);
+  EXPECT_EQ(r.passes, 0);
+}
+
+// The bundled bent tube (r 0.2, a 90° bend) selected from near its base to near its end,
+// with six bones, curled 27° more per bone: its end comes round onto its own base.
+TEST(IntersectionResolution, ABentTubeFoldedUntilItTouchesItself) {
+  const Camera cam = camera({0.6, 0.8, 4.0}, {0.6, 0.8, 0});
+  const auto shape = selection::make_bent_tube(0.2, 0.8, 90, 0.6, {20000});
+  auto session = std::move(Session::open({"", "bent_tube", 20000})).value();
+  ASSERT_TRUE(session->set_camera(cam).ok());
+  const auto index = std::move(selection::index_mesh(session->mesh())).value();
+  const auto& axis = *shape.limb("axis");
+  deform::SelectRequest req;
+  req.strokes = {cross_stroke(index, cam, axis, 0.3),
+                 cross_stroke(index, cam, axis, axis.length() - 0.15)};
+  req.bones = 6;
+  ASSERT_TRUE(session->select(req).ok());
+  const auto& rig = *session->state().rig;
+  ASSERT_EQ(rig.bones(), 6);
+  const Pose curled = bend(std::vector<double>(6, -27), Vector3d::UnitZ());
+  ASSERT_TRUE(session->deform(target_of(rig, curled, cam)).ok());
+  const auto r = check_resolution(*session, true);
+  EXPECT_GT(r.before.intersecting_face_pairs, 0);
+  EXPECT_GT(r.passes, 0);  // the surface gave way
+}
+
+// hand_closed.obj's middle finger (examples/hand_finger.json) turned 30° toward its
+// neighbour, in the palm's plane.
+TEST(IntersectionResolution, AFingerOfHandClosedPushedIntoItsNeighbour) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(dir);
+  const Camera cam = camera({0.05, 0.75, 0.9}, {0.03, 0.75, 0.05});
+  auto session = open({dir + "/odedstein/hand_closed.obj", "", 0}, cam,
+                      {{{436.1, 491.9},
+                        {444.3, 496.3},
+                        {453.9, 497.9},
+                        {461.2, 498.7},
+                        {473.5, 499.7},
+                        {489.3, 500.7},
+                        {502.9, 501.2},
+                        {512.2, 501.2},
+                        {518.6, 500.8},
+                        {526.0, 499.2}},
+                       {{472.3, 281.2},
+                        {479.3, 278.6},
+                        {488.7, 278.6},
+                        {498.1, 278.9},
+                        {505.8, 279.3},
+                        {517.0, 280.2},
+                        {524.0, 280.8},
+                        {536.4, 282.4},
+                        {543.4, 283.7},
+                        {546.9, 285.0}}},
+                      3);
+  const auto& rig = *session->state().rig;
+  ASSERT_TRUE(session->deform(target_of(rig, bend({-30, 0, 0}, Vector3d::UnitZ()), cam)).ok());
+  const auto r = check_resolution(*session, true);
+  EXPECT_GT(r.before.intersecting_face_pairs, 0);
+  EXPECT_GT(r.passes, 0);
+}
+
+// A contact the passes allowed cannot clear is reported, not hidden.
+TEST(IntersectionResolution, AnUnresolvedContactIsReported) {
+  auto session = creature_leg(kCreatureView);
+  const auto& rig = *session->state().rig;
+  ASSERT_TRUE(
+      session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), kCreatureView))
+          .ok());
+  deform::ResolveOptions o;
+  o.pose = false;
+  o.max_passes = 1;
+  ASSERT_TRUE(session->resolve_intersections(o).ok());
+  const auto& r = *session->state().resolve;
+  EXPECT_FALSE(r.resolved);
+  EXPECT_GT(r.after.intersecting_face_pairs, 0);
+  EXPECT_EQ(r.passes, 1);
+  EXPECT_EQ(r.pose_blend, 0);
+}
+
+// Automatically after every deformation: the deformed state is the resolved one, and the
+// mesh the session gives is its positions, the rest of the mesh's moved vertices included.
+TEST(IntersectionResolution, AutomaticallyAfterEveryDeform) {
+  auto session = creature_leg(kCreatureView);
+  const auto& rig = *session->state().rig;
+  session->set_auto_resolve(deform::ResolveOptions{});
+  ASSERT_TRUE(
+      session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), kCreatureView))
+          .ok());
+  const auto& st = session->state();
+  ASSERT_TRUE(st.resolve.has_value());
+  EXPECT_TRUE(st.resolve->resolved);
+  const auto mesh = session->current_mesh();
+  for (auto v : mesh.vertices())
+    ASSERT_EQ(selection::position(mesh, v), (*st.positions)[v.idx()]) << v.idx();
+  EXPECT_TRUE(deform::intersecting_face_pairs(mesh).size() <=
+              deform::intersecting_face_pairs(session->mesh()).size());
+}
+
+}  // namespace
+}  // namespace sketchbone::testing
