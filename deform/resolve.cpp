@@ -229,7 +229,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const double r = m.rig.radius;
   const double reach = options.falloff * r;
   const CutCylinder posed = posed_cylinder(m.rig, m.rest, pose);
-  std::vector<char> movable(positions.size(), 0);  // 1: the rest of the mesh, 2: the limb
+  // 1: the rest of the mesh, 2: the limb, 3: the rest of the mesh where it joins the limb
+  std::vector<char> movable(positions.size(), 0);
   {
     std::vector<Eigen::AlignedBox3d> zones;
     for (const auto& b : posed.bounds)
@@ -238,8 +239,9 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     for (std::size_t i = m.rig.vertices.size() - m.rig.beyond_tip; i < m.rig.vertices.size(); ++i)
       tip.extend(positions[m.rig.vertices[i]]);
     if (!tip.isEmpty()) zones.emplace_back(tip.min().array() - reach, tip.max().array() + reach);
-    // The rest of the mesh around the root cut is where limb and body join: it stays (the
-    // limb yields there), or pushing it would tear the joint.
+    // The rest of the mesh around the root cut is where limb and body join: it is never
+    // pushed out of the limb (that tore the joint), only smoothed with the limb where the
+    // two fold over each other.
     const auto& root_ring = m.rest.rings.front();
     auto at_joint = [&](int v) {
       for (const auto& p : root_ring.polygon)
@@ -249,7 +251,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     for (int v : m.still)
       for (const auto& z : zones)
         if (z.contains(positions[v])) {
-          movable[v] = at_joint(v) ? 0 : 1;
+          movable[v] = at_joint(v) ? 3 : 1;
           break;
         }
     for (int v : m.rig.vertices) movable[v] = 2;
@@ -269,6 +271,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   if (options.surface && !pairs.empty()) {
     const std::size_t n = positions.size();
     const std::vector<Vector3d> base = positions;
+    std::vector<Vector3d> best = positions;  // where the fewest pairs were
+    auto best_pairs = pairs;
     const int segments = static_cast<int>(posed.bounds.size());
     const double gap = 6 * r;  // along the limb: a part this far on can fold onto another
     std::vector<int> candidates;
@@ -290,6 +294,25 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
         if (m.ring_influences[i + 1].bone[k] < 0) fixed += m.ring_influences[i + 1].weight[k];
       pushes_rest[i] = fixed < 0.5;
     }
+    // Faces turned over against the pose's skinned mesh.
+    auto flipped_faces = [&] {
+      int count = 0;
+      for (int f : zone_faces) {
+        const auto& c = m.corners[f];
+        const Vector3d a = (base[c[1]] - base[c[0]]).cross(base[c[2]] - base[c[0]]);
+        const Vector3d b =
+            (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
+        if (a.dot(b) <= 0) ++count;
+      }
+      return count;
+    };
+    // Moves spread within a side: the rest of the mesh, or the limb with its joint.
+    auto side = [&](int v) { return movable[v] == 0 ? 0 : movable[v] == 1 ? 1 : 2; };
+    auto at_joint_face = [&](int f) {
+      for (int v : m.corners[f])
+        if (movable[v] == 3) return true;
+      return false;
+    };
     auto face_segment = [&](int f) {
       int s = -1;
       for (int v : m.corners[f]) s = std::max(s, m.limb_segment[v]);
@@ -364,8 +387,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
           }
           for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
             const int nb = m.adjacency[k];
-            if (stamp[nb] == serial || movable[nb] != movable[c] ||
-                (base[nb] - base[c]).norm() >= reach)
+            if (stamp[nb] == serial || side(nb) != side(c) || (base[nb] - base[c]).norm() >= reach)
               continue;
             stamp[nb] = serial;
             queue.push_back(nb);
@@ -384,7 +406,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
           int count = 0;
           for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
             const int nb = m.adjacency[k];
-            if (movable[nb] != movable[u]) continue;
+            if (side(nb) != side(u)) continue;
             sum += moved[nb];
             ++count;
           }
@@ -394,6 +416,11 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       }
       for (int v : candidates) positions[v] = base[v] + moved[v];
       pairs = zone_test.new_pairs(positions);
+      const bool unflipped = flipped_faces() == 0;
+      if (unflipped && pairs.size() < best_pairs.size()) {
+        best_pairs = pairs;
+        for (int v : candidates) best[v] = positions[v];
+      }
       if (pairs.empty() || report.passes >= options.max_passes) break;
       ++report.passes;
       if (report.passes == 1) {
@@ -424,25 +451,50 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
           held = true;
         }
         if (held) continue;
-        const auto& oc = m.corners[other];
-        const Vector3d on = (positions[oc[1]] - positions[oc[0]])
-                                .cross(positions[oc[2]] - positions[oc[0]])
-                                .normalized();
+        if ((os >= 0 && m.limb_arc[m.corners[limb_face][0]] < m.ring_arc(os + 1) + gap) ||
+            at_joint_face(other)) {
+          // A crease of the limb (the inside of a sharp bend folding over, at a joint or
+          // where the limb meets the body): both faces smoothed, each corner and its
+          // neighbours toward the mean of theirs.
+          std::vector<int> ring;  // the corners and their neighbours
+          for (int face : {f, g})
+            for (int v : m.corners[face]) {
+              ring.push_back(v);
+              for (int k = m.adjacency_start[v]; k < m.adjacency_start[v + 1]; ++k)
+                ring.push_back(m.adjacency[k]);
+            }
+          for (int v : ring) {
+            if (side(v) != 2 || grown[v] == report.passes) continue;
+            grown[v] = report.passes;
+            Vector3d mean = Vector3d::Zero();
+            int count = 0;
+            for (int k = m.adjacency_start[v]; k < m.adjacency_start[v + 1]; ++k) {
+              mean += positions[m.adjacency[k]];
+              ++count;
+            }
+            if (count) nudge[v] += mean / count - positions[v];
+          }
+          continue;
+        }
         for (int v : m.corners[limb_face]) {
           if (movable[v] != 2 || grown[v] == report.passes) continue;
           grown[v] = report.passes;
           const int own = m.limb_segment[v];
           Vector3d dir;
-          if (os >= 0 && m.limb_arc[v] >= m.ring_arc(os + 1) + gap && within(v, os)) {
+          if (os >= 0) {  // a fold: off the other part's axis
             dir = radial(posed.rings[os].centre, posed.rings[os + 1].centre, positions[v]);
-          } else if (os >= 0) {
-            dir = on;  // a crease of the limb: out in front of the other face
-          } else {
+          } else {  // against the rest of the mesh: toward its own axis
             dir = -radial(posed.rings[own].centre, posed.rings[own + 1].centre, positions[v]);
           }
           nudge[v] += options.step * r * dir;
         }
       }
+    }
+    // The passes end where the fewest pairs were with no triangle flipped: never worse
+    // than the start.
+    if (pairs.size() > best_pairs.size() || flipped_faces() > 0) {
+      pairs = best_pairs;
+      for (int v : candidates) positions[v] = best[v];
     }
     for (int v : candidates) {
       const double d = (positions[v] - base[v]).norm();

@@ -6,12 +6,15 @@
 //     folds, then blended back toward the fitted pose as far as needed to keep the target
 //     fit within a budget of pixels: the pose resolves what it can without leaving the
 //     person's stroke.
-//  2. At the surface: what is left is pushed apart — each vertex of an intersecting face
-//     pair steps along the cylinder's radial direction (the rest of the mesh out of the
-//     limb, the limb toward its own axis, a fold's sides away from each other's axis), the
-//     step spread to its neighbours with a smooth fall-off and the displacement relaxed so
-//     no crease is left — until the exact test finds no new pair or a pass limit is
-//     reached (reported, never silent).
+//  2. At the surface: what is left is pushed apart. The rest of the mesh inside the posed
+//     cylinder goes to its surface; where the exact test still finds pairs, the side that
+//     yields is pushed further each pass — the rest of the mesh out of the limb where a
+//     segment holds it, the limb toward its own axis where none does, in a fold the part
+//     farther along the limb off the other's axis, and at a crease (the inside of a sharp
+//     bend, or where limb and body join) both sides smoothed. Each move is spread to its
+//     neighbours by a smooth fall-off and relaxed so no crease is left. The passes stop
+//     when the exact test finds no new pair or at a pass limit (reported, never silent),
+//     and end in the state with the fewest pairs and no triangle turned over.
 
 #include <memory>
 #include <string>
