@@ -13,6 +13,7 @@
 #include "deform/cut_cylinders.h"
 #include "deform/intersections.h"
 #include "deform/pose_fit.h"
+#include "deform/resolve.h"
 #include "deform/skinning.h"
 #include "selection/mesh_index.h"
 #include "selection/two_stroke.h"
@@ -234,6 +235,48 @@ BENCHMARK(BM_CylinderDetection)
     ->Arg(100'000)
     ->Arg(1'000'000)
     ->Unit(benchmark::kMillisecond);
+
+// Resolution after the pose of BM_CylinderDetection, its target the posed skeleton seen
+// through the camera: both stages, on a fresh copy of the pose and mesh each time.
+void BM_Resolve(benchmark::State& state) {
+  const auto shape = selection::make_creature({static_cast<int>(state.range(0))});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
+  auto sel = selection::select_two_strokes(index, cam, cross_stroke(index, cam, leg, 0.42),
+                                           cross_stroke(index, cam, leg, 0.74));
+  if (!sel.ok()) return state.SkipWithError(sel.error().message.c_str());
+  skeleton::JointOptions jo;
+  jo.bones = 3;
+  const auto rig =
+      std::move(skeleton::bind(shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
+  std::vector<Vector3d> rest;
+  for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
+  deform::Pose pose;
+  for (int b = 0; b < rig.bones(); ++b)
+    pose.rotations.emplace_back(Eigen::AngleAxisd(-0.6 * (b + 1), Vector3d::UnitZ()));
+  deform::Target target{cam, {}};
+  const auto joints = deform::posed_joints(rig, pose);
+  for (int b = 0; b < rig.bones(); ++b)
+    for (int k = 0; k < 20; ++k)
+      target.stroke.push_back(
+          *selection::project_to_pixel(cam, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])));
+  std::vector<Vector3d> skinned;
+  deform::skin(rig, pose, rest, skinned);
+  const deform::Resolver resolver(shape.mesh, *sel, rig);
+  deform::ResolveReport report;
+  for (auto _ : state) {
+    deform::Pose p = pose;
+    std::vector<Vector3d> positions = skinned;
+    report = resolver.resolve({target}, p, positions);
+  }
+  state.counters["faces"] = static_cast<double>(shape.mesh.n_faces());
+  state.counters["pairs_before"] = report.before.intersecting_face_pairs;
+  state.counters["pairs_after"] = report.after.intersecting_face_pairs;
+  state.counters["passes"] = report.passes;
+  state.counters["fit_loss_px"] = report.fit_loss_px;
+}
+BENCHMARK(BM_Resolve)->Arg(10'000)->Arg(100'000)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sketchbone::testing
