@@ -12,6 +12,8 @@ PACKAGES=(
   libopenmesh-dev libeigen3-dev libceres-dev libembree-dev
   nlohmann-json3-dev libcli11-dev libstb-dev libtinygltf-dev
   libgtest-dev libbenchmark-dev
+  libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
+  libglfw3-dev libimgui-dev xvfb xauth
 )
 
 install_missing() {
@@ -53,6 +55,7 @@ case $cmd in
     if [[ ${2:-} == --sanitize ]]; then
       build build-sanitize -DCMAKE_BUILD_TYPE=Debug -DSKETCHBONE_SANITIZE=ON -DSKETCHBONE_BUILD_BENCHMARKS=OFF
       ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+        LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp" \
         ctest --test-dir build-sanitize --output-on-failure --parallel "$(nproc)" --timeout 1500
     else
       build build -DCMAKE_BUILD_TYPE=Release

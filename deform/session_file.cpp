@@ -56,13 +56,16 @@ struct DeformStep {
 struct ResolveStep {
   ResolveOptions options;
 };
+struct RenderStep {
+  std::string path;
+};
 struct UnavailableStep {
   std::string kind;
 };  // in the format, not yet in this version
 
-using Step =
-    std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep, SaveMeshStep,
-                 SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep, UnavailableStep>;
+using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
+                          SaveMeshStep, SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep,
+                          RenderStep, UnavailableStep>;
 
 struct SessionSpec {
   MeshSource mesh;
@@ -239,7 +242,11 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
   }
   if (kind == "resolve_intersections") return ResolveStep{parse_resolve(v, where)};
   if (kind == "export_gltf") return ExportGltfStep{parse_out_path(v, where)};
-  if (kind == "render") return UnavailableStep{kind};
+  if (kind == "render") {
+    RenderStep r{parse_out_path(v, where)};
+    if (!r.path.ends_with(".png")) fail(where, "a render step writes a .png file");
+    return r;
+  }
   fail(where, "unknown step \"" + kind + "\"");
 }
 
@@ -404,6 +411,7 @@ Result<std::string> output_path(const std::string& out_dir, const std::string& n
 struct Runner {
   Session& session;
   const std::string& out_dir;
+  const RunHooks& hooks;
 
   Status run(const Step& step, json& report) {
     return std::visit([&](const auto& s) { return run_one(s, report); }, step);
@@ -479,6 +487,15 @@ struct Runner {
     report["keyframes"] = session.keyframes().size();
     return ok_status();
   }
+  Status run_one(const RenderStep& s, json& report) {
+    if (!hooks.render)
+      return make_error("unsupported_step", "this program draws no pictures (no renderer)");
+    auto path = output_path(out_dir, s.path, session.mesh_path());
+    if (!path.ok()) return path.error();
+    if (auto ok = hooks.render(session, *path); !ok.ok()) return ok;
+    report["file"] = s.path;
+    return ok_status();
+  }
   Status run_one(const UnavailableStep& s, json&) {
     return make_error("unsupported_step",
                       "the \"" + s.kind + "\" step is not available in this version of sketchbone");
@@ -491,7 +508,8 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-RunOutcome run_session_file(const std::string& session_path, const std::string& out_dir) {
+RunOutcome run_session_file(const std::string& session_path, const std::string& out_dir,
+                            const RunHooks& hooks) {
   json report;
   report["format"] = "sketchbone-report/1";
   report["ok"] = true;
@@ -533,7 +551,7 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     return finish(2);
   }
   session.set_auto_resolve(spec.resolve_after_deform);
-  Runner runner{session, out_dir};
+  Runner runner{session, out_dir, hooks};
   for (std::size_t i = 0; i < spec.steps.size(); ++i) {
     const auto& [kind, step] = spec.steps[i];
     json step_report;
@@ -548,6 +566,21 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
       report["ok"] = false;
       report["error"] = {
           {"step", i}, {"code", status.error().code}, {"message", status.error().message}};
+      return finish(2);
+    }
+  }
+  if (!hooks.final_render.empty()) {  // run --render: the last state's picture
+    json render;
+    render["file"] = hooks.final_render;
+    const Status status = runner.run_one(RenderStep{hooks.final_render}, render);
+    render["ok"] = status.ok();
+    if (!status.ok()) render["error"] = error_json(status.error());
+    report["render"] = render;
+    if (!status.ok()) {
+      report["ok"] = false;
+      report["error"] = {{"step", static_cast<int>(spec.steps.size())},
+                         {"code", status.error().code},
+                         {"message", status.error().message}};
       return finish(2);
     }
   }

@@ -2,7 +2,10 @@
 // Session files and reports (../shared/SESSION_FORMAT.md, version 1): `sketchbone run`
 // replays a session file into a folder and writes report.json there.
 
+#include <functional>
 #include <string>
+
+#include "selection/result.h"
 
 namespace sketchbone::deform {
 
@@ -11,9 +14,19 @@ struct RunOutcome {
   std::string report_json;  // what was written to report.json
 };
 
+class Session;
+
+/// What the program that runs a session adds to the library: pictures (OpenGL stays in
+/// viewer/). Without `render`, a render step fails with unsupported_step.
+struct RunHooks {
+  std::function<Status(const Session&, const std::string& png_path)> render;
+  std::string final_render;  // a PNG of the last state, after every step succeeded
+};
+
 /// Replays a session file: loads its mesh, runs its steps in order and writes
 /// out_dir/report.json (always, atomically) plus the files its steps name, relative to
 /// out_dir. A failed step stops the run; no file of a later step is written.
-RunOutcome run_session_file(const std::string& session_path, const std::string& out_dir);
+RunOutcome run_session_file(const std::string& session_path, const std::string& out_dir,
+                            const RunHooks& hooks = {});
 
 }  // namespace sketchbone::deform

@@ -65,3 +65,12 @@ target_compile_options(method_table PRIVATE ${SKETCHBONE_WARNINGS})
 target_include_directories(method_table PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(method_table PRIVATE sketchbone::selection CLI11::CLI11)
 add_test(NAME method_table_goals COMMAND method_table --scale 0.35 --check)
+
+# The renderer, headless (EGL, Mesa's software OpenGL).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+add_executable(viewer_tests viewer/render_test.cpp)
+target_compile_options(viewer_tests PRIVATE ${SKETCHBONE_WARNINGS})
+target_link_libraries(viewer_tests PRIVATE sketchbone::render nlohmann_json::nlohmann_json
+  PkgConfig::STB sketchbone_test_support)
+gtest_discover_tests(viewer_tests DISCOVERY_TIMEOUT 60)

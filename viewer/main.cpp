@@ -1,11 +1,12 @@
 // The sketchbone program. `run` replays a session file without a window
-// (../shared/SESSION_FORMAT.md).
+// (../shared/SESSION_FORMAT.md), its pictures drawn offscreen.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 
 #include "deform/session_file.h"
+#include "viewer/offscreen.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -18,12 +19,19 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "folder for report.json and the files the steps write")
       ->required();
   run->add_flag("--quiet,-q", quiet, "print nothing; the report says everything");
+  std::string render_png;
+  run->add_option("--render", render_png,
+                  "after the last step, draw the current view into this PNG (in the --out "
+                  "folder), with no display");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;
   }
-  const auto outcome = sketchbone::deform::run_session_file(session_path, out_dir);
+  sketchbone::deform::RunHooks hooks;
+  hooks.render = sketchbone::viewer::render_png;
+  hooks.final_render = render_png;
+  const auto outcome = sketchbone::deform::run_session_file(session_path, out_dir, hooks);
   if (!quiet) {
     if (outcome.exit_code == 0) {
       std::printf("sketchbone: ok, report in %s/report.json\n", out_dir.c_str());

@@ -9,6 +9,7 @@
 
 #include "deform/intersections.h"
 #include "deform/session.h"
+#include "support/demo.h"
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -132,23 +133,10 @@ deform::ResolveReport check_resolution(Session& session, bool contact_expected) 
 
 // The demo's selection of the creature's front leg (examples/creature_front_leg.json).
 std::unique_ptr<Session> creature_leg(const Camera& cam) {
-  return open({"", "creature", 20000}, cam,
-              {{{531.7, 469.3},
-                {542.9, 472.5},
-                {552.4, 473.3},
-                {565.4, 473.3},
-                {574.7, 472.5},
-                {582.9, 470.0}},
-               {{533.7, 554.8},
-                {540.4, 560.8},
-                {551.5, 562.5},
-                {564.3, 562.5},
-                {574.8, 561.0},
-                {581.4, 557.0}}},
-              3);
+  return open({"", "creature", 20000}, cam, demo_strokes(), 3);
 }
 
-const Camera kCreatureView = camera({2.0, 1.3, 4.2}, {0.3, 0.9, 0.0});
+const Camera kCreatureView = demo_camera();
 
 TEST(IntersectionResolution, TheCreaturesLegBentIntoItsBody) {
   auto session = creature_leg(kCreatureView);

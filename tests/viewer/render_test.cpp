@@ -1,0 +1,182 @@
+// Headless pictures (issue 6): the render step draws the session's current view with the
+// window's renderer into a PNG, with no display. Checked by pixels: the mesh is there, the
+// cuts are green where they project, the skeleton's joints blue where they project, the
+// target red, the background where nothing is.
+
+#include <stb_image.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "deform/session_file.h"
+#include "support/demo.h"
+#include "support/fixtures.h"
+#include "viewer/offscreen.h"
+
+namespace sketchbone::testing {
+namespace {
+
+using viewer::Image;
+using viewer::Rgb;
+
+bool near_colour(const Image& im, int x, int y, const Rgb& c, int tol = 60) {
+  if (x < 0 || y < 0 || x >= im.width || y >= im.height) return false;
+  const auto* p = &im.rgb[3 * (static_cast<std::size_t>(y) * im.width + x)];
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(p[k] - static_cast<int>(c[k] * 255)) > tol) return false;
+  return true;
+}
+
+// Whether a pixel of colour c lies within r pixels of (x, y).
+bool colour_within(const Image& im, const Vector2d& at, const Rgb& c, int r) {
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if (near_colour(im, static_cast<int>(at.x()) + dx, static_cast<int>(at.y()) + dy, c))
+        return true;
+  return false;
+}
+
+int count_colour(const Image& im, const Rgb& c, int tol = 60) {
+  int n = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) n += near_colour(im, x, y, c, tol);
+  return n;
+}
+
+// The demo: the creature's front leg selected with two strokes (three bones).
+std::unique_ptr<deform::Session> demo(Camera& cam) {
+  cam = demo_camera();
+  auto s = std::move(deform::Session::open({"", "creature", 20000})).value();
+  EXPECT_TRUE(s->set_camera(cam).ok());
+  deform::SelectRequest req;
+  req.strokes = demo_strokes();
+  req.bones = 3;
+  const auto ok = s->select(req);
+  EXPECT_TRUE(ok.ok()) << ok.error().message;
+  return s;
+}
+
+class Render : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto made = viewer::Offscreen::create();
+    ASSERT_TRUE(made.ok()) << made.error().message;
+    offscreen_ = std::move(made).value().release();
+  }
+  static void TearDownTestSuite() { delete offscreen_; }
+  static viewer::Offscreen* offscreen_;
+};
+viewer::Offscreen* Render::offscreen_ = nullptr;
+
+TEST_F(Render, TheSelectionIsDrawnWhereItProjects) {
+  Camera cam;
+  auto session = demo(cam);
+  const auto image = offscreen_->draw(viewer::build_scene(*session), cam);
+  ASSERT_TRUE(image.ok()) << image.error().message;
+  ASSERT_EQ(image->width, cam.width);
+  ASSERT_EQ(image->height, cam.height);
+  const int all = cam.width * cam.height;
+  const int background = count_colour(*image, viewer::colours::kBackground, 3);
+  EXPECT_GT(background, all / 3);       // not filled
+  EXPECT_LT(background, all * 9 / 10);  // not blank: the creature is there
+  const auto& sel = *session->state().selection;
+  // Every joint is a blue dot where it projects (the skeleton is drawn over the mesh).
+  for (const auto& j : session->state().joints->positions)
+    EXPECT_TRUE(
+        colour_within(*image, *selection::project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
+  // The cuts: green on the side facing the camera, near most of their visible points.
+  int near = 0, seen = 0;
+  for (const auto& c : sel.cuts)
+    for (std::size_t i = 0; i < c.polygon.size(); ++i) {
+      if (c.point_normals[i].dot(cam.eye - c.polygon[i]) <= 0) continue;  // the far side
+      ++seen;
+      near += colour_within(*image, *selection::project_to_pixel(cam, c.polygon[i]),
+                            viewer::colours::kCut, 2);
+    }
+  ASSERT_GT(seen, 100);
+  EXPECT_GT(near, seen * 8 / 10);
+  // Nothing green or blue far from the leg.
+  Eigen::AlignedBox2d leg;
+  for (const auto& c : sel.cuts)
+    for (const auto& p : c.polygon) leg.extend(*selection::project_to_pixel(cam, p));
+  leg.extend(leg.min() - Vector2d(8, 8));
+  leg.extend(leg.max() + Vector2d(8, 8));
+  int stray = 0;
+  for (int y = 0; y < image->height; ++y)
+    for (int x = 0; x < image->width; ++x)
+      if (!leg.contains(Vector2d(x, y)) &&
+          (near_colour(*image, x, y, viewer::colours::kCut, 40) ||
+           near_colour(*image, x, y, viewer::colours::kSkeleton, 40)))
+        ++stray;
+  EXPECT_EQ(stray, 0);
+}
+
+TEST_F(Render, ADeformedLimbShowsItsTargetAndPosedSkeleton) {
+  Camera cam;
+  auto session = demo(cam);
+  const auto& rig = *session->state().rig;
+  // A target: the rest skeleton turned 40° about the root's pixel.
+  const auto root = *selection::project_to_pixel(cam, rig.joints.front());
+  const Eigen::Rotation2Dd turn(40 * std::numbers::pi / 180);
+  ScreenStroke target;
+  for (int b = 0; b < rig.bones(); ++b)
+    for (int k = 0; k < 10; ++k)
+      target.push_back(
+          root + turn * (*selection::project_to_pixel(
+                             cam, rig.joints[b] + k / 10.0 * (rig.joints[b + 1] - rig.joints[b])) -
+                         root));
+  ASSERT_TRUE(session->deform(target).ok());
+  const auto image = offscreen_->draw(viewer::build_scene(*session), cam);
+  ASSERT_TRUE(image.ok());
+  const auto joints = deform::posed_joints(rig, session->state().pose);
+  for (const auto& j : joints)
+    EXPECT_TRUE(
+        colour_within(*image, *selection::project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
+  EXPECT_GT(count_colour(*image, viewer::colours::kStroke, 40), 50);  // the target, in red
+}
+
+TEST_F(Render, TheRenderStepWritesAPngOrNothing) {
+  TempDir tmp;
+  Camera cam;
+  auto session = demo(cam);
+  nlohmann::json s = {{"format", "sketchbone-session/1"},
+                      {"mesh", {{"builtin", "creature"}, {"faces", 8000}}},
+                      {"camera",
+                       {{"eye", {2.0, 1.3, 4.2}},
+                        {"target", {0.3, 0.9, 0}},
+                        {"up", {0, 1, 0}},
+                        {"fov_y_deg", 40},
+                        {"width", 320},
+                        {"height", 240}}},
+                      {"steps", {{{"render", "view.png"}}}}};
+  const auto path = tmp.write("s.json", s.dump());
+  deform::RunHooks hooks;
+  hooks.render = viewer::render_png;
+  hooks.final_render = "last.png";
+  const auto out = (tmp.path() / "out").string();
+  auto outcome = deform::run_session_file(path, out, hooks);
+  ASSERT_EQ(outcome.exit_code, 0) << outcome.report_json.substr(0, 800);
+  for (const char* name : {"view.png", "last.png"}) {
+    int w = 0, h = 0, c = 0;
+    unsigned char* px = stbi_load((tmp.path() / "out" / name).c_str(), &w, &h, &c, 3);
+    ASSERT_NE(px, nullptr) << name;
+    EXPECT_EQ(w, 320);
+    EXPECT_EQ(h, 240);
+    stbi_image_free(px);
+  }
+  const auto report = nlohmann::json::parse(outcome.report_json);
+  EXPECT_EQ(report["steps"][0]["file"], "view.png");
+  EXPECT_EQ(report["render"]["ok"], true);
+  // Not a PNG name: refused before anything runs; without a renderer: unsupported_step.
+  s["steps"] = {{{"render", "view.jpg"}}};
+  outcome = deform::run_session_file(tmp.write("s2.json", s.dump()), out, hooks);
+  EXPECT_EQ(outcome.exit_code, 1);
+  s["steps"] = {{{"render", "again.png"}}};
+  outcome = deform::run_session_file(tmp.write("s3.json", s.dump()), out);
+  EXPECT_EQ(outcome.exit_code, 2);
+  EXPECT_EQ(nlohmann::json::parse(outcome.report_json)["error"]["code"], "unsupported_step");
+  EXPECT_FALSE(std::filesystem::exists(tmp.path() / "out" / "again.png"));
+}
+
+}  // namespace
+}  // namespace sketchbone::testing

@@ -1,0 +1,49 @@
+#pragma once
+// Pictures without a display: an OpenGL 3.3 core context on EGL's surfaceless platform
+// (Mesa; software rendering with llvmpipe where there is no GPU), a multisampled
+// framebuffer, the same renderer as the window, and PNG files written whole or not at all.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "deform/session.h"
+#include "selection/result.h"
+#include "viewer/renderer.h"
+
+namespace sketchbone::viewer {
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;  // rows top first
+};
+
+/// Writes an image as PNG, atomically. @return ok, or Error{write_failed}
+Status write_png(const Image& image, const std::string& path);
+
+/// An offscreen context with its renderer; one per thread that draws.
+class Offscreen {
+ public:
+  /// @return the context, or Error{no_opengl} when EGL or OpenGL 3.3 core is unavailable
+  static Result<std::unique_ptr<Offscreen>> create();
+  ~Offscreen();
+  Offscreen(const Offscreen&) = delete;
+  Offscreen& operator=(const Offscreen&) = delete;
+
+  /// Draws the scene through the camera. @return the picture, or Error{no_opengl}
+  Result<Image> draw(const Scene& scene, const selection::Camera& camera,
+                     const RenderOptions& options = {});
+
+ private:
+  Offscreen() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The session's current view — mesh, strokes, cuts, skeleton, ROI, intersections — as a
+/// PNG file (the `render` step). The context is made once and kept.
+/// @return ok, or Error{no_opengl | write_failed}
+Status render_png(const deform::Session& session, const std::string& path);
+
+}  // namespace sketchbone::viewer

@@ -1,0 +1,92 @@
+#include "viewer/scene.h"
+
+#include "deform/cut_cylinders.h"
+#include "deform/intersections.h"
+
+namespace sketchbone::viewer {
+
+using Eigen::Vector3d;
+
+namespace {
+
+bool same_view(const selection::Camera& a, const selection::Camera& b) {
+  return (a.eye - b.eye).norm() < 1e-9 && (a.target - b.target).norm() < 1e-9 &&
+         (a.up - b.up).norm() < 1e-9 && a.width == b.width && a.height == b.height;
+}
+
+// Faces that make a pair the rest mesh did not have: only faces with a moved corner can.
+std::vector<char> intersecting_faces(const selection::Mesh& rest,
+                                     const std::vector<Vector3d>& positions) {
+  std::vector<char> moved(rest.n_vertices(), 0);
+  for (auto v : rest.vertices())
+    moved[v.idx()] = positions[v.idx()] != selection::position(rest, v);
+  std::vector<int> faces;
+  for (auto f : rest.faces())
+    for (auto v : rest.fv_range(f))
+      if (moved[v.idx()]) {
+        faces.push_back(f.idx());
+        break;
+      }
+  std::vector<char> hit(rest.n_faces(), 0);
+  if (faces.empty()) return hit;
+  const deform::SelfIntersections tester(rest, faces);
+  for (const auto& [f, g] : tester.new_pairs(positions)) hit[f] = hit[g] = 1;
+  return hit;
+}
+
+}  // namespace
+
+Scene build_scene(const deform::Session& session, const SceneOptions& options) {
+  Scene scene;
+  const deform::SessionState& st = session.state();
+  const selection::Mesh mesh = session.current_mesh();
+  std::vector<Rgb> vertex_colour(mesh.n_vertices(), colours::kMesh);
+  if (options.roi && st.selection)
+    for (int v : st.selection->roi.vertices) vertex_colour[v] = colours::kRoi;
+  std::vector<char> hit;
+  if (options.intersections && st.positions)
+    hit = intersecting_faces(session.mesh(), *st.positions);
+  scene.positions.reserve(3 * mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    const bool red = !hit.empty() && hit[f.idx()];
+    scene.intersecting_faces += red;
+    for (auto v : mesh.fv_range(f)) {
+      scene.positions.push_back(selection::position(mesh, v).cast<float>());
+      scene.normals.push_back(selection::to_eigen(mesh.normal(v)).cast<float>());
+      scene.colours.push_back(red ? colours::kIntersecting : vertex_colour[v.idx()]);
+    }
+  }
+  for (auto v : mesh.vertices()) scene.bounds.extend(selection::position(mesh, v));
+  if (!st.selection) return scene;
+  const selection::Selection& sel = *st.selection;
+  const bool posed = st.deform.has_value() && st.rig;
+  if (options.strokes && !posed)
+    for (const auto& s : sel.surface_strokes)
+      scene.lines.push_back({s, colours::kStroke, 3, false});
+  if (options.cuts) {
+    if (posed) {
+      const auto rings = deform::posed_cylinder(*st.rig, deform::rest_cylinder(sel), st.pose);
+      for (std::size_t i = 0; i < rings.rings.size(); ++i)
+        scene.lines.push_back({rings.rings[i].polygon, colours::kCut, 2, sel.cuts[i].closed});
+    } else {
+      for (const auto& c : sel.cuts) scene.lines.push_back({c.polygon, colours::kCut, 2, c.closed});
+    }
+  }
+  if (options.skeleton) {
+    if (posed) {
+      const auto joints = deform::posed_joints(*st.rig, st.pose);
+      scene.lines.push_back({joints, colours::kSkeleton, 4, false, true});
+      scene.points = joints;
+    } else {
+      scene.lines.push_back({sel.skeleton, colours::kSkeleton, 4, false, true});
+      if (st.joints) scene.points = st.joints->positions;
+    }
+  }
+  if (options.strokes && posed)
+    for (const auto& t : st.targets)
+      if (same_view(t.camera, session.camera()))
+        scene.screen_lines.push_back({t.stroke, colours::kStroke, 3});
+  return scene;
+}
+
+}  // namespace sketchbone::viewer
