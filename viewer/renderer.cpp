@@ -246,7 +246,11 @@ void Renderer::upload(const Scene& scene) {
   attribute(m.mesh_buffers[1], 1, scene.normals.data(), scene.normals.size() * sizeof(Vector3f));
   attribute(m.mesh_buffers[2], 2, scene.colours.data(), scene.colours.size() * sizeof(Rgb));
   m.mesh_vertices = static_cast<GLsizei>(scene.positions.size());
+  upload_overlays(scene);
+}
 
+void Renderer::upload_overlays(const Scene& scene) {
+  Impl& m = *impl_;
   m.line_points.clear();
   m.batches.clear();
   m.screen_ranges.clear();

@@ -31,8 +31,10 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  /// Uploads a scene's geometry (call when it changes, not every frame).
+  /// Uploads a scene's geometry and overlays (call when they change, not every frame).
   void upload(const Scene& scene);
+  /// Uploads only its lines and points (strokes being drawn).
+  void upload_overlays(const Scene& scene);
   /// Draws the uploaded scene through `camera` into the bound framebuffer of
   /// camera.width x camera.height pixels.
   void draw(const selection::Camera& camera, const RenderOptions& options = {});

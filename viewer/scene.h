@@ -44,6 +44,7 @@ inline constexpr Rgb kMesh{0.78f, 0.78f, 0.80f};
 inline constexpr Rgb kRoi{0.98f, 0.70f, 0.40f};
 inline constexpr Rgb kIntersecting{0.90f, 0.08f, 0.08f};
 inline constexpr Rgb kStroke{0.90f, 0.10f, 0.10f};
+inline constexpr Rgb kDrawing{0.95f, 0.35f, 0.10f};  // a stroke being drawn
 inline constexpr Rgb kCut{0.10f, 0.75f, 0.20f};
 inline constexpr Rgb kSkeleton{0.10f, 0.25f, 0.95f};
 inline constexpr Rgb kBackground{1.0f, 1.0f, 1.0f};

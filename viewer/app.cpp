@@ -1,0 +1,552 @@
+#include "viewer/app.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "selection/atomic_file.h"
+
+namespace sketchbone::viewer {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+const std::vector<std::pair<InputEvent::Type, std::string>> kTypeNames = {
+    {InputEvent::Type::kMouseDown, "mouse_down"},
+    {InputEvent::Type::kMouseUp, "mouse_up"},
+    {InputEvent::Type::kMouseMove, "mouse_move"},
+    {InputEvent::Type::kScroll, "scroll"},
+    {InputEvent::Type::kKey, "key"},
+    {InputEvent::Type::kDrop, "drop"},
+    {InputEvent::Type::kQuit, "quit"}};
+
+json vec(const Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json camera_json(const selection::Camera& c) {
+  json j = {{"eye", vec(c.eye)},
+            {"target", vec(c.target)},
+            {"up", vec(c.up)},
+            {"width", c.width},
+            {"height", c.height}};
+  if (c.orthographic()) {
+    j["ortho_height"] = c.ortho_height;
+  } else {
+    j["fov_y_deg"] = c.fov_y_deg;
+  }
+  return j;
+}
+
+json stroke_json(const selection::ScreenStroke& s) {
+  json a = json::array();
+  for (const auto& p : s) a.push_back({p.x(), p.y()});
+  return a;
+}
+
+bool same_camera(const selection::Camera& a, const selection::Camera& b) {
+  return a.eye == b.eye && a.target == b.target && a.up == b.up && a.width == b.width &&
+         a.height == b.height && a.fov_y_deg == b.fov_y_deg && a.ortho_height == b.ortho_height;
+}
+
+}  // namespace
+
+Result<std::vector<InputEvent>> read_events(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error("unreadable_replay", "cannot read the replay file '" + path + "'");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  std::vector<InputEvent> events;
+  try {
+    const json j = json::parse(buf.str());
+    for (const auto& e : j.at("events")) {
+      InputEvent ev;
+      const std::string type = e.at("type").get<std::string>();
+      const auto it = std::find_if(kTypeNames.begin(), kTypeNames.end(),
+                                   [&](const auto& t) { return t.second == type; });
+      if (it == kTypeNames.end())
+        return make_error("malformed_replay", "unknown event type \"" + type + "\"");
+      ev.type = it->first;
+      ev.frame = e.value("frame", 0);
+      ev.x = e.value("x", 0.0);
+      ev.y = e.value("y", 0.0);
+      ev.button = e.value("button", 0);
+      ev.key = e.value("key", 0);
+      ev.mods = e.value("mods", 0);
+      ev.scroll = e.value("scroll", 0.0);
+      ev.path = e.value("path", std::string());
+      if (!std::isfinite(ev.x) || !std::isfinite(ev.y) || !std::isfinite(ev.scroll))
+        return make_error("malformed_replay", "an event has a coordinate that is not a number");
+      events.push_back(ev);
+    }
+  } catch (const json::exception& e) {
+    return make_error("malformed_replay",
+                      std::string("the replay file is not usable: ") + e.what());
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const InputEvent& a, const InputEvent& b) { return a.frame < b.frame; });
+  return events;
+}
+
+json events_json(const std::vector<InputEvent>& events) {
+  json a = json::array();
+  for (const auto& e : events) {
+    const auto it = std::find_if(kTypeNames.begin(), kTypeNames.end(),
+                                 [&](const auto& t) { return t.first == e.type; });
+    json j = {{"frame", e.frame}, {"type", it->second}};
+    if (e.type == InputEvent::Type::kKey) {
+      j["key"] = e.key;
+      j["mods"] = e.mods;
+    } else if (e.type == InputEvent::Type::kDrop) {
+      j["path"] = e.path;
+    } else if (e.type != InputEvent::Type::kQuit) {
+      j["x"] = e.x;
+      j["y"] = e.y;
+      j["button"] = e.button;
+      if (e.type == InputEvent::Type::kScroll) j["scroll"] = e.scroll;
+    }
+    a.push_back(j);
+  }
+  return {{"events", a}};
+}
+
+// ---------------------------------------------------------------------------------------
+
+selection::Camera OrbitCamera::camera() const {
+  const double yaw = yaw_deg * kDeg, pitch = pitch_deg * kDeg;
+  const Vector3d dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                     std::cos(yaw) * std::cos(pitch));
+  selection::Camera c;
+  c.target = target;
+  c.eye = target + distance * dir;
+  c.up = Vector3d::UnitY();
+  c.fov_y_deg = fov_y_deg;
+  c.width = width;
+  c.height = height;
+  return c;
+}
+
+OrbitCamera OrbitCamera::of(const selection::Camera& c) {
+  OrbitCamera o;
+  o.target = c.target;
+  const Vector3d d = c.eye - c.target;
+  o.distance = std::max(d.norm(), 1e-9);
+  o.pitch_deg = std::asin(std::clamp(d.y() / o.distance, -1.0, 1.0)) / kDeg;
+  o.yaw_deg = std::atan2(d.x(), d.z()) / kDeg;
+  o.fov_y_deg = c.fov_y_deg;
+  o.width = c.width;
+  o.height = c.height;
+  return o;
+}
+
+OrbitCamera OrbitCamera::framing(const Eigen::AlignedBox3d& bounds, int width, int height) {
+  OrbitCamera o;
+  o.width = width;
+  o.height = height;
+  if (bounds.isEmpty()) return o;
+  o.target = bounds.center();
+  const double radius = std::max(0.5 * bounds.diagonal().norm(), 1e-9);
+  const double half = 0.5 * o.fov_y_deg * kDeg;
+  const double aspect = static_cast<double>(width) / std::max(height, 1);
+  o.distance = 1.1 * radius / std::sin(std::min(half, std::atan(aspect * std::tan(half))));
+  return o;
+}
+
+void OrbitCamera::orbit(double dx, double dy) {
+  yaw_deg -= 0.4 * dx;
+  pitch_deg = std::clamp(pitch_deg + 0.4 * dy, -89.0, 89.0);
+}
+
+void OrbitCamera::pan(double dx, double dy) {
+  const auto f = selection::camera_frame(camera());
+  const double per_px = 2 * distance * std::tan(0.5 * fov_y_deg * kDeg) / std::max(height, 1);
+  target += per_px * (-dx * f.right + dy * f.up);
+}
+
+void OrbitCamera::zoom(double steps) { distance *= std::pow(0.9, steps); }
+
+void OrbitCamera::standard_view(int which) {
+  static const std::map<int, std::pair<double, double>> kViews = {
+      {1, {0, 0}}, {3, {90, 0}}, {7, {0, 89}}, {9, {180, 0}}};
+  const auto it = kViews.find(which);
+  std::tie(yaw_deg, pitch_deg) = it != kViews.end() ? it->second : std::pair(20.0, 10.0);
+}
+
+// ---------------------------------------------------------------------------------------
+
+Result<std::unique_ptr<App>> App::open(const deform::MeshSource& source, int width, int height) {
+  auto session = deform::Session::open(source);
+  if (!session.ok()) return session.error();
+  std::unique_ptr<App> app(new App());
+  app->session_ = std::move(session).value();
+  app->source_ = source;
+  Eigen::AlignedBox3d box;
+  for (auto v : app->session_->mesh().vertices())
+    box.extend(selection::position(app->session_->mesh(), v));
+  app->view_ = OrbitCamera::framing(box, width, height);
+  app->status_ = std::to_string(app->session_->mesh().n_faces()) + " faces";
+  return app;
+}
+
+Result<std::unique_ptr<App>> App::open_session(const std::string& path, int width, int height) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error("unreadable_session", "cannot read the session file '" + path + "'");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    return make_error("malformed_session", std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "sketchbone-session/1" || !j.contains("mesh") ||
+      !j.contains("steps") || !j["steps"].is_array())
+    return make_error("malformed_session", "not a sketchbone-session/1 file with a mesh and steps");
+  deform::MeshSource source;
+  const json& m = j["mesh"];
+  if (m.is_string()) {
+    const fs::path p(m.get<std::string>());
+    source.path = p.is_absolute() ? p.string() : (fs::path(path).parent_path() / p).string();
+  } else if (m.is_object() && m.contains("builtin")) {
+    source.builtin = m["builtin"].get<std::string>();
+    source.builtin_faces = m.value("faces", 20000);
+  } else {
+    return make_error("malformed_session", "the session's mesh is neither a path nor a builtin");
+  }
+  auto opened = open(source, width, height);
+  if (!opened.ok()) return opened.error();
+  App& app = **opened;
+  auto camera_of = [](const json& c) {
+    selection::Camera cam;
+    for (int k = 0; k < 3; ++k) {
+      cam.eye[k] = c.at("eye")[k].get<double>();
+      cam.target[k] = c.at("target")[k].get<double>();
+    }
+    cam.fov_y_deg = c.value("fov_y_deg", 40.0);
+    cam.width = c.value("width", 1024);
+    cam.height = c.value("height", 768);
+    return cam;
+  };
+  auto stroke_of = [](const json& a) {
+    selection::ScreenStroke s;
+    for (const auto& p : a) s.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+    return s;
+  };
+  try {
+    if (j.contains("camera")) app.view_ = OrbitCamera::of(camera_of(j["camera"]));
+    for (const auto& step : j["steps"]) {
+      const std::string kind = step.begin().key();
+      const json& v = step.begin().value();
+      if (kind == "camera") {
+        app.view_ = OrbitCamera::of(camera_of(v));
+      } else if (kind == "select") {
+        app.set_mode(Mode::kSelect);
+        app.set_one_stroke(v.at("strokes").size() == 1);
+        if (v.contains("method")) app.method_ = v["method"].get<std::string>();
+        app.bones_ = v.value("bones", 0);
+        for (const auto& s : v["strokes"]) {
+          app.drawing_ = stroke_of(s);
+          app.finish_stroke();
+        }
+      } else if (kind == "interpretation") {
+        app.choose_interpretation(v.get<int>());
+      } else if (kind == "deform") {
+        app.set_mode(Mode::kDeform);
+        const bool was = app.auto_resolve_;
+        if (v.contains("resolve_intersections"))
+          app.set_auto_resolve(v["resolve_intersections"] == true);
+        app.drawing_ = stroke_of(v.at("target"));
+        app.finish_stroke();
+        app.set_auto_resolve(was);
+      } else if (kind == "resolve_intersections") {
+        app.resolve();
+      } else if (kind == "undo") {
+        app.undo();
+      } else if (kind == "redo") {
+        app.redo();
+      }
+      if (!app.error_.empty()) return make_error("session_step_failed", kind + ": " + app.error_);
+    }
+  } catch (const json::exception& e) {
+    return make_error("malformed_session", std::string("a step is not usable: ") + e.what());
+  }
+  app.status_ = "session " + path + " replayed";
+  return opened;
+}
+
+void App::open_mesh(const std::string& path) {
+  auto opened = App::open({path, "", 0}, view_.width, view_.height);
+  if (!opened.ok()) return report(opened.error(), "");
+  auto handler = std::move(on_screenshot);
+  const std::string out = out_dir;
+  *this = std::move(**opened);
+  on_screenshot = std::move(handler);
+  out_dir = out;
+  status_ = "opened " + path;
+}
+
+void App::report(const Status& status, const std::string& done) {
+  if (status.ok()) {
+    error_.clear();
+    if (!done.empty()) status_ = done;
+  } else {
+    error_ = status.error().code + ": " + status.error().message;
+  }
+}
+
+void App::sync_camera() {
+  const selection::Camera c = view_.camera();
+  if (!initial_camera_) initial_camera_ = c;
+  if (recorded_camera_ && same_camera(*recorded_camera_, c)) return;
+  (void)session_->set_camera(c);
+  if (recorded_camera_ || !same_camera(*initial_camera_, c)) record({{"camera", camera_json(c)}});
+  recorded_camera_ = c;
+}
+
+void App::record(json step) { steps_.push_back(std::move(step)); }
+
+void App::handle(const InputEvent& e) {
+  const Vector2d at(e.x, e.y);
+  switch (e.type) {
+    case InputEvent::Type::kMouseDown:
+      dragging_ = e.button;
+      last_ = at;
+      if (e.button == 0) drawing_.assign(1, at);
+      break;
+    case InputEvent::Type::kMouseMove:
+      if (dragging_ == 0) {
+        if ((at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
+        overlay_dirty_ = true;
+      } else if (dragging_ == 1) {
+        view_.orbit(at.x() - last_.x(), at.y() - last_.y());
+      } else if (dragging_ == 2) {
+        view_.pan(at.x() - last_.x(), at.y() - last_.y());
+      }
+      last_ = at;
+      break;
+    case InputEvent::Type::kMouseUp:
+      if (dragging_ == 0 && e.button == 0) {
+        if ((at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
+        finish_stroke();
+      }
+      dragging_ = -1;
+      break;
+    case InputEvent::Type::kScroll:
+      view_.zoom(e.scroll);
+      break;
+    case InputEvent::Type::kDrop:
+      open_mesh(e.path);
+      break;
+    case InputEvent::Type::kQuit:
+      quit = true;
+      break;
+    case InputEvent::Type::kKey: {
+      const bool ctrl = e.mods & keys::kControl, shift = e.mods & keys::kShift;
+      const std::string dir = out_dir + "/";
+      if (ctrl && e.key == 'Z') {
+        shift ? redo() : undo();
+      } else if (ctrl && e.key == 'S') {
+        save_session(dir + "session.json");
+      } else if (ctrl && e.key == 'M') {
+        save_mesh(dir + "mesh.obj");
+      } else if (ctrl && e.key == 'E') {
+        export_gltf(dir + "rig.glb");
+      } else if (e.key == keys::kF12) {
+        const std::string path = dir + "screenshot-" + std::to_string(++screenshots_) + ".png";
+        if (on_screenshot) on_screenshot(path);
+      } else if (e.key == keys::kTab) {
+        set_mode(mode_ == Mode::kSelect ? Mode::kDeform : Mode::kSelect);
+      } else if (e.key == keys::kEscape) {
+        drawing_.clear();
+        pending_.clear();
+        overlay_dirty_ = true;
+      } else if (e.key == 'O') {
+        set_one_stroke(!one_stroke_);
+      } else if (e.key == 'N') {
+        interpretation(+1);
+      } else if (e.key == 'P') {
+        interpretation(-1);
+      } else if (e.key == 'R') {
+        resolve();
+      } else if (e.key == 'A') {
+        set_auto_resolve(!auto_resolve_);
+      } else if (e.key == 'W') {
+        wireframe_ = !wireframe_;
+      } else if (e.key == 'F') {
+        const int w = view_.width, h = view_.height;
+        view_ = OrbitCamera::framing(scene().bounds, w, h);
+      } else if (e.key >= '0' && e.key <= '9') {
+        view_.standard_view(e.key - '0');
+      }
+      break;
+    }
+  }
+}
+
+void App::finish_stroke() {
+  selection::ScreenStroke stroke = std::move(drawing_);
+  drawing_.clear();
+  overlay_dirty_ = true;
+  if (stroke.size() < 2) return;
+  sync_camera();
+  if (mode_ == Mode::kDeform) {
+    const Status s = session_->deform(stroke);
+    report(s, "");
+    if (!s.ok()) return;
+    json d = {{"target", stroke_json(stroke)}};
+    if (auto_resolve_) d["resolve_intersections"] = true;
+    record({{"deform", d}});
+    const auto& st = session_->state();
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "deform: fit " << st.deform->fit.rms_px << " px, " << st.deform->timings_ms.back().second
+        << " ms";
+    if (st.resolve)
+      msg << "; intersections " << st.resolve->before.intersecting_face_pairs << " -> "
+          << st.resolve->after.intersecting_face_pairs;
+    status_ = msg.str();
+    dirty_ = true;
+    return;
+  }
+  pending_.push_back(std::move(stroke));
+  if (!one_stroke_ && pending_.size() < 2) {
+    status_ = "first stroke drawn: draw the second across the other end";
+    return;
+  }
+  deform::SelectRequest req;
+  req.strokes = pending_;
+  if (one_stroke_) req.method = method_;
+  req.bones = bones_;
+  pending_.clear();
+  const Status s = session_->select(req);
+  report(s, "");
+  if (!s.ok()) return;
+  json sel = {{"strokes", json::array()}};
+  for (const auto& st : req.strokes) sel["strokes"].push_back(stroke_json(st));
+  if (one_stroke_) sel["method"] = method_;
+  if (bones_ > 0) sel["bones"] = bones_;
+  record({{"select", sel}});
+  const auto& selection = *session_->state().selection;
+  std::ostringstream msg;
+  msg.precision(3);
+  double total = 0;
+  for (const auto& [stage, ms] : selection.timings_ms)
+    if (stage == "total") total = ms;
+  msg << "selected: " << selection.cuts.size() << " cuts, " << selection.roi.vertices.size()
+      << " ROI vertices, " << selection.interpretations << " interpretations, " << total << " ms";
+  status_ = msg.str();
+  dirty_ = true;
+}
+
+void App::set_mode(Mode mode) {
+  mode_ = mode;
+  drawing_.clear();
+  pending_.clear();
+  overlay_dirty_ = true;
+  status_ = mode == Mode::kSelect ? "select: draw across the limb's two ends"
+                                  : "deform: draw where the limb's skeleton should go";
+}
+
+void App::set_one_stroke(bool one) {
+  one_stroke_ = one;
+  pending_.clear();
+  status_ = one ? "one stroke: draw along the limb" : "two strokes: draw across the limb's ends";
+}
+
+void App::interpretation(int delta) {
+  const auto& st = session_->state();
+  if (!st.selection) return report(make_error("no_selection", "select first"), "");
+  const int n = st.selection->interpretations;
+  choose_interpretation(std::clamp(st.interpretation + delta, 0, std::max(n - 1, 0)));
+}
+
+void App::choose_interpretation(int k) {
+  const Status s = session_->choose_interpretation(k);
+  report(s, "interpretation " + std::to_string(k));
+  if (!s.ok()) return;
+  record({{"interpretation", k}});
+  dirty_ = true;
+}
+
+void App::resolve() {
+  const Status s = session_->resolve_intersections();
+  report(s, "");
+  if (!s.ok()) return;
+  record({{"resolve_intersections", json::object()}});
+  const auto& r = *session_->state().resolve;
+  status_ = "intersections: " + std::to_string(r.before.intersecting_face_pairs) + " -> " +
+            std::to_string(r.after.intersecting_face_pairs) +
+            (r.resolved ? " (resolved)" : " (not resolved: see the report)");
+  dirty_ = true;
+}
+
+void App::set_auto_resolve(bool on) {
+  auto_resolve_ = on;
+  session_->set_auto_resolve(on ? std::optional(deform::ResolveOptions{}) : std::nullopt);
+  status_ = on ? "intersections resolved after every deform" : "intersections left as posed";
+}
+
+void App::undo() {
+  const Status s = session_->undo();
+  report(s, "undone");
+  if (!s.ok()) return;
+  record({{"undo", json::object()}});
+  dirty_ = true;
+}
+
+void App::redo() {
+  const Status s = session_->redo();
+  report(s, "redone");
+  if (!s.ok()) return;
+  record({{"redo", json::object()}});
+  dirty_ = true;
+}
+
+void App::save_session(const std::string& path) {
+  const selection::Camera first = initial_camera_ ? *initial_camera_ : view_.camera();
+  json mesh;
+  if (!source_.builtin.empty()) {
+    mesh = {{"builtin", source_.builtin}, {"faces", source_.builtin_faces}};
+  } else {
+    mesh = std::filesystem::absolute(source_.path).lexically_normal().string();
+  }
+  const json s = {{"format", "sketchbone-session/1"},
+                  {"mesh", mesh},
+                  {"camera", camera_json(first)},
+                  {"steps", steps_}};
+  report(write_text_atomically(path, s.dump(1) + "\n"), "session saved to " + path);
+}
+
+void App::save_mesh(const std::string& path) {
+  report(selection::save_mesh(session_->current_mesh(), path), "mesh saved to " + path);
+}
+
+void App::export_gltf(const std::string& path) {
+  report(session_->export_gltf(path), "glTF written to " + path);
+}
+
+const Scene& App::scene(bool* geometry, bool* overlays) {
+  if (geometry) *geometry = dirty_;
+  if (overlays) *overlays = dirty_ || overlay_dirty_;
+  if (dirty_) {
+    scene_ = build_scene(*session_);
+    overlay_dirty_ = true;
+  }
+  dirty_ = false;
+  if (overlay_dirty_) {
+    overlay_dirty_ = false;
+    std::erase_if(scene_.screen_lines,
+                  [](const ScreenLine& l) { return l.colour == colours::kDrawing; });
+    for (const auto& s : pending_) scene_.screen_lines.push_back({s, colours::kDrawing, 3});
+    if (drawing_.size() > 1) scene_.screen_lines.push_back({drawing_, colours::kDrawing, 3});
+  }
+  return scene_;
+}
+
+}  // namespace sketchbone::viewer

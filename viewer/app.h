@@ -1,0 +1,145 @@
+#pragma once
+// The viewer's own state and input layer, without a window: an orbit camera, the strokes
+// being drawn, the session they act on, and the session file that replays what was done.
+// The window (viewer/window.cpp) turns GLFW's callbacks into InputEvents, and a replay
+// file of InputEvents drives the same code with no person at the mouse.
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "deform/session.h"
+#include "viewer/scene.h"
+
+namespace sketchbone::viewer {
+
+/// Keys by GLFW's numbers (printable keys are their upper-case ASCII), so that replay
+/// files and the window agree without this header including GLFW.
+namespace keys {
+inline constexpr int kTab = 258, kEscape = 256, kF12 = 301;
+inline constexpr int kShift = 1, kControl = 2;  // modifier bits
+}  // namespace keys
+
+struct InputEvent {
+  enum class Type { kMouseDown, kMouseUp, kMouseMove, kScroll, kKey, kDrop, kQuit };
+  Type type = Type::kMouseMove;
+  double x = 0, y = 0;  // pixels, top-left origin
+  int button = 0;       // 0 left, 1 right, 2 middle
+  int key = 0, mods = 0;
+  double scroll = 0;
+  std::string path;  // a dropped file
+  int frame = 0;     // replay: the frame it arrives in
+};
+
+/// Replay files: {"events": [{"frame": 3, "type": "mouse_down", "x": .., "y": .., ...}]}.
+/// @return the events, or Error{malformed_replay | unreadable_replay}
+Result<std::vector<InputEvent>> read_events(const std::string& path);
+nlohmann::json events_json(const std::vector<InputEvent>& events);
+
+/// Orbit, pan and zoom about a target.
+struct OrbitCamera {
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  double distance = 3, yaw_deg = 20, pitch_deg = 10;  // yaw about +y, from +z
+  double fov_y_deg = 40;
+  int width = 1024, height = 768;
+
+  selection::Camera camera() const;
+  /// The orbit of a camera whose up is +y (as the viewer's are).
+  static OrbitCamera of(const selection::Camera& camera);
+  /// Framing a box from the default direction (yaw 20°, pitch 10°).
+  static OrbitCamera framing(const Eigen::AlignedBox3d& bounds, int width, int height);
+  void orbit(double dx_px, double dy_px);  // 0.4° per pixel
+  void pan(double dx_px, double dy_px);
+  void zoom(double steps);  // 10% per step, in
+  /// Standard views: 1 front (+z), 3 right (+x), 7 top (+y), 9 back, 0 the default.
+  void standard_view(int which);
+};
+
+enum class Mode { kSelect, kDeform };
+
+class App {
+ public:
+  /// Opens a mesh file or a bundled shape. @return the app, or the loader's Error
+  static Result<std::unique_ptr<App>> open(const deform::MeshSource& source, int width, int height);
+  /// Opens a session file's mesh and does its steps as the viewer would (camera, select,
+  /// interpretation, deform, resolve_intersections, undo, redo; the files it would write
+  /// are not written). @return the app, or Error{malformed_session | the step's error}
+  static Result<std::unique_ptr<App>> open_session(const std::string& path, int width, int height);
+
+  /// One input event: strokes with the left button (select or deform, by mode), orbit
+  /// with the right, pan with the middle, zoom with the wheel; keys: Tab mode, O one or
+  /// two strokes, N / P next / previous interpretation, R resolve intersections, A resolve
+  /// after every deform, W wireframe, F frame all, 0 1 3 7 9 standard views, Ctrl+Z undo,
+  /// Ctrl+Shift+Z redo, Ctrl+S save the session, Ctrl+M save the mesh, Ctrl+E export
+  /// glTF, F12 a screenshot, Escape drop the strokes being drawn.
+  void handle(const InputEvent& event);
+
+  // What the panel's buttons do (and the keys).
+  void set_mode(Mode mode);
+  void set_one_stroke(bool one);
+  void interpretation(int delta);
+  void choose_interpretation(int k);
+  void resolve();
+  void set_auto_resolve(bool on);
+  void undo();
+  void redo();
+  void save_session(const std::string& path);
+  void save_mesh(const std::string& path);
+  void export_gltf(const std::string& path);
+  void open_mesh(const std::string& path);
+
+  const deform::Session& session() const { return *session_; }
+  const OrbitCamera& view() const { return view_; }
+  OrbitCamera& view() { return view_; }
+  Mode mode() const { return mode_; }
+  bool one_stroke() const { return one_stroke_; }
+  bool auto_resolve() const { return auto_resolve_; }
+  bool wireframe() const { return wireframe_; }
+  std::string& method() { return method_; }  // one stroke's optimiser
+  int& bones() { return bones_; }
+
+  /// The scene: the session's state, the strokes being drawn and those waiting for their
+  /// partner, rebuilt when something changed since the last call; `geometry` and
+  /// `overlays` say what did (the renderer uploads that again).
+  const Scene& scene(bool* geometry = nullptr, bool* overlays = nullptr);
+
+  const std::string& status() const { return status_; }
+  const std::string& error() const { return error_; }  // the last error, "" when none
+  /// Where files go: Ctrl+S / Ctrl+M / Ctrl+E / F12 write session.json, mesh.obj,
+  /// rig.glb, screenshot-N.png here.
+  std::string out_dir = ".";
+  /// The window takes screenshots (it owns the framebuffer).
+  std::function<void(const std::string& path)> on_screenshot;
+  bool quit = false;
+
+ private:
+  App() = default;
+  void finish_stroke();
+  void sync_camera();  // the session's camera is the view's; recorded when it changed
+  void record(nlohmann::json step);
+  void report(const Status& status, const std::string& done);
+
+  std::unique_ptr<deform::Session> session_;
+  deform::MeshSource source_;
+  OrbitCamera view_;
+  Mode mode_ = Mode::kSelect;
+  bool one_stroke_ = false, auto_resolve_ = false, wireframe_ = false;
+  std::string method_ = "dp";
+  int bones_ = 0;
+  std::vector<selection::ScreenStroke> pending_;  // two strokes: the first, waiting
+  selection::ScreenStroke drawing_;
+  int dragging_ = -1;  // the button held, -1 none
+  Eigen::Vector2d last_{0, 0};
+  nlohmann::json steps_ = nlohmann::json::array();
+  std::optional<selection::Camera> recorded_camera_, initial_camera_;
+  Scene scene_;
+  bool dirty_ = true, overlay_dirty_ = true;
+  std::string status_, error_;
+  int screenshots_ = 0;
+};
+
+}  // namespace sketchbone::viewer

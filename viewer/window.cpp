@@ -1,0 +1,333 @@
+#include "viewer/window.h"
+
+#include <epoxy/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <optional>
+#include <thread>
+
+#include "viewer/app.h"
+#include "viewer/offscreen.h"
+#include "viewer/renderer.h"
+
+namespace sketchbone::viewer {
+
+namespace {
+
+// What the callbacks feed: input events for the app (those ImGui does not take).
+struct Input {
+  std::deque<InputEvent> queue;
+  double scale_x = 1, scale_y = 1;  // window to framebuffer pixels
+};
+
+Input& input_of(GLFWwindow* w) { return *static_cast<Input*>(glfwGetWindowUserPointer(w)); }
+
+int mods_of(int glfw_mods) {
+  return (glfw_mods & GLFW_MOD_SHIFT ? keys::kShift : 0) |
+         (glfw_mods & GLFW_MOD_CONTROL ? keys::kControl : 0);
+}
+
+void on_mouse_button(GLFWwindow* w, int button, int action, int) {
+  if (ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureMouse) return;
+  double x = 0, y = 0;
+  glfwGetCursorPos(w, &x, &y);
+  InputEvent e;
+  e.type = action == GLFW_PRESS ? InputEvent::Type::kMouseDown : InputEvent::Type::kMouseUp;
+  e.button = button == GLFW_MOUSE_BUTTON_LEFT ? 0 : button == GLFW_MOUSE_BUTTON_RIGHT ? 1 : 2;
+  e.x = x * input_of(w).scale_x;
+  e.y = y * input_of(w).scale_y;
+  input_of(w).queue.push_back(e);
+}
+
+void on_cursor(GLFWwindow* w, double x, double y) {
+  InputEvent e;
+  e.type = InputEvent::Type::kMouseMove;
+  e.x = x * input_of(w).scale_x;
+  e.y = y * input_of(w).scale_y;
+  input_of(w).queue.push_back(e);
+}
+
+void on_scroll(GLFWwindow* w, double, double dy) {
+  if (ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureMouse) return;
+  InputEvent e;
+  e.type = InputEvent::Type::kScroll;
+  e.scroll = dy;
+  input_of(w).queue.push_back(e);
+}
+
+void on_key(GLFWwindow* w, int key, int, int action, int mods) {
+  if (action != GLFW_PRESS) return;
+  if (ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureKeyboard) return;
+  InputEvent e;
+  e.type = InputEvent::Type::kKey;
+  e.key = key;
+  e.mods = mods_of(mods);
+  input_of(w).queue.push_back(e);
+}
+
+void on_drop(GLFWwindow* w, int count, const char** paths) {
+  if (count < 1) return;
+  InputEvent e;
+  e.type = InputEvent::Type::kDrop;
+  e.path = paths[0];
+  input_of(w).queue.push_back(e);
+}
+
+// The default framebuffer's back buffer as a PNG.
+Status screenshot(int width, int height, const std::string& path) {
+  Image image;
+  image.width = width;
+  image.height = height;
+  std::vector<std::uint8_t> bottom_up(static_cast<std::size_t>(3 * width * height));
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, bottom_up.data());
+  image.rgb.resize(bottom_up.size());
+  const std::size_t row = static_cast<std::size_t>(3 * width);
+  for (int y = 0; y < height; ++y)
+    std::copy_n(bottom_up.begin() + static_cast<std::ptrdiff_t>((height - 1 - y) * row), row,
+                image.rgb.begin() + static_cast<std::ptrdiff_t>(y * row));
+  return write_png(image, path);
+}
+
+void panel(App& app, double frame_ms) {
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
+  ImGui::Begin("sketchbone", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+  int mode = app.mode() == Mode::kSelect ? 0 : 1;
+  if (ImGui::RadioButton("select", &mode, 0)) app.set_mode(Mode::kSelect);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("deform", &mode, 1)) app.set_mode(Mode::kDeform);
+  bool one = app.one_stroke();
+  if (ImGui::Checkbox("one stroke (along the limb)", &one)) app.set_one_stroke(one);
+  if (app.one_stroke()) {
+    static const char* kMethods[] = {"dp", "normals", "local", "sweep", "cluster"};
+    int current = 0;
+    for (int i = 0; i < 5; ++i)
+      if (app.method() == kMethods[i]) current = i;
+    if (ImGui::Combo("method", &current, kMethods, 5)) app.method() = kMethods[current];
+  }
+  ImGui::SliderInt("bones (0: auto)", &app.bones(), 0, 12);
+  const auto& st = app.session().state();
+  if (st.selection) {
+    const int n = st.selection->interpretations;
+    ImGui::Text("interpretation %d of %d", st.interpretation + 1, n);
+    if (ImGui::Button("previous")) app.interpretation(-1);
+    ImGui::SameLine();
+    if (ImGui::Button("next")) app.interpretation(+1);
+    int k = st.interpretation;
+    if (n > 1 && ImGui::SliderInt("##interpretation", &k, 0, n - 1)) app.choose_interpretation(k);
+    if (ImGui::TreeNode("cost by criterion")) {
+      for (const auto& [name, cost] : st.selection->cost_by_criterion)
+        ImGui::Text("%-14s %.4g", name.c_str(), cost);
+      ImGui::TreePop();
+    }
+  }
+  ImGui::Separator();
+  if (ImGui::Button("resolve intersections")) app.resolve();
+  bool autoresolve = app.auto_resolve();
+  if (ImGui::Checkbox("after every deform", &autoresolve)) app.set_auto_resolve(autoresolve);
+  if (ImGui::Button("undo")) app.undo();
+  ImGui::SameLine();
+  if (ImGui::Button("redo")) app.redo();
+  ImGui::Separator();
+  const std::string dir = app.out_dir + "/";
+  if (ImGui::Button("save session")) app.save_session(dir + "session.json");
+  ImGui::SameLine();
+  if (ImGui::Button("save mesh")) app.save_mesh(dir + "mesh.obj");
+  ImGui::SameLine();
+  if (ImGui::Button("glTF")) app.export_gltf(dir + "rig.glb");
+  ImGui::Separator();
+  ImGui::TextWrapped("%s", app.status().c_str());
+  if (!app.error().empty())
+    ImGui::TextColored(ImVec4(0.9f, 0.1f, 0.1f, 1), "%s", app.error().c_str());
+  ImGui::Text("%.1f ms per frame (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
+  ImGui::End();
+}
+
+}  // namespace
+
+int run_view(const ViewOptions& options) {
+  glfwSetErrorCallback(
+      [](int code, const char* what) { std::fprintf(stderr, "GLFW %d: %s\n", code, what); });
+  if (!glfwInit()) {
+    std::fprintf(stderr,
+                 "sketchbone view: no display. Run it under X (or xvfb-run), or draw pictures "
+                 "without one: sketchbone run SESSION --out DIR --render view.png\n");
+    return 1;
+  }
+  std::vector<InputEvent> replay;
+  if (!options.replay.empty()) {
+    auto events = read_events(options.replay);
+    if (!events.ok()) {
+      std::fprintf(stderr, "sketchbone view: %s\n", events.error().message.c_str());
+      glfwTerminate();
+      return 1;
+    }
+    replay = std::move(events).value();
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_SAMPLES, 4);
+  glfwWindowHint(GLFW_VISIBLE, options.hidden ? GLFW_FALSE : GLFW_TRUE);
+  GLFWwindow* window =
+      glfwCreateWindow(options.width, options.height, "sketchbone", nullptr, nullptr);
+  if (!window) {
+    std::fprintf(stderr, "sketchbone view: no OpenGL 3.3 core window\n");
+    glfwTerminate();
+    return 1;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(options.replay.empty() ? 1 : 0);
+  Input input;
+  glfwSetWindowUserPointer(window, &input);
+  glfwSetMouseButtonCallback(window, on_mouse_button);
+  glfwSetCursorPosCallback(window, on_cursor);
+  glfwSetScrollCallback(window, on_scroll);
+  glfwSetKeyCallback(window, on_key);
+  glfwSetDropCallback(window, on_drop);
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  ImGui::StyleColorsLight();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);  // chains to the callbacks above
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+
+  int exit_code = 0;
+  {
+    auto renderer = std::make_unique<Renderer>();
+    // Loading (and indexing) a large mesh takes a while: the window says so meanwhile.
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    deform::MeshSource source{options.mesh, options.mesh.empty() ? options.builtin : "",
+                              options.faces};
+    if (source.path.empty() && source.builtin.empty()) source.builtin = "creature";
+    std::unique_ptr<App> loaded;
+    std::optional<Error> load_error;
+    std::atomic<bool> ready{false};
+    std::thread loader([&] {
+      auto opened = source.path.ends_with(".json") ? App::open_session(source.path, fw, fh)
+                                                   : App::open(source, fw, fh);
+      if (opened.ok()) {
+        loaded = std::move(opened).value();
+      } else {
+        load_error = opened.error();
+      }
+      ready = true;
+    });
+    const auto started = std::chrono::steady_clock::now();
+    while (!ready) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(15));
+      glfwPollEvents();
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      ImGui::SetNextWindowPos(ImVec2(0.5f * fw, 0.5f * fh), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+      ImGui::Begin("loading", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      ImGui::Text("loading %s and building its ray-casting index %c",
+                  source.path.empty() ? source.builtin.c_str() : source.path.c_str(),
+                  "|/-\\"[static_cast<int>(s * 8) % 4]);
+      ImGui::End();
+      ImGui::Render();
+      glViewport(0, 0, fw, fh);
+      glClearColor(1, 1, 1, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      glfwSwapBuffers(window);
+    }
+    loader.join();
+    if (load_error) {
+      std::fprintf(stderr, "sketchbone view: %s: %s\n", load_error->code.c_str(),
+                   load_error->message.c_str());
+      exit_code = 2;
+    } else {
+      App& app = *loaded;
+      app.out_dir = options.out_dir;
+      std::string screenshot_path;
+      app.on_screenshot = [&](const std::string& path) { screenshot_path = path; };
+      int frame = 0;
+      std::size_t next_event = 0;
+      double frame_ms = 0;
+      std::vector<double> frame_times;
+      while (!glfwWindowShouldClose(window) && !app.quit) {
+        const auto t0 = std::chrono::steady_clock::now();
+        glfwPollEvents();
+        int ww = 0, wh = 0;
+        glfwGetWindowSize(window, &ww, &wh);
+        glfwGetFramebufferSize(window, &fw, &fh);
+        input.scale_x = ww > 0 ? static_cast<double>(fw) / ww : 1;
+        input.scale_y = wh > 0 ? static_cast<double>(fh) / wh : 1;
+        app.view().width = fw;
+        app.view().height = fh;
+        if (!options.replay.empty()) {
+          input.queue.clear();  // a replay is the only input
+          while (next_event < replay.size() && replay[next_event].frame <= frame)
+            input.queue.push_back(replay[next_event++]);
+        }
+        while (!input.queue.empty()) {
+          app.handle(input.queue.front());
+          input.queue.pop_front();
+        }
+        bool geometry = false, overlays = false;
+        const Scene& scene = app.scene(&geometry, &overlays);
+        if (geometry) {
+          renderer->upload(scene);
+        } else if (overlays) {
+          renderer->upload_overlays(scene);
+        }
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        RenderOptions ro;
+        ro.wireframe = app.wireframe();
+        renderer->draw(app.view().camera(), ro);
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGui::NewFrame();
+        panel(app, frame_ms);
+        ImGui::Render();
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        if (!screenshot_path.empty()) {
+          const Status s = screenshot(fw, fh, screenshot_path);
+          if (!s.ok()) std::fprintf(stderr, "sketchbone view: %s\n", s.error().message.c_str());
+          screenshot_path.clear();
+        }
+        glfwSwapBuffers(window);
+        frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                       .count();
+        frame_times.push_back(frame_ms);
+        ++frame;
+        if (!options.replay.empty() && next_event >= replay.size() && !app.quit) {
+          std::fprintf(stderr, "sketchbone view: the replay ended without a quit event\n");
+          break;
+        }
+      }
+      if (!app.error().empty())
+        std::fprintf(stderr, "sketchbone view: last error: %s\n", app.error().c_str());
+      if (!options.replay.empty() && !frame_times.empty()) {  // for the notes
+        std::sort(frame_times.begin(), frame_times.end());
+        std::printf("sketchbone view: %zu frames, median %.1f ms, %zu faces\n", frame_times.size(),
+                    frame_times[frame_times.size() / 2], app.session().mesh().n_faces());
+      }
+    }
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return exit_code;
+}
+
+}  // namespace sketchbone::viewer
