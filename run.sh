@@ -48,7 +48,8 @@ case $cmd in
     echo "run.sh: the demo wrote out/demo/report.json, out/demo/front_leg.obj (cuts and skeleton),"
     echo "        out/demo/front_leg.ply (the creature with its front leg's ROI coloured),"
     echo "        out/demo/front_leg_posed.obj (the leg posed from two views) and"
-    echo "        out/demo/front_leg.glb (the rigged creature with the session as an animation)"
+    echo "        out/demo/front_leg.glb (the rigged creature with the session as an animation),"
+    echo "        out/demo/front_leg_selection.png and out/demo/front_leg_posed.png (pictures)"
     ;;
   test)
     install_missing

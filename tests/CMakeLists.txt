@@ -69,8 +69,17 @@ add_test(NAME method_table_goals COMMAND method_table --scale 0.35 --check)
 # The renderer, headless (EGL, Mesa's software OpenGL).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-add_executable(viewer_tests viewer/render_test.cpp)
+add_executable(viewer_tests viewer/render_test.cpp viewer/app_test.cpp)
 target_compile_options(viewer_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(viewer_tests PRIVATE sketchbone::render nlohmann_json::nlohmann_json
   PkgConfig::STB sketchbone_test_support)
 gtest_discover_tests(viewer_tests DISCOVERY_TIMEOUT 60)
+
+# The real viewer under Xvfb, driven by recorded input events.
+add_executable(viewer_replay_tests viewer/replay_test.cpp)
+target_compile_options(viewer_replay_tests PRIVATE ${SKETCHBONE_WARNINGS})
+target_compile_definitions(viewer_replay_tests PRIVATE SKETCHBONE_BINARY="$<TARGET_FILE:sketchbone>")
+target_link_libraries(viewer_replay_tests PRIVATE sketchbone::render nlohmann_json::nlohmann_json
+  PkgConfig::STB sketchbone_test_support)
+add_dependencies(viewer_replay_tests sketchbone)
+gtest_discover_tests(viewer_replay_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,195 @@
+// The real viewer under Xvfb with Mesa's software OpenGL, driven by recorded input events
+// (issue 6): a two-stroke selection, the next interpretation, a deform from one view, a
+// turn, a deform from another, undo, a screenshot, the session and the mesh saved. The
+// screenshot shows the mesh with green cuts and a blue skeleton; the saved session,
+// replayed by `sketchbone run`, gives the same mesh.
+
+#include <stb_image.h>
+#include <sys/wait.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "deform/session.h"
+#include "support/fixtures.h"
+#include "viewer/app.h"
+
+namespace sketchbone::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using viewer::InputEvent;
+
+// A stroke as the mouse draws it: down, moves, up, in one frame.
+void drag(std::vector<InputEvent>& events, const ScreenStroke& stroke, int frame) {
+  for (std::size_t i = 0; i < stroke.size(); ++i) {
+    InputEvent e;
+    e.type = i == 0                   ? InputEvent::Type::kMouseDown
+             : i + 1 == stroke.size() ? InputEvent::Type::kMouseUp
+                                      : InputEvent::Type::kMouseMove;
+    e.x = stroke[i].x();
+    e.y = stroke[i].y();
+    e.frame = frame;
+    events.push_back(e);
+  }
+}
+
+void key(std::vector<InputEvent>& events, int k, int mods, int frame) {
+  InputEvent e;
+  e.type = InputEvent::Type::kKey;
+  e.key = k;
+  e.mods = mods;
+  e.frame = frame;
+  events.push_back(e);
+}
+
+// The rest skeleton's pixels turned by `deg` about the root's pixel: a target stroke.
+ScreenStroke turned(const skeleton::Rig& rig, const Camera& cam, double deg) {
+  const Vector2d root = *selection::project_to_pixel(cam, rig.joints.front());
+  const Eigen::Rotation2Dd r(deg * std::numbers::pi / 180);
+  ScreenStroke s;
+  for (int b = 0; b < rig.bones(); ++b)
+    for (int k = 0; k <= 10; ++k)
+      s.push_back(root +
+                  r * (*selection::project_to_pixel(
+                           cam, rig.joints[b] + k / 10.0 * (rig.joints[b + 1] - rig.joints[b])) -
+                       root));
+  return s;
+}
+
+std::vector<Vector3d> obj_vertices(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<Vector3d> v;
+  std::string tag;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ss(line);
+    if (ss >> tag && tag == "v") {
+      Vector3d p;
+      ss >> p.x() >> p.y() >> p.z();
+      v.push_back(p);
+    }
+  }
+  return v;
+}
+
+TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
+  TempDir tmp;
+  const int w = 1024, h = 768, faces = 20000;
+  // The viewer's first view of the creature, and the front leg's strokes seen through it.
+  const auto shape = selection::make_creature({faces});
+  Eigen::AlignedBox3d box;
+  for (auto v : shape.mesh.vertices()) box.extend(selection::position(shape.mesh, v));
+  viewer::OrbitCamera view = viewer::OrbitCamera::framing(box, w, h);
+  const Camera first = view.camera();
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  const ScreenStroke a = cross_stroke(index, first, leg, 0.42);
+  const ScreenStroke b = cross_stroke(index, first, leg, 0.74);
+  ASSERT_GT(a.size(), 3u);
+  ASSERT_GT(b.size(), 3u);
+  // The same selection through the library, for the rig the targets are drawn from.
+  auto session = std::move(deform::Session::open({"", "creature", faces})).value();
+  ASSERT_TRUE(session->set_camera(first).ok());
+  deform::SelectRequest req;
+  req.strokes = {a, b};
+  ASSERT_TRUE(session->select(req).ok());
+  const auto rig = session->state().rig;
+  view.standard_view(3);
+  const Camera side = view.camera();
+
+  std::vector<InputEvent> events;
+  int frame = 2;
+  drag(events, a, frame++);
+  drag(events, b, frame++);
+  key(events, 'N', 0, frame++);                    // the next interpretation
+  key(events, viewer::keys::kTab, 0, frame++);     // deform mode
+  drag(events, turned(*rig, first, 30), frame++);  // from the first view
+  key(events, '3', 0, frame++);                    // turn: the view from the right
+  drag(events, turned(*rig, side, -20), frame++);  // from there
+  drag(events, turned(*rig, side, -35), frame++);  // and again, then undone
+  key(events, 'Z', viewer::keys::kControl, frame++);
+  key(events, '0', 0, frame++);  // back to the first view for the picture
+  key(events, viewer::keys::kF12, 0, frame++);
+  key(events, 'S', viewer::keys::kControl, frame++);
+  key(events, 'M', viewer::keys::kControl, frame++);
+  InputEvent quit;
+  quit.type = InputEvent::Type::kQuit;
+  quit.frame = frame + 1;
+  events.push_back(quit);
+  const auto replay = tmp.write("events.json", viewer::events_json(events).dump());
+
+  const std::string out = (tmp.path() / "out").string();
+  fs::create_directories(out);
+  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x1024x24' " +
+                          std::string(SKETCHBONE_BINARY) + " view --builtin creature --faces " +
+                          std::to_string(faces) + " --size " + std::to_string(w) + " " +
+                          std::to_string(h) + " --hidden --replay '" + replay + "' --out '" + out +
+                          "' 2>'" + out + "/stderr.txt'";
+  const int status = std::system(cmd.c_str());
+  std::ifstream err(out + "/stderr.txt");
+  const std::string errors((std::istreambuf_iterator<char>(err)), {});
+  ASSERT_EQ(WEXITSTATUS(status), 0) << cmd << "\n" << errors;
+  EXPECT_EQ(errors.find("last error"), std::string::npos) << errors;
+
+  // The screenshot: the mesh with green cuts and a blue skeleton.
+  int iw = 0, ih = 0, ic = 0;
+  unsigned char* px = stbi_load((out + "/screenshot-1.png").c_str(), &iw, &ih, &ic, 3);
+  ASSERT_NE(px, nullptr);
+  ASSERT_EQ(iw, w);
+  ASSERT_EQ(ih, h);
+  auto count = [&](const viewer::Rgb& c, int tol) {
+    int n = 0;
+    for (int i = 0; i < iw * ih; ++i) {
+      bool same = true;
+      for (int k = 0; k < 3; ++k)
+        same = same && std::abs(px[3 * i + k] - static_cast<int>(c[k] * 255)) <= tol;
+      n += same;
+    }
+    return n;
+  };
+  const int green = count(viewer::colours::kCut, 40), blue = count(viewer::colours::kSkeleton, 40);
+  const int drawn = iw * ih - count(viewer::colours::kBackground, 6);
+  std::printf("screenshot: %d green, %d blue, %d drawn pixels\n", green, blue, drawn);
+  EXPECT_GT(green, 300);
+  EXPECT_GT(blue, 100);
+  EXPECT_GT(drawn, 40000);  // the creature and the panel, not a blank window
+  stbi_image_free(px);
+  if (const char* keep = std::getenv("SKETCHBONE_KEEP_SCREENSHOTS"))  // for the README
+    fs::copy_file(out + "/screenshot-1.png", fs::path(keep) / "viewer_replay.png",
+                  fs::copy_options::overwrite_existing);
+
+  // The saved session: one selection, the interpretation, two deforms and an undo (and the
+  // cameras between them); replayed, the same mesh.
+  std::ifstream in(out + "/session.json");
+  json saved = json::parse(in);
+  std::vector<std::string> kinds;
+  for (const auto& s : saved["steps"]) kinds.push_back(s.begin().key());
+  const std::vector<std::string> expected = {"select", "interpretation", "deform", "camera",
+                                             "deform", "deform",         "undo"};
+  EXPECT_EQ(kinds, expected);
+  saved["steps"].push_back({{"save_mesh", "replayed.obj"}});
+  const auto session_path = tmp.write("saved.json", saved.dump());
+  const std::string run = std::string(SKETCHBONE_BINARY) + " run '" + session_path + "' --out '" +
+                          out + "/replay' --quiet";
+  ASSERT_EQ(std::system(run.c_str()), 0) << run;
+  const auto viewed = obj_vertices(out + "/mesh.obj");
+  const auto replayed = obj_vertices(out + "/replay/replayed.obj");
+  ASSERT_EQ(viewed.size(), replayed.size());
+  ASSERT_EQ(viewed.size(), shape.mesh.n_vertices());
+  double worst = 0;
+  for (std::size_t i = 0; i < viewed.size(); ++i)
+    worst = std::max(worst, (viewed[i] - replayed[i]).norm());
+  EXPECT_LT(worst, 1e-6);
+  // And it was deformed: the leg moved.
+  double moved = 0;
+  for (std::size_t i = 0; i < viewed.size(); ++i)
+    moved = std::max(
+        moved,
+        (viewed[i] - selection::position(shape.mesh, selection::VertexHandle(static_cast<int>(i))))
+            .norm());
+  EXPECT_GT(moved, 0.05);
+}
+
+}  // namespace
+}  // namespace sketchbone::testing
