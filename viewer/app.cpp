@@ -320,8 +320,8 @@ void App::handle(const InputEvent& e) {
       if (e.button == 0) drawing_.assign(1, at);
       break;
     case InputEvent::Type::kMouseMove:
-      if (dragging_ == 0) {
-        if ((at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
+      if (dragging_ == 0) {  // (Escape may have dropped the stroke mid-drag)
+        if (drawing_.empty() || (at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
         overlay_dirty_ = true;
       } else if (dragging_ == 1) {
         view_.orbit(at.x() - last_.x(), at.y() - last_.y());
@@ -332,7 +332,7 @@ void App::handle(const InputEvent& e) {
       break;
     case InputEvent::Type::kMouseUp:
       if (dragging_ == 0 && e.button == 0) {
-        if ((at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
+        if (drawing_.empty() || (at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
         finish_stroke();
       }
       dragging_ = -1;

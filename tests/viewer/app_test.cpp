@@ -96,6 +96,17 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   for (auto v : mesh.vertices())
     worst = std::max(worst, (selection::position(mesh, v) - selection::position(again, v)).norm());
   EXPECT_LT(worst, 1e-9);
+  // Escape in the middle of a drag drops the stroke; the drag goes on without a crash.
+  InputEvent down;
+  down.type = InputEvent::Type::kMouseDown;
+  app.handle(down);
+  key(app, viewer::keys::kEscape);
+  InputEvent move = down, up = down;
+  move.type = InputEvent::Type::kMouseMove;
+  move.x = 3;
+  up.type = InputEvent::Type::kMouseUp;
+  app.handle(move);
+  app.handle(up);
   // Undo past the start is a message too.
   for (int i = 0; i < 6; ++i) key(app, 'Z', viewer::keys::kControl);
   EXPECT_NE(app.error().find("nothing_to_undo"), std::string::npos);
