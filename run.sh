@@ -47,9 +47,9 @@ case $cmd in
     ./build/viewer/sketchbone run examples/creature_front_leg.json --out out/demo
     echo "run.sh: the demo wrote out/demo/report.json, out/demo/front_leg.obj (cuts and skeleton),"
     echo "        out/demo/front_leg.ply (the creature with its front leg's ROI coloured),"
-    echo "        out/demo/front_leg_posed.obj (the leg posed from two views) and"
+    echo "        out/demo/front_leg_posed.obj (the leg posed from two views),"
     echo "        out/demo/front_leg.glb (the rigged creature with the session as an animation),"
-    echo "        out/demo/front_leg_selection.png and out/demo/front_leg_posed.png (pictures)"
+    echo "        and out/demo/front_leg_selection.png, out/demo/front_leg_posed.png (pictures)"
     ;;
   test)
     install_missing
