@@ -21,6 +21,16 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using viewer::InputEvent;
 
+// Under AddressSanitizer the viewer runs without leak detection: Mesa's GLX driver leaves
+// two 56-byte blocks and is unloaded before LeakSanitizer looks, so the report names no
+// module and no suppression can match it (seen in CI; the EGL path, where the renderer and
+// the app are leak-checked in viewer_tests, does not leak).
+#if defined(__SANITIZE_ADDRESS__)
+const std::string kViewerEnvironment = "ASAN_OPTIONS=detect_leaks=0 ";
+#else
+const std::string kViewerEnvironment;
+#endif
+
 // A stroke as the mouse draws it: down, moves, up, in one frame.
 void drag(std::vector<InputEvent>& events, const ScreenStroke& stroke, int frame) {
   for (std::size_t i = 0; i < stroke.size(); ++i) {
@@ -121,7 +131,7 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
 
   const std::string out = (tmp.path() / "out").string();
   fs::create_directories(out);
-  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x1024x24' " +
+  const std::string cmd = kViewerEnvironment + "xvfb-run -a -s '-screen 0 1280x1024x24' " +
                           std::string(SKETCHBONE_BINARY) + " view --builtin creature --faces " +
                           std::to_string(faces) + " --size " + std::to_string(w) + " " +
                           std::to_string(h) + " --hidden --replay '" + replay + "' --out '" + out +
