@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "deform/cut_cylinders.h"
@@ -196,37 +197,49 @@ BENCHMARK(BM_NewFacePairs)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
-// Cylinder detection after a pose: the creature's front leg (two strokes, three bones) bent
-// back toward the body; every vertex the rig does not move is tested.
-void BM_CylinderDetection(benchmark::State& state) {
-  const auto shape = selection::make_creature({static_cast<int>(state.range(0))});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
-  const auto& leg = *shape.limb("front_left_leg");
-  const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
-  auto sel = selection::select_two_strokes(index, cam, cross_stroke(index, cam, leg, 0.42),
-                                           cross_stroke(index, cam, leg, 0.74));
-  if (!sel.ok()) return state.SkipWithError(sel.error().message.c_str());
-  skeleton::JointOptions jo;
-  jo.bones = 3;
-  const auto rig =
-      std::move(skeleton::bind(shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
+// The creature's front leg (two strokes, three bones) bent back toward the body: the scene
+// of the detection and resolution benchmarks.
+struct LegBentBack {
+  selection::Shape shape;
+  Camera cam;
+  std::optional<selection::Selection> sel;
+  std::optional<skeleton::Rig> rig;
   std::vector<Vector3d> rest;
-  for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
-  std::vector<char> moves(rest.size(), 0);
-  for (int v : rig.vertices) moves[v] = 1;
-  std::vector<int> still;
-  for (std::size_t v = 0; v < rest.size(); ++v)
-    if (!moves[v]) still.push_back(static_cast<int>(v));
   deform::Pose pose;
-  for (int b = 0; b < rig.bones(); ++b)
-    pose.rotations.emplace_back(Eigen::AngleAxisd(-0.6 * (b + 1), Vector3d::UnitZ()));
-  const auto cylinder = deform::rest_cylinder(*sel);
+
+  explicit LegBentBack(int faces) : shape(selection::make_creature({faces})) {
+    auto index = std::move(selection::index_mesh(shape.mesh)).value();
+    const auto& leg = *shape.limb("front_left_leg");
+    cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
+    auto s = selection::select_two_strokes(index, cam, cross_stroke(index, cam, leg, 0.42),
+                                           cross_stroke(index, cam, leg, 0.74));
+    if (!s.ok()) return;
+    sel = std::move(s).value();
+    skeleton::JointOptions jo;
+    jo.bones = 3;
+    rig = std::move(skeleton::bind(shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
+    for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
+    for (int b = 0; b < rig->bones(); ++b)
+      pose.rotations.emplace_back(Eigen::AngleAxisd(-0.6 * (b + 1), Vector3d::UnitZ()));
+  }
+};
+
+// Cylinder detection after that pose; every vertex the rig does not move is tested.
+void BM_CylinderDetection(benchmark::State& state) {
+  const LegBentBack s(static_cast<int>(state.range(0)));
+  if (!s.rig) return state.SkipWithError("the leg's selection failed");
+  std::vector<char> moves(s.rest.size(), 0);
+  for (int v : s.rig->vertices) moves[v] = 1;
+  std::vector<int> still;
+  for (std::size_t v = 0; v < s.rest.size(); ++v)
+    if (!moves[v]) still.push_back(static_cast<int>(v));
+  const auto cylinder = deform::rest_cylinder(*s.sel);
   std::size_t found = 0;
   for (auto _ : state) {
-    const auto posed = deform::posed_cylinder(rig, cylinder, pose);
-    found = deform::detect(posed, rest, still).penetrating.size();
+    const auto posed = deform::posed_cylinder(*s.rig, cylinder, s.pose);
+    found = deform::detect(posed, s.rest, still).penetrating.size();
   }
-  state.counters["faces"] = static_cast<double>(shape.mesh.n_faces());
+  state.counters["faces"] = static_cast<double>(s.shape.mesh.n_faces());
   state.counters["rings"] = static_cast<double>(cylinder.rings.size());
   state.counters["penetrating"] = static_cast<double>(found);
 }
@@ -236,41 +249,27 @@ BENCHMARK(BM_CylinderDetection)
     ->Arg(1'000'000)
     ->Unit(benchmark::kMillisecond);
 
-// Resolution after the pose of BM_CylinderDetection, its target the posed skeleton seen
-// through the camera: both stages, on a fresh copy of the pose and mesh each time.
+// Resolution after that pose, its target the posed skeleton seen through the camera: both
+// stages, on a fresh copy of the pose and mesh each time.
 void BM_Resolve(benchmark::State& state) {
-  const auto shape = selection::make_creature({static_cast<int>(state.range(0))});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
-  const auto& leg = *shape.limb("front_left_leg");
-  const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
-  auto sel = selection::select_two_strokes(index, cam, cross_stroke(index, cam, leg, 0.42),
-                                           cross_stroke(index, cam, leg, 0.74));
-  if (!sel.ok()) return state.SkipWithError(sel.error().message.c_str());
-  skeleton::JointOptions jo;
-  jo.bones = 3;
-  const auto rig =
-      std::move(skeleton::bind(shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
-  std::vector<Vector3d> rest;
-  for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
-  deform::Pose pose;
-  for (int b = 0; b < rig.bones(); ++b)
-    pose.rotations.emplace_back(Eigen::AngleAxisd(-0.6 * (b + 1), Vector3d::UnitZ()));
-  deform::Target target{cam, {}};
-  const auto joints = deform::posed_joints(rig, pose);
-  for (int b = 0; b < rig.bones(); ++b)
+  const LegBentBack s(static_cast<int>(state.range(0)));
+  if (!s.rig) return state.SkipWithError("the leg's selection failed");
+  deform::Target target{s.cam, {}};
+  const auto joints = deform::posed_joints(*s.rig, s.pose);
+  for (int b = 0; b < s.rig->bones(); ++b)
     for (int k = 0; k < 20; ++k)
       target.stroke.push_back(
-          *selection::project_to_pixel(cam, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])));
+          *selection::project_to_pixel(s.cam, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])));
   std::vector<Vector3d> skinned;
-  deform::skin(rig, pose, rest, skinned);
-  const deform::Resolver resolver(shape.mesh, *sel, rig);
+  deform::skin(*s.rig, s.pose, s.rest, skinned);
+  const deform::Resolver resolver(s.shape.mesh, *s.sel, *s.rig);
   deform::ResolveReport report;
   for (auto _ : state) {
-    deform::Pose p = pose;
+    deform::Pose p = s.pose;
     std::vector<Vector3d> positions = skinned;
     report = resolver.resolve({target}, p, positions);
   }
-  state.counters["faces"] = static_cast<double>(shape.mesh.n_faces());
+  state.counters["faces"] = static_cast<double>(s.shape.mesh.n_faces());
   state.counters["pairs_before"] = report.before.intersecting_face_pairs;
   state.counters["pairs_after"] = report.after.intersecting_face_pairs;
   state.counters["passes"] = report.passes;
