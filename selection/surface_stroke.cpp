@@ -75,7 +75,8 @@ double pixel_footprint(const Camera& camera, const Vector3d& p) {
 struct Sample {
   Vector2d pixel;
   RayHit hit;
-  double arc = 0;  // screen arc length along the (resampled) stroke
+  double arc = 0;  // screen arc length along the (resampled) stroke, parts joined
+  std::size_t view = 0;
 };
 
 }  // namespace
@@ -92,15 +93,23 @@ std::vector<Vector3d> resample_polyline(const std::vector<Vector3d>& points, int
 
 Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camera,
                                      const ScreenStroke& pixels, const StrokeOptions& options) {
-  if (pixels.empty()) return make_error("invalid_stroke", "the stroke has no points: draw one");
-  for (const auto& p : pixels) {
-    if (!p.allFinite())
-      return make_error("invalid_stroke",
-                        "the stroke has a NaN or infinite pixel position: draw it again");
+  return project_stroke(index, std::vector<StrokeView>{{camera, pixels}}, options);
+}
+
+Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<StrokeView>& views,
+                                     const StrokeOptions& options) {
+  std::size_t pixel_count = 0;
+  for (const auto& v : views) {
+    if (auto ok = validate_camera(v.camera); !ok.ok()) return ok.error();
+    for (const auto& p : v.pixels) {
+      if (!p.allFinite())
+        return make_error("invalid_stroke",
+                          "the stroke has a NaN or infinite pixel position: draw it again");
+    }
+    pixel_count += v.pixels.size();
   }
+  if (pixel_count == 0) return make_error("invalid_stroke", "the stroke has no points: draw one");
   const Mesh& mesh = *index.mesh;
-  const ScreenStroke dense = smooth(resample_screen(pixels, options.max_sample_spacing_px),
-                                    options.smoothing_px / options.max_sample_spacing_px);
 
   // Cast every sample. Where neighbouring hits lie far apart in 3D (grazing views near a
   // silhouette), bisect in pixels until they are close or the pixels are; a real jump to
@@ -108,26 +117,54 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
   const double spacing = options.spacing > 0 ? options.spacing : 0.5 * index.mean_edge;
   SurfaceStroke result;
   std::vector<std::optional<Sample>> samples;
-  auto cast = [&](const Vector2d& px, double arc) -> std::optional<Sample> {
-    auto hit = index.caster.intersect(pixel_ray(camera, px));
+  auto cast = [&](std::size_t view, const Vector2d& px, double arc) -> std::optional<Sample> {
+    auto hit = index.caster.intersect(pixel_ray(views[view].camera, px));
     if (!hit) return std::nullopt;
-    return Sample{px, *hit, arc};
+    return Sample{px, *hit, arc, view};
   };
   std::function<void(const Sample&, const Sample&, int)> refine = [&](const Sample& a,
                                                                       const Sample& b, int depth) {
     if (depth == 0 || (a.hit.point - b.hit.point).norm() <= 0.5 * spacing) return;
-    const auto mid = cast(0.5 * (a.pixel + b.pixel), 0.5 * (a.arc + b.arc));
+    const auto mid = cast(b.view, 0.5 * (a.pixel + b.pixel), 0.5 * (a.arc + b.arc));
     if (!mid) return;
     refine(a, *mid, depth - 1);
     samples.push_back(mid);
     refine(*mid, b, depth - 1);
   };
+  // Where the previous sample's point lies in another part's view (the pen's distance
+  // from it there is how far the pen moved over the surface while the view turned).
+  auto seen_in = [&](const Sample& s, std::size_t view) -> std::optional<Vector2d> {
+    if (s.view == view) return s.pixel;
+    return project_to_pixel(views[view].camera, s.hit.point);
+  };
   double screen_total = 0;
-  for (std::size_t i = 0; i < dense.size(); ++i) {
-    if (i) screen_total += (dense[i] - dense[i - 1]).norm();
-    auto sample = cast(dense[i], screen_total);
-    if (sample && !samples.empty() && samples.back()) refine(*samples.back(), *sample, 10);
-    samples.push_back(sample);
+  std::optional<Vector2d> last_pixel;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    if (views[v].pixels.empty()) continue;
+    const ScreenStroke dense =
+        smooth(resample_screen(views[v].pixels, options.max_sample_spacing_px),
+               options.smoothing_px / options.max_sample_spacing_px);
+    for (std::size_t i = 0; i < dense.size(); ++i) {
+      const Sample* prev = !samples.empty() && samples.back() ? &*samples.back() : nullptr;
+      if (prev && prev->view != v) {
+        // A new part: bisect from where the last point is seen now, in this part's view.
+        const auto q = seen_in(*prev, v);
+        screen_total += q ? (dense[i] - *q).norm() : 0;
+        if (q) {
+          if (auto bridge = cast(v, *q, screen_total); bridge) {
+            if ((bridge->hit.point - prev->hit.point).norm() <= spacing + index.mean_edge)
+              samples.push_back(bridge);
+          }
+        }
+      } else if (last_pixel) {
+        screen_total += (dense[i] - *last_pixel).norm();
+      }
+      last_pixel = dense[i];
+      auto sample = cast(v, dense[i], screen_total);
+      if (sample && !samples.empty() && samples.back() && samples.back()->view == v)
+        refine(*samples.back(), *sample, 10);
+      samples.push_back(sample);
+    }
   }
   // Keep runs of hits that stay on one part of the surface.
   std::vector<std::vector<Sample>> runs(1);
@@ -140,9 +177,10 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     auto& run = runs.back();
     if (!run.empty()) {
       const Vector3d& prev = run.back().hit.point;
-      const double step_px = (sample->pixel - run.back().pixel).norm();
+      const auto seen = seen_in(run.back(), sample->view);
+      const double step_px = seen ? (sample->pixel - *seen).norm() : 1e9;
       const double allowed = options.jump_factor * std::max(step_px, 0.01) *
-                                 pixel_footprint(camera, sample->hit.point) +
+                                 pixel_footprint(views[sample->view].camera, sample->hit.point) +
                              index.mean_edge;
       if ((sample->hit.point - prev).norm() > allowed ||
           index.face_component(sample->hit.face) != index.face_component(run.back().hit.face)) {
@@ -209,11 +247,12 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camer
     // spans much surface, so interpolating pixels would space the points unevenly.
     const Vector3d chord =
         run[seg - 1].hit.point + t * (run[seg].hit.point - run[seg - 1].hit.point);
+    const Sample& nearer = t < 0.5 ? run[seg - 1] : run[seg];
+    const Camera& camera = views[nearer.view].camera;
     const auto chord_px = project_to_pixel(camera, chord);
-    const Vector2d px =
-        chord_px ? *chord_px : run[seg - 1].pixel + t * (run[seg].pixel - run[seg - 1].pixel);
+    const Vector2d px = chord_px ? *chord_px : nearer.pixel;
     std::optional<RayHit> hit = index.caster.intersect(pixel_ray(camera, px));
-    const RayHit& near = t < 0.5 ? run[seg - 1].hit : run[seg].hit;
+    const RayHit& near = nearer.hit;
     if (!hit || (hit->point - near.point).norm() > len + index.mean_edge) hit = near;
     SurfacePoint sp;
     sp.face = hit->face;

@@ -33,6 +33,22 @@ struct SurfaceStroke {
 Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camera,
                                      const ScreenStroke& pixels, const StrokeOptions& options = {});
 
+/// One part of a stroke drawn while the view turned, seen through the camera of its part
+/// (the viewer turns the mesh as the pen nears its silhouette, so that a cut can be drawn
+/// all round a limb in one stroke, seed §6).
+struct StrokeView {
+  Camera camera;
+  ScreenStroke pixels;
+};
+
+/// Projects a stroke drawn through several cameras in turn onto the surface: each part
+/// through its own camera, the parts joined where the surface under the pen slid as the
+/// view turned (a jump across a silhouette still cuts the stroke there).
+/// @return the surface stroke, or Error{invalid_stroke | invalid_camera |
+///         stroke_misses_mesh | stroke_too_short}
+Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<StrokeView>& views,
+                                     const StrokeOptions& options = {});
+
 /// Resamples a polyline evenly (by arc length) into `count` points, ends kept.
 std::vector<Eigen::Vector3d> resample_polyline(const std::vector<Eigen::Vector3d>& points,
                                                int count);

@@ -60,17 +60,37 @@ bool cuts_cross(const Plane& pa, const Cut& a, const Plane& pb, const Cut& b) {
   return polygon_pierces(a, pb, b) || polygon_pierces(b, pa, a);
 }
 
+namespace {
+
+Result<Selection> select_between(const MeshIndex& index, const SurfaceStroke& first,
+                                 const SurfaceStroke& last, const TwoStrokeOptions& options,
+                                 const Camera* first_camera, const Camera* last_camera);
+
+}  // namespace
+
 Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camera,
                                      const ScreenStroke& first, const ScreenStroke& last,
                                      const TwoStrokeOptions& options) {
+  return select_two_strokes(index, std::vector<StrokeView>{{camera, first}},
+                            std::vector<StrokeView>{{camera, last}}, options);
+}
+
+Result<Selection> select_two_strokes(const MeshIndex& index, const std::vector<StrokeView>& first,
+                                     const std::vector<StrokeView>& last,
+                                     const TwoStrokeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto a = project_stroke(index, camera, first, options.stroke);
+  auto a = project_stroke(index, first, options.stroke);
   if (!a.ok()) return make_error(a.error().code, "first stroke: " + a.error().message);
-  auto b = project_stroke(index, camera, last, options.stroke);
+  auto b = project_stroke(index, last, options.stroke);
   if (!b.ok()) return make_error(b.error().code, "second stroke: " + b.error().message);
   const double projection_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  auto sel = select_two_strokes(index, *a, *b, options, &camera);
+  // A stroke seen through one camera can be just its viewing plane; one drawn while the
+  // view turned cannot.
+  auto camera_of = [](const std::vector<StrokeView>& views) {
+    return views.size() == 1 ? &views.front().camera : nullptr;
+  };
+  auto sel = select_between(index, *a, *b, options, camera_of(first), camera_of(last));
   if (sel.ok()) sel->timings_ms.insert(sel->timings_ms.begin(), {"projection", projection_ms});
   return sel;
 }
@@ -78,6 +98,14 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camer
 Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke& first,
                                      const SurfaceStroke& last, const TwoStrokeOptions& options,
                                      const Camera* camera) {
+  return select_between(index, first, last, options, camera, camera);
+}
+
+namespace {
+
+Result<Selection> select_between(const MeshIndex& index, const SurfaceStroke& first,
+                                 const SurfaceStroke& last, const TwoStrokeOptions& options,
+                                 const Camera* first_camera, const Camera* last_camera) {
   const Mesh& mesh = *index.mesh;
   Selection sel;
   sel.mode = "two_strokes";
@@ -98,9 +126,9 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
   }
 
   // End planes and their cuts (§5.1 / §5.3).
-  auto end_a = end_plane_from_stroke(mesh, first, options.end_planes, camera);
+  auto end_a = end_plane_from_stroke(mesh, first, options.end_planes, first_camera);
   if (!end_a.ok()) return make_error(end_a.error().code, "first stroke: " + end_a.error().message);
-  auto end_b = end_plane_from_stroke(mesh, last, options.end_planes, camera);
+  auto end_b = end_plane_from_stroke(mesh, last, options.end_planes, last_camera);
   if (!end_b.ok()) return make_error(end_b.error().code, "second stroke: " + end_b.error().message);
   for (const auto* e : {&*end_a, &*end_b})
     if (e->fell_back)
@@ -201,5 +229,7 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
   clock.lap("assembly");
   return sel;
 }
+
+}  // namespace
 
 }  // namespace sketchbone::selection

@@ -41,6 +41,12 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const SurfaceStroke
                                      const TwoStrokeOptions& options = {},
                                      const Camera* camera = nullptr);
 
+/// The same from strokes drawn while the view turned (each part through its own camera,
+/// selection/surface_stroke.h): a cut drawn all round a limb in one stroke.
+Result<Selection> select_two_strokes(const MeshIndex& index, const std::vector<StrokeView>& first,
+                                     const std::vector<StrokeView>& last,
+                                     const TwoStrokeOptions& options = {});
+
 /// True when the two cut polygons pass through each other.
 bool cuts_cross(const Plane& pa, const Cut& a, const Plane& pb, const Cut& b);
 

@@ -1,5 +1,6 @@
 #include "selection/surface_stroke.h"
 
+#include <numbers>
 #include <random>
 
 #include "support/fixtures.h"
@@ -124,6 +125,53 @@ TEST(Stroke, ThePartUnderTheMiddleIsKeptWhenTheOvershootIsLonger) {
   ASSERT_TRUE(stroke.ok());
   EXPECT_GT(stroke->cut_samples, 0);
   for (const auto& p : stroke->points) EXPECT_LT(std::hypot(p.point.x(), p.point.z() - 0.5), 0.081);
+}
+
+// Around the cylinder in one stroke: from its middle to near its right silhouette, then
+// held there while the view turns all the way round.
+TEST_F(StrokeOnCylinder, AStrokeDrawnWhileTheViewTurnsGoesAllRound) {
+  const double theta = 75 * std::numbers::pi / 180;  // from the view direction, to the right
+  const Eigen::Vector2d from = *selection::project_to_pixel(camera_, Vector3d(0, 1, 0.25));
+  const Eigen::Vector2d to = *selection::project_to_pixel(
+      camera_, Vector3d(0.25 * std::sin(theta), 1, 0.25 * std::cos(theta)));
+  ScreenStroke first;
+  for (int k = 0; k <= 20; ++k) first.push_back(from + (to - from) * k / 20.0);
+  for (double step : {3.0, 20.0}) {  // a smooth turn, and one in big jumps
+    const auto views =
+        turning_stroke(camera_, first, Vector3d::Zero(), Vector3d::UnitY(), 360, step);
+    auto stroke = project_stroke(index_, views);
+    ASSERT_TRUE(stroke.ok()) << stroke.error().message;
+    EXPECT_EQ(stroke->cut_samples, 0) << step;
+    double turned = 0, last = std::atan2(stroke->points[0].point.x(), stroke->points[0].point.z());
+    std::vector<double> gaps;
+    for (std::size_t i = 0; i < stroke->points.size(); ++i) {
+      const Vector3d p = stroke->points[i].point;
+      EXPECT_NEAR(std::hypot(p.x(), p.z()), 0.25, 2e-3);
+      EXPECT_NEAR(p.y(), 1, 1e-3);  // the pen's row looks along the section
+      const double a = std::atan2(p.x(), p.z());
+      turned += std::remainder(a - last, 2 * std::numbers::pi);
+      last = a;
+      if (i) gaps.push_back((p - stroke->points[i - 1].point).norm());
+    }
+    // 75° drawn, 360° turned: the pen's point went round 75 + 360 degrees, one way.
+    EXPECT_NEAR(std::abs(turned) * 180 / std::numbers::pi, 435, 3) << step;
+    const auto [lo, hi] = std::minmax_element(gaps.begin(), gaps.end());
+    EXPECT_LT(*hi / *lo, 1.5) << step;
+  }
+}
+
+TEST_F(StrokeOnCylinder, TurningStrokeErrorsHaveStableCodes) {
+  const ScreenStroke s = cross_stroke(index_, camera_, shape_.limbs[0], 1.0);
+  auto views = turning_stroke(camera_, s, Vector3d::Zero(), Vector3d::UnitY(), 30, 10);
+  views[2].camera.width = 0;
+  EXPECT_EQ(project_stroke(index_, views).error().code, "invalid_camera");
+  views[2].camera = camera_;
+  views[3].pixels[0].x() = std::nan("");
+  EXPECT_EQ(project_stroke(index_, views).error().code, "invalid_stroke");
+  EXPECT_EQ(project_stroke(index_, std::vector<selection::StrokeView>{}).error().code,
+            "invalid_stroke");
+  for (auto& v : views) v.pixels = {Eigen::Vector2d(1, 1)};  // the corner: off the mesh
+  EXPECT_EQ(project_stroke(index_, views).error().code, "stroke_misses_mesh");
 }
 
 TEST(Polyline, ResampleKeepsEndsAndSpacing) {

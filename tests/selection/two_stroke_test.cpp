@@ -1,6 +1,7 @@
 #include "selection/two_stroke.h"
 
 #include <random>
+#include <tuple>
 
 #include "support/fixtures.h"
 
@@ -269,6 +270,41 @@ TEST(TwoStroke, StraightScreenStrokesGiveCrossSections) {
       EXPECT_LT(m.first_deg, kNormalToleranceDeg) << c.name << " at elevation " << elevation;
       EXPECT_LT(m.last_deg, kNormalToleranceDeg) << c.name << " at elevation " << elevation;
       EXPECT_LT(m.median_error, kSkeletonTolerance) << c.name << " at elevation " << elevation;
+    }
+  }
+}
+
+// Each end drawn all round the limb in one stroke while the view turns about it (the
+// viewer's turn at the silhouette): across the front to near the silhouette (where the
+// viewer starts turning: the last tenth of the cross-section left out), then held there.
+// The whole loop fixes the plane's tilt in depth, which one view's half cannot.
+TEST(TwoStroke, LoopsDrawnWhileTheViewTurnsGiveTheCrossSections) {
+  const auto shape = selection::make_creature({40000});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  for (const auto& [name, s0, s1, from] : {std::tuple{"tail", 0.4, 0.8, Vector3d(0.1, 0.5, 1)},
+                                           std::tuple{"neck", 0.35, 0.6, Vector3d(0.2, 0.1, 1)}}) {
+    const Limb& limb = *shape.limb(name);
+    const double a = s0, b = s1;  // arc lengths along the limb
+    std::vector<std::vector<selection::StrokeView>> loops;
+    for (double s : {a, b}) {
+      const Camera cam = look_at(limb.point_at(s), from, 3.5);
+      ScreenStroke across = cross_stroke(index, cam, limb, s);
+      across.resize(across.size() * 9 / 10);
+      loops.push_back(turning_stroke(cam, across, limb.point_at(s), limb.tangent_at(s), 330, 4));
+    }
+    auto sel = selection::select_two_strokes(index, loops[0], loops[1]);
+    ASSERT_TRUE(sel.ok()) << name << ": " << sel.error().message;
+    const Measured m = measure(*sel, limb, a, b);
+    EXPECT_LT(m.median_error, kSkeletonTolerance) << name;
+    EXPECT_LT(m.first_deg, kNormalToleranceDeg) << name;
+    EXPECT_LT(m.last_deg, kNormalToleranceDeg) << name;
+    EXPECT_EQ(sel->end_planes, "regression") << name;
+    // The surface strokes went round: their points lie on every side of the axis.
+    for (const auto& stroke : sel->surface_strokes) {
+      Vector3d mean = Vector3d::Zero();
+      for (const auto& p : stroke) mean += p;
+      mean /= static_cast<double>(stroke.size());
+      EXPECT_LT(limb.distance_to_axis(mean), 0.3 * limb.radius_at(a)) << name;
     }
   }
 }

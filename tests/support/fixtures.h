@@ -132,6 +132,26 @@ inline ScreenStroke cross_stroke(const selection::MeshIndex& index, const Camera
                         0.08 * limb.radius_at(s) + 2 * index.mean_edge);
 }
 
+/// A stroke as the viewer records it when the view turns under a pen held still: the
+/// first part drawn through `start`, then one pixel (the pen) per view, each view turned
+/// `step_deg` further about `axis` through `pivot`.
+inline std::vector<selection::StrokeView> turning_stroke(const Camera& start,
+                                                         const ScreenStroke& first,
+                                                         const Vector3d& pivot,
+                                                         const Vector3d& axis, double degrees,
+                                                         double step_deg) {
+  std::vector<selection::StrokeView> views{{start, first}};
+  for (double a = step_deg; a <= degrees + 1e-9; a += step_deg) {
+    const Eigen::AngleAxisd turn(a * std::numbers::pi / 180, axis.normalized());
+    Camera c = start;
+    c.eye = pivot + turn * (start.eye - pivot);
+    c.target = pivot + turn * (start.target - pivot);
+    c.up = turn * start.up;
+    views.push_back({c, {first.back()}});
+  }
+  return views;
+}
+
 /// Angle in degrees between two lines (sign of the direction ignored).
 inline double line_angle_deg(const Vector3d& a, const Vector3d& b) {
   const double c = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
