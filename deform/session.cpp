@@ -48,7 +48,15 @@ void Session::push(SessionState state) {
 
 Status Session::select(const SelectRequest& request) {
   if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
+  auto turning = [&](std::size_t i) {
+    return i < request.turning.size() && !request.turning[i].empty();
+  };
   if (request.strokes.size() == 1) {
+    if (turning(0)) {
+      return make_error("invalid_step",
+                        "a stroke drawn while the view turned marks an end cut of a two-stroke "
+                        "selection; one-stroke selection takes a stroke seen through one camera");
+    }
     selection::OneStrokeOptions options;
     if (request.end_planes) {
       return make_error("invalid_step",
@@ -95,9 +103,12 @@ Status Session::select(const SelectRequest& request) {
   }
   options.anchors = request.anchors;
   for (const auto& [name, w] : request.weights) options.weights[name] = w;
-  return push_selection(selection::select_two_strokes(*index_, camera_, request.strokes[0],
-                                                      request.strokes[1], options),
-                        0, request.bones);
+  auto views = [&](std::size_t i) {
+    return turning(i) ? request.turning[i]
+                      : std::vector<selection::StrokeView>{{camera_, request.strokes[i]}};
+  };
+  return push_selection(selection::select_two_strokes(*index_, views(0), views(1), options), 0,
+                        request.bones);
 }
 
 Status Session::push_selection(Result<selection::Selection> sel, int interpretation, int bones) {

@@ -53,14 +53,17 @@ struct SessionState {
 };
 
 struct SelectRequest {
-  std::vector<selection::ScreenStroke> strokes;  // one or two
-  std::optional<std::string> method;             // one stroke: optimiser name
-  std::optional<std::string> end_planes;         // two strokes: "regression" | "axis"
-  int anchors = 0;                               // 0: automatic
-  selection::Weights weights;                    // overrides of the defaults
-  std::optional<std::string> alpha;              // one stroke, dp: "fixed" | "alternate" | "grid"
-  std::optional<bool> prune;                     // one stroke, dp: seed §4.5's pruning
-  int bones = 0;                                 // bones of the rig; 0: automatic
+  std::vector<selection::ScreenStroke> strokes;  // one or two, through the current camera
+  /// Per stroke, when not empty: it was drawn while the view turned, part by part through
+  /// these cameras (its entry in `strokes` is then unused). Two strokes only.
+  std::vector<std::vector<selection::StrokeView>> turning;
+  std::optional<std::string> method;      // one stroke: optimiser name
+  std::optional<std::string> end_planes;  // two strokes: "regression" | "axis"
+  int anchors = 0;                        // 0: automatic
+  selection::Weights weights;             // overrides of the defaults
+  std::optional<std::string> alpha;       // one stroke, dp: "fixed" | "alternate" | "grid"
+  std::optional<bool> prune;              // one stroke, dp: seed §4.5's pruning
+  int bones = 0;                          // bones of the rig; 0: automatic
 };
 
 class Session {
@@ -69,6 +72,7 @@ class Session {
   static Result<std::unique_ptr<Session>> open(const MeshSource& source);
 
   const selection::Mesh& mesh() const { return *mesh_; }
+  const selection::MeshIndex& index() const { return *index_; }  // over the rest mesh
   const selection::LoadReport& load_report() const { return load_report_; }
   const selection::Camera& camera() const { return camera_; }
   const SessionState& state() const { return history_[cursor_]; }

@@ -141,9 +141,26 @@ SelectStep parse_select(const json& j, const std::string& where) {
   const json& strokes = j["strokes"];
   if (!strokes.is_array() || strokes.empty() || strokes.size() > 2)
     fail(where + ".strokes", "one or two strokes");
-  for (std::size_t i = 0; i < strokes.size(); ++i)
-    s.request.strokes.push_back(
-        parse_stroke(strokes[i], where + ".strokes[" + std::to_string(i) + "]"));
+  for (std::size_t i = 0; i < strokes.size(); ++i) {
+    const std::string at = where + ".strokes[" + std::to_string(i) + "]";
+    if (!strokes[i].is_object()) {
+      s.request.strokes.push_back(parse_stroke(strokes[i], at));
+      continue;
+    }
+    // {"views": [{"camera": CAMERA, "stroke": STROKE}, ...]}: drawn while the view turned.
+    const json& views = strokes[i].contains("views") ? strokes[i]["views"] : json();
+    if (!views.is_array() || views.empty())
+      fail(at, "a stroke is [[u, v], ...] or {\"views\": [{\"camera\": .., \"stroke\": ..}, ...]}");
+    s.request.strokes.emplace_back();
+    s.request.turning.resize(strokes.size());
+    for (std::size_t k = 0; k < views.size(); ++k) {
+      const std::string vat = at + ".views[" + std::to_string(k) + "]";
+      if (!views[k].is_object() || !views[k].contains("camera") || !views[k].contains("stroke"))
+        fail(vat, "a part of a stroke is {\"camera\": CAMERA, \"stroke\": [[u, v], ...]}");
+      s.request.turning[i].push_back({parse_camera(views[k]["camera"], vat + ".camera"),
+                                      parse_stroke(views[k]["stroke"], vat + ".stroke")});
+    }
+  }
   for (const auto& [key, value] : j.items()) {
     if (key == "strokes") continue;
     if (key == "method") {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "selection/mesh_index.h"
+#include "selection/two_stroke.h"
 #include "support/fixtures.h"
 #include "support/limb_strokes.h"
 
@@ -194,6 +195,54 @@ TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
       deform::run_session_file((dir_ / "absent.json").string(), (dir_ / "out").string());
   EXPECT_EQ(outcome.exit_code, 1);
   EXPECT_NE(outcome.report_json.find("unreadable_session"), std::string::npos);
+}
+
+// A stroke drawn while the view turned (the viewer's turn at the silhouette) is written as
+// its parts, each with the camera it was drawn through: the tail's two ends, each drawn
+// all round. The run selects what the selection module selects from the same parts.
+TEST_F(SessionFile, StrokesDrawnWhileTheViewTurnedAreTheirViews) {
+  const auto shape = selection::make_creature({8000});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& tail = *shape.limb("tail");
+  std::vector<std::vector<selection::StrokeView>> loops;
+  json strokes = json::array();
+  for (double at : {0.4, 0.8}) {
+    const Camera cam = look_at(tail.point_at(at), Vector3d(0.1, 0.5, 1), 3.5);
+    ScreenStroke across = cross_stroke(index, cam, tail, at);
+    across.resize(across.size() * 9 / 10);
+    loops.push_back(turning_stroke(cam, across, tail.point_at(at), tail.tangent_at(at), 330, 6));
+    json views = json::array();
+    for (const auto& v : loops.back()) {
+      json px = json::array();
+      for (const auto& p : v.pixels) px.push_back({p.x(), p.y()});
+      views.push_back({{"camera", camera_json(v.camera)}, {"stroke", px}});
+    }
+    strokes.push_back({{"views", views}});
+  }
+  json s = demo_session();
+  s["steps"] = {{{"select", {{"strokes", strokes}}}}};
+  auto [code, report] = run(s);
+  ASSERT_EQ(code, 0) << report.dump().substr(0, 600);
+  auto expected = selection::select_two_strokes(index, loops[0], loops[1]);
+  ASSERT_TRUE(expected.ok()) << expected.error().message;
+  const auto skeleton = points_of(report["steps"][0]["selection"]["skeleton"]);
+  ASSERT_EQ(skeleton.size(), expected->skeleton.size());
+  for (std::size_t i = 0; i < skeleton.size(); ++i)
+    EXPECT_NEAR((skeleton[i] - expected->skeleton[i]).norm(), 0, 1e-9);
+  // Malformed parts are refused before anything runs; a turned stroke cannot be one stroke.
+  auto code_of = [&](const json& stroke_list) {
+    json bad = s;
+    bad["steps"][0]["select"]["strokes"] = stroke_list;
+    const auto [c, r] = run(bad);
+    return std::make_pair(c, r["error"]["code"].get<std::string>());
+  };
+  EXPECT_EQ(code_of({{{"views", json::array()}}, strokes[1]}),
+            std::make_pair(1, std::string("malformed_session")));
+  EXPECT_EQ(code_of({{{"views", {{{"stroke", json::array()}}}}}, strokes[1]}),
+            std::make_pair(1, std::string("malformed_session")));
+  EXPECT_EQ(code_of({{{"turns", 3}}, strokes[1]}),
+            std::make_pair(1, std::string("malformed_session")));
+  EXPECT_EQ(code_of(json::array({strokes[0]})), std::make_pair(2, std::string("invalid_step")));
 }
 
 TEST_F(SessionFile, AFailedStepStopsTheRunAndWritesNothingAfterIt) {
