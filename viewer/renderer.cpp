@@ -196,9 +196,11 @@ struct Batch {  // a run of segments (GL_LINES) or points in one buffer
 
 struct Renderer::Impl {
   GLuint mesh_program = 0, line_program = 0, point_program = 0;
-  GLuint mesh_vao = 0, mesh_buffers[3] = {0, 0, 0};
+  GLuint mesh_vao = 0, mesh_buffers[4] = {0, 0, 0, 0};  // positions, normals, colours, indices
+  GLuint red_vao = 0, red_buffers[2] = {0, 0};          // positions, normals
   GLuint line_vao = 0, line_buffer = 0;
-  GLsizei mesh_vertices = 0;
+  GLsizei mesh_indices = 0, red_vertices = 0;
+  bool cull = false;
   std::vector<Batch> batches;
   std::vector<Vector3f> screen_points;  // pixels, converted per draw
   std::vector<std::pair<std::size_t, std::size_t>> screen_ranges;
@@ -215,14 +217,18 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
                          {GL_FRAGMENT_SHADER, kLineFragment}});
   m.point_program = link({{GL_VERTEX_SHADER, kLineVertex}, {GL_FRAGMENT_SHADER, kPointFragment}});
   glGenVertexArrays(1, &m.mesh_vao);
-  glGenBuffers(3, m.mesh_buffers);
+  glGenBuffers(4, m.mesh_buffers);
+  glGenVertexArrays(1, &m.red_vao);
+  glGenBuffers(2, m.red_buffers);
   glGenVertexArrays(1, &m.line_vao);
   glGenBuffers(1, &m.line_buffer);
 }
 
 Renderer::~Renderer() {
   Impl& m = *impl_;
-  glDeleteBuffers(3, m.mesh_buffers);
+  glDeleteBuffers(4, m.mesh_buffers);
+  glDeleteBuffers(2, m.red_buffers);
+  glDeleteVertexArrays(1, &m.red_vao);
   glDeleteBuffers(1, &m.line_buffer);
   glDeleteVertexArrays(1, &m.mesh_vao);
   glDeleteVertexArrays(1, &m.line_vao);
@@ -234,18 +240,33 @@ Renderer::~Renderer() {
 void Renderer::upload(const Scene& scene) {
   Impl& m = *impl_;
   m.bounds = scene.bounds;
-  glBindVertexArray(m.mesh_vao);
+  m.cull = scene.cull_back_faces;
   auto attribute = [](GLuint buffer, GLuint location, const void* data, std::size_t bytes) {
     glBindBuffer(GL_ARRAY_BUFFER, buffer);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, GL_STATIC_DRAW);
     glVertexAttribPointer(location, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
     glEnableVertexAttribArray(location);
   };
+  // Indexed: each vertex is shaded once, not once per face around it.
+  glBindVertexArray(m.mesh_vao);
   attribute(m.mesh_buffers[0], 0, scene.positions.data(),
             scene.positions.size() * sizeof(Vector3f));
   attribute(m.mesh_buffers[1], 1, scene.normals.data(), scene.normals.size() * sizeof(Vector3f));
   attribute(m.mesh_buffers[2], 2, scene.colours.data(), scene.colours.size() * sizeof(Rgb));
-  m.mesh_vertices = static_cast<GLsizei>(scene.positions.size());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.mesh_buffers[3]);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(scene.triangles.size() * sizeof(unsigned)),
+               scene.triangles.data(), GL_STATIC_DRAW);
+  m.mesh_indices = static_cast<GLsizei>(scene.triangles.size());
+  // The red faces: their own corners, the colour a constant attribute.
+  glBindVertexArray(m.red_vao);
+  attribute(m.red_buffers[0], 0, scene.red_positions.data(),
+            scene.red_positions.size() * sizeof(Vector3f));
+  attribute(m.red_buffers[1], 1, scene.red_normals.data(),
+            scene.red_normals.size() * sizeof(Vector3f));
+  glDisableVertexAttribArray(2);
+  m.red_vertices = static_cast<GLsizei>(scene.red_positions.size());
+  glBindVertexArray(0);
   upload_overlays(scene);
 }
 
@@ -306,7 +327,12 @@ void Renderer::draw(const selection::Camera& camera, const RenderOptions& option
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
-  glDisable(GL_CULL_FACE);
+  if (m.cull) {
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
 
   glUseProgram(m.mesh_program);
   glUniformMatrix4fv(glGetUniformLocation(m.mesh_program, "view"), 1, GL_FALSE, view.data());
@@ -316,16 +342,24 @@ void Renderer::draw(const selection::Camera& camera, const RenderOptions& option
   glBindVertexArray(m.mesh_vao);
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1, 1);
-  glDrawArrays(GL_TRIANGLES, 0, m.mesh_vertices);
+  glDrawElements(GL_TRIANGLES, m.mesh_indices, GL_UNSIGNED_INT, nullptr);
+  if (m.red_vertices > 0) {  // over the same faces at the same depth (GL_LEQUAL)
+    glBindVertexArray(m.red_vao);
+    glVertexAttrib3fv(2, colours::kIntersecting.data());
+    glDrawArrays(GL_TRIANGLES, 0, m.red_vertices);
+  }
   glDisable(GL_POLYGON_OFFSET_FILL);
   if (options.wireframe) {
+    glBindVertexArray(m.mesh_vao);
     glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
     glUniform1i(glGetUniformLocation(m.mesh_program, "flat_colour"), 1);
     const float grey[3] = {0.35f, 0.35f, 0.38f};
     glUniform3fv(glGetUniformLocation(m.mesh_program, "line_colour"), 1, grey);
-    glDrawArrays(GL_TRIANGLES, 0, m.mesh_vertices);
+    glDrawElements(GL_TRIANGLES, m.mesh_indices, GL_UNSIGNED_INT, nullptr);
     glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
   }
+
+  glDisable(GL_CULL_FACE);  // the lines' quads face either way
 
   // Lines and points: the 3D ones, then the screen's, each batch with its own state.
   std::vector<Vector3f> all = m.line_points;

@@ -46,17 +46,34 @@ Scene build_scene(const deform::Session& session, const SceneOptions& options) {
   std::vector<char> hit;
   if (options.intersections && st.positions)
     hit = intersecting_faces(session.mesh(), *st.positions);
-  scene.positions.reserve(3 * mesh.n_faces());
+  scene.positions.reserve(mesh.n_vertices());
+  for (auto v : mesh.vertices()) {
+    scene.positions.push_back(selection::position(mesh, v).cast<float>());
+    scene.normals.push_back(selection::to_eigen(mesh.normal(v)).cast<float>());
+    scene.colours.push_back(vertex_colour[v.idx()]);
+  }
+  scene.triangles.reserve(3 * mesh.n_faces());
   for (auto f : mesh.faces()) {
     const bool red = !hit.empty() && hit[f.idx()];
     scene.intersecting_faces += red;
     for (auto v : mesh.fv_range(f)) {
-      scene.positions.push_back(selection::position(mesh, v).cast<float>());
-      scene.normals.push_back(selection::to_eigen(mesh.normal(v)).cast<float>());
-      scene.colours.push_back(red ? colours::kIntersecting : vertex_colour[v.idx()]);
+      scene.triangles.push_back(static_cast<unsigned>(v.idx()));
+      if (!red) continue;
+      scene.red_positions.push_back(scene.positions[v.idx()]);
+      scene.red_normals.push_back(scene.normals[v.idx()]);
     }
   }
   for (auto v : mesh.vertices()) scene.bounds.extend(selection::position(mesh, v));
+  if (session.index().closed) {  // outward when its signed volume is positive
+    double volume = 0;
+    for (std::size_t f = 0; f < scene.triangles.size(); f += 3) {
+      const Vector3d a = scene.positions[scene.triangles[f]].cast<double>(),
+                     b = scene.positions[scene.triangles[f + 1]].cast<double>(),
+                     c = scene.positions[scene.triangles[f + 2]].cast<double>();
+      volume += a.dot(b.cross(c));
+    }
+    scene.cull_back_faces = volume > 0;
+  }
   if (!st.selection) return scene;
   const selection::Selection& sel = *st.selection;
   const bool posed = st.deform.has_value() && st.rig;

@@ -29,14 +29,20 @@ struct ScreenLine {  // in pixels of the camera the scene is drawn with
 };
 
 struct Scene {
-  std::vector<Eigen::Vector3f> positions, normals;  // per triangle corner
-  std::vector<Rgb> colours;                         // per triangle corner
-  std::vector<Polyline> lines;                      // drawn over the mesh, depth-tested
-  std::vector<Eigen::Vector3d> points;              // joints
+  std::vector<Eigen::Vector3f> positions, normals;  // per vertex
+  std::vector<Rgb> colours;                         // per vertex
+  std::vector<unsigned> triangles;                  // three vertex indices per face
+  // The faces of new self-intersections, drawn red over the mesh: corner by corner.
+  std::vector<Eigen::Vector3f> red_positions, red_normals;
+  std::vector<Polyline> lines;          // drawn over the mesh, depth-tested
+  std::vector<Eigen::Vector3d> points;  // joints
   Rgb point_colour{0.1f, 0.2f, 0.9f};
   std::vector<ScreenLine> screen_lines;  // on top of everything
   Eigen::AlignedBox3d bounds;
   int intersecting_faces = 0;
+  // A closed mesh whose faces turn outward shows no back face: the renderer skips them
+  // (on software OpenGL that is most of a frame's time). Open meshes show their inside.
+  bool cull_back_faces = false;
 };
 
 namespace colours {

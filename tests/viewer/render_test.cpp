@@ -6,7 +6,9 @@
 #include <stb_image.h>
 
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "deform/session_file.h"
 #include "support/demo.h"
@@ -133,6 +135,49 @@ TEST_F(Render, ADeformedLimbShowsItsTargetAndPosedSkeleton) {
     EXPECT_TRUE(
         colour_within(*image, *selection::project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
   EXPECT_GT(count_colour(*image, viewer::colours::kStroke, 40), 50);  // the target, in red
+}
+
+// A cube as OBJ: its faces outward, turned inward, or with its +z face missing (a hole).
+std::string cube_obj(bool inward, bool hole) {
+  std::string obj;
+  for (int i = 0; i < 8; ++i)
+    obj += "v " + std::to_string(i & 1) + " " + std::to_string((i >> 1) & 1) + " " +
+           std::to_string((i >> 2) & 1) + "\n";
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};  // outward, 0-based
+  for (int q = 0; q < 6; ++q) {
+    if (hole && q == 1) continue;
+    int a = quads[q][0] + 1, b = quads[q][1] + 1, c = quads[q][2] + 1, d = quads[q][3] + 1;
+    if (inward) std::swap(b, d);
+    obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + "\n";
+    obj += "f " + std::to_string(a) + " " + std::to_string(c) + " " + std::to_string(d) + "\n";
+  }
+  return obj;
+}
+
+// Back faces are skipped only where none can be seen: a closed mesh facing outward. A mesh
+// turned inside out, or with a hole, is drawn whole: through the hole, facing the camera,
+// its inside shows (culled, the background would).
+TEST_F(Render, OnlyClosedOutwardMeshesSkipTheirBackFaces) {
+  TempDir tmp;
+  Camera cam = look_at(Vector3d(0.5, 0.5, 0.5), Vector3d(0.6, 0.5, 1), 3.5);
+  cam.width = 200;
+  cam.height = 150;
+  std::map<std::string, int> covered;
+  for (const auto& [name, inward, hole, cull] :
+       {std::tuple{"outward", false, false, true}, std::tuple{"inward", true, false, false},
+        std::tuple{"open", false, true, false}}) {
+    auto session = deform::Session::open(
+        {tmp.write(std::string(name) + ".obj", cube_obj(inward, hole)), "", 0});
+    ASSERT_TRUE(session.ok()) << session.error().message;
+    const auto scene = viewer::build_scene(**session);
+    EXPECT_EQ(scene.cull_back_faces, cull) << name;
+    const auto image = offscreen_->draw(scene, cam);
+    ASSERT_TRUE(image.ok()) << image.error().message;
+    covered[name] = cam.width * cam.height - count_colour(*image, viewer::colours::kBackground, 3);
+  }
+  EXPECT_GT(covered["outward"], 2000);
+  EXPECT_NEAR(covered["open"], covered["outward"], covered["outward"] / 50);
 }
 
 TEST_F(Render, TheRenderStepWritesAPngOrNothing) {
