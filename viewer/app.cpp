@@ -1,5 +1,7 @@
 #include "viewer/app.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -55,6 +57,36 @@ json stroke_json(const selection::ScreenStroke& s) {
 bool same_camera(const selection::Camera& a, const selection::Camera& b) {
   return a.eye == b.eye && a.target == b.target && a.up == b.up && a.width == b.width &&
          a.height == b.height && a.fov_y_deg == b.fov_y_deg && a.ortho_height == b.ortho_height;
+}
+
+// The cross-section a stroke drawn round a limb follows: the normal of its plane (the
+// limb's axis) and the centre of its circle, or nothing while it is too short or too
+// straight to say.
+std::optional<std::pair<Vector3d, Vector3d>> section_of(const std::vector<Vector3d>& points,
+                                                        double mean_edge) {
+  if (points.size() < 6) return std::nullopt;
+  Vector3d centroid = Vector3d::Zero();
+  for (const auto& p : points) centroid += p;
+  centroid /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - centroid) * (p - centroid).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending
+  const Eigen::Vector3d l = eig.eigenvalues();
+  // An arc bends out of its chord: with none (a straight stroke), no plane.
+  if (l(1) < 1e-4 * l(2) || std::sqrt(l(2) / points.size()) < 0.25 * mean_edge) return std::nullopt;
+  const Vector3d axis = eig.eigenvectors().col(0);
+  const Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
+  // Circle through the points in their plane: 2 p.c + k = |p|^2, least squares.
+  Eigen::MatrixXd a(points.size(), 3);
+  Eigen::VectorXd b(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector2d q((points[i] - centroid).dot(u), (points[i] - centroid).dot(v));
+    a.row(static_cast<Eigen::Index>(i)) << 2 * q.x(), 2 * q.y(), 1;
+    b(static_cast<Eigen::Index>(i)) = q.squaredNorm();
+  }
+  const Eigen::Vector3d c = a.colPivHouseholderQr().solve(b);
+  if (!c.allFinite()) return std::nullopt;
+  return std::pair(axis, Vector3d(centroid + c.x() * u + c.y() * v));
 }
 
 }  // namespace
@@ -121,13 +153,10 @@ json events_json(const std::vector<InputEvent>& events) {
 // ---------------------------------------------------------------------------------------
 
 selection::Camera OrbitCamera::camera() const {
-  const double yaw = yaw_deg * kDeg, pitch = pitch_deg * kDeg;
-  const Vector3d dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch),
-                     std::cos(yaw) * std::cos(pitch));
   selection::Camera c;
   c.target = target;
-  c.eye = target + distance * dir;
-  c.up = Vector3d::UnitY();
+  c.eye = eye;
+  c.up = up;
   c.fov_y_deg = fov_y_deg;
   c.width = width;
   c.height = height;
@@ -137,14 +166,24 @@ selection::Camera OrbitCamera::camera() const {
 OrbitCamera OrbitCamera::of(const selection::Camera& c) {
   OrbitCamera o;
   o.target = c.target;
-  const Vector3d d = c.eye - c.target;
-  o.distance = std::max(d.norm(), 1e-9);
-  o.pitch_deg = std::asin(std::clamp(d.y() / o.distance, -1.0, 1.0)) / kDeg;
-  o.yaw_deg = std::atan2(d.x(), d.z()) / kDeg;
+  o.eye = c.eye;
+  o.up = c.up;
   o.fov_y_deg = c.fov_y_deg;
   o.width = c.width;
   o.height = c.height;
   return o;
+}
+
+Eigen::Quaterniond OrbitCamera::orientation() const {
+  const auto f = selection::camera_frame(camera());
+  Eigen::Matrix3d m;
+  m << f.right, f.up, -f.forward;
+  return Eigen::Quaterniond(m).normalized();
+}
+
+void OrbitCamera::orient(const Eigen::Quaterniond& q, double d) {
+  eye = target + d * (q * Vector3d::UnitZ());
+  up = q * Vector3d::UnitY();
 }
 
 OrbitCamera OrbitCamera::framing(const Eigen::AlignedBox3d& bounds, int width, int height) {
@@ -152,32 +191,51 @@ OrbitCamera OrbitCamera::framing(const Eigen::AlignedBox3d& bounds, int width, i
   o.width = width;
   o.height = height;
   if (bounds.isEmpty()) return o;
+  const Eigen::Quaterniond q = o.orientation();  // the default view's
   o.target = bounds.center();
   const double radius = std::max(0.5 * bounds.diagonal().norm(), 1e-9);
   const double half = 0.5 * o.fov_y_deg * kDeg;
   const double aspect = static_cast<double>(width) / std::max(height, 1);
-  o.distance = 1.1 * radius / std::sin(std::min(half, std::atan(aspect * std::tan(half))));
+  o.orient(q, 1.1 * radius / std::sin(std::min(half, std::atan(aspect * std::tan(half)))));
   return o;
 }
 
 void OrbitCamera::orbit(double dx, double dy) {
-  yaw_deg -= 0.4 * dx;
-  pitch_deg = std::clamp(pitch_deg + 0.4 * dy, -89.0, 89.0);
+  const Eigen::Quaterniond q = orientation();
+  const Eigen::Quaterniond yaw(Eigen::AngleAxisd(-0.4 * dx * kDeg, Vector3d::UnitY()));
+  const Eigen::Quaterniond pitch(Eigen::AngleAxisd(-0.4 * dy * kDeg, Vector3d::UnitX()));
+  const Eigen::Quaterniond turned = (yaw * q * pitch).normalized();
+  // Upright, a turntable stops short of the poles instead of turning over.
+  const bool upright = (q * Vector3d::UnitY()).y() > 0;
+  orient(upright && (turned * Vector3d::UnitY()).y() < std::sin(kDeg) ? (yaw * q).normalized()
+                                                                      : turned,
+         distance());
 }
 
 void OrbitCamera::pan(double dx, double dy) {
   const auto f = selection::camera_frame(camera());
-  const double per_px = 2 * distance * std::tan(0.5 * fov_y_deg * kDeg) / std::max(height, 1);
-  target += per_px * (-dx * f.right + dy * f.up);
+  const double per_px = 2 * distance() * std::tan(0.5 * fov_y_deg * kDeg) / std::max(height, 1);
+  const Vector3d shift = per_px * (-dx * f.right + dy * f.up);
+  target += shift;
+  eye += shift;
 }
 
-void OrbitCamera::zoom(double steps) { distance *= std::pow(0.9, steps); }
+void OrbitCamera::zoom(double steps) { eye = target + std::pow(0.9, steps) * (eye - target); }
 
 void OrbitCamera::standard_view(int which) {
   static const std::map<int, std::pair<double, double>> kViews = {
       {1, {0, 0}}, {3, {90, 0}}, {7, {0, 89}}, {9, {180, 0}}};
   const auto it = kViews.find(which);
-  std::tie(yaw_deg, pitch_deg) = it != kViews.end() ? it->second : std::pair(20.0, 10.0);
+  const auto [yaw, pitch] = it != kViews.end() ? it->second : std::pair(20.0, 10.0);
+  orient(Eigen::Quaterniond(Eigen::AngleAxisd(yaw * kDeg, Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(-pitch * kDeg, Vector3d::UnitX())),
+         std::max(distance(), 1e-9));
+}
+
+void OrbitCamera::turn_about(const Vector3d& pivot, const Eigen::Quaterniond& turn) {
+  target = pivot + turn * (target - pivot);
+  eye = pivot + turn * (eye - pivot);
+  up = turn * up;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -227,6 +285,7 @@ Result<std::unique_ptr<App>> App::open_session(const std::string& path, int widt
     for (int k = 0; k < 3; ++k) {
       cam.eye[k] = c.at("eye")[k].get<double>();
       cam.target[k] = c.at("target")[k].get<double>();
+      if (c.contains("up")) cam.up[k] = c["up"][k].get<double>();
     }
     cam.fov_y_deg = c.value("fov_y_deg", 40.0);
     cam.width = c.value("width", 1024);
@@ -251,7 +310,13 @@ Result<std::unique_ptr<App>> App::open_session(const std::string& path, int widt
         if (v.contains("method")) app.method_ = v["method"].get<std::string>();
         app.bones_ = v.value("bones", 0);
         for (const auto& s : v["strokes"]) {
-          app.drawing_ = stroke_of(s);
+          if (s.is_object()) {  // drawn while the view turned: its parts and their views
+            for (const auto& part : s.at("views"))
+              app.drawn_parts_.push_back(
+                  {camera_of(part.at("camera")), stroke_of(part.at("stroke"))});
+          } else {
+            app.drawing_ = stroke_of(s);
+          }
           app.finish_stroke();
         }
       } else if (kind == "interpretation") {
@@ -317,11 +382,35 @@ void App::handle(const InputEvent& e) {
     case InputEvent::Type::kMouseDown:
       dragging_ = e.button;
       last_ = at;
-      if (e.button == 0) drawing_.assign(1, at);
+      if (e.button == 0) {
+        drawing_.assign(1, at);
+        drawn_parts_.clear();
+        drawing_surface_.clear();
+        dwell_s_ = 0;
+        turn_axis_.reset();
+        hold_at_ = pen_from_ = at;
+        pen_dir_.setZero();
+        stroke_px_ = 0;
+        add_surface_point(at);
+        overlay_dirty_ = true;
+      }
       break;
     case InputEvent::Type::kMouseMove:
       if (dragging_ == 0) {  // (Escape may have dropped the stroke mid-drag)
-        if (drawing_.empty() || (at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
+        if (drawing_.empty() || (at - drawing_.back()).norm() >= 1) {
+          drawing_.push_back(at);
+          add_surface_point(at);
+        }
+        stroke_px_ += (at - last_).norm();
+        if ((at - pen_from_).norm() >= 3) {  // the way the pen goes, over the last pixels
+          pen_dir_ = (at - pen_from_).normalized();
+          pen_from_ = at;
+        }
+        if ((at - hold_at_).norm() > 3) {  // moving on: not held
+          hold_at_ = at;
+          dwell_s_ = 0;
+          turn_axis_.reset();
+        }
         overlay_dirty_ = true;
       } else if (dragging_ == 1) {
         view_.orbit(at.x() - last_.x(), at.y() - last_.y());
@@ -363,9 +452,9 @@ void App::handle(const InputEvent& e) {
       } else if (e.key == keys::kTab) {
         set_mode(mode_ == Mode::kSelect ? Mode::kDeform : Mode::kSelect);
       } else if (e.key == keys::kEscape) {
-        drawing_.clear();
-        pending_.clear();
-        overlay_dirty_ = true;
+        clear_strokes();
+      } else if (e.key == 'T') {
+        set_auto_turn(!auto_turn_);
       } else if (e.key == 'O') {
         set_one_stroke(!one_stroke_);
       } else if (e.key == 'N') {
@@ -391,9 +480,15 @@ void App::handle(const InputEvent& e) {
 
 void App::finish_stroke() {
   selection::ScreenStroke stroke = std::move(drawing_);
+  std::vector<selection::StrokeView> parts = std::move(drawn_parts_);
+  std::vector<Vector3d> surface = std::move(drawing_surface_);
   drawing_.clear();
+  drawn_parts_.clear();
+  drawing_surface_.clear();
   overlay_dirty_ = true;
-  if (stroke.size() < 2) return;
+  std::size_t pixels = stroke.size();
+  for (const auto& p : parts) pixels += p.pixels.size();
+  if (pixels < 2) return;
   sync_camera();
   if (mode_ == Mode::kDeform) {
     const Status s = session_->deform(stroke);
@@ -414,21 +509,39 @@ void App::finish_stroke() {
     dirty_ = true;
     return;
   }
-  pending_.push_back(std::move(stroke));
+  if (!stroke.empty()) parts.push_back({view_.camera(), std::move(stroke)});
+  pending_.push_back(std::move(parts));
+  pending_surface_.push_back(std::move(surface));
   if (!one_stroke_ && pending_.size() < 2) {
     status_ = "first stroke drawn: draw the second across the other end";
     return;
   }
+  // A stroke drawn through the current view is its pixels; one drawn through others (the
+  // view turned while it was drawn, or changed after it) keeps its views.
   deform::SelectRequest req;
-  req.strokes = pending_;
+  json sel = {{"strokes", json::array()}};
+  const selection::Camera now = view_.camera();
+  for (const auto& views : pending_) {
+    if (views.size() == 1 && same_camera(views.front().camera, now)) {
+      req.strokes.push_back(views.front().pixels);
+      req.turning.emplace_back();
+      sel["strokes"].push_back(stroke_json(views.front().pixels));
+      continue;
+    }
+    req.strokes.emplace_back();
+    req.turning.push_back(views);
+    json v = json::array();
+    for (const auto& part : views)
+      v.push_back({{"camera", camera_json(part.camera)}, {"stroke", stroke_json(part.pixels)}});
+    sel["strokes"].push_back({{"views", v}});
+  }
   if (one_stroke_) req.method = method_;
   req.bones = bones_;
   pending_.clear();
+  pending_surface_.clear();
   const Status s = session_->select(req);
   report(s, "");
   if (!s.ok()) return;
-  json sel = {{"strokes", json::array()}};
-  for (const auto& st : req.strokes) sel["strokes"].push_back(stroke_json(st));
   if (one_stroke_) sel["method"] = method_;
   if (bones_ > 0) sel["bones"] = bones_;
   record({{"select", sel}});
@@ -444,18 +557,126 @@ void App::finish_stroke() {
   dirty_ = true;
 }
 
+void App::clear_strokes() {
+  drawing_.clear();
+  drawn_parts_.clear();
+  drawing_surface_.clear();
+  pending_.clear();
+  pending_surface_.clear();
+  overlay_dirty_ = true;
+}
+
+void App::add_surface_point(const Vector2d& pixel) {
+  if (mode_ != Mode::kSelect) return;
+  const auto hit = session_->index().caster.intersect(selection::pixel_ray(view_.camera(), pixel));
+  if (hit) drawing_surface_.push_back(hit->point);
+}
+
+void App::set_auto_turn(bool on) {
+  auto_turn_ = on;
+  dwell_s_ = 0;
+  status_ = on ? "the mesh turns as the pen stays near its silhouette"
+               : "the mesh stays still while a stroke is drawn";
+}
+
+std::optional<Vector2d> App::on_mesh_near(const selection::Camera& camera, const Vector2d& pixel,
+                                          const std::optional<Vector3d>& toward,
+                                          int reach_px) const {
+  const auto& caster = session_->index().caster;
+  if (caster.intersect(selection::pixel_ray(camera, pixel))) return pixel;
+  const auto goal = toward ? selection::project_to_pixel(camera, *toward) : std::nullopt;
+  if (!goal || (*goal - pixel).norm() < 1e-9) return std::nullopt;
+  const Vector2d step = (*goal - pixel).normalized();
+  for (int k = 1; k <= reach_px; ++k)
+    if (caster.intersect(selection::pixel_ray(camera, pixel + k * step))) return pixel + k * step;
+  return std::nullopt;
+}
+
+bool App::tick(double dt) {
+  if (!auto_turn_ || mode_ != Mode::kSelect || one_stroke_ || dragging_ != 0 || drawing_.empty() ||
+      !(dt > 0) || stroke_px_ < 10) {  // (a stroke not yet drawn has no way round)
+    dwell_s_ = 0;
+    turn_axis_.reset();
+    return false;
+  }
+  // The cross-section the stroke so far runs round: the normal of the plane it lies in
+  // is the limb's axis, the centre of the circle it follows the pivot (fitted to all of
+  // it, so that the turn stays steady as it goes round).
+  const auto section = section_of(drawing_surface_, session_->index().mean_edge);
+  const std::optional<Vector3d> pivot = section ? std::optional(section->second) : std::nullopt;
+  // Once turning, the pen is kept on the limb: on a coarse mesh its outline steps as the
+  // facets go round, and a pen just off it is moved in to it (toward the pivot).
+  const bool turning = dwell_s_ >= turn_dwell_s;
+  const int reach_px = 12;
+  const selection::Camera camera = view_.camera();
+  const auto pen = on_mesh_near(camera, last_, pivot, turning ? reach_px : 0);
+  if (!pen) {  // off the mesh: nothing to turn round
+    dwell_s_ = 0;
+    turn_axis_.reset();
+    return false;
+  }
+  const selection::Ray ray = selection::pixel_ray(camera, *pen);
+  const auto hit = session_->index().caster.intersect(ray);
+  Vector3d n = selection::interpolated_normal(session_->mesh(), hit->face, hit->barycentric);
+  if (n.dot(ray.direction) > 0) n = -n;  // a back face (through a hole): its other side
+  const double facing = -n.dot(ray.direction);
+  // Near the silhouette: the surface under the pen is nearly edge-on, or the outline lies a
+  // few pixels on along the way the pen went (on a coarse mesh the last facet before the
+  // outline can still face the eye by 60°). Turning goes on within twice that: the outline
+  // of a limb that is no cylinder creeps as it turns.
+  const int scale = turning ? 2 : 1;
+  auto outline_ahead = [&] {
+    if (pen_dir_.squaredNorm() == 0) return false;
+    const double footprint = (hit->point - camera.eye).norm() * 2 *
+                             std::tan(0.5 * camera.fov_y_deg * kDeg) / camera.height;
+    for (int k = 1; k <= scale * turn_outline_px; ++k) {
+      const auto ahead =
+          session_->index().caster.intersect(selection::pixel_ray(camera, *pen + k * pen_dir_));
+      if (!ahead ||
+          (ahead->point - hit->point).norm() > 4 * k * footprint + 2 * session_->index().mean_edge)
+        return true;
+    }
+    return false;
+  };
+  if (facing > scale * turn_facing && !outline_ahead()) {
+    dwell_s_ = 0;
+    turn_axis_.reset();
+    return false;
+  }
+  dwell_s_ += dt;
+  if (dwell_s_ < turn_dwell_s || !section) return true;
+  // The way round that takes the pen's normal toward the eye, chosen when the turn starts
+  // and kept (near the outline of a coarse mesh the normals under the pen disagree); the
+  // camera turns the other way.
+  Vector3d axis = section->first;
+  if (turn_axis_) {
+    if (axis.dot(*turn_axis_) < 0) axis = -axis;
+  } else {
+    const double toward_eye = axis.cross(n).dot(-ray.direction);
+    if (std::abs(toward_eye) < 0.2) return true;  // the limb points at the eye: no way round
+    if (toward_eye < 0) axis = -axis;
+  }
+  turn_axis_ = axis;
+  if (*pen != last_) drawing_.push_back(*pen);
+  drawn_parts_.push_back({camera, std::move(drawing_)});
+  view_.turn_about(*pivot,
+                   Eigen::Quaterniond(Eigen::AngleAxisd(-turn_speed_deg_s * dt * kDeg, axis)));
+  drawing_.assign(1, on_mesh_near(view_.camera(), last_, pivot, reach_px).value_or(last_));
+  add_surface_point(drawing_.back());
+  overlay_dirty_ = true;
+  return true;
+}
+
 void App::set_mode(Mode mode) {
   mode_ = mode;
-  drawing_.clear();
-  pending_.clear();
-  overlay_dirty_ = true;
+  clear_strokes();
   status_ = mode == Mode::kSelect ? "select: draw across the limb's two ends"
                                   : "deform: draw where the limb's skeleton should go";
 }
 
 void App::set_one_stroke(bool one) {
   one_stroke_ = one;
-  pending_.clear();
+  clear_strokes();
   status_ = one ? "one stroke: draw along the limb" : "two strokes: draw across the limb's ends";
 }
 
@@ -543,8 +764,12 @@ const Scene& App::scene(bool* geometry, bool* overlays) {
     overlay_dirty_ = false;
     std::erase_if(scene_.screen_lines,
                   [](const ScreenLine& l) { return l.colour == colours::kDrawing; });
-    for (const auto& s : pending_) scene_.screen_lines.push_back({s, colours::kDrawing, 3});
-    if (drawing_.size() > 1) scene_.screen_lines.push_back({drawing_, colours::kDrawing, 3});
+    std::erase_if(scene_.lines, [](const Polyline& l) { return l.colour == colours::kDrawing; });
+    // Strokes as drawn (the part through this view) and where they lie on the surface.
+    for (const auto& s : pending_surface_) scene_.lines.push_back({s, colours::kDrawing, 3});
+    if (drawing_surface_.size() > 1)
+      scene_.lines.push_back({drawing_surface_, colours::kDrawing, 3});
+    if (drawing_.size() > 1) scene_.screen_lines.push_back({drawing_, colours::kDrawing, 2});
   }
   return scene_;
 }

@@ -40,23 +40,35 @@ struct InputEvent {
 Result<std::vector<InputEvent>> read_events(const std::string& path);
 nlohmann::json events_json(const std::vector<InputEvent>& events);
 
-/// Orbit, pan and zoom about a target.
+/// Orbit, pan and zoom about a target. The camera's orientation is kept whole (a turn at
+/// the silhouette can take it over the top); the mouse orbits like a turntable, about the
+/// world's +y and the camera's right.
 struct OrbitCamera {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
-  double distance = 3, yaw_deg = 20, pitch_deg = 10;  // yaw about +y, from +z
+  Eigen::Vector3d eye{0, 0, 3};
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
   double fov_y_deg = 40;
   int width = 1024, height = 768;
 
+  OrbitCamera() { standard_view(0); }
+  /// The camera (exactly the one `of` was given, until the orbit moves).
   selection::Camera camera() const;
-  /// The orbit of a camera whose up is +y (as the viewer's are).
   static OrbitCamera of(const selection::Camera& camera);
   /// Framing a box from the default direction (yaw 20°, pitch 10°).
   static OrbitCamera framing(const Eigen::AlignedBox3d& bounds, int width, int height);
-  void orbit(double dx_px, double dy_px);  // 0.4° per pixel
+  double distance() const { return (eye - target).norm(); }
+  /// Camera to world: the eye looks down its -z, +y is up.
+  Eigen::Quaterniond orientation() const;
+  void orbit(double dx_px, double dy_px);  // 0.4° per pixel; upright, it stops at the poles
   void pan(double dx_px, double dy_px);
   void zoom(double steps);  // 10% per step, in
   /// Standard views: 1 front (+z), 3 right (+x), 7 top (+y), 9 back, 0 the default.
   void standard_view(int which);
+  /// Turns the camera by `turn` about `pivot` (the target goes round with it).
+  void turn_about(const Eigen::Vector3d& pivot, const Eigen::Quaterniond& turn);
+
+ private:
+  void orient(const Eigen::Quaterniond& orientation, double distance);
 };
 
 enum class Mode { kSelect, kDeform };
@@ -73,10 +85,24 @@ class App {
   /// One input event: strokes with the left button (select or deform, by mode), orbit
   /// with the right, pan with the middle, zoom with the wheel; keys: Tab mode, O one or
   /// two strokes, N / P next / previous interpretation, R resolve intersections, A resolve
-  /// after every deform, W wireframe, F frame all, 0 1 3 7 9 standard views, Ctrl+Z undo,
-  /// Ctrl+Shift+Z redo, Ctrl+S save the session, Ctrl+M save the mesh, Ctrl+E export
-  /// glTF, F12 a screenshot, Escape drop the strokes being drawn.
+  /// after every deform, T turn the mesh as the pen nears its silhouette, W wireframe, F frame all,
+  /// 0 1 3 7 9 standard views, Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save the session, Ctrl+M save
+  /// the mesh, Ctrl+E export glTF, F12 a screenshot, Escape drop the strokes being drawn.
   void handle(const InputEvent& event);
+
+  /// Once a frame, `dt` seconds after the last: while a stroke of a two-stroke selection
+  /// is held near the mesh's silhouette (for `turn_dwell_s`), the view turns about the limb
+  /// under the pen, bringing the surface beyond the silhouette round, so that a cut can be
+  /// drawn all the way round in one stroke (seed §6). Each turn starts a new part of the
+  /// stroke, seen through the new view. @return true while it turns or is about to (the
+  /// window keeps drawing frames)
+  bool tick(double dt);
+  void set_auto_turn(bool on);
+  bool auto_turn() const { return auto_turn_; }
+  double turn_facing = 0.3;      // |cos| of the pen's surface normal to the view: below, near
+  int turn_outline_px = 5;       // or the outline is this close ahead of the pen
+  double turn_dwell_s = 0.25;    // the pen stays near the silhouette this long before it turns
+  double turn_speed_deg_s = 90;  // how fast it turns
 
   // What the panel's buttons do (and the keys).
   void set_mode(Mode mode);
@@ -127,12 +153,30 @@ class App {
   deform::MeshSource source_;
   OrbitCamera view_;
   Mode mode_ = Mode::kSelect;
-  bool one_stroke_ = false, auto_resolve_ = false, wireframe_ = false;
+  bool one_stroke_ = false, auto_resolve_ = false, wireframe_ = false, auto_turn_ = true;
   std::string method_ = "dp";
   int bones_ = 0;
-  std::vector<selection::ScreenStroke> pending_;  // two strokes: the first, waiting
-  selection::ScreenStroke drawing_;
-  int dragging_ = -1;  // the button held, -1 none
+  void clear_strokes();
+  void add_surface_point(const Eigen::Vector2d& pixel);
+  /// The pixel, when its ray meets the mesh; else the first that does within `reach_px`
+  /// of it on the way to where `toward` is seen.
+  std::optional<Eigen::Vector2d> on_mesh_near(const selection::Camera& camera,
+                                              const Eigen::Vector2d& pixel,
+                                              const std::optional<Eigen::Vector3d>& toward,
+                                              int reach_px) const;
+
+  // Two strokes: the first, waiting, part by part through the views it was drawn in.
+  std::vector<std::vector<selection::StrokeView>> pending_;
+  selection::ScreenStroke drawing_;                 // the part through the current view
+  std::vector<selection::StrokeView> drawn_parts_;  // earlier parts, before the view turned
+  std::vector<Eigen::Vector3d> drawing_surface_;    // where the pen has been on the surface
+  std::vector<std::vector<Eigen::Vector3d>> pending_surface_;
+  double dwell_s_ = 0;                        // how long the pen has been held near the silhouette
+  Eigen::Vector2d hold_at_{0, 0};             // where the pen was last held (a move away resets)
+  double stroke_px_ = 0;                      // how far the pen has moved in this stroke
+  std::optional<Eigen::Vector3d> turn_axis_;  // the way it turns, while it does
+  Eigen::Vector2d pen_from_{0, 0}, pen_dir_{0, 0};  // the way the pen went (unit, or 0)
+  int dragging_ = -1;                               // the button held, -1 none
   Eigen::Vector2d last_{0, 0};
   nlohmann::json steps_ = nlohmann::json::array();
   std::optional<selection::Camera> recorded_camera_, initial_camera_;

@@ -110,6 +110,10 @@ void panel(App& app, double frame_ms) {
   if (ImGui::RadioButton("deform", &mode, 1)) app.set_mode(Mode::kDeform);
   bool one = app.one_stroke();
   if (ImGui::Checkbox("one stroke (along the limb)", &one)) app.set_one_stroke(one);
+  if (!app.one_stroke()) {
+    bool turn = app.auto_turn();
+    if (ImGui::Checkbox("turn at the silhouette", &turn)) app.set_auto_turn(turn);
+  }
   if (app.one_stroke()) {
     static const char* kMethods[] = {"dp", "normals", "local", "sweep", "cluster"};
     int current = 0;
@@ -281,6 +285,8 @@ int run_view(const ViewOptions& options) {
           app.handle(input.queue.front());
           input.queue.pop_front();
         }
+        // A replay turns by a fixed step per frame, so that it does the same on any machine.
+        app.tick(options.replay.empty() ? frame_ms / 1000 : 1.0 / 30);
         bool geometry = false, overlays = false;
         const Scene& scene = app.scene(&geometry, &overlays);
         if (geometry) {

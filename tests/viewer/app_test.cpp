@@ -4,6 +4,10 @@
 
 #include "viewer/app.h"
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -22,6 +26,25 @@ void drag(App& app, const ScreenStroke& s) {
     e.y = s[i].y();
     app.handle(e);
   }
+}
+
+// A stroke drawn a sample a frame (the app ticks between them); then, when `hold_frames`,
+// the pen stays where it stopped for that many frames before it lifts.
+void draw_in_frames(App& app, const ScreenStroke& s, int hold_frames = 0) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    InputEvent e;
+    e.type = i == 0 ? InputEvent::Type::kMouseDown : InputEvent::Type::kMouseMove;
+    e.x = s[i].x();
+    e.y = s[i].y();
+    app.handle(e);
+    app.tick(1.0 / 30);
+  }
+  for (int k = 0; k < hold_frames; ++k) app.tick(1.0 / 30);
+  InputEvent up;
+  up.type = InputEvent::Type::kMouseUp;
+  up.x = s.back().x();
+  up.y = s.back().y();
+  app.handle(up);
 }
 
 void key(App& app, int k, int mods = 0) {
@@ -110,6 +133,97 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   // Undo past the start is a message too.
   for (int i = 0; i < 6; ++i) key(app, 'Z', viewer::keys::kControl);
   EXPECT_NE(app.error().find("nothing_to_undo"), std::string::npos);
+}
+
+// Beyond the seed (§6): the pen held near the silhouette turns the view about the limb, so
+// each end of a two-stroke selection is drawn all round the creature's tail in one stroke.
+// A quick stroke across the silhouette, or the turn switched off (T), turns nothing.
+TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
+  TempDir tmp;
+  const auto shape = selection::make_creature({20000});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  auto opened = App::open({"", "creature", 20000}, 1024, 768);
+  ASSERT_TRUE(opened.ok());
+  App& app = **opened;
+  app.out_dir = tmp.path().string();
+  const auto& tail = *shape.limb("tail");
+  // The stroke across the tail's front, stopped just short of its silhouette: where the
+  // surface under the pen is 80° from facing the eye.
+  auto across_to_silhouette = [&](double s) {
+    const Camera cam = app.view().camera();
+    ScreenStroke across = cross_stroke(index, cam, tail, s);
+    while (across.size() > 2) {
+      const auto ray = selection::pixel_ray(cam, across.back());
+      const auto hit = index.caster.intersect(ray);
+      if (hit && std::abs(selection::interpolated_normal(shape.mesh, hit->face, hit->barycentric)
+                              .dot(ray.direction)) > std::cos(80 * std::numbers::pi / 180))
+        break;
+      across.pop_back();
+    }
+    return across;
+  };
+  const Vector3d from(0.1, 0.5, 1);
+  app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(0.6), from, 3.5));
+  // Across at 4 pixels a frame: it passes the silhouette, but is never held there.
+  const Camera still = app.view().camera();
+  const ScreenStroke dense = cross_stroke(index, still, tail, 0.4);
+  double length = 0;
+  for (std::size_t i = 1; i < dense.size(); ++i) length += (dense[i] - dense[i - 1]).norm();
+  std::vector<Vector3d> flat;
+  for (const auto& p : dense) flat.emplace_back(p.x(), p.y(), 0);
+  ScreenStroke quick;
+  for (const auto& p : selection::resample_polyline(flat, static_cast<int>(length / 4) + 1))
+    quick.emplace_back(p.x(), p.y());
+  draw_in_frames(app, quick);
+  EXPECT_EQ(app.view().camera().eye, still.eye);
+  key(app, viewer::keys::kEscape);
+  // Held: the view turns, the stroke goes round; both ends so.
+  for (double s : {0.4, 0.8}) {
+    app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(s), from, 3.5));
+    draw_in_frames(app, across_to_silhouette(s), 150);  // 5 s: 450° at 90°/s
+  }
+  ASSERT_TRUE(app.session().state().selection) << app.error();
+  const auto& sel = *app.session().state().selection;
+  EXPECT_LT(line_angle_deg(sel.planes.front().normal, tail.tangent_at(0.4)), 3);
+  EXPECT_LT(line_angle_deg(sel.planes.back().normal, tail.tangent_at(0.8)), 3);
+  for (std::size_t k = 0; k < 2; ++k) {  // all round: the points turn 360° about the axis
+    const double at = k ? 0.8 : 0.4;
+    const Vector3d t = tail.tangent_at(at), u = t.unitOrthogonal(), w = t.cross(u);
+    const auto& stroke = sel.surface_strokes[k];
+    double turned = 0, last = 0;
+    for (std::size_t i = 0; i < stroke.size(); ++i) {
+      const Vector3d d = stroke[i] - tail.point_at(at);
+      const double a = std::atan2(d.dot(w), d.dot(u));
+      if (i) turned += std::remainder(a - last, 2 * std::numbers::pi);
+      last = a;
+      EXPECT_NEAR(tail.distance_to_axis(stroke[i]), tail.radius_at(at), 0.15 * tail.radius_at(at));
+    }
+    EXPECT_GT(std::abs(turned) * 180 / std::numbers::pi, 360) << k;
+  }
+  // The saved session holds each stroke as its views and replays to the same skeleton.
+  key(app, 'S', viewer::keys::kControl);
+  ASSERT_TRUE(app.error().empty()) << app.error();
+  std::ifstream in(tmp.path() / "session.json");
+  const auto saved = nlohmann::json::parse(in);
+  nlohmann::json select;
+  for (const auto& step : saved["steps"])
+    if (step.contains("select")) select = step["select"];
+  ASSERT_EQ(select["strokes"].size(), 2u);
+  EXPECT_GT(select["strokes"][0]["views"].size(), 50u);
+  auto replayed = App::open_session((tmp.path() / "session.json").string(), 1024, 768);
+  ASSERT_TRUE(replayed.ok()) << replayed.error().message;
+  ASSERT_TRUE((*replayed)->session().state().selection);
+  const auto& again = (*replayed)->session().state().selection->skeleton;
+  ASSERT_EQ(again.size(), sel.skeleton.size());
+  for (std::size_t i = 0; i < again.size(); ++i)
+    EXPECT_LT((again[i] - sel.skeleton[i]).norm(), 1e-9);
+  // Switched off, the same held stroke turns nothing.
+  key(app, 'T');
+  EXPECT_FALSE(app.auto_turn());
+  app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(0.4), from, 3.5));
+  const Camera before = app.view().camera();
+  draw_in_frames(app, across_to_silhouette(0.4), 60);
+  EXPECT_EQ(app.view().camera().eye, before.eye);
 }
 
 }  // namespace
