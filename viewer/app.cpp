@@ -548,9 +548,8 @@ void App::finish_stroke() {
   const auto& selection = *session_->state().selection;
   std::ostringstream msg;
   msg.precision(3);
-  double total = 0;
-  for (const auto& [stage, ms] : selection.timings_ms)
-    if (stage == "total") total = ms;
+  double total = 0;  // the stages, one after another
+  for (const auto& [stage, ms] : selection.timings_ms) total += ms;
   msg << "selected: " << selection.cuts.size() << " cuts, " << selection.roi.vertices.size()
       << " ROI vertices, " << selection.interpretations << " interpretations, " << total << " ms";
   status_ = msg.str();

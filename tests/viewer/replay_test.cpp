@@ -9,6 +9,7 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "deform/session.h"
 #include "support/fixtures.h"
@@ -83,6 +84,21 @@ std::vector<Vector3d> obj_vertices(const fs::path& path) {
   return v;
 }
 
+// Runs the viewer on the creature under Xvfb with a replay; its output goes to `out`.
+void run_viewer(const std::string& replay, const std::string& out, int faces, int w, int h) {
+  fs::create_directories(out);
+  const std::string cmd = kViewerEnvironment + "xvfb-run -a -s '-screen 0 1280x1024x24' " +
+                          std::string(SKETCHBONE_BINARY) + " view --builtin creature --faces " +
+                          std::to_string(faces) + " --size " + std::to_string(w) + " " +
+                          std::to_string(h) + " --hidden --replay '" + replay + "' --out '" + out +
+                          "' 2>'" + out + "/stderr.txt'";
+  const int status = std::system(cmd.c_str());
+  std::ifstream err(out + "/stderr.txt");
+  const std::string errors((std::istreambuf_iterator<char>(err)), {});
+  ASSERT_EQ(WEXITSTATUS(status), 0) << cmd << "\n" << errors;
+  EXPECT_EQ(errors.find("last error"), std::string::npos) << errors;
+}
+
 TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
   TempDir tmp;
   const int w = 1024, h = 768, faces = 20000;
@@ -130,17 +146,8 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
   const auto replay = tmp.write("events.json", viewer::events_json(events).dump());
 
   const std::string out = (tmp.path() / "out").string();
-  fs::create_directories(out);
-  const std::string cmd = kViewerEnvironment + "xvfb-run -a -s '-screen 0 1280x1024x24' " +
-                          std::string(SKETCHBONE_BINARY) + " view --builtin creature --faces " +
-                          std::to_string(faces) + " --size " + std::to_string(w) + " " +
-                          std::to_string(h) + " --hidden --replay '" + replay + "' --out '" + out +
-                          "' 2>'" + out + "/stderr.txt'";
-  const int status = std::system(cmd.c_str());
-  std::ifstream err(out + "/stderr.txt");
-  const std::string errors((std::istreambuf_iterator<char>(err)), {});
-  ASSERT_EQ(WEXITSTATUS(status), 0) << cmd << "\n" << errors;
-  EXPECT_EQ(errors.find("last error"), std::string::npos) << errors;
+  run_viewer(replay, out, faces, w, h);
+  if (::testing::Test::HasFatalFailure()) return;
 
   // The screenshot: the mesh with green cuts and a blue skeleton.
   int iw = 0, ih = 0, ic = 0;
@@ -199,6 +206,96 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
         (viewed[i] - selection::position(shape.mesh, selection::VertexHandle(static_cast<int>(i))))
             .norm());
   EXPECT_GT(moved, 0.05);
+}
+
+// The turn at the silhouette in the real window: the first end drawn across the tail and
+// held near its silhouette while the view turns (the window ticks the app every frame),
+// the view framed again (F), the second end drawn across as usual. The saved session
+// holds the first stroke as its views; `sketchbone run` selects from it what the viewer did.
+TEST(Viewer, AStrokeHeldAtTheSilhouetteGoesRoundUnderXvfb) {
+  TempDir tmp;
+  const int w = 1024, h = 768, faces = 20000;
+  const auto shape = selection::make_creature({faces});
+  Eigen::AlignedBox3d box;
+  for (auto v : shape.mesh.vertices()) box.extend(selection::position(shape.mesh, v));
+  const Camera first = viewer::OrbitCamera::framing(box, w, h).camera();
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& tail = *shape.limb("tail");
+  // Across the tail's front, a sample a frame, to where its surface is 80° from the eye.
+  ScreenStroke across = cross_stroke(index, first, tail, 0.4);
+  while (across.size() > 2) {
+    const auto ray = selection::pixel_ray(first, across.back());
+    const auto hit = index.caster.intersect(ray);
+    if (hit && std::abs(selection::interpolated_normal(shape.mesh, hit->face, hit->barycentric)
+                            .dot(ray.direction)) > std::cos(80 * std::numbers::pi / 180))
+      break;
+    across.pop_back();
+  }
+  ScreenStroke pen{across.front()};  // about 2.5 pixels a frame
+  for (const auto& p : across)
+    if ((p - pen.back()).norm() >= 2.5 || &p == &across.back()) pen.push_back(p);
+  ASSERT_GT(pen.size(), 5u);
+  std::vector<InputEvent> events;
+  int frame = 2;
+  for (std::size_t i = 0; i < pen.size(); ++i) {
+    InputEvent e;
+    e.type = i == 0 ? InputEvent::Type::kMouseDown : InputEvent::Type::kMouseMove;
+    e.x = pen[i].x();
+    e.y = pen[i].y();
+    e.frame = frame++;
+    events.push_back(e);
+  }
+  InputEvent up = events.back();
+  up.type = InputEvent::Type::kMouseUp;
+  up.frame = frame += 150;  // held for 5 s of replay frames: 450° at 90°/s
+  events.push_back(up);
+  key(events, 'F', 0, ++frame);
+  drag(events, cross_stroke(index, first, tail, 0.8), ++frame);
+  key(events, '9', 0, ++frame);  // from behind, for the picture (the panel hides the tail)
+  key(events, viewer::keys::kF12, 0, ++frame);
+  key(events, 'S', viewer::keys::kControl, ++frame);
+  InputEvent quit;
+  quit.type = InputEvent::Type::kQuit;
+  quit.frame = frame + 2;
+  events.push_back(quit);
+  const std::string out = (tmp.path() / "out").string();
+  run_viewer(tmp.write("events.json", viewer::events_json(events).dump()), out, faces, w, h);
+  if (::testing::Test::HasFatalFailure()) return;
+  if (const char* keep = std::getenv("SKETCHBONE_KEEP_SCREENSHOTS"))  // for the README
+    fs::copy_file(out + "/screenshot-1.png", fs::path(keep) / "viewer_turned_cut.png",
+                  fs::copy_options::overwrite_existing);
+
+  std::ifstream in(out + "/session.json");
+  json saved = json::parse(in);
+  json select;
+  for (const auto& s : saved["steps"])
+    if (s.contains("select")) select = s["select"];
+  ASSERT_EQ(select["strokes"].size(), 2u) << saved.dump().substr(0, 400);
+  EXPECT_GT(select["strokes"][0]["views"].size(), 100u);  // the first went round
+  EXPECT_TRUE(select["strokes"][1].is_array());           // the second, through one view
+  const std::string run = std::string(SKETCHBONE_BINARY) + " run '" + out +
+                          "/session.json' --out '" + out + "/replay' --quiet";
+  ASSERT_EQ(std::system(run.c_str()), 0) << run;
+  std::ifstream rin(out + "/replay/report.json");
+  const json report = json::parse(rin);
+  json selection_report;
+  for (const auto& s : report["steps"])
+    if (s["kind"] == "select") selection_report = s["selection"];
+  ASSERT_FALSE(selection_report.is_null());
+  // The first end cut is the tail's cross-section there; the stroke went all round it.
+  const auto& normal = selection_report["planes"][0]["normal"];
+  EXPECT_LT(line_angle_deg(Vector3d(normal[0], normal[1], normal[2]), tail.tangent_at(0.4)), 3);
+  const Vector3d t = tail.tangent_at(0.4), u = t.unitOrthogonal(), v = t.cross(u);
+  double turned = 0, last = 0;
+  bool started = false;
+  for (const auto& p : selection_report["surface_strokes"][0]) {
+    const Vector3d d = Vector3d(p[0], p[1], p[2]) - tail.point_at(0.4);
+    const double a = std::atan2(d.dot(v), d.dot(u));
+    if (started) turned += std::remainder(a - last, 2 * std::numbers::pi);
+    started = true;
+    last = a;
+  }
+  EXPECT_GT(std::abs(turned) * 180 / std::numbers::pi, 360);
 }
 
 }  // namespace
