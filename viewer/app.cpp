@@ -549,7 +549,8 @@ void App::finish_stroke() {
   std::ostringstream msg;
   msg.precision(3);
   double total = 0;  // the stages, one after another
-  for (const auto& [stage, ms] : selection.timings_ms) total += ms;
+  for (const auto& [stage, ms] : selection.timings_ms)
+    if (stage != "total") total += ms;
   msg << "selected: " << selection.cuts.size() << " cuts, " << selection.roi.vertices.size()
       << " ROI vertices, " << selection.interpretations << " interpretations, " << total << " ms";
   status_ = msg.str();
