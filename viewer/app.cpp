@@ -345,8 +345,9 @@ Result<std::unique_ptr<App>> App::open_session(const std::string& path, int widt
   return opened;
 }
 
-void App::open_mesh(const std::string& path) {
-  auto opened = App::open({path, "", 0}, view_.width, view_.height);
+void App::open_file(const std::string& path) {
+  auto opened = path.ends_with(".json") ? App::open_session(path, view_.width, view_.height)
+                                        : App::open({path, "", 0}, view_.width, view_.height);
   if (!opened.ok()) return report(opened.error(), "");
   auto handler = std::move(on_screenshot);
   const std::string out = out_dir;
@@ -430,7 +431,7 @@ void App::handle(const InputEvent& e) {
       view_.zoom(e.scroll);
       break;
     case InputEvent::Type::kDrop:
-      open_mesh(e.path);
+      open_file(e.path);
       break;
     case InputEvent::Type::kQuit:
       quit = true;

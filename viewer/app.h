@@ -116,7 +116,9 @@ class App {
   void save_session(const std::string& path);
   void save_mesh(const std::string& path);
   void export_gltf(const std::string& path);
-  void open_mesh(const std::string& path);
+  /// Opens a mesh file, or a session file (.json) replayed into the app, in place of what
+  /// is open; when it cannot be opened, an error message and nothing changes.
+  void open_file(const std::string& path);
 
   const deform::Session& session() const { return *session_; }
   const OrbitCamera& view() const { return view_; }

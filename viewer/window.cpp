@@ -145,6 +145,13 @@ void panel(App& app, double frame_ms) {
   ImGui::SameLine();
   if (ImGui::Button("redo")) app.redo();
   ImGui::Separator();
+  // Open a mesh or a session by its path (or drop it on the window).
+  static char path[1024] = "";
+  ImGui::SetNextItemWidth(200);
+  const bool entered =
+      ImGui::InputText("##path", path, sizeof path, ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if ((ImGui::Button("open") || entered) && path[0] != 0) app.open_file(path);
   const std::string dir = app.out_dir + "/";
   if (ImGui::Button("save session")) app.save_session(dir + "session.json");
   ImGui::SameLine();

@@ -135,6 +135,53 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   EXPECT_NE(app.error().find("nothing_to_undo"), std::string::npos);
 }
 
+// Files open by path (the panel's field) or by being dropped on the window: a mesh, a
+// session (replayed into the app); one that cannot be opened is a message, and what was
+// open stays.
+TEST(ViewerApp, MeshesAndSessionsOpenByPathOrDrop) {
+  TempDir tmp;
+  auto opened = App::open({"", "creature", 8000}, 1024, 768);
+  ASSERT_TRUE(opened.ok());
+  App& app = **opened;
+  app.out_dir = tmp.path().string();
+  const std::size_t creature = app.session().mesh().n_vertices();
+  key(app, 'M', viewer::keys::kControl);  // mesh.obj
+  const auto shape = selection::make_creature({8000});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  drag(app, cross_stroke(index, app.view().camera(), leg, 0.42));
+  drag(app, cross_stroke(index, app.view().camera(), leg, 0.74));
+  ASSERT_TRUE(app.session().state().selection) << app.error();
+  const std::size_t roi = app.session().state().selection->roi.vertices.size();
+  key(app, 'S', viewer::keys::kControl);  // session.json
+  const auto cylinder = selection::make_cylinder(0.25, 2, {2000});
+  const std::string other = (tmp.path() / "cylinder.off").string();
+  ASSERT_TRUE(selection::save_mesh(cylinder.mesh, other).ok());
+
+  app.open_file(other);
+  EXPECT_TRUE(app.error().empty()) << app.error();
+  EXPECT_EQ(app.session().mesh().n_vertices(), cylinder.mesh.n_vertices());
+  EXPECT_FALSE(app.session().state().selection);
+  InputEvent drop;
+  drop.type = InputEvent::Type::kDrop;
+  drop.path = (tmp.path() / "session.json").string();
+  app.handle(drop);
+  EXPECT_TRUE(app.error().empty()) << app.error();
+  EXPECT_EQ(app.session().mesh().n_vertices(), creature);
+  ASSERT_TRUE(app.session().state().selection);
+  EXPECT_EQ(app.session().state().selection->roi.vertices.size(), roi);
+  EXPECT_EQ(app.out_dir, tmp.path().string());  // kept
+  drop.path = (tmp.path() / "mesh.obj").string();
+  app.handle(drop);
+  EXPECT_EQ(app.session().mesh().n_vertices(), creature);
+  EXPECT_FALSE(app.session().state().selection);
+  for (const std::string bad : {"absent.obj", "absent.json", "session.json.txt"}) {
+    app.open_file((tmp.path() / bad).string());
+    EXPECT_FALSE(app.error().empty()) << bad;
+    EXPECT_EQ(app.session().mesh().n_vertices(), creature) << bad;
+  }
+}
+
 // Beyond the seed (§6): the pen held near the silhouette turns the view about the limb, so
 // each end of a two-stroke selection is drawn all round the creature's tail in one stroke.
 // A quick stroke across the silhouette, or the turn switched off (T), turns nothing.
