@@ -346,6 +346,10 @@ Result<std::unique_ptr<App>> App::open_session(const std::string& path, int widt
 }
 
 void App::open_file(const std::string& path) {
+  if (on_open) {
+    status_ = "opening " + path;
+    return on_open(path);
+  }
   auto opened = path.ends_with(".json") ? App::open_session(path, view_.width, view_.height)
                                         : App::open({path, "", 0}, view_.width, view_.height);
   if (!opened.ok()) return report(opened.error(), "");

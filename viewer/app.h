@@ -142,6 +142,11 @@ class App {
   std::string out_dir = ".";
   /// The window takes screenshots (it owns the framebuffer).
   std::function<void(const std::string& path)> on_screenshot;
+  /// When set, files are opened by it (the window opens them on a thread and shows its
+  /// progress); otherwise at once.
+  std::function<void(const std::string& path)> on_open;
+  /// An error from outside the app (a file the window failed to open), shown as its own.
+  void report_error(const Error& error) { report(error, ""); }
   bool quit = false;
 
  private:

@@ -100,6 +100,47 @@ Status screenshot(int width, int height, const std::string& path) {
   return write_png(image, path);
 }
 
+// Opens a mesh or a session on a thread, so that the window goes on drawing and says what
+// it is doing meanwhile (reading a large mesh and building its index takes seconds).
+class Loader {
+ public:
+  ~Loader() {
+    if (thread_.joinable()) thread_.join();
+  }
+  void start(const deform::MeshSource& source, int width, int height) {
+    what_ = source.path.empty() ? source.builtin : source.path;
+    started_ = std::chrono::steady_clock::now();
+    ready_ = false;
+    thread_ = std::thread([this, source, width, height] {
+      result_ = source.path.ends_with(".json") ? App::open_session(source.path, width, height)
+                                               : App::open(source, width, height);
+      ready_ = true;
+    });
+  }
+  bool busy() const { return thread_.joinable(); }
+  bool ready() const { return ready_; }
+  Result<std::unique_ptr<App>> take() {
+    thread_.join();
+    return std::move(*result_);
+  }
+  void indicator(int fw, int fh) const {
+    ImGui::SetNextWindowPos(ImVec2(0.5f * fw, 0.5f * fh), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+    ImGui::Begin("loading", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    ImGui::Text("loading %s and building its ray-casting index %c", what_.c_str(),
+                "|/-\\"[static_cast<int>(s * 8) % 4]);
+    ImGui::End();
+  }
+
+ private:
+  std::thread thread_;
+  std::atomic<bool> ready_{false};
+  std::optional<Result<std::unique_ptr<App>>> result_;
+  std::string what_;
+  std::chrono::steady_clock::time_point started_;
+};
+
 void panel(App& app, double frame_ms) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
@@ -224,34 +265,15 @@ int run_view(const ViewOptions& options) {
     deform::MeshSource source{options.mesh, options.mesh.empty() ? options.builtin : "",
                               options.faces};
     if (source.path.empty() && source.builtin.empty()) source.builtin = "creature";
-    std::unique_ptr<App> loaded;
-    std::optional<Error> load_error;
-    std::atomic<bool> ready{false};
-    std::thread loader([&] {
-      auto opened = source.path.ends_with(".json") ? App::open_session(source.path, fw, fh)
-                                                   : App::open(source, fw, fh);
-      if (opened.ok()) {
-        loaded = std::move(opened).value();
-      } else {
-        load_error = opened.error();
-      }
-      ready = true;
-    });
-    const auto started = std::chrono::steady_clock::now();
-    while (!ready) {
+    Loader loader;
+    loader.start(source, fw, fh);
+    while (!loader.ready()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(15));
       glfwPollEvents();
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();
       ImGui::NewFrame();
-      ImGui::SetNextWindowPos(ImVec2(0.5f * fw, 0.5f * fh), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
-      ImGui::Begin("loading", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-      const double s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      ImGui::Text("loading %s and building its ray-casting index %c",
-                  source.path.empty() ? source.builtin.c_str() : source.path.c_str(),
-                  "|/-\\"[static_cast<int>(s * 8) % 4]);
-      ImGui::End();
+      loader.indicator(fw, fh);
       ImGui::Render();
       glViewport(0, 0, fw, fh);
       glClearColor(1, 1, 1, 1);
@@ -259,23 +281,42 @@ int run_view(const ViewOptions& options) {
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       glfwSwapBuffers(window);
     }
-    loader.join();
-    if (load_error) {
-      std::fprintf(stderr, "sketchbone view: %s: %s\n", load_error->code.c_str(),
-                   load_error->message.c_str());
+    auto loaded = loader.take();
+    if (!loaded.ok()) {
+      std::fprintf(stderr, "sketchbone view: %s: %s\n", loaded.error().code.c_str(),
+                   loaded.error().message.c_str());
       exit_code = 2;
     } else {
-      App& app = *loaded;
-      app.out_dir = options.out_dir;
+      std::unique_ptr<App> current = std::move(loaded).value();
       std::string screenshot_path;
-      app.on_screenshot = [&](const std::string& path) { screenshot_path = path; };
+      // What the window gives every app it holds: where files go, screenshots, and files
+      // opened on the loader's thread.
+      auto attach = [&](App& a) {
+        a.out_dir = options.out_dir;
+        a.on_screenshot = [&](const std::string& path) { screenshot_path = path; };
+        a.on_open = [&, w = fw, h = fh](const std::string& path) {
+          if (!loader.busy()) loader.start({path, "", 0}, w, h);
+        };
+      };
+      attach(*current);
       int frame = 0;
       std::size_t next_event = 0;
+      std::deque<InputEvent> replayed;  // replay events due, not yet handled
       double frame_ms = 0;
       std::vector<double> frame_times;
-      while (!glfwWindowShouldClose(window) && !app.quit) {
+      while (!glfwWindowShouldClose(window) && !current->quit) {
         const auto t0 = std::chrono::steady_clock::now();
         glfwPollEvents();
+        if (loader.busy() && loader.ready()) {  // a file opened from the window
+          auto opened = loader.take();
+          if (opened.ok()) {
+            current = std::move(opened).value();
+            attach(*current);
+          } else {
+            current->report_error(opened.error());
+          }
+        }
+        App& app = *current;
         int ww = 0, wh = 0;
         glfwGetWindowSize(window, &ww, &wh);
         glfwGetFramebufferSize(window, &fw, &fh);
@@ -283,15 +324,20 @@ int run_view(const ViewOptions& options) {
         input.scale_y = wh > 0 ? static_cast<double>(fh) / wh : 1;
         app.view().width = fw;
         app.view().height = fh;
-        if (!options.replay.empty()) {
-          input.queue.clear();  // a replay is the only input
-          while (next_event < replay.size() && replay[next_event].frame <= frame)
-            input.queue.push_back(replay[next_event++]);
+        // A replay is the only input, and waits while a file it opened loads (its frames
+        // count from there on), so that its later events find the file open.
+        const bool replaying = !options.replay.empty();
+        if (replaying) {
+          input.queue.clear();
+          while (!loader.busy() && next_event < replay.size() && replay[next_event].frame <= frame)
+            replayed.push_back(replay[next_event++]);
         }
-        while (!input.queue.empty()) {
-          app.handle(input.queue.front());
-          input.queue.pop_front();
+        std::deque<InputEvent>& events = replaying ? replayed : input.queue;
+        while (!events.empty() && !loader.busy()) {  // (while loading, the app is replaced)
+          app.handle(events.front());
+          events.pop_front();
         }
+        if (!replaying && loader.busy()) input.queue.clear();
         // A replay turns by a fixed step per frame, so that it does the same on any machine.
         app.tick(options.replay.empty() ? frame_ms / 1000 : 1.0 / 30);
         bool geometry = false, overlays = false;
@@ -309,6 +355,7 @@ int run_view(const ViewOptions& options) {
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
         panel(app, frame_ms);
+        if (loader.busy()) loader.indicator(fw, fh);
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         if (!screenshot_path.empty()) {
@@ -320,12 +367,14 @@ int run_view(const ViewOptions& options) {
         frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                        .count();
         frame_times.push_back(frame_ms);
-        ++frame;
-        if (!options.replay.empty() && next_event >= replay.size() && !app.quit) {
+        if (!loader.busy()) ++frame;
+        if (replaying && next_event >= replay.size() && replayed.empty() && !loader.busy() &&
+            !app.quit) {
           std::fprintf(stderr, "sketchbone view: the replay ended without a quit event\n");
           break;
         }
       }
+      const App& app = *current;
       if (!app.error().empty())
         std::fprintf(stderr, "sketchbone view: last error: %s\n", app.error().c_str());
       if (!options.replay.empty() && !frame_times.empty()) {  // for the notes

@@ -84,19 +84,28 @@ std::vector<Vector3d> obj_vertices(const fs::path& path) {
   return v;
 }
 
-// Runs the viewer on the creature under Xvfb with a replay; its output goes to `out`.
-void run_viewer(const std::string& replay, const std::string& out, int faces, int w, int h) {
+// Runs the viewer on the creature under Xvfb with a replay; its output goes to `out`, what
+// it printed to out/stdout.txt and out/stderr.txt.
+void run_viewer(const std::string& replay, const std::string& out, int faces, int w, int h,
+                bool errors_expected = false) {
   fs::create_directories(out);
   const std::string cmd = kViewerEnvironment + "xvfb-run -a -s '-screen 0 1280x1024x24' " +
                           std::string(SKETCHBONE_BINARY) + " view --builtin creature --faces " +
                           std::to_string(faces) + " --size " + std::to_string(w) + " " +
                           std::to_string(h) + " --hidden --replay '" + replay + "' --out '" + out +
-                          "' 2>'" + out + "/stderr.txt'";
+                          "' >'" + out + "/stdout.txt' 2>'" + out + "/stderr.txt'";
   const int status = std::system(cmd.c_str());
   std::ifstream err(out + "/stderr.txt");
   const std::string errors((std::istreambuf_iterator<char>(err)), {});
   ASSERT_EQ(WEXITSTATUS(status), 0) << cmd << "\n" << errors;
-  EXPECT_EQ(errors.find("last error"), std::string::npos) << errors;
+  if (!errors_expected) {
+    EXPECT_EQ(errors.find("last error"), std::string::npos) << errors;
+  }
+}
+
+std::string text_of(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
@@ -296,6 +305,42 @@ TEST(Viewer, AStrokeHeldAtTheSilhouetteGoesRoundUnderXvfb) {
     last = a;
   }
   EXPECT_GT(std::abs(turned) * 180 / std::numbers::pi, 360);
+}
+
+// Files dropped on the window open on the loader's thread while the window goes on (the
+// replay waits for them): a mesh that cannot be read is a message and the creature stays;
+// a cylinder then replaces it.
+TEST(Viewer, ADroppedMeshOpensWhileTheWindowGoesOn) {
+  TempDir tmp;
+  const auto cylinder = selection::make_cylinder(0.25, 2, {60000});
+  const std::string mesh = (tmp.path() / "cylinder.off").string();
+  ASSERT_TRUE(selection::save_mesh(cylinder.mesh, mesh).ok());
+  std::vector<InputEvent> events;
+  InputEvent drop;
+  drop.type = InputEvent::Type::kDrop;
+  drop.path = (tmp.path() / "absent.obj").string();
+  drop.frame = 2;
+  events.push_back(drop);
+  drop.path = mesh;
+  drop.frame = 4;
+  events.push_back(drop);
+  key(events, viewer::keys::kF12, 0, 5);
+  InputEvent quit;
+  quit.type = InputEvent::Type::kQuit;
+  quit.frame = 7;
+  events.push_back(quit);
+  const std::string out = (tmp.path() / "out").string();
+  run_viewer(tmp.write("events.json", viewer::events_json(events).dump()), out, 20000, 640, 480,
+             true);
+  if (::testing::Test::HasFatalFailure()) return;
+  const std::string printed = text_of(out + "/stdout.txt");
+  const std::string faces = std::to_string(cylinder.mesh.n_faces()) + " faces";
+  EXPECT_NE(printed.find(faces), std::string::npos) << printed;
+  EXPECT_EQ(text_of(out + "/stderr.txt").find("last error"), std::string::npos);  // cleared
+  int iw = 0, ih = 0, ic = 0;
+  unsigned char* px = stbi_load((out + "/screenshot-1.png").c_str(), &iw, &ih, &ic, 3);
+  ASSERT_NE(px, nullptr) << text_of(out + "/stderr.txt");
+  stbi_image_free(px);
 }
 
 }  // namespace
