@@ -132,6 +132,24 @@ inline ScreenStroke cross_stroke(const selection::MeshIndex& index, const Camera
                         0.08 * limb.radius_at(s) + 2 * index.mean_edge);
 }
 
+/// The stroke across a limb at arc length s, stopped just short of its silhouette: where
+/// the surface under the pen is `deg` from facing the eye (where the viewer's turn at the
+/// silhouette starts).
+inline ScreenStroke cross_stroke_to_silhouette(const selection::MeshIndex& index,
+                                               const Camera& camera, const selection::Limb& limb,
+                                               double s, double deg = 80) {
+  ScreenStroke across = cross_stroke(index, camera, limb, s);
+  while (across.size() > 2) {
+    const auto ray = selection::pixel_ray(camera, across.back());
+    const auto hit = index.caster.intersect(ray);
+    if (hit && std::abs(selection::interpolated_normal(*index.mesh, hit->face, hit->barycentric)
+                            .dot(ray.direction)) > std::cos(deg * std::numbers::pi / 180))
+      break;
+    across.pop_back();
+  }
+  return across;
+}
+
 /// A stroke as the viewer records it when the view turns under a pen held still: the
 /// first part drawn through `start`, then one pixel (the pen) per view, each view turned
 /// `step_deg` further about `axis` through `pivot`.

@@ -194,20 +194,8 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
   App& app = **opened;
   app.out_dir = tmp.path().string();
   const auto& tail = *shape.limb("tail");
-  // The stroke across the tail's front, stopped just short of its silhouette: where the
-  // surface under the pen is 80° from facing the eye.
   auto across_to_silhouette = [&](double s) {
-    const Camera cam = app.view().camera();
-    ScreenStroke across = cross_stroke(index, cam, tail, s);
-    while (across.size() > 2) {
-      const auto ray = selection::pixel_ray(cam, across.back());
-      const auto hit = index.caster.intersect(ray);
-      if (hit && std::abs(selection::interpolated_normal(shape.mesh, hit->face, hit->barycentric)
-                              .dot(ray.direction)) > std::cos(80 * std::numbers::pi / 180))
-        break;
-      across.pop_back();
-    }
-    return across;
+    return cross_stroke_to_silhouette(index, app.view().camera(), tail, s);
   };
   const Vector3d from(0.1, 0.5, 1);
   app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(0.6), from, 3.5));

@@ -103,6 +103,13 @@ void run_viewer(const std::string& replay, const std::string& out, int faces, in
   }
 }
 
+// The viewer's first view of a shape.
+viewer::OrbitCamera first_view(const selection::Shape& shape, int w, int h) {
+  Eigen::AlignedBox3d box;
+  for (auto v : shape.mesh.vertices()) box.extend(selection::position(shape.mesh, v));
+  return viewer::OrbitCamera::framing(box, w, h);
+}
+
 std::string text_of(const std::string& path) {
   std::ifstream in(path);
   return {std::istreambuf_iterator<char>(in), {}};
@@ -113,9 +120,7 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
   const int w = 1024, h = 768, faces = 20000;
   // The viewer's first view of the creature, and the front leg's strokes seen through it.
   const auto shape = selection::make_creature({faces});
-  Eigen::AlignedBox3d box;
-  for (auto v : shape.mesh.vertices()) box.extend(selection::position(shape.mesh, v));
-  viewer::OrbitCamera view = viewer::OrbitCamera::framing(box, w, h);
+  viewer::OrbitCamera view = first_view(shape, w, h);
   const Camera first = view.camera();
   auto index = std::move(selection::index_mesh(shape.mesh)).value();
   const auto& leg = *shape.limb("front_left_leg");
@@ -225,21 +230,11 @@ TEST(Viewer, AStrokeHeldAtTheSilhouetteGoesRoundUnderXvfb) {
   TempDir tmp;
   const int w = 1024, h = 768, faces = 20000;
   const auto shape = selection::make_creature({faces});
-  Eigen::AlignedBox3d box;
-  for (auto v : shape.mesh.vertices()) box.extend(selection::position(shape.mesh, v));
-  const Camera first = viewer::OrbitCamera::framing(box, w, h).camera();
+  const Camera first = first_view(shape, w, h).camera();
   auto index = std::move(selection::index_mesh(shape.mesh)).value();
   const auto& tail = *shape.limb("tail");
   // Across the tail's front, a sample a frame, to where its surface is 80° from the eye.
-  ScreenStroke across = cross_stroke(index, first, tail, 0.4);
-  while (across.size() > 2) {
-    const auto ray = selection::pixel_ray(first, across.back());
-    const auto hit = index.caster.intersect(ray);
-    if (hit && std::abs(selection::interpolated_normal(shape.mesh, hit->face, hit->barycentric)
-                            .dot(ray.direction)) > std::cos(80 * std::numbers::pi / 180))
-      break;
-    across.pop_back();
-  }
+  const ScreenStroke across = cross_stroke_to_silhouette(index, first, tail, 0.4);
   ScreenStroke pen{across.front()};  // about 2.5 pixels a frame
   for (const auto& p : across)
     if ((p - pen.back()).norm() >= 2.5 || &p == &across.back()) pen.push_back(p);
