@@ -391,8 +391,7 @@ void App::handle(const InputEvent& e) {
         drawing_.assign(1, at);
         drawn_parts_.clear();
         drawing_surface_.clear();
-        dwell_s_ = 0;
-        turn_axis_.reset();
+        stop_turning();
         hold_at_ = pen_from_ = at;
         pen_dir_.setZero();
         stroke_px_ = 0;
@@ -413,8 +412,7 @@ void App::handle(const InputEvent& e) {
         }
         if ((at - hold_at_).norm() > 3) {  // moving on: not held
           hold_at_ = at;
-          dwell_s_ = 0;
-          turn_axis_.reset();
+          stop_turning();
         }
         overlay_dirty_ = true;
       } else if (dragging_ == 1) {
@@ -579,95 +577,119 @@ void App::add_surface_point(const Vector2d& pixel) {
 
 void App::set_auto_turn(bool on) {
   auto_turn_ = on;
-  dwell_s_ = 0;
+  stop_turning();
   status_ = on ? "the mesh turns as the pen stays near its silhouette"
                : "the mesh stays still while a stroke is drawn";
 }
 
-std::optional<Vector2d> App::on_mesh_near(const selection::Camera& camera, const Vector2d& pixel,
-                                          const std::optional<Vector3d>& toward,
-                                          int reach_px) const {
-  const auto& caster = session_->index().caster;
-  if (caster.intersect(selection::pixel_ray(camera, pixel))) return pixel;
-  const auto goal = toward ? selection::project_to_pixel(camera, *toward) : std::nullopt;
-  if (!goal || (*goal - pixel).norm() < 1e-9) return std::nullopt;
-  const Vector2d step = (*goal - pixel).normalized();
-  for (int k = 1; k <= reach_px; ++k)
-    if (caster.intersect(selection::pixel_ray(camera, pixel + k * step))) return pixel + k * step;
-  return std::nullopt;
+std::optional<Vector2d> App::outline_near(const selection::Camera& camera, const Vector2d& from,
+                                          const Vector2d& dir, int reach_px) const {
+  const auto& index = session_->index();
+  auto hit_at = [&](const Vector2d& p) { return index.caster.intersect(pixel_ray(camera, p)); };
+  const auto start = hit_at(from);
+  if (!start) {  // off the mesh: back along the way to the first pixel on it
+    for (int k = 1; k <= reach_px; ++k)
+      if (hit_at(from - k * dir)) return from - k * dir;
+    return std::nullopt;
+  }
+  // On it: on along the way until the surface ends, or jumps to another part behind.
+  const double footprint = (start->point - camera.eye).norm() * 2 *
+                           std::tan(0.5 * camera.fov_y_deg * kDeg) / camera.height;
+  Vector2d last = from;
+  Vector3d last_point = start->point;
+  for (int k = 1; k <= reach_px; ++k) {
+    const Vector2d p = from + k * dir;
+    const auto h = hit_at(p);
+    if (!h || (h->point - last_point).norm() > 4 * footprint + 2 * index.mean_edge) return last;
+    last = p;
+    last_point = h->point;
+  }
+  return last;
+}
+
+Vector2d App::outward(const selection::Camera& camera, const Vector2d& pen) const {
+  // Across the view within the section's plane, away from the pivot: where its outline is.
+  const Vector3d view_dir = selection::pixel_ray(camera, pen).direction;
+  const Vector3d across = turn_axis_->cross(view_dir);
+  const auto a = selection::project_to_pixel(camera, *turn_pivot_);
+  const auto b = selection::project_to_pixel(camera, *turn_pivot_ + across);
+  if (!a || !b || (*b - *a).norm() < 1e-9) return pen_dir_;
+  Vector2d dir = (*b - *a).normalized();
+  if (dir.dot(pen - *a) < 0) dir = -dir;
+  return dir;
+}
+
+void App::stop_turning() {
+  dwell_s_ = 0;
+  turn_axis_.reset();
+  turn_pivot_.reset();
+  turn_pen_.reset();
 }
 
 bool App::tick(double dt) {
   if (!auto_turn_ || mode_ != Mode::kSelect || one_stroke_ || dragging_ != 0 || drawing_.empty() ||
-      !(dt > 0) || stroke_px_ < 10) {  // (a stroke not yet drawn has no way round)
-    dwell_s_ = 0;
-    turn_axis_.reset();
+      !(dt > 0) || stroke_px_ < 10 || pen_dir_.squaredNorm() == 0) {
+    stop_turning();  // (a stroke not yet drawn has no way round)
     return false;
   }
-  // The cross-section the stroke so far runs round: the normal of the plane it lies in
-  // is the limb's axis, the centre of the circle it follows the pivot (fitted to all of
-  // it, so that the turn stays steady as it goes round).
-  const auto section = section_of(drawing_surface_, session_->index().mean_edge);
-  const std::optional<Vector3d> pivot = section ? std::optional(section->second) : std::nullopt;
-  // Once turning, the pen is kept on the limb: on a coarse mesh its outline steps as the
-  // facets go round, and a pen just off it is moved in to it (toward the pivot).
-  const bool turning = dwell_s_ >= turn_dwell_s;
-  const int reach_px = 12;
   const selection::Camera camera = view_.camera();
-  const auto pen = on_mesh_near(camera, last_, pivot, turning ? reach_px : 0);
+  const auto& index = session_->index();
+  // Before the turn, the pen; once turning, the outline the pen was held at, followed as
+  // the view turns (the outline of a limb that is no cylinder, or of a coarse mesh whose
+  // facets go round, creeps and steps under a pen held still).
+  const std::optional<Vector2d> pen =
+      turn_pen_
+          ? outline_near(camera, *turn_pen_, outward(camera, *turn_pen_), 2 * turn_outline_px)
+          : (index.caster.intersect(selection::pixel_ray(camera, last_)) ? std::optional(last_)
+                                                                         : std::nullopt);
   if (!pen) {  // off the mesh: nothing to turn round
-    dwell_s_ = 0;
-    turn_axis_.reset();
+    stop_turning();
     return false;
   }
   const selection::Ray ray = selection::pixel_ray(camera, *pen);
-  const auto hit = session_->index().caster.intersect(ray);
+  const auto hit = index.caster.intersect(ray);
   Vector3d n = selection::interpolated_normal(session_->mesh(), hit->face, hit->barycentric);
   if (n.dot(ray.direction) > 0) n = -n;  // a back face (through a hole): its other side
-  const double facing = -n.dot(ray.direction);
-  // Near the silhouette: the surface under the pen is nearly edge-on, or the outline lies a
-  // few pixels on along the way the pen went (on a coarse mesh the last facet before the
-  // outline can still face the eye by 60°). Turning goes on within twice that: the outline
-  // of a limb that is no cylinder creeps as it turns.
-  const int scale = turning ? 2 : 1;
-  auto outline_ahead = [&] {
-    if (pen_dir_.squaredNorm() == 0) return false;
-    const double footprint = (hit->point - camera.eye).norm() * 2 *
-                             std::tan(0.5 * camera.fov_y_deg * kDeg) / camera.height;
-    for (int k = 1; k <= scale * turn_outline_px; ++k) {
-      const auto ahead =
-          session_->index().caster.intersect(selection::pixel_ray(camera, *pen + k * pen_dir_));
-      if (!ahead ||
-          (ahead->point - hit->point).norm() > 4 * k * footprint + 2 * session_->index().mean_edge)
-        return true;
-    }
-    return false;
-  };
-  if (facing > scale * turn_facing && !outline_ahead()) {
-    dwell_s_ = 0;
-    turn_axis_.reset();
+  // Near the silhouette: the surface under the pen nearly edge-on, or the outline a few
+  // pixels on along the way the pen went (on a coarse mesh the last facet before it can
+  // still face the eye by 60°).
+  if (!turn_pen_ && -n.dot(ray.direction) > turn_facing &&
+      (*outline_near(camera, *pen, pen_dir_, turn_outline_px + 1) - *pen).norm() >
+          turn_outline_px) {
+    stop_turning();
     return false;
   }
   dwell_s_ += dt;
-  if (dwell_s_ < turn_dwell_s || !section) return true;
-  // The way round that takes the pen's normal toward the eye, chosen when the turn starts
-  // and kept (near the outline of a coarse mesh the normals under the pen disagree); the
-  // camera turns the other way.
-  Vector3d axis = section->first;
-  if (turn_axis_) {
-    if (axis.dot(*turn_axis_) < 0) axis = -axis;
-  } else {
+  if (dwell_s_ < turn_dwell_s) return true;
+  if (!turn_axis_) {
+    // The cross-section the stroke runs round: the plane its arc lies in, whose normal is
+    // the limb's axis, and the limb's cut by that plane, whose centroid is the pivot (the
+    // centre of the arc's circle where the cut cannot be walked). Fixed while it turns: a
+    // turn about the plane's normal keeps the plane, so the pen stays in the section.
+    const auto section = section_of(drawing_surface_, index.mean_edge);
+    if (!section) return true;
+    Vector3d axis = section->first;
     const double toward_eye = axis.cross(n).dot(-ray.direction);
     if (std::abs(toward_eye) < 0.2) return true;  // the limb points at the eye: no way round
     if (toward_eye < 0) axis = -axis;
+    Vector3d pivot = section->second;
+    selection::CutOptions limits;
+    limits.max_circumference = 200 * index.mean_edge;
+    if (const auto cut = selection::cut_mesh(session_->mesh(), {hit->point, axis}, hit->face,
+                                             hit->point, limits);
+        cut.ok() && cut->closed)
+      pivot = cut->centroid;
+    turn_axis_ = axis;
+    turn_pivot_ = pivot;
   }
-  turn_axis_ = axis;
-  if (*pen != last_) drawing_.push_back(*pen);
+  if (*pen != drawing_.back()) drawing_.push_back(*pen);
   drawn_parts_.push_back({camera, std::move(drawing_)});
-  view_.turn_about(*pivot,
-                   Eigen::Quaterniond(Eigen::AngleAxisd(-turn_speed_deg_s * dt * kDeg, axis)));
-  drawing_.assign(1, on_mesh_near(view_.camera(), last_, pivot, reach_px).value_or(last_));
-  add_surface_point(drawing_.back());
+  view_.turn_about(*turn_pivot_, Eigen::Quaterniond(Eigen::AngleAxisd(-turn_speed_deg_s * dt * kDeg,
+                                                                      *turn_axis_)));
+  turn_pen_ = outline_near(view_.camera(), *pen, outward(view_.camera(), *pen), 2 * turn_outline_px)
+                  .value_or(*pen);
+  drawing_.assign(1, *turn_pen_);
+  add_surface_point(*turn_pen_);
   overlay_dirty_ = true;
   return true;
 }

@@ -165,12 +165,14 @@ class App {
   int bones_ = 0;
   void clear_strokes();
   void add_surface_point(const Eigen::Vector2d& pixel);
-  /// The pixel, when its ray meets the mesh; else the first that does within `reach_px`
-  /// of it on the way to where `toward` is seen.
-  std::optional<Eigen::Vector2d> on_mesh_near(const selection::Camera& camera,
-                                              const Eigen::Vector2d& pixel,
-                                              const std::optional<Eigen::Vector3d>& toward,
-                                              int reach_px) const;
+  /// The outline of the surface under `from` along `dir` (unit, pixels): on from it while
+  /// the surface goes on (no farther than `reach_px`), or back to it when `from` is off.
+  std::optional<Eigen::Vector2d> outline_near(const selection::Camera& camera,
+                                              const Eigen::Vector2d& from,
+                                              const Eigen::Vector2d& dir, int reach_px) const;
+  /// While turning: the way across the view, in the section's plane, away from the pivot.
+  Eigen::Vector2d outward(const selection::Camera& camera, const Eigen::Vector2d& pen) const;
+  void stop_turning();
 
   // Two strokes: the first, waiting, part by part through the views it was drawn in.
   std::vector<std::vector<selection::StrokeView>> pending_;
@@ -178,12 +180,13 @@ class App {
   std::vector<selection::StrokeView> drawn_parts_;  // earlier parts, before the view turned
   std::vector<Eigen::Vector3d> drawing_surface_;    // where the pen has been on the surface
   std::vector<std::vector<Eigen::Vector3d>> pending_surface_;
-  double dwell_s_ = 0;                        // how long the pen has been held near the silhouette
-  Eigen::Vector2d hold_at_{0, 0};             // where the pen was last held (a move away resets)
-  double stroke_px_ = 0;                      // how far the pen has moved in this stroke
-  std::optional<Eigen::Vector3d> turn_axis_;  // the way it turns, while it does
-  Eigen::Vector2d pen_from_{0, 0}, pen_dir_{0, 0};  // the way the pen went (unit, or 0)
-  int dragging_ = -1;                               // the button held, -1 none
+  double dwell_s_ = 0;             // how long the pen has been held near the silhouette
+  Eigen::Vector2d hold_at_{0, 0};  // where the pen was last held (a move away resets)
+  double stroke_px_ = 0;           // how far the pen has moved in this stroke
+  std::optional<Eigen::Vector3d> turn_axis_, turn_pivot_;  // how it turns, while it does
+  std::optional<Eigen::Vector2d> turn_pen_;                // the outline followed, while it turns
+  Eigen::Vector2d pen_from_{0, 0}, pen_dir_{0, 0};         // the way the pen went (unit, or 0)
+  int dragging_ = -1;                                      // the button held, -1 none
   Eigen::Vector2d last_{0, 0};
   nlohmann::json steps_ = nlohmann::json::array();
   std::optional<selection::Camera> recorded_camera_, initial_camera_;

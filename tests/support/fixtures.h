@@ -132,13 +132,10 @@ inline ScreenStroke cross_stroke(const selection::MeshIndex& index, const Camera
                         0.08 * limb.radius_at(s) + 2 * index.mean_edge);
 }
 
-/// The stroke across a limb at arc length s, stopped just short of its silhouette: where
-/// the surface under the pen is `deg` from facing the eye (where the viewer's turn at the
-/// silhouette starts).
-inline ScreenStroke cross_stroke_to_silhouette(const selection::MeshIndex& index,
-                                               const Camera& camera, const selection::Limb& limb,
-                                               double s, double deg = 80) {
-  ScreenStroke across = cross_stroke(index, camera, limb, s);
+/// A stroke across a limb, stopped just short of its silhouette: where the surface under
+/// the pen is `deg` from facing the eye (where the viewer's turn at the silhouette starts).
+inline ScreenStroke trimmed_to_silhouette(const selection::MeshIndex& index, const Camera& camera,
+                                          ScreenStroke across, double deg = 80) {
   while (across.size() > 2) {
     const auto ray = selection::pixel_ray(camera, across.back());
     const auto hit = index.caster.intersect(ray);
@@ -148,6 +145,13 @@ inline ScreenStroke cross_stroke_to_silhouette(const selection::MeshIndex& index
     across.pop_back();
   }
   return across;
+}
+
+/// The same across a procedural limb at arc length s (its true cross-section).
+inline ScreenStroke cross_stroke_to_silhouette(const selection::MeshIndex& index,
+                                               const Camera& camera, const selection::Limb& limb,
+                                               double s, double deg = 80) {
+  return trimmed_to_silhouette(index, camera, cross_stroke(index, camera, limb, s), deg);
 }
 
 /// A stroke as the viewer records it when the view turns under a pen held still: the
