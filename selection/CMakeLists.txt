@@ -7,6 +7,7 @@ add_library(sketchbone_selection
   mesh.cpp
   mesh_index.cpp
   one_stroke.cpp
+  pca.cpp
   plane_cut.cpp
   plane_dp.cpp
   ray_caster.cpp

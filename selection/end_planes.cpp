@@ -1,8 +1,9 @@
 #include "selection/end_planes.h"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <numbers>
+
+#include "selection/pca.h"
 
 namespace sketchbone::selection {
 
@@ -10,29 +11,11 @@ using Eigen::Vector3d;
 
 namespace {
 
-struct Pca {
-  Vector3d centroid;
-  Vector3d axes[3];  // by decreasing variance
-  double values[3];
-};
-
 Pca principal_components(const SurfaceStroke& stroke) {
-  Pca pca;
-  pca.centroid = Vector3d::Zero();
-  for (const auto& p : stroke.points) pca.centroid += p.point;
-  pca.centroid /= static_cast<double>(stroke.points.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : stroke.points) {
-    const Vector3d d = p.point - pca.centroid;
-    cov += d * d.transpose();
-  }
-  cov /= static_cast<double>(stroke.points.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending eigenvalues
-  for (int i = 0; i < 3; ++i) {
-    pca.axes[i] = eig.eigenvectors().col(2 - i);
-    pca.values[i] = std::max(0.0, eig.eigenvalues()[2 - i]);
-  }
-  return pca;
+  std::vector<Vector3d> points;
+  points.reserve(stroke.points.size());
+  for (const auto& p : stroke.points) points.push_back(p.point);
+  return selection::principal_components(points);
 }
 
 // The stroke point nearest the plane, preferring the middle of the stroke: the cut goes

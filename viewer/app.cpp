@@ -1,6 +1,5 @@
 #include "viewer/app.h"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "selection/atomic_file.h"
+#include "selection/pca.h"
 
 namespace sketchbone::viewer {
 
@@ -65,17 +65,11 @@ bool same_camera(const selection::Camera& a, const selection::Camera& b) {
 std::optional<std::pair<Vector3d, Vector3d>> section_of(const std::vector<Vector3d>& points,
                                                         double mean_edge) {
   if (points.size() < 6) return std::nullopt;
-  Vector3d centroid = Vector3d::Zero();
-  for (const auto& p : points) centroid += p;
-  centroid /= static_cast<double>(points.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) cov += (p - centroid) * (p - centroid).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending
-  const Eigen::Vector3d l = eig.eigenvalues();
+  const selection::Pca pca = selection::principal_components(points);
   // An arc bends out of its chord: with none (a straight stroke), no plane.
-  if (l(1) < 1e-4 * l(2) || std::sqrt(l(2) / points.size()) < 0.25 * mean_edge) return std::nullopt;
-  const Vector3d axis = eig.eigenvectors().col(0);
-  const Vector3d u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
+  if (pca.values[1] < 1e-4 * pca.values[0] || std::sqrt(pca.values[0]) < 0.25 * mean_edge)
+    return std::nullopt;
+  const Vector3d &axis = pca.axes[2], &u = pca.axes[0], &v = pca.axes[1], &centroid = pca.centroid;
   // Circle through the points in their plane: 2 p.c + k = |p|^2, least squares.
   Eigen::MatrixXd a(points.size(), 3);
   Eigen::VectorXd b(points.size());
