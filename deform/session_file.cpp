@@ -113,6 +113,7 @@ Camera parse_camera(const json& j, const std::string& where) {
   } else {
     fail(where, "the camera needs \"fov_y_deg\" (perspective) or \"ortho_height\" (orthographic)");
   }
+  if (j.contains("near_clip")) c.near_clip = parse_number(j["near_clip"], where + ".near_clip");
   if (auto ok = selection::validate_camera(c); !ok.ok()) fail(where, ok.error().message);
   return c;
 }

@@ -23,6 +23,8 @@ Status validate_camera(const Camera& c) {
     return bad("up must not be zero or parallel to the view direction");
   if (c.width <= 0 || c.height <= 0) return bad("width and height must be positive");
   if (c.ortho_height < 0) return bad("ortho_height must be positive");
+  if (!std::isfinite(c.near_clip) || c.near_clip < 0)
+    return bad("near_clip must be a finite depth, 0 or more");
   if (!c.orthographic() && !(c.fov_y_deg > 0 && c.fov_y_deg < 180))
     return bad("fov_y_deg must lie strictly between 0 and 180");
   return ok_status();
@@ -66,11 +68,12 @@ Ray pixel_ray(const Camera& c, const Vector2d& pixel) {
   if (c.orthographic()) {
     const double half_h = 0.5 * c.ortho_height;
     const Vector3d origin = c.eye + x * half_h * c.aspect() * fr.right + y * half_h * fr.up;
-    return {origin, fr.forward};
+    return {origin + c.near_clip * fr.forward, fr.forward};
   }
   const double f = 1.0 / std::tan(0.5 * c.fov_y_deg * std::numbers::pi / 180);
-  const Vector3d dir = fr.forward + (x * c.aspect() / f) * fr.right + (y / f) * fr.up;
-  return {c.eye, dir.normalized()};
+  const Vector3d dir =
+      (fr.forward + (x * c.aspect() / f) * fr.right + (y / f) * fr.up).normalized();
+  return {c.eye + (c.near_clip / dir.dot(fr.forward)) * dir, dir};
 }
 
 }  // namespace sketchbone::selection

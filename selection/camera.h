@@ -18,6 +18,8 @@ struct Camera {
   double ortho_height = 0;  // > 0: orthographic, the view is this many world units tall
   int width = 1024;
   int height = 768;
+  double near_clip = 0;  // > 0: nothing nearer than this depth is seen: the renderer clips
+                         // it away and pixel rays start there
 
   bool orthographic() const { return ortho_height > 0; }
   double aspect() const { return static_cast<double>(width) / height; }
@@ -47,7 +49,7 @@ std::optional<Eigen::Vector2d> project_to_pixel(const Camera& camera, const Eige
 double view_depth(const Camera& camera, const Eigen::Vector3d& world);
 
 /// The ray through a pixel: from the eye (perspective) or from the view plane through the
-/// eye (orthographic), pointing into the scene.
+/// eye (orthographic), pointing into the scene; with a near clip, from where it crosses it.
 Ray pixel_ray(const Camera& camera, const Eigen::Vector2d& pixel);
 
 }  // namespace sketchbone::selection

@@ -42,8 +42,8 @@ Matrix4f projection_matrix(const selection::Camera& camera, const Eigen::Aligned
     }
   }
   const double span = std::max(hi - lo, 1e-6);
-  const double far_plane = hi + 0.05 * span;
-  const double near_plane = std::max(lo - 0.05 * span, far_plane * 1e-4);
+  const double far_plane = std::max(hi + 0.05 * span, 2 * camera.near_clip);
+  const double near_plane = std::max({lo - 0.05 * span, far_plane * 1e-4, camera.near_clip});
   const double aspect = camera.aspect();
   Matrix4f p = Matrix4f::Zero();
   const auto n = static_cast<float>(near_plane), f = static_cast<float>(far_plane);
@@ -327,7 +327,7 @@ void Renderer::draw(const selection::Camera& camera, const RenderOptions& option
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
-  if (m.cull) {
+  if (m.cull && camera.near_clip == 0) {  // (clipped open, the inside shows)
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);
   } else {

@@ -182,6 +182,12 @@ TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
   s["camera"]["eye"] = s["camera"]["target"];
   EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
   s = demo_session();
+  s["camera"]["near_clip"] = -1;
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
+  s["camera"]["near_clip"] = "near";
+  EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
+  s = demo_session();
   s["steps"][0]["select"]["strokes"][0][3] = {"a", 2};
   EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
   s = demo_session();
@@ -243,6 +249,11 @@ TEST_F(SessionFile, StrokesDrawnWhileTheViewTurnedAreTheirViews) {
   EXPECT_EQ(code_of({{{"turns", 3}}, strokes[1]}),
             std::make_pair(1, std::string("malformed_session")));
   EXPECT_EQ(code_of(json::array({strokes[0]})), std::make_pair(2, std::string("invalid_step")));
+  // A camera's near clip is read: with every view clipped beyond the creature, nothing of
+  // the stroke is hit.
+  json clipped = strokes[0];
+  for (auto& v : clipped["views"]) v["camera"]["near_clip"] = 100;
+  EXPECT_EQ(code_of({clipped, strokes[1]}), std::make_pair(2, std::string("stroke_misses_mesh")));
 }
 
 TEST_F(SessionFile, AFailedStepStopsTheRunAndWritesNothingAfterIt) {

@@ -35,14 +35,20 @@ TEST(Camera, ProjectionFollowsTheSessionFormat) {
   EXPECT_FALSE(project_to_pixel(c, c.eye - f));  // behind
 }
 
+// A camera looking down at the origin from aside, perspective (ortho 0) or orthographic.
+Camera oblique_camera(double ortho) {
+  Camera c;
+  c.eye = Vector3d(-2, 3, 4);
+  c.target = Vector3d(0.3, 0.2, -0.1);
+  c.ortho_height = ortho;
+  c.width = 640;
+  c.height = 480;
+  return c;
+}
+
 TEST(Camera, PixelRaysPassThroughWhatProjectsThere) {
   for (double ortho : {0.0, 3.0}) {
-    Camera c;
-    c.eye = Vector3d(-2, 3, 4);
-    c.target = Vector3d(0.3, 0.2, -0.1);
-    c.ortho_height = ortho;
-    c.width = 640;
-    c.height = 480;
+    const Camera c = oblique_camera(ortho);
     for (const Vector3d& p : {Vector3d(0, 0, 0), Vector3d(1, -1, 0.5), Vector3d(-0.7, 0.4, 0.2)}) {
       const auto px = project_to_pixel(c, p);
       ASSERT_TRUE(px);
@@ -78,6 +84,27 @@ TEST(Camera, InvalidCamerasAreRefused) {
   EXPECT_EQ(code([](Camera& c) { c.fov_y_deg = 180; }), "invalid_camera");
   EXPECT_EQ(code([](Camera& c) { c.eye.x() = std::nan(""); }), "invalid_camera");
   EXPECT_EQ(code([](Camera& c) { c.ortho_height = -1; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.near_clip = -0.5; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.near_clip = std::nan(""); }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.near_clip = 2; }), "ok");
+}
+
+// With a near clip, a pixel's ray starts where it crosses the clip (so what lies nearer is
+// neither drawn nor hit), along the same line through the same pixel.
+TEST(Camera, ANearClipStartsPixelRaysAtItsDepth) {
+  for (double ortho : {0.0, 3.0}) {
+    const Camera c = oblique_camera(ortho);
+    Camera clipped = c;
+    clipped.near_clip = 2.5;
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(320, 240), Eigen::Vector2d(30, 460)}) {
+      const auto open = pixel_ray(c, px), ray = pixel_ray(clipped, px);
+      EXPECT_NEAR(selection::view_depth(c, ray.origin), 2.5, 1e-9) << ortho;
+      EXPECT_NEAR((ray.direction - open.direction).norm(), 0, 1e-12) << ortho;
+      const Vector3d off = ray.origin - open.origin;
+      EXPECT_NEAR((off - off.dot(open.direction) * open.direction).norm(), 0, 1e-9) << ortho;
+      EXPECT_NEAR((*project_to_pixel(c, ray.origin + ray.direction) - px).norm(), 0, 1e-6);
+    }
+  }
 }
 
 }  // namespace
