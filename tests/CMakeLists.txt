@@ -73,6 +73,7 @@ add_executable(viewer_tests viewer/render_test.cpp viewer/app_test.cpp)
 target_compile_options(viewer_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(viewer_tests PRIVATE sketchbone::render nlohmann_json::nlohmann_json
   PkgConfig::STB sketchbone_test_support)
+target_compile_definitions(viewer_tests PRIVATE SKETCHBONE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 gtest_discover_tests(viewer_tests DISCOVERY_TIMEOUT 60)
 
 # The real viewer under Xvfb, driven by recorded input events.

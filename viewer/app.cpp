@@ -45,6 +45,7 @@ json camera_json(const selection::Camera& c) {
   } else {
     j["fov_y_deg"] = c.fov_y_deg;
   }
+  if (c.near_clip > 0) j["near_clip"] = c.near_clip;
   return j;
 }
 
@@ -56,7 +57,8 @@ json stroke_json(const selection::ScreenStroke& s) {
 
 bool same_camera(const selection::Camera& a, const selection::Camera& b) {
   return a.eye == b.eye && a.target == b.target && a.up == b.up && a.width == b.width &&
-         a.height == b.height && a.fov_y_deg == b.fov_y_deg && a.ortho_height == b.ortho_height;
+         a.height == b.height && a.fov_y_deg == b.fov_y_deg && a.ortho_height == b.ortho_height &&
+         a.near_clip == b.near_clip;
 }
 
 // The cross-section a stroke drawn round a limb follows: the normal of its plane (the
@@ -154,6 +156,7 @@ selection::Camera OrbitCamera::camera() const {
   c.fov_y_deg = fov_y_deg;
   c.width = width;
   c.height = height;
+  c.near_clip = near_clip;
   return c;
 }
 
@@ -165,6 +168,7 @@ OrbitCamera OrbitCamera::of(const selection::Camera& c) {
   o.fov_y_deg = c.fov_y_deg;
   o.width = c.width;
   o.height = c.height;
+  o.near_clip = c.near_clip;
   return o;
 }
 
@@ -284,6 +288,7 @@ Result<std::unique_ptr<App>> App::open_session(const std::string& path, int widt
     cam.fov_y_deg = c.value("fov_y_deg", 40.0);
     cam.width = c.value("width", 1024);
     cam.height = c.value("height", 768);
+    cam.near_clip = c.value("near_clip", 0.0);
     return cam;
   };
   auto stroke_of = [](const json& a) {
@@ -419,6 +424,11 @@ void App::handle(const InputEvent& e) {
     case InputEvent::Type::kMouseUp:
       if (dragging_ == 0 && e.button == 0) {
         if (drawing_.empty() || (at - drawing_.back()).norm() >= 1) drawing_.push_back(at);
+        if (view_.near_clip > 0) {  // the turn's clip: the last part is seen through it
+          if (!drawing_.empty()) drawn_parts_.push_back({view_.camera(), std::move(drawing_)});
+          drawing_.clear();
+          view_.near_clip = 0;
+        }
         finish_stroke();
       }
       dragging_ = -1;
@@ -555,6 +565,7 @@ void App::finish_stroke() {
 }
 
 void App::clear_strokes() {
+  view_.near_clip = 0;
   drawing_.clear();
   drawn_parts_.clear();
   drawing_surface_.clear();
@@ -601,89 +612,198 @@ std::optional<Vector2d> App::outline_near(const selection::Camera& camera, const
   return last;
 }
 
-Vector2d App::outward(const selection::Camera& camera, const Vector2d& pen) const {
-  // Across the view within the section's plane, away from the pivot: where its outline is.
-  const Vector3d view_dir = selection::pixel_ray(camera, pen).direction;
-  const Vector3d across = turn_axis_->cross(view_dir);
-  const auto a = selection::project_to_pixel(camera, *turn_pivot_);
-  const auto b = selection::project_to_pixel(camera, *turn_pivot_ + across);
-  if (!a || !b || (*b - *a).norm() < 1e-9) return pen_dir_;
-  Vector2d dir = (*b - *a).normalized();
-  if (dir.dot(pen - *a) < 0) dir = -dir;
-  return dir;
+bool App::start_turn(const selection::Ray& ray, const selection::RayHit& hit) {
+  const auto& index = session_->index();
+  // The cross-section the stroke runs round: the plane its arc lies in, whose normal is the
+  // limb's axis, and the limb's cut by that plane through the pen, whose centroid is the
+  // pivot. Both stay fixed while it turns: a turn about the plane's normal keeps the plane,
+  // so the section under the pen comes round with it.
+  const auto section = section_of(drawing_surface_, index.mean_edge);
+  if (!section) return false;  // too little drawn yet to say
+  Turn turn;
+  turn.axis = section->first;
+  selection::CutOptions limits;
+  limits.max_circumference = 200 * index.mean_edge;
+  const auto cut =
+      selection::cut_mesh(session_->mesh(), {hit.point, turn.axis}, hit.face, hit.point, limits);
+  if (!cut.ok() || !cut->closed || cut->polygon.size() < 8) {
+    status_ = "no turn: the limb's section under the pen does not close round it";
+    return false;
+  }
+  // Followed by the middles of its segments, each inside a face: a ray to a crossing on an
+  // edge can slip between the faces. A middle is seen where the ray to it meets its face.
+  const auto& mesh = session_->mesh();
+  const int n = static_cast<int>(cut->polygon.size());
+  for (int i = 0; i < n; ++i) {
+    const auto a = cut->crossed[i], b = cut->crossed[(i + 1) % n];
+    auto face = mesh.face_handle(a);
+    if (face != mesh.face_handle(b) && face != mesh.opposite_face_handle(b))
+      face = mesh.opposite_face_handle(a);
+    turn.loop.push_back(0.5 * (cut->polygon[i] + cut->polygon[(i + 1) % n]));
+    turn.faces.push_back(face);
+  }
+  turn.pivot = cut->centroid;
+  double radius = 0;
+  for (const auto& p : turn.loop) radius = std::max(radius, (p - turn.pivot).norm());
+  turn.reach = radius + index.mean_edge;
+  turn.clearance = std::max(0.3 * radius, 2 * index.mean_edge);
+  auto nearest = [&](const Vector3d& p) {
+    int best = 0;
+    for (int i = 1; i < n; ++i)
+      if ((turn.loop[i] - p).squaredNorm() < (turn.loop[best] - p).squaredNorm()) best = i;
+    return best;
+  };
+  // The way on round the loop is the way the pen went: from a point drawn a little before.
+  turn.at = nearest(hit.point);
+  std::size_t back = drawing_surface_.size() - 1;
+  while (back > 0 && (drawing_surface_[back] - hit.point).norm() < 0.5 * radius) --back;
+  const int from = nearest(drawing_surface_[back]);
+  const int ahead = (turn.at - from + n) % n;
+  if (ahead == 0) return false;
+  turn.step = ahead <= n / 2 ? 1 : -1;
+  // Turned so that the loop ahead of the pen comes round towards it: seen from the camera,
+  // the mesh turns about the axis, and its point at the pen moves back along the way drawn.
+  const Vector3d on = turn.loop[(turn.at + turn.step + n) % n] - turn.loop[turn.at];
+  const Vector3d moves = turn.axis.cross(turn.loop[turn.at] - turn.pivot);
+  if (moves.norm() < 1e-12 || on.norm() < 1e-12) return false;
+  if (std::abs(turn.axis.dot(ray.direction)) > 0.98) {
+    status_ = "no turn: the limb points at the eye";
+    return false;
+  }
+  if (moves.dot(on) > 0) turn.axis = -turn.axis;
+  turn.pen = last_;
+  turn_ = std::move(turn);
+  return true;
+}
+
+bool App::follow_section(const selection::Camera& camera) {
+  Turn& turn = *turn_;
+  const auto& index = session_->index();
+  const int n = static_cast<int>(turn.loop.size());
+  // A point of the loop is followed while the view shows it: its own face is the first
+  // thing the ray through its pixel meets, and not seen edge-on (where rays graze).
+  auto seen = [&](int i) -> std::optional<Vector2d> {
+    const auto px = selection::project_to_pixel(camera, turn.loop[i]);
+    if (!px) return std::nullopt;
+    const selection::Ray ray = selection::pixel_ray(camera, *px);
+    const auto hit = index.caster.intersect(ray);
+    if (!hit || hit->face != turn.faces[i] ||
+        std::abs(selection::to_eigen(session_->mesh().normal(hit->face)).dot(ray.direction)) <
+            turn_grazing)
+      return std::nullopt;
+    return px;
+  };
+  if (turn.pen == last_) {
+    // At the start the point nearest the pen may lie just past the silhouette: from the
+    // last one before it that the view shows.
+    int back = 0;
+    while (back < n / 4 && !seen(turn.at)) {
+      turn.at = (turn.at - turn.step + n) % n;
+      ++back;
+    }
+  }
+  // On as far as it is seen. (Not over a hidden point to one seen beyond it: the stroke
+  // would be bridged across whatever hides it.)
+  int moved = 0;
+  for (; moved < n; ++moved) {
+    const int next = (turn.at + turn.step + n) % n;
+    const auto px = seen(next);
+    if (!px) break;
+    turn.at = next;
+    turn.pen = *px;
+  }
+  if (moved == 0) {
+    const auto px = seen(turn.at);
+    if (!px) return false;
+    turn.pen = *px;
+  }
+  return true;
 }
 
 void App::stop_turning() {
   dwell_s_ = 0;
-  turn_axis_.reset();
-  turn_pivot_.reset();
-  turn_pen_.reset();
+  turn_.reset();
+  turn_refused_ = false;
 }
 
 bool App::tick(double dt) {
+  constexpr double kTurnTiltKept = 15;
   if (!auto_turn_ || mode_ != Mode::kSelect || one_stroke_ || dragging_ != 0 || drawing_.empty() ||
       !(dt > 0) || stroke_px_ < 10 || pen_dir_.squaredNorm() == 0) {
     stop_turning();  // (a stroke not yet drawn has no way round)
     return false;
   }
   const selection::Camera camera = view_.camera();
-  const auto& index = session_->index();
-  // Before the turn, the pen; once turning, the outline the pen was held at, followed as
-  // the view turns (the outline of a limb that is no cylinder, or of a coarse mesh whose
-  // facets go round, creeps and steps under a pen held still).
-  const std::optional<Vector2d> pen =
-      turn_pen_
-          ? outline_near(camera, *turn_pen_, outward(camera, *turn_pen_), 2 * turn_outline_px)
-          : (index.caster.intersect(selection::pixel_ray(camera, last_)) ? std::optional(last_)
-                                                                         : std::nullopt);
-  if (!pen) {  // off the mesh: nothing to turn round
+  if (!turn_) {
+    // Held near the silhouette: the surface under the pen nearly edge-on, or the outline
+    // (or another part in front) a few pixels on along the way the pen went (on a coarse
+    // mesh the last facet before it can still face the eye by 60°).
+    const auto& index = session_->index();
+    const selection::Ray ray = selection::pixel_ray(camera, last_);
+    const auto hit = index.caster.intersect(ray);
+    if (!hit) {
+      stop_turning();
+      return false;
+    }
+    Vector3d n = selection::interpolated_normal(session_->mesh(), hit->face, hit->barycentric);
+    if (n.dot(ray.direction) > 0) n = -n;  // a back face (through a hole): its other side
+    if (-n.dot(ray.direction) > turn_facing &&
+        (*outline_near(camera, last_, pen_dir_, turn_outline_px + 1) - last_).norm() >
+            turn_outline_px) {
+      stop_turning();
+      return false;
+    }
+    dwell_s_ += dt;
+    if (dwell_s_ < turn_dwell_s) return true;
+    if (!start_turn(ray, *hit)) {
+      turn_refused_ = true;
+      return false;
+    }
+  }
+  // The view turns; the pen goes on round the section as far as the new view shows it.
+  // The part drawn through the old view ends where the pen was, a new part starts there.
+  const double step_deg = turn_speed_deg_s * dt;
+  OrbitCamera turned = view_;
+  turned.turn_about(turn_->pivot,
+                    Eigen::Quaterniond(Eigen::AngleAxisd(-step_deg * kDeg, turn_->axis)));
+  // Seen along the section's plane: then the plane is seen edge-on, and the stroke's points
+  // between the pen's (where the stroke is bridged from view to view) stay in it. The view
+  // tilts to it at the speed it turns.
+  const Vector3d forward = (turned.target - turned.eye).normalized();
+  const double out_of_plane = std::asin(std::clamp(forward.dot(turn_->axis), -1.0, 1.0));
+  const double tilt =
+      std::copysign(std::max(0.0, std::abs(out_of_plane) - kTurnTiltKept * kDeg), out_of_plane);
+  if (const Vector3d across = forward.cross(turn_->axis); across.norm() > 1e-9)
+    turned.turn_about(
+        turn_->pivot,
+        Eigen::Quaterniond(Eigen::AngleAxisd(
+            -std::copysign(std::min(std::abs(tilt), step_deg * kDeg), tilt), across.normalized())));
+  // What lies in front of the section (another leg, the body) is cut away; where something
+  // nearer still hides the pen (a trunk hanging by the leg), all that lies in front of it.
+  const Turn before = *turn_;
+  const std::pair<Vector3d, double> clips[] = {{before.pivot, before.reach},
+                                               {before.loop[before.at], before.clearance}};
+  bool followed = false;
+  for (const auto& [from, clear_of] : clips) {
+    *turn_ = before;
+    turned.near_clip = 0;
+    turned.near_clip = std::max(0.0, selection::view_depth(turned.camera(), from) - clear_of);
+    followed = follow_section(turned.camera());
+    if (followed) break;
+  }
+  turn_->stalled_deg = turn_->at == before.at ? turn_->stalled_deg + step_deg : 0;
+  if (!followed || turn_->stalled_deg > turn_stall_deg) {
+    // Hidden by another part, or turned away: the stroke goes on from here, in this view.
+    status_ = "the turn stopped: the section goes on out of sight (draw on, or lift the pen)";
     stop_turning();
+    turn_refused_ = true;
     return false;
   }
-  const selection::Ray ray = selection::pixel_ray(camera, *pen);
-  const auto hit = index.caster.intersect(ray);
-  Vector3d n = selection::interpolated_normal(session_->mesh(), hit->face, hit->barycentric);
-  if (n.dot(ray.direction) > 0) n = -n;  // a back face (through a hole): its other side
-  // Near the silhouette: the surface under the pen nearly edge-on, or the outline a few
-  // pixels on along the way the pen went (on a coarse mesh the last facet before it can
-  // still face the eye by 60°).
-  if (!turn_pen_ && -n.dot(ray.direction) > turn_facing &&
-      (*outline_near(camera, *pen, pen_dir_, turn_outline_px + 1) - *pen).norm() >
-          turn_outline_px) {
-    stop_turning();
-    return false;
-  }
-  dwell_s_ += dt;
-  if (dwell_s_ < turn_dwell_s) return true;
-  if (!turn_axis_) {
-    // The cross-section the stroke runs round: the plane its arc lies in, whose normal is
-    // the limb's axis, and the limb's cut by that plane, whose centroid is the pivot (the
-    // centre of the arc's circle where the cut cannot be walked). Fixed while it turns: a
-    // turn about the plane's normal keeps the plane, so the pen stays in the section.
-    const auto section = section_of(drawing_surface_, index.mean_edge);
-    if (!section) return true;
-    Vector3d axis = section->first;
-    const double toward_eye = axis.cross(n).dot(-ray.direction);
-    if (std::abs(toward_eye) < 0.2) return true;  // the limb points at the eye: no way round
-    if (toward_eye < 0) axis = -axis;
-    Vector3d pivot = section->second;
-    selection::CutOptions limits;
-    limits.max_circumference = 200 * index.mean_edge;
-    if (const auto cut = selection::cut_mesh(session_->mesh(), {hit->point, axis}, hit->face,
-                                             hit->point, limits);
-        cut.ok() && cut->closed)
-      pivot = cut->centroid;
-    turn_axis_ = axis;
-    turn_pivot_ = pivot;
-  }
-  if (*pen != drawing_.back()) drawing_.push_back(*pen);
+  if (before.pen != drawing_.back()) drawing_.push_back(before.pen);
   drawn_parts_.push_back({camera, std::move(drawing_)});
-  view_.turn_about(*turn_pivot_, Eigen::Quaterniond(Eigen::AngleAxisd(-turn_speed_deg_s * dt * kDeg,
-                                                                      *turn_axis_)));
-  turn_pen_ = outline_near(view_.camera(), *pen, outward(view_.camera(), *pen), 2 * turn_outline_px)
-                  .value_or(*pen);
-  drawing_.assign(1, *turn_pen_);
-  add_surface_point(*turn_pen_);
+  view_ = turned;
+  drawing_.assign(1, turn_->pen);
+  add_surface_point(turn_->pen);
   overlay_dirty_ = true;
   return true;
 }

@@ -49,6 +49,7 @@ struct OrbitCamera {
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
   double fov_y_deg = 40;
   int width = 1024, height = 768;
+  double near_clip = 0;  // > 0: what is nearer is cut away (while the view turns round a limb)
 
   OrbitCamera() { standard_view(0); }
   /// The camera (exactly the one `of` was given, until the orbit moves).
@@ -93,9 +94,10 @@ class App {
   /// Once a frame, `dt` seconds after the last: while a stroke of a two-stroke selection
   /// is held near the mesh's silhouette (for `turn_dwell_s`), the view turns about the limb
   /// under the pen, bringing the surface beyond the silhouette round, so that a cut can be
-  /// drawn all the way round in one stroke (seed §6). Each turn starts a new part of the
-  /// stroke, seen through the new view. @return true while it turns or is about to (the
-  /// window keeps drawing frames)
+  /// drawn all the way round in one stroke (seed §6). The pen goes on round the limb's cut
+  /// by the drawn arc's plane; what is in front is clipped away meanwhile. Each turn starts
+  /// a new part of the stroke, seen through the new view. @return true while it turns or
+  /// is about to (the window keeps drawing frames)
   bool tick(double dt);
   void set_auto_turn(bool on);
   bool auto_turn() const { return auto_turn_; }
@@ -103,6 +105,9 @@ class App {
   int turn_outline_px = 5;       // or the outline is this close ahead of the pen
   double turn_dwell_s = 0.25;    // the pen stays near the silhouette this long before it turns
   double turn_speed_deg_s = 90;  // how fast it turns
+  double turn_grazing = 0.05;    // the pen follows the section where its faces are seen no
+                                 // more edge-on than this (|cos|)
+  double turn_stall_deg = 120;   // the turn stops when the pen has not gone on for this long
 
   // What the panel's buttons do (and the keys).
   void set_mode(Mode mode);
@@ -170,8 +175,12 @@ class App {
   std::optional<Eigen::Vector2d> outline_near(const selection::Camera& camera,
                                               const Eigen::Vector2d& from,
                                               const Eigen::Vector2d& dir, int reach_px) const;
-  /// While turning: the way across the view, in the section's plane, away from the pivot.
-  Eigen::Vector2d outward(const selection::Camera& camera, const Eigen::Vector2d& pen) const;
+  /// The turn about the limb's section under the pen (`hit`, seen along `ray`): its plane is
+  /// the one the drawn arc lies in. @return false (and says why) where there is no way round
+  bool start_turn(const selection::Ray& ray, const selection::RayHit& hit);
+  /// Moves the pen on round the section as far as the view shows it. @return false when the
+  /// pen's own point is lost from view
+  bool follow_section(const selection::Camera& camera);
   void stop_turning();
 
   // Two strokes: the first, waiting, part by part through the views it was drawn in.
@@ -183,10 +192,21 @@ class App {
   double dwell_s_ = 0;             // how long the pen has been held near the silhouette
   Eigen::Vector2d hold_at_{0, 0};  // where the pen was last held (a move away resets)
   double stroke_px_ = 0;           // how far the pen has moved in this stroke
-  std::optional<Eigen::Vector3d> turn_axis_, turn_pivot_;  // how it turns, while it does
-  std::optional<Eigen::Vector2d> turn_pen_;                // the outline followed, while it turns
-  Eigen::Vector2d pen_from_{0, 0}, pen_dir_{0, 0};         // the way the pen went (unit, or 0)
-  int dragging_ = -1;                                      // the button held, -1 none
+  // While the view turns: about the axis through the pivot, the pen going round the section.
+  struct Turn {
+    Eigen::Vector3d axis, pivot;
+    double reach = 0;      // the view is clipped this far in front of the pivot,
+    double clearance = 0;  // or, where something nearer hides the pen, this far in front of it
+    std::vector<Eigen::Vector3d> loop;         // the section (the cut), as its segments' middles
+    std::vector<selection::FaceHandle> faces;  // the face each lies in
+    int at = 0, step = 1;                      // the loop's point at the pen, the way on
+    Eigen::Vector2d pen{0, 0};                 // where that point is seen
+    double stalled_deg = 0;                    // turned since the pen last went on
+  };
+  std::optional<Turn> turn_;
+  bool turn_refused_ = false;  // no turn here until the pen moves (no section, or lost)
+  Eigen::Vector2d pen_from_{0, 0}, pen_dir_{0, 0};  // the way the pen went (unit, or 0)
+  int dragging_ = -1;                               // the button held, -1 none
   Eigen::Vector2d last_{0, 0};
   nlohmann::json steps_ = nlohmann::json::array();
   std::optional<selection::Camera> recorded_camera_, initial_camera_;

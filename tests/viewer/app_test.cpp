@@ -5,6 +5,7 @@
 #include "viewer/app.h"
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
@@ -29,8 +30,9 @@ void drag(App& app, const ScreenStroke& s) {
 }
 
 // A stroke drawn a sample a frame (the app ticks between them); then, when `hold_frames`,
-// the pen stays where it stopped for that many frames before it lifts.
-void draw_in_frames(App& app, const ScreenStroke& s, int hold_frames = 0) {
+// the pen stays where it stopped for that many frames, and `held` is called, before it lifts.
+void draw_in_frames(App& app, const ScreenStroke& s, int hold_frames = 0,
+                    const std::function<void()>& held = {}) {
   for (std::size_t i = 0; i < s.size(); ++i) {
     InputEvent e;
     e.type = i == 0 ? InputEvent::Type::kMouseDown : InputEvent::Type::kMouseMove;
@@ -40,11 +42,24 @@ void draw_in_frames(App& app, const ScreenStroke& s, int hold_frames = 0) {
     app.tick(1.0 / 30);
   }
   for (int k = 0; k < hold_frames; ++k) app.tick(1.0 / 30);
+  if (held) held();
   InputEvent up;
   up.type = InputEvent::Type::kMouseUp;
   up.x = s.back().x();
   up.y = s.back().y();
   app.handle(up);
+}
+
+// The stroke as a pen moving at a steady pace draws it: a sample every `step_px` pixels.
+ScreenStroke paced(const ScreenStroke& s, double step_px) {
+  double length = 0;
+  for (std::size_t i = 1; i < s.size(); ++i) length += (s[i] - s[i - 1]).norm();
+  std::vector<Vector3d> flat;
+  for (const auto& p : s) flat.emplace_back(p.x(), p.y(), 0);
+  ScreenStroke out;
+  for (const auto& p : selection::resample_polyline(flat, static_cast<int>(length / step_px) + 1))
+    out.emplace_back(p.x(), p.y());
+  return out;
 }
 
 void key(App& app, int k, int mods = 0) {
@@ -194,22 +209,14 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
   App& app = **opened;
   app.out_dir = tmp.path().string();
   const auto& tail = *shape.limb("tail");
-  auto across_to_silhouette = [&](double s) {
-    return cross_stroke_to_silhouette(index, app.view().camera(), tail, s);
+  auto across_to_silhouette = [&](double s) {  // drawn at 2 pixels a frame, then held
+    return paced(cross_stroke_to_silhouette(index, app.view().camera(), tail, s), 2);
   };
   const Vector3d from(0.1, 0.5, 1);
   app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(0.6), from, 3.5));
   // Across at 4 pixels a frame: it passes the silhouette, but is never held there.
   const Camera still = app.view().camera();
-  const ScreenStroke dense = cross_stroke(index, still, tail, 0.4);
-  double length = 0;
-  for (std::size_t i = 1; i < dense.size(); ++i) length += (dense[i] - dense[i - 1]).norm();
-  std::vector<Vector3d> flat;
-  for (const auto& p : dense) flat.emplace_back(p.x(), p.y(), 0);
-  ScreenStroke quick;
-  for (const auto& p : selection::resample_polyline(flat, static_cast<int>(length / 4) + 1))
-    quick.emplace_back(p.x(), p.y());
-  draw_in_frames(app, quick);
+  draw_in_frames(app, paced(cross_stroke(index, still, tail, 0.4), 4));
   EXPECT_EQ(app.view().camera().eye, still.eye);
   key(app, viewer::keys::kEscape);
   // Held: the view turns, the stroke goes round; both ends so.
@@ -217,7 +224,7 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
     app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(s), from, 3.5));
     draw_in_frames(app, across_to_silhouette(s), 150);  // 5 s: 450° at 90°/s
   }
-  ASSERT_TRUE(app.session().state().selection) << app.error();
+  ASSERT_TRUE(app.session().state().selection) << app.error() << app.status();
   const auto& sel = *app.session().state().selection;
   EXPECT_LT(line_angle_deg(sel.planes.front().normal, tail.tangent_at(0.4)), 3);
   EXPECT_LT(line_angle_deg(sel.planes.back().normal, tail.tangent_at(0.8)), 3);
@@ -259,6 +266,67 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
   const Camera before = app.view().camera();
   draw_in_frames(app, across_to_silhouette(0.4), 60);
   EXPECT_EQ(app.view().camera().eye, before.eye);
+}
+
+// The turn at the silhouette on the examples' real meshes: at either end, a stroke drawn
+// over the visible part of the example's end cut and held there goes all round the limb
+// (the dinosaur's leg from its hip, the elephant's past its trunk, the arm past the
+// torso), and the end plane found from it is the example's.
+TEST(ViewerApp, HeldAtTheSilhouetteOfRealLimbsTheStrokeGoesAllRound) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(data);
+  for (const std::string example : {"dino_tail", "elephant_leg", "dino_leg", "human_arm"})
+    for (const int end : {0, 1}) {  // 0: the first stroke is held, 1: the second
+      SCOPED_TRACE(example + " end " + std::to_string(end));
+      const std::string path = std::string(SKETCHBONE_EXAMPLES_DIR) + "/" + example + ".json";
+      auto opened = App::open_session(path, 1024, 768);
+      ASSERT_TRUE(opened.ok()) << opened.error().message;
+      App& app = **opened;
+      ASSERT_TRUE(app.session().state().selection);
+      const auto plain = *app.session().state().selection;
+      const auto& index = app.session().index();
+      const Camera cam = app.view().camera();
+      std::ifstream in(path);
+      const auto saved = nlohmann::json::parse(in);
+      ScreenStroke other;  // the example's stroke across the other end
+      for (const auto& p : saved["steps"][0]["select"]["strokes"][1 - end])
+        other.emplace_back(p[0].get<double>(), p[1].get<double>());
+      const auto& cut = end ? plain.cuts.back() : plain.cuts.front();
+      const Vector3d axis = end ? plain.planes.back().normal : plain.planes.front().normal;
+      // Drawn over what is seen of the cut, up to the silhouette (not past it: a ray just
+      // past meets the near side a little in front of the cut).
+      const ScreenStroke held =
+          paced(visible_stroke(index, cam, cut.polygon, 0.1 * index.mean_edge), 2);
+      ASSERT_GT(held.size(), 5u);
+      if (end) drag(app, other);
+      draw_in_frames(app, held, 150, [&] {  // 5 s: 450° at 90°/s
+        EXPECT_EQ(app.status().find("the turn stopped"), std::string::npos) << app.status();
+      });
+      EXPECT_TRUE(app.error().empty()) << app.error();
+      app.view() = viewer::OrbitCamera::of(cam);
+      if (!end) drag(app, other);
+      ASSERT_TRUE(app.error().empty()) << app.error();
+      ASSERT_TRUE(app.session().state().selection);
+      const auto& sel = *app.session().state().selection;
+      ASSERT_EQ(sel.surface_strokes.size(), 2u);
+      ASSERT_GT(sel.surface_strokes[end].size(), plain.surface_strokes[end].size());  // a new one
+      // How far round the example's end cut the surface stroke goes, about its centroid.
+      const Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
+      const auto& stroke = sel.surface_strokes[end];
+      double turned = 0, last = 0;
+      for (std::size_t i = 0; i < stroke.size(); ++i) {
+        const Vector3d d = stroke[i] - cut.centroid;
+        const double a = std::atan2(d.dot(w), d.dot(u));
+        if (i) turned += std::remainder(a - last, 2 * std::numbers::pi);
+        last = a;
+      }
+      turned = std::abs(turned) * 180 / std::numbers::pi;
+      const double plane_deg =
+          line_angle_deg(end ? sel.planes.back().normal : sel.planes.front().normal, axis);
+      std::printf("%s, end %d: %.0f° round, end plane %.1f° off\n", example.c_str(), end, turned,
+                  plane_deg);
+      EXPECT_GT(turned, 360);
+      EXPECT_LT(plane_deg, 3);
+    }
 }
 
 }  // namespace

@@ -251,7 +251,8 @@ TEST(Viewer, AStrokeHeldAtTheSilhouetteGoesRoundUnderXvfb) {
   }
   InputEvent up = events.back();
   up.type = InputEvent::Type::kMouseUp;
-  up.frame = frame += 150;  // held for 5 s of replay frames: 450° at 90°/s
+  key(events, viewer::keys::kF12, 0, frame + 40);  // mid-turn: what is in front clipped away
+  up.frame = frame += 150;                         // held for 5 s of replay frames: 450° at 90°/s
   events.push_back(up);
   key(events, 'F', 0, ++frame);
   drag(events, cross_stroke(index, first, tail, 0.8), ++frame);
@@ -265,9 +266,13 @@ TEST(Viewer, AStrokeHeldAtTheSilhouetteGoesRoundUnderXvfb) {
   const std::string out = (tmp.path() / "out").string();
   run_viewer(tmp.write("events.json", viewer::events_json(events).dump()), out, faces, w, h);
   if (::testing::Test::HasFatalFailure()) return;
-  if (const char* keep = std::getenv("SKETCHBONE_KEEP_SCREENSHOTS"))  // for the README
-    fs::copy_file(out + "/screenshot-1.png", fs::path(keep) / "viewer_turned_cut.png",
+  if (const char* keep = std::getenv("SKETCHBONE_KEEP_SCREENSHOTS")) {  // for the README
+    fs::copy_file(out + "/screenshot-1.png", fs::path(keep) / "viewer_turning.png",
                   fs::copy_options::overwrite_existing);
+    fs::copy_file(out + "/screenshot-2.png", fs::path(keep) / "viewer_turned_cut.png",
+                  fs::copy_options::overwrite_existing);
+  }
+  EXPECT_TRUE(fs::exists(out + "/screenshot-2.png"));
 
   std::ifstream in(out + "/session.json");
   json saved = json::parse(in);
