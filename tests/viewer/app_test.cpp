@@ -268,6 +268,31 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
   EXPECT_EQ(app.view().camera().eye, before.eye);
 }
 
+// Where the pen's point on the section is lost from view (here: faces are never seen
+// square enough), the turn stops at once and says so, and the view stays; the stroke is
+// kept and the selection made from it.
+TEST(ViewerApp, ATurnThatLosesThePenStopsAndSaysSo) {
+  const auto shape = selection::make_creature({20000});
+  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  auto opened = App::open({"", "creature", 20000}, 1024, 768);
+  ASSERT_TRUE(opened.ok());
+  App& app = **opened;
+  const auto& tail = *shape.limb("tail");
+  app.turn_grazing = 1.01;  // no face is ever seen well enough to follow
+  for (double s : {0.4, 0.8}) {
+    app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(s), Vector3d(0.1, 0.5, 1), 3.5));
+    const Camera before = app.view().camera();
+    draw_in_frames(app, paced(cross_stroke_to_silhouette(index, before, tail, s), 2), 60, [&] {
+      EXPECT_NE(app.status().find("the turn stopped"), std::string::npos) << app.status();
+      EXPECT_EQ(app.view().camera().eye, before.eye);  // never turned
+    });
+  }
+  ASSERT_TRUE(app.session().state().selection) << app.error();
+  const auto& planes = app.session().state().selection->planes;
+  EXPECT_LT(line_angle_deg(planes.front().normal, tail.tangent_at(0.4)), 3);
+  EXPECT_LT(line_angle_deg(planes.back().normal, tail.tangent_at(0.8)), 3);
+}
+
 // The turn at the silhouette on the examples' real meshes: at either end, a stroke drawn
 // over the visible part of the example's end cut and held there goes all round the limb
 // (the dinosaur's leg from its hip, the elephant's past its trunk, the arm past the
