@@ -61,28 +61,15 @@ bool same_camera(const selection::Camera& a, const selection::Camera& b) {
          a.near_clip == b.near_clip;
 }
 
-// The cross-section a stroke drawn round a limb follows: the normal of its plane (the
-// limb's axis) and the centre of its circle, or nothing while it is too short or too
-// straight to say.
-std::optional<std::pair<Vector3d, Vector3d>> section_of(const std::vector<Vector3d>& points,
-                                                        double mean_edge) {
+// The plane a stroke drawn round a limb lies in, by its normal (the limb's axis), or
+// nothing while it is too short or too straight to say.
+std::optional<Vector3d> arc_plane_normal(const std::vector<Vector3d>& points, double mean_edge) {
   if (points.size() < 6) return std::nullopt;
   const selection::Pca pca = selection::principal_components(points);
   // An arc bends out of its chord: with none (a straight stroke), no plane.
   if (pca.values[1] < 1e-4 * pca.values[0] || std::sqrt(pca.values[0]) < 0.25 * mean_edge)
     return std::nullopt;
-  const Vector3d &axis = pca.axes[2], &u = pca.axes[0], &v = pca.axes[1], &centroid = pca.centroid;
-  // Circle through the points in their plane: 2 p.c + k = |p|^2, least squares.
-  Eigen::MatrixXd a(points.size(), 3);
-  Eigen::VectorXd b(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector2d q((points[i] - centroid).dot(u), (points[i] - centroid).dot(v));
-    a.row(static_cast<Eigen::Index>(i)) << 2 * q.x(), 2 * q.y(), 1;
-    b(static_cast<Eigen::Index>(i)) = q.squaredNorm();
-  }
-  const Eigen::Vector3d c = a.colPivHouseholderQr().solve(b);
-  if (!c.allFinite()) return std::nullopt;
-  return std::pair(axis, Vector3d(centroid + c.x() * u + c.y() * v));
+  return pca.axes[2];
 }
 
 }  // namespace
@@ -618,10 +605,10 @@ bool App::start_turn(const selection::Ray& ray, const selection::RayHit& hit) {
   // limb's axis, and the limb's cut by that plane through the pen, whose centroid is the
   // pivot. Both stay fixed while it turns: a turn about the plane's normal keeps the plane,
   // so the section under the pen comes round with it.
-  const auto section = section_of(drawing_surface_, index.mean_edge);
-  if (!section) return false;  // too little drawn yet to say
+  const auto normal = arc_plane_normal(drawing_surface_, index.mean_edge);
+  if (!normal) return false;  // too little drawn yet to say
   Turn turn;
-  turn.axis = section->first;
+  turn.axis = *normal;
   selection::CutOptions limits;
   limits.max_circumference = 200 * index.mean_edge;
   const auto cut =
@@ -671,37 +658,34 @@ bool App::start_turn(const selection::Ray& ray, const selection::RayHit& hit) {
     return false;
   }
   if (moves.dot(on) > 0) turn.axis = -turn.axis;
+  // The point nearest the pen may lie just past the silhouette: from the last one before
+  // it that the view shows.
+  const selection::Camera camera = view_.camera();
+  for (int k = 0; k < n / 4 && !shown(turn, camera, turn.at); ++k)
+    turn.at = (turn.at - turn.step + n) % n;
   turn.pen = last_;
   turn_ = std::move(turn);
   return true;
 }
 
+std::optional<Vector2d> App::shown(const Turn& turn, const selection::Camera& camera, int i) const {
+  // Its own face is the first thing the ray through its pixel meets, and not seen edge-on
+  // (where rays graze).
+  const auto px = selection::project_to_pixel(camera, turn.loop[i]);
+  if (!px) return std::nullopt;
+  const selection::Ray ray = selection::pixel_ray(camera, *px);
+  const auto hit = session_->index().caster.intersect(ray);
+  if (!hit || hit->face != turn.faces[i] ||
+      std::abs(selection::to_eigen(session_->mesh().normal(hit->face)).dot(ray.direction)) <
+          turn_grazing)
+    return std::nullopt;
+  return px;
+}
+
 bool App::follow_section(const selection::Camera& camera) {
   Turn& turn = *turn_;
-  const auto& index = session_->index();
   const int n = static_cast<int>(turn.loop.size());
-  // A point of the loop is followed while the view shows it: its own face is the first
-  // thing the ray through its pixel meets, and not seen edge-on (where rays graze).
-  auto seen = [&](int i) -> std::optional<Vector2d> {
-    const auto px = selection::project_to_pixel(camera, turn.loop[i]);
-    if (!px) return std::nullopt;
-    const selection::Ray ray = selection::pixel_ray(camera, *px);
-    const auto hit = index.caster.intersect(ray);
-    if (!hit || hit->face != turn.faces[i] ||
-        std::abs(selection::to_eigen(session_->mesh().normal(hit->face)).dot(ray.direction)) <
-            turn_grazing)
-      return std::nullopt;
-    return px;
-  };
-  if (turn.pen == last_) {
-    // At the start the point nearest the pen may lie just past the silhouette: from the
-    // last one before it that the view shows.
-    int back = 0;
-    while (back < n / 4 && !seen(turn.at)) {
-      turn.at = (turn.at - turn.step + n) % n;
-      ++back;
-    }
-  }
+  auto seen = [&](int i) { return shown(turn, camera, i); };
   // On as far as it is seen. (Not over a hidden point to one seen beyond it: the stroke
   // would be bridged across whatever hides it.)
   int moved = 0;
@@ -786,7 +770,6 @@ bool App::tick(double dt) {
   bool followed = false;
   for (const auto& [from, clear_of] : clips) {
     *turn_ = before;
-    turned.near_clip = 0;
     turned.near_clip = std::max(0.0, selection::view_depth(turned.camera(), from) - clear_of);
     followed = follow_section(turned.camera());
     if (followed) break;

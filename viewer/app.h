@@ -181,6 +181,10 @@ class App {
   /// Moves the pen on round the section as far as the view shows it. @return false when the
   /// pen's own point is lost from view
   bool follow_section(const selection::Camera& camera);
+  struct Turn;
+  /// Where the view shows the section's point i, or nothing where it does not.
+  std::optional<Eigen::Vector2d> shown(const Turn& turn, const selection::Camera& camera,
+                                       int i) const;
   void stop_turning();
 
   // Two strokes: the first, waiting, part by part through the views it was drawn in.
