@@ -54,7 +54,8 @@ std::vector<double> as_vector(const Vector3d& v) { return {v.x(), v.y(), v.z()};
 }  // namespace
 
 Status export_gltf(const selection::Mesh& rest, const skeleton::Rig& rig,
-                   const std::vector<Pose>& keyframes, Skinning skinning, const std::string& path) {
+                   const std::vector<Keyframe>& keyframes, Skinning skinning,
+                   const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext != ".glb" && ext != ".gltf")
     return make_error("unsupported_format", "glTF files end in .glb or .gltf, not '" + ext + "'");
@@ -105,9 +106,42 @@ Status export_gltf(const selection::Mesh& rest, const skeleton::Rig& rig,
                                            TINYGLTF_TYPE_VEC4, n, TINYGLTF_TARGET_ARRAY_BUFFER);
   prim.indices = build.add(indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
                            indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+
+  // Morph targets: a keyframe's surface moves, in the rest mesh's frame. A player skins a
+  // morphed vertex x + d by sum_i w_i M_i, which moves it by (sum_i w_i R_i) d.
+  std::vector<std::size_t> morphed;  // the keyframe of each target
+  if (bones > 0) {
+    for (std::size_t k = 0; k < keyframes.size(); ++k) {
+      const auto& moves = keyframes[k].surface_moves;
+      if (moves.size() != n || std::none_of(moves.begin(), moves.end(), [](const Vector3d& d) {
+            return d != Vector3d::Zero();
+          }))
+        continue;
+      std::vector<Eigen::Matrix3d> rotation{Eigen::Matrix3d::Identity()};  // per joint
+      for (int b = 0; b < bones; ++b)
+        rotation.push_back(keyframes[k].pose.rotations[b].normalized().toRotationMatrix());
+      std::vector<float> d(3 * n, 0.0f);
+      Vector3d dlo = Vector3d::Zero(), dhi = Vector3d::Zero();
+      for (std::size_t v = 0; v < n; ++v) {
+        if (moves[v] == Vector3d::Zero()) continue;
+        Eigen::Matrix3d blend = Eigen::Matrix3d::Zero();
+        for (int i = 0; i < 4; ++i) blend += weights[4 * v + i] * rotation[joints[4 * v + i]];
+        const Vector3d back = blend.fullPivLu().solve(moves[v]);
+        for (int c = 0; c < 3; ++c) d[3 * v + c] = static_cast<float>(back[c]);
+        const Vector3d stored = back.cast<float>().cast<double>();
+        dlo = dlo.cwiseMin(stored);
+        dhi = dhi.cwiseMax(stored);
+      }
+      prim.targets.push_back(
+          {{"POSITION", build.add(d, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n,
+                                  TINYGLTF_TARGET_ARRAY_BUFFER, as_vector(dlo), as_vector(dhi))}});
+      morphed.push_back(k);
+    }
+  }
   tinygltf::Mesh mesh;
   mesh.name = "mesh";
   mesh.primitives.push_back(prim);
+  mesh.weights.assign(morphed.size(), 0.0);
   model.meshes.push_back(mesh);
 
   // Nodes: 0 the mesh, 1 the fixed joint, 2 + b bone b (a chain from the root).
@@ -169,26 +203,39 @@ Status export_gltf(const selection::Mesh& rest, const skeleton::Rig& rig,
                                 times.size(), 0, {0.0}, {static_cast<double>(times.back())});
     tinygltf::Animation anim;
     anim.name = "session";
+    // A node's property, keyed linearly at every keyframe by the accessor's values.
+    auto animate = [&](int node, const char* property, int output) {
+      tinygltf::AnimationSampler sampler;
+      sampler.input = input;
+      sampler.output = output;
+      sampler.interpolation = "LINEAR";
+      anim.samplers.push_back(sampler);
+      tinygltf::AnimationChannel channel;
+      channel.sampler = static_cast<int>(anim.samplers.size()) - 1;
+      channel.target_node = node;
+      channel.target_path = property;
+      anim.channels.push_back(channel);
+    };
     for (int b = 0; b < bones; ++b) {
       std::vector<float> rot;
-      for (const Pose& p : keyframes) {
+      for (const Keyframe& key : keyframes) {
+        const Pose& p = key.pose;
         const Quaterniond q = b == 0
                                   ? p.rotations[0].normalized()
                                   : (p.rotations[b - 1].conjugate() * p.rotations[b]).normalized();
         rot.insert(rot.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()),
                                static_cast<float>(q.z()), static_cast<float>(q.w())});
       }
-      tinygltf::AnimationSampler sampler;
-      sampler.input = input;
-      sampler.output =
-          build.add(rot, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, keyframes.size(), 0);
-      sampler.interpolation = "LINEAR";
-      anim.samplers.push_back(sampler);
-      tinygltf::AnimationChannel channel;
-      channel.sampler = b;
-      channel.target_node = 2 + b;
-      channel.target_path = "rotation";
-      anim.channels.push_back(channel);
+      animate(
+          2 + b, "rotation",
+          build.add(rot, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, keyframes.size(), 0));
+    }
+    if (!morphed.empty()) {  // each target in at its keyframe, out at the others
+      std::vector<float> w;
+      for (std::size_t k = 0; k < keyframes.size(); ++k)
+        for (std::size_t t : morphed) w.push_back(t == k ? 1.0f : 0.0f);
+      animate(0, "weights",
+              build.add(w, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size(), 0));
     }
     model.animations.push_back(anim);
   }

@@ -188,16 +188,30 @@ Status Session::resolve_intersections(const ResolveOptions& options) {
   return ok_status();
 }
 
-std::vector<Pose> Session::keyframes() const {
+std::vector<Keyframe> Session::keyframes() const {
   const SessionState& cur = state();
-  std::vector<Pose> poses;
-  if (!cur.rig) return poses;
+  std::vector<Keyframe> keys;
+  if (!cur.rig) return keys;
   std::size_t first = cursor_;
   while (first > 0 && history_[first - 1].rig == cur.rig) --first;
-  poses.push_back(Pose::rest(*cur.rig));
-  for (std::size_t i = first; i <= cursor_; ++i)
-    if (history_[i].deform) poses.push_back(history_[i].pose);
-  return poses;
+  keys.push_back({Pose::rest(*cur.rig), {}});
+  for (std::size_t i = first; i <= cursor_; ++i) {
+    const SessionState& s = history_[i];
+    if (!s.deform) continue;
+    Keyframe key{s.pose, {}};
+    if (s.resolve && s.resolve->moved_vertices > 0 && s.positions) {
+      // What the surface stage moved: the state's positions less its pose's skinning.
+      std::vector<Eigen::Vector3d> skinned = rest_;
+      SkinOptions o;
+      o.method = s.skinning;
+      skin(*s.rig, s.pose, rest_, skinned, o);
+      key.surface_moves.resize(rest_.size(), Eigen::Vector3d::Zero());
+      for (std::size_t v = 0; v < rest_.size(); ++v)
+        if ((*s.positions)[v] != skinned[v]) key.surface_moves[v] = (*s.positions)[v] - skinned[v];
+    }
+    keys.push_back(std::move(key));
+  }
+  return keys;
 }
 
 Status Session::export_gltf(const std::string& path) const {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "deform/gltf_export.h"
 #include "deform/pose_fit.h"
 #include "deform/resolve.h"
 #include "deform/skinning.h"
@@ -107,8 +108,9 @@ class Session {
   /// The mesh as it is now: the rest mesh with the current deformation applied.
   selection::Mesh current_mesh() const;
   /// The poses of the current selection so far, the rest pose first, then one per
-  /// deformation up to the current state (what undo left out is not among them).
-  std::vector<Pose> keyframes() const;
+  /// deformation up to the current state (what undo left out is not among them), each with
+  /// the moves resolving's surface stage made in it.
+  std::vector<Keyframe> keyframes() const;
   /// Writes the rest mesh, the current rig and its keyframes as glTF 2.0.
   /// @return ok, or Error{no_selection | unsupported_format | write_failed}
   Status export_gltf(const std::string& path) const;

@@ -11,6 +11,7 @@
 #include "deform/session.h"
 #include "support/demo.h"
 #include "support/fixtures.h"
+#include "support/gltf_playback.h"
 
 namespace sketchbone::testing {
 namespace {
@@ -165,25 +166,69 @@ TEST(IntersectionResolution, APoseWithNoContact) {
 
 // The bundled bent tube (r 0.2, a 90° bend) selected from near its base to near its end,
 // with six bones, curled 27° more per bone: its end comes round onto its own base.
-TEST(IntersectionResolution, ABentTubeFoldedUntilItTouchesItself) {
+std::unique_ptr<Session> bent_tube_curled(deform::Skinning skinning) {
   const Camera cam = camera({0.6, 0.8, 4.0}, {0.6, 0.8, 0});
   const auto shape = selection::make_bent_tube(0.2, 0.8, 90, 0.6, {20000});
   auto session = std::move(Session::open({"", "bent_tube", 20000})).value();
-  ASSERT_TRUE(session->set_camera(cam).ok());
+  EXPECT_TRUE(session->set_camera(cam).ok());
   const auto index = std::move(selection::index_mesh(session->mesh())).value();
   const auto& axis = *shape.limb("axis");
   deform::SelectRequest req;
   req.strokes = {cross_stroke(index, cam, axis, 0.3),
                  cross_stroke(index, cam, axis, axis.length() - 0.15)};
   req.bones = 6;
-  ASSERT_TRUE(session->select(req).ok());
+  EXPECT_TRUE(session->select(req).ok());
   const auto& rig = *session->state().rig;
-  ASSERT_EQ(rig.bones(), 6);
+  EXPECT_EQ(rig.bones(), 6);
   const Pose curled = bend(std::vector<double>(6, -27), Vector3d::UnitZ());
-  ASSERT_TRUE(session->deform(target_of(rig, curled, cam)).ok());
+  EXPECT_TRUE(session->deform(target_of(rig, curled, cam), skinning).ok());
+  return session;
+}
+
+TEST(IntersectionResolution, ABentTubeFoldedUntilItTouchesItself) {
+  auto session = bent_tube_curled(deform::Skinning::kDualQuaternion);
   const auto r = check_resolution(*session, true);
   EXPECT_GT(r.before.intersecting_face_pairs, 0);
   EXPECT_GT(r.passes, 0);  // the surface gave way
+}
+
+// The same, skinned linearly: its glTF plays back the resolved mesh exactly, the surface
+// stage's moves a morph target that is in at the resolved keyframe only.
+TEST(IntersectionResolution, TheSurfaceMovesAreInTheGltf) {
+  auto session = bent_tube_curled(deform::Skinning::kLinear);
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  ASSERT_GT(session->state().resolve->moved_vertices, 0);
+  TempDir tmp;
+  const std::string path = (tmp.path() / "tube.glb").string();
+  ASSERT_TRUE(session->export_gltf(path).ok());
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
+  const GltfPlayback play(model);
+  const auto keys = session->keyframes();  // the rest, the deform, the resolved deform
+  ASSERT_EQ(keys.size(), 3u);
+  ASSERT_EQ(play.morph_targets(), 1u);
+  EXPECT_EQ(play.morph_weight(0, 0), 0);
+  EXPECT_EQ(play.morph_weight(1, 0), 0);
+  EXPECT_EQ(play.morph_weight(2, 0), 1);
+  const auto mesh = session->current_mesh();
+  const auto played = play.at(2, true);
+  double worst = 0, moved = 0;
+  for (auto v : mesh.vertices()) {
+    worst = std::max(worst, (played[v.idx()] - selection::position(mesh, v)).norm());
+    moved = std::max(moved, keys[2].surface_moves[v.idx()].norm());
+  }
+  std::printf("glTF playback of the resolved tube: %.2g off, surface moves up to %.2g\n", worst,
+              moved);
+  EXPECT_GT(moved, 0.01);
+  EXPECT_LT(worst, 1e-5);  // float precision, on a mesh about 2 units across
+  // Without the morph target, the playback misses the moves.
+  double unmorphed = 0;
+  const auto skinned_only = play.at(2, true, /*morphs=*/false);
+  for (auto v : mesh.vertices())
+    unmorphed = std::max(unmorphed, (skinned_only[v.idx()] - selection::position(mesh, v)).norm());
+  EXPECT_GT(unmorphed, 0.5 * moved);
 }
 
 // hand_closed.obj's middle finger (examples/hand_finger.json) turned 30° toward its

@@ -11,6 +11,7 @@
 #include "selection/mesh_index.h"
 #include "selection/two_stroke.h"
 #include "support/fixtures.h"
+#include "support/gltf_playback.h"
 #include "support/limb_strokes.h"
 
 namespace sketchbone::testing {
@@ -447,11 +448,10 @@ TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
   EXPECT_GT(pose_diff, 1e-3);  // the second view moved the leg
 }
 
-// glTF export: the file loads back (tinygltf), and skinning its rest mesh with keyframe k —
-// joint matrices from the node hierarchy and the animation, the inverse bind matrices, the
-// joints and weights of each vertex, blended as the file's extras say (dual quaternions) —
-// gives the mesh that save_mesh wrote after deformation k. With linear skinning chosen, the
-// file plays back exactly in any glTF player (which blends linearly).
+// glTF export: the file loads back (tinygltf), and played back at keyframe k (its skin,
+// blended as the file's extras say) gives the mesh that save_mesh wrote after deformation
+// k. With linear skinning chosen, the file plays back exactly in any glTF player (which
+// blends linearly). (Resolving's surface moves, as morph targets: resolve_test.cpp.)
 class GltfExport : public SessionFile, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(GltfExport, PlaysTheSessionBack) {
@@ -479,101 +479,23 @@ TEST_P(GltfExport, PlaysTheSessionBack) {
       << err;
   EXPECT_EQ(report["steps"][4]["skinning"], method);
   EXPECT_EQ(model.asset.extras.Get("sketchbone").Get("skinning").Get<std::string>(), method);
-  auto floats = [&](int accessor) {
-    const auto& a = model.accessors[accessor];
-    const auto& v = model.bufferViews[a.bufferView];
-    const float* p = reinterpret_cast<const float*>(model.buffers[v.buffer].data.data() +
-                                                    v.byteOffset + a.byteOffset);
-    return std::vector<float>(p, p + v.byteLength / sizeof(float));
-  };
-  const auto& prim = model.meshes[0].primitives[0];
-  const auto pos = floats(prim.attributes.at("POSITION"));
-  const auto wts = floats(prim.attributes.at("WEIGHTS_0"));
-  const auto& ja = model.accessors[prim.attributes.at("JOINTS_0")];
-  const auto& jv = model.bufferViews[ja.bufferView];
-  const auto* jnt =
-      reinterpret_cast<const std::uint16_t*>(model.buffers[0].data.data() + jv.byteOffset);
-  const auto ibm = floats(model.skins[0].inverseBindMatrices);
-  const auto& skin = model.skins[0];
-  const std::size_t n = pos.size() / 3;
-
-  // Global joint transforms at keyframe k, from the node tree and the animation.
-  auto joint_matrices = [&](int k) {
-    std::vector<Eigen::Isometry3d> local(model.nodes.size(), Eigen::Isometry3d::Identity());
-    for (std::size_t i = 0; i < model.nodes.size(); ++i) {
-      const auto& nd = model.nodes[i];
-      if (nd.translation.size() == 3)
-        local[i].translation() = Vector3d(nd.translation[0], nd.translation[1], nd.translation[2]);
-    }
-    for (const auto& ch : model.animations[0].channels) {
-      const auto rot = floats(model.animations[0].samplers[ch.sampler].output);
-      const Eigen::Quaterniond q(rot[4 * k + 3], rot[4 * k], rot[4 * k + 1], rot[4 * k + 2]);
-      local[ch.target_node].linear() = q.normalized().toRotationMatrix();
-    }
-    std::vector<Eigen::Isometry3d> global(model.nodes.size(), Eigen::Isometry3d::Identity());
-    std::function<void(int, const Eigen::Isometry3d&)> walk = [&](int i,
-                                                                  const Eigen::Isometry3d& parent) {
-      global[i] = parent * local[i];
-      for (int c : model.nodes[i].children) walk(c, global[i]);
-    };
-    for (int root : model.scenes[0].nodes) walk(root, Eigen::Isometry3d::Identity());
-    std::vector<Eigen::Isometry3d> m;
-    for (std::size_t j = 0; j < skin.joints.size(); ++j) {
-      Eigen::Matrix4d inv;
-      for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) inv(r, c) = ibm[16 * j + 4 * c + r];  // column-major
-      m.push_back(global[skin.joints[j]] * Eigen::Isometry3d(inv));
-    }
-    return m;
-  };
-  auto dqs = [](const std::vector<Eigen::Isometry3d>& m, const std::uint16_t* jt, const float* w,
-                const Vector3d& x) {
-    Eigen::Quaterniond pivot(m[jt[0]].rotation());
-    Eigen::Vector4d real = Eigen::Vector4d::Zero(), dual = Eigen::Vector4d::Zero();
-    for (int i = 0; i < 4; ++i) {
-      if (w[i] == 0) continue;
-      const Eigen::Quaterniond q(m[jt[i]].rotation());
-      const Vector3d t = m[jt[i]].translation();
-      const Eigen::Quaterniond d = Eigen::Quaterniond(0, t.x(), t.y(), t.z()) * q;
-      const double sign = q.coeffs().dot(pivot.coeffs()) < 0 ? -1 : 1;
-      real += sign * w[i] * q.coeffs();
-      dual += sign * w[i] * 0.5 * d.coeffs();
-    }
-    const double norm = real.norm();
-    const Eigen::Quaterniond r(Eigen::Vector4d(real / norm)), dq(Eigen::Vector4d(dual / norm));
-    return Vector3d(r * x + 2 * (dq * r.conjugate()).vec());
-  };
-  auto lbs = [](const std::vector<Eigen::Isometry3d>& m, const std::uint16_t* jt, const float* w,
-                const Vector3d& x) {
-    Vector3d p = Vector3d::Zero();
-    for (int i = 0; i < 4; ++i) p += w[i] * (m[jt[i]] * x);
-    return p;
-  };
-  auto saved = [&](const std::string& name) {
-    auto m = selection::load_mesh((dir_ / "out" / name).string());
-    EXPECT_TRUE(m.ok());
-    std::vector<Vector3d> p;
-    for (auto v : m->mesh.vertices()) p.push_back(selection::position(m->mesh, v));
-    return p;
-  };
+  const GltfPlayback play(model);
+  EXPECT_EQ(play.morph_targets(), 0u);  // nothing was resolved
+  const std::size_t n = play.vertices();
   Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
   for (std::size_t v = 0; v < n; ++v) {
-    const Vector3d p(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+    lo = lo.cwiseMin(play.rest(v));
+    hi = hi.cwiseMax(play.rest(v));
   }
   const double diagonal = (hi - lo).norm();
   for (int k : {1, 2}) {
-    const auto m = joint_matrices(k);
-    const auto expected = saved(k == 1 ? "posed1.obj" : "posed2.obj");
-    ASSERT_EQ(expected.size(), n);
+    const auto played = play.at(k, method == "linear");
+    auto m = selection::load_mesh((dir_ / "out" / ("posed" + std::to_string(k) + ".obj")).string());
+    ASSERT_TRUE(m.ok());
+    ASSERT_EQ(m->mesh.n_vertices(), n);
     double worst = 0;
-    for (std::size_t v = 0; v < n; ++v) {
-      const Vector3d x(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-      const Vector3d p = method == "linear" ? lbs(m, jnt + 4 * v, wts.data() + 4 * v, x)
-                                            : dqs(m, jnt + 4 * v, wts.data() + 4 * v, x);
-      worst = std::max(worst, (p - expected[v]).norm());
-    }
+    for (auto v : m->mesh.vertices())
+      worst = std::max(worst, (played[v.idx()] - selection::position(m->mesh, v)).norm());
     EXPECT_LT(worst, 1e-5 * diagonal) << "keyframe " << k;
   }
 }
