@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include "selection/atomic_file.h"
 #include "selection/pca.h"
@@ -682,26 +683,23 @@ std::optional<Vector2d> App::shown(const Turn& turn, const selection::Camera& ca
   return px;
 }
 
-bool App::follow_section(const selection::Camera& camera) {
-  Turn& turn = *turn_;
+std::optional<std::pair<int, Vector2d>> App::follow_section(const Turn& turn,
+                                                            const selection::Camera& camera) const {
   const int n = static_cast<int>(turn.loop.size());
-  auto seen = [&](int i) { return shown(turn, camera, i); };
   // On as far as it is seen. (Not over a hidden point to one seen beyond it: the stroke
   // would be bridged across whatever hides it.)
-  int moved = 0;
+  int at = turn.at, moved = 0;
+  std::optional<Vector2d> px;
   for (; moved < n; ++moved) {
-    const int next = (turn.at + turn.step + n) % n;
-    const auto px = seen(next);
-    if (!px) break;
-    turn.at = next;
-    turn.pen = *px;
+    const int next = (at + turn.step + n) % n;
+    const auto next_px = shown(turn, camera, next);
+    if (!next_px) break;
+    at = next;
+    px = next_px;
   }
-  if (moved == 0) {
-    const auto px = seen(turn.at);
-    if (!px) return false;
-    turn.pen = *px;
-  }
-  return true;
+  if (moved == 0) px = shown(turn, camera, at);
+  if (!px) return std::nullopt;  // the pen's own point lost, and none on from it seen
+  return std::pair(at, *px);
 }
 
 void App::stop_turning() {
@@ -764,29 +762,28 @@ bool App::tick(double dt) {
             -std::copysign(std::min(std::abs(tilt), step_deg * kDeg), tilt), across.normalized())));
   // What lies in front of the section (another leg, the body) is cut away; where something
   // nearer still hides the pen (a trunk hanging by the leg), all that lies in front of it.
-  const Turn before = *turn_;
-  const std::pair<Vector3d, double> clips[] = {{before.pivot, before.reach},
-                                               {before.loop[before.at], before.clearance}};
-  bool followed = false;
+  Turn& turn = *turn_;
+  const std::pair<Vector3d, double> clips[] = {{turn.pivot, turn.reach},
+                                               {turn.loop[turn.at], turn.clearance}};
+  std::optional<std::pair<int, Vector2d>> next;
   for (const auto& [from, clear_of] : clips) {
-    *turn_ = before;
     turned.near_clip = std::max(0.0, selection::view_depth(turned.camera(), from) - clear_of);
-    followed = follow_section(turned.camera());
-    if (followed) break;
+    if ((next = follow_section(turn, turned.camera()))) break;
   }
-  turn_->stalled_deg = turn_->at == before.at ? turn_->stalled_deg + step_deg : 0;
-  if (!followed || turn_->stalled_deg > turn_stall_deg) {
+  turn.stalled_deg = next && next->first == turn.at ? turn.stalled_deg + step_deg : 0;
+  if (!next || turn.stalled_deg > turn_stall_deg) {
     // Hidden by another part, or turned away: the stroke goes on from here, in this view.
     status_ = "the turn stopped: the section goes on out of sight (draw on, or lift the pen)";
     stop_turning();
     turn_refused_ = true;
     return false;
   }
-  if (before.pen != drawing_.back()) drawing_.push_back(before.pen);
+  if (turn.pen != drawing_.back()) drawing_.push_back(turn.pen);
   drawn_parts_.push_back({camera, std::move(drawing_)});
   view_ = turned;
-  drawing_.assign(1, turn_->pen);
-  add_surface_point(turn_->pen);
+  std::tie(turn.at, turn.pen) = *next;
+  drawing_.assign(1, turn.pen);
+  add_surface_point(turn.pen);
   overlay_dirty_ = true;
   return true;
 }

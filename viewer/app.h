@@ -178,10 +178,11 @@ class App {
   /// The turn about the limb's section under the pen (`hit`, seen along `ray`): its plane is
   /// the one the drawn arc lies in. @return false (and says why) where there is no way round
   bool start_turn(const selection::Ray& ray, const selection::RayHit& hit);
-  /// Moves the pen on round the section as far as the view shows it. @return false when the
-  /// pen's own point is lost from view
-  bool follow_section(const selection::Camera& camera);
   struct Turn;
+  /// How far on round the section the view shows it from the pen's point. @return that
+  /// point and where it is seen, or nothing when the pen's own point is lost from view
+  std::optional<std::pair<int, Eigen::Vector2d>> follow_section(
+      const Turn& turn, const selection::Camera& camera) const;
   /// Where the view shows the section's point i, or nothing where it does not.
   std::optional<Eigen::Vector2d> shown(const Turn& turn, const selection::Camera& camera,
                                        int i) const;
