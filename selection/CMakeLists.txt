@@ -4,8 +4,10 @@ add_library(sketchbone_selection
   camera.cpp
   end_planes.cpp
   geodesic.cpp
+  input_file.cpp
   mesh.cpp
   mesh_index.cpp
+  mesh_readers.cpp
   one_stroke.cpp
   pca.cpp
   plane_cut.cpp

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "selection/mesh_readers.h"
 #include "selection/result.h"
 
 namespace sketchbone::selection {
@@ -44,6 +45,8 @@ struct LoadOptions {
   // edge, a flipped face, a repeated vertex) are dropped and counted when true; when false
   // the load fails with `non_manifold_mesh`.
   bool drop_non_manifold_faces = true;
+  // A larger file is refused before it is read (unreadable_mesh).
+  std::size_t max_file_bytes = std::size_t{1} << 30;
 };
 
 /// What the loader did to the file's faces, so a caller can tell a person.
@@ -63,12 +66,19 @@ struct LoadedMesh {
   LoadReport report;
 };
 
-/// Loads OBJ (v, v/vt, v//vn, v/vt/vn faces), OFF/COFF, PLY or STL through OpenMesh's
-/// readers, keeping the file's vertex order, and computes normals. OpenMesh's readers
-/// parse coordinates in single precision.
+/// Loads OBJ (v, v/vt, v//vn, v/vt/vn faces), OFF/COFF, PLY (ASCII or binary) or STL
+/// (ASCII or binary) from a regular file (selection/mesh_readers.h), keeping the file's
+/// vertex order and its coordinates in double precision, and computes normals.
 /// @return the mesh, or Error{unreadable_mesh | unsupported_format | empty_mesh |
 ///         invalid_coordinates | non_manifold_mesh}
 Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options = {});
+
+/// What load_mesh does once it has the file's bytes.
+Result<LoadedMesh> load_mesh_from_bytes(std::string_view bytes, MeshFormat format,
+                                        const LoadOptions& options = {});
+
+/// Builds a mesh from a polygon soup with the same checks as load_mesh.
+Result<LoadedMesh> mesh_from_soup(const PolygonSoup& soup, const LoadOptions& options = {});
 
 /// Builds a mesh from a triangle soup with the same checks as load_mesh.
 Result<LoadedMesh> mesh_from_triangles(const std::vector<Eigen::Vector3d>& vertices,

@@ -128,14 +128,10 @@ TEST_F(MeshFiles, SaveRoundTripsExactlyAndIsAtomic) {
     EXPECT_EQ(back->mesh.n_faces(), shape.mesh.n_faces()) << ext;
     if (std::string(ext) == ".stl") continue;  // STL has no shared vertices, no order
     ASSERT_EQ(back->mesh.n_vertices(), shape.mesh.n_vertices()) << ext;
-    // OpenMesh's readers parse single precision: what comes back is the float nearest to
-    // each written double, exactly.
-    for (auto v : shape.mesh.vertices()) {
-      const Vector3d p = selection::position(shape.mesh, v);
-      const Vector3d q = selection::position(back->mesh, v);
-      for (int k = 0; k < 3; ++k)
-        ASSERT_EQ(q[k], static_cast<double>(static_cast<float>(p[k]))) << ext;
-    }
+    // Written with 17 digits and read in double precision: every coordinate comes back
+    // exactly.
+    for (auto v : shape.mesh.vertices())
+      ASSERT_EQ(selection::position(back->mesh, v), selection::position(shape.mesh, v)) << ext;
     // A loaded mesh saved again is read back identically.
     const std::string again = (dir_ / (std::string("again") + ext)).string();
     ASSERT_TRUE(selection::save_mesh(back->mesh, again).ok());
