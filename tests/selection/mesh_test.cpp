@@ -1,5 +1,10 @@
 #include "selection/mesh.h"
 
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -150,6 +155,146 @@ TEST_F(MeshFiles, SaveRoundTripsExactlyAndIsAtomic) {
   for (const auto& e : fs::directory_iterator(dir_))
     files += e.path().filename().string().starts_with(".sketchbone-tmp");
   EXPECT_EQ(files, 0u);
+}
+
+// Binary bytes of values in either byte order, for PLY and STL files made in tests.
+template <class T>
+std::string binary(T value, bool big_endian = false) {
+  std::string b(sizeof value, '\0');
+  std::memcpy(b.data(), &value, sizeof value);
+  if (big_endian) std::reverse(b.begin(), b.end());
+  return b;
+}
+
+const double kTet[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+const int kTetFaces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+
+std::string binary_ply(bool big_endian) {
+  std::string ply = std::string("ply\nformat ") +
+                    (big_endian ? "binary_big_endian" : "binary_little_endian") +
+                    " 1.0\ncomment a uchar property before x\nelement vertex 4\n"
+                    "property uchar flag\nproperty double x\nproperty double y\n"
+                    "property double z\nelement face 4\nproperty list uchar int vertex_indices\n"
+                    "property float quality\nend_header\n";
+  for (const auto& v : kTet) {
+    ply += binary<unsigned char>(7, big_endian);
+    for (double c : v) ply += binary(c, big_endian);
+  }
+  for (const auto& f : kTetFaces) {
+    ply += binary<unsigned char>(3, big_endian);
+    for (int i : f) ply += binary(i, big_endian);
+    ply += binary(0.5f, big_endian);
+  }
+  return ply;
+}
+
+std::string binary_stl(float nan_at_last = 0) {
+  std::string stl(80, ' ');
+  stl += binary<std::uint32_t>(4);
+  for (const auto& f : kTetFaces) {
+    for (int k = 0; k < 3; ++k) stl += binary(0.0f);
+    for (int i : f)
+      for (double c : kTet[i]) stl += binary(static_cast<float>(c));
+    stl += binary<std::uint16_t>(0);
+  }
+  if (nan_at_last != 0) stl.replace(stl.size() - 6, 4, binary(std::nanf("")));
+  return stl;
+}
+
+TEST_F(MeshFiles, BinaryPlyAndStlLoadInFileOrder) {
+  for (bool big : {false, true}) {
+    auto m = load_mesh(write(big ? "big.ply" : "little.ply", binary_ply(big)));
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    EXPECT_EQ(m->mesh.n_vertices(), 4u);
+    EXPECT_EQ(m->mesh.n_faces(), 4u);
+    EXPECT_EQ(m->report.boundary_edges, 0u);
+    EXPECT_EQ(selection::position(m->mesh, selection::VertexHandle(1)), Vector3d(1, 0, 0));
+  }
+  auto stl = load_mesh(write("b.stl", binary_stl()));
+  ASSERT_TRUE(stl.ok()) << stl.error().message;
+  EXPECT_EQ(stl->mesh.n_vertices(), 4u);  // corners joined where they coincide
+  EXPECT_EQ(stl->mesh.n_faces(), 4u);
+  EXPECT_EQ(stl->report.boundary_edges, 0u);
+  // Upper-case extensions, negative OBJ indices and a statement continued with '\'.
+  auto obj = load_mesh(
+      write("T.OBJ", std::string(kTetVertices) + "f -4 -2 -3\nf 1 2 \\\n 4\nf 1 4 3\nf 2 3 4\n"));
+  ASSERT_TRUE(obj.ok()) << obj.error().message;
+  EXPECT_EQ(obj->mesh.n_faces(), 4u);
+  EXPECT_EQ(obj->report.boundary_edges, 0u);
+}
+
+// Files that declare more than they hold, never end a line, or are not files at all are
+// refused at once, with the reason, before anything is allocated for them.
+TEST_F(MeshFiles, HostileFilesAreRefusedWithTheReason) {
+  struct Case {
+    std::string name, bytes, code, says;
+  };
+  const std::string vertex_element =
+      "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string tet_ply_header = "ply\nformat ascii 1.0\n" + vertex_element;
+  std::string long_line = "v 0 0 0 " + std::string(2 << 20, '1') + "\n";
+  std::string huge_list =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 0\n"
+      "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+      "property list uint int vertex_indices\nend_header\n" +
+      binary<std::uint32_t>(4000000000u) + "xxxx";
+  const std::vector<Case> cases = {
+      {"only.off", "OFF\n", "unreadable_mesh", "no vertex and face counts"},
+      {"huge.off", "OFF\n1000000000000 1 0\n0 0 0\n", "unreadable_mesh", "declares"},
+      {"wrap.off", "OFF\n4294967295 4294967295 0\n", "unreadable_mesh", "declares"},
+      {"short.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n", "unreadable_mesh",
+       "ends after 2 of its 4 faces"},
+      {"binary.off", "OFF BINARY\n", "unsupported_format", "binary OFF"},
+      {"huge.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4294967295\nproperty float x\n"
+       "property float y\nproperty float z\nend_header\n0 0 0\n",
+       "unreadable_mesh", "declares"},
+      {"list.ply", huge_list, "unreadable_mesh", "runs past the end"},
+      {"noend.ply", tet_ply_header, "unreadable_mesh", "end_header"},
+      {"nox.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float q\nend_header\n1\n",
+       "unreadable_mesh", "no x, y and z"},
+      {"short.stl", std::string(80, ' ') + binary<std::uint32_t>(1000000) + "abc",
+       "unreadable_mesh", "binary STL of 1000000 triangles"},
+      {"nan.stl", binary_stl(1), "invalid_coordinates", "NaN"},
+      {"overflow.obj", "v 0 0 1e400\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "invalid_coordinates", "line 1"},
+      {"word.obj", "v 0 zero 0\n", "unreadable_mesh", "'zero' is not a number"},
+      {"long.obj", long_line, "unreadable_mesh", "longer than 1 MiB"},
+  };
+  for (const auto& c : cases) {
+    auto m = load_mesh(write(c.name, c.bytes));
+    ASSERT_FALSE(m.ok()) << c.name;
+    EXPECT_EQ(m.error().code, c.code) << c.name << ": " << m.error().message;
+    EXPECT_NE(m.error().message.find(c.says), std::string::npos)
+        << c.name << ": " << m.error().message;
+  }
+  // An element with no properties takes no bytes, whatever its count: read past at once.
+  auto empty_element = load_mesh(
+      write("junk.ply", "ply\nformat ascii 1.0\nelement junk 1000000000000\n" + vertex_element +
+                            "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                            "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n"));
+  ASSERT_TRUE(empty_element.ok()) << empty_element.error().message;
+  EXPECT_EQ(empty_element->mesh.n_faces(), 1u);
+
+  // Not files: a folder, a FIFO (which would block), a device (which never ends).
+  const fs::path fifo = dir_ / "pipe.off";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  fs::create_directories(dir_ / "folder.obj");
+  for (const auto& [path, says] : std::vector<std::pair<std::string, std::string>>{
+           {(dir_ / "folder.obj").string(), "a folder"},
+           {fifo.string(), "not a regular file"},
+           {(dir_ / "missing.obj").string(), "no such file"}}) {
+    auto m = load_mesh(path);
+    ASSERT_FALSE(m.ok()) << path;
+    EXPECT_EQ(m.error().code, "unreadable_mesh") << path;
+    EXPECT_NE(m.error().message.find(says), std::string::npos) << m.error().message;
+  }
+  // A file larger than the cap is refused before it is read.
+  selection::LoadOptions small;
+  small.max_file_bytes = 64;
+  auto big = load_mesh(write("big.obj", std::string(kTetVertices) + "f 1 3 2\nf 1 2 4\n"), small);
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.error().message.find("more than the 64 bytes"), std::string::npos)
+      << big.error().message;
 }
 
 // Every mesh in ../shared/data loads with the vertex and face counts of MANIFEST.tsv.
