@@ -2,6 +2,8 @@
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <ceres/version.h>
+#include <glog/logging.h>
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -11,6 +13,14 @@
 #include <numbers>
 
 namespace sketchbone::deform {
+
+std::string solver_version() { return std::string("Ceres ") + CERES_VERSION_STRING; }
+
+void silence_solver_logs() {
+  // Ceres reports through glog; sketchbone reports failures itself (fit_failed), so the
+  // solver's own lines (a warning per bad residual) would only be noise on stderr.
+  FLAGS_minloglevel = google::GLOG_FATAL;
+}
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
@@ -402,8 +412,10 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
   if (bones < 1 || static_cast<int>(pose.rotations.size()) != bones)
     return make_error("no_selection", "the rig has no bones to pose");
   if (targets.empty()) return make_error("invalid_stroke", "no target stroke");
-  for (const auto& t : targets)
+  for (const auto& t : targets) {
     if (auto ok = selection::validate_camera(t.camera); !ok.ok()) return ok.error();
+    if (auto ok = selection::validate_stroke(t.camera, t.stroke); !ok.ok()) return ok.error();
+  }
 
   const Pose previous = pose;
   const auto previous_joints = posed_joints(rig, previous);
@@ -526,6 +538,14 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
     iterations += static_cast<int>(summary.iterations.size());
   }
 
+  bool finite = summary.termination_type != ceres::FAILURE;
+  for (const auto& b : q)
+    for (double c : b) finite = finite && std::isfinite(c);
+  if (!finite) {
+    pose = previous;
+    return make_error("fit_failed", "the pose could not be fitted to the target (" +
+                                        summary.message + "): draw the target again");
+  }
   for (int b = 0; b < bones; ++b)
     pose.rotations[b] = Eigen::Quaterniond(q[b][0], q[b][1], q[b][2], q[b][3]).normalized();
   FitReport report;

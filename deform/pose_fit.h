@@ -11,11 +11,13 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <vector>
 
 #include "deform/skinning.h"
 #include "selection/camera.h"
 #include "selection/result.h"
+#include "selection/surface_stroke.h"
 
 namespace sketchbone::deform {
 
@@ -64,9 +66,15 @@ struct FitReport {
 /// Fits `pose` (the start, and the previous pose the regularisers keep to) to the targets;
 /// the last target is the newest.
 /// @return the report, or Error{invalid_stroke} for a target of fewer than two finite
-///         points, Error{invalid_camera}
+///         points or one far outside its view, Error{invalid_camera | fit_failed}
 Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& targets, Pose& pose,
                            const FitOptions& options = {});
+
+/// The solver's name and version ("Ceres 2.1.0").
+std::string solver_version();
+
+/// Keeps the solver's own log lines off stderr (the results say what went wrong).
+void silence_solver_logs();
 
 /// The fit of a pose to one target, without optimising (for reports and tests).
 ViewFit measure_fit(const skeleton::Rig& rig, const Pose& pose, const Target& target,

@@ -15,8 +15,10 @@ Result<std::unique_ptr<Session>> Session::open(const MeshSource& source) {
   std::unique_ptr<Session> s(new Session());
   s->source_ = source;
   if (!source.builtin.empty()) {
-    if (source.builtin_faces < 100 || source.builtin_faces > 20'000'000)
-      return make_error("invalid_mesh_source", "a bundled shape takes 100 to 20,000,000 faces");
+    if (source.builtin_faces < kMinBuiltinFaces || source.builtin_faces > kMaxBuiltinFaces)
+      return make_error("invalid_mesh_source", "a bundled shape takes " +
+                                                   std::to_string(kMinBuiltinFaces) + " to " +
+                                                   std::to_string(kMaxBuiltinFaces) + " faces");
     auto shape = selection::make_builtin(source.builtin, {source.builtin_faces});
     if (!shape.ok()) return shape.error();
     s->mesh_ = std::make_unique<selection::Mesh>(std::move(shape->mesh));
@@ -35,7 +37,8 @@ Result<std::unique_ptr<Session>> Session::open(const MeshSource& source) {
 }
 
 Status Session::set_camera(const Camera& camera) {
-  if (auto ok = selection::validate_camera(camera); !ok.ok()) return ok;
+  if (auto ok = selection::validate_camera_for(camera, index_->centre, index_->diagonal); !ok.ok())
+    return ok;
   camera_ = camera;
   return ok_status();
 }
@@ -135,6 +138,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   if (!cur.selection || !cur.rig)
     return make_error("no_selection", "there is no selection to deform: select first");
   if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
+  if (auto ok = selection::validate_stroke(camera_, target); !ok.ok()) return ok;
   SessionState next = cur;
   // A target from nearly the same view replaces the earlier one.
   const Eigen::Vector3d forward = selection::camera_frame(camera_).forward;

@@ -23,6 +23,10 @@
 
 namespace sketchbone::deform {
 
+/// A bundled shape is made with this many faces, at least and at most.
+inline constexpr int kMinBuiltinFaces = 100;
+inline constexpr int kMaxBuiltinFaces = 20'000'000;
+
 /// Where a session's mesh comes from: a file, or a bundled shape.
 struct MeshSource {
   std::string path;     // a mesh file, or

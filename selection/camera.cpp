@@ -1,6 +1,7 @@
 #include "selection/camera.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -9,24 +10,54 @@ namespace sketchbone::selection {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
+namespace {
+
+Error bad_camera(const std::string& why) {
+  return make_error("invalid_camera", "the camera is unusable: " + why);
+}
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
+
+}  // namespace
+
 Status validate_camera(const Camera& c) {
-  auto bad = [](const std::string& why) {
-    return make_error("invalid_camera", "the camera is unusable: " + why);
-  };
   if (!c.eye.allFinite() || !c.target.allFinite() || !c.up.allFinite())
-    return bad("eye, target and up must be finite numbers");
+    return bad_camera("eye, target and up must be finite numbers");
   if (!std::isfinite(c.fov_y_deg) || !std::isfinite(c.ortho_height))
-    return bad("fov_y_deg and ortho_height must be finite numbers");
+    return bad_camera("fov_y_deg and ortho_height must be finite numbers");
   const Vector3d f = c.target - c.eye;
-  if (f.norm() <= 1e-12 * std::max(1.0, c.eye.norm())) return bad("eye and target coincide");
-  if (c.up.norm() == 0 || f.normalized().cross(c.up.normalized()).norm() < 1e-9)
-    return bad("up must not be zero or parallel to the view direction");
-  if (c.width <= 0 || c.height <= 0) return bad("width and height must be positive");
-  if (c.ortho_height < 0) return bad("ortho_height must be positive");
+  const double scale = std::max(c.eye.norm(), c.target.norm());
+  if (!(f.norm() > 1e-12 * scale)) return bad_camera("eye and target coincide");
+  if (!(c.up.norm() > 0) || f.normalized().cross(c.up.normalized()).norm() < 1e-9)
+    return bad_camera("up must not be zero or parallel to the view direction");
+  if (c.width <= 0 || c.height <= 0 || c.width > kMaxImageSide || c.height > kMaxImageSide)
+    return bad_camera("width and height must be 1 to " + std::to_string(kMaxImageSide) + " pixels");
+  if (c.ortho_height < 0) return bad_camera("ortho_height must be positive");
   if (!std::isfinite(c.near_clip) || c.near_clip < 0)
-    return bad("near_clip must be a finite depth, 0 or more");
-  if (!c.orthographic() && !(c.fov_y_deg > 0 && c.fov_y_deg < 180))
-    return bad("fov_y_deg must lie strictly between 0 and 180");
+    return bad_camera("near_clip must be a finite depth, 0 or more");
+  if (!c.orthographic() && !(c.fov_y_deg >= 1e-3 && c.fov_y_deg <= 179))
+    return bad_camera("fov_y_deg must lie from 0.001 to 179 degrees");
+  return ok_status();
+}
+
+Status validate_camera_for(const Camera& c, const Vector3d& centre, double size) {
+  if (auto ok = validate_camera(c); !ok.ok()) return ok;
+  if (!(size > 0)) return ok_status();
+  const double reach = 1e6 * size;
+  const double distance = (c.eye - centre).norm();
+  if (!(distance <= reach))
+    return bad_camera("the eye is " + number(distance / size) +
+                      " model sizes from the model, more than a million: move it closer");
+  if (c.orthographic() && !(c.ortho_height >= 1e-6 * size && c.ortho_height <= reach))
+    return bad_camera("ortho_height is " + number(c.ortho_height / size) +
+                      " model sizes; a view from 1e-06 to 1e+06 model sizes tall shows it");
+  if (!(c.near_clip <= distance + reach))
+    return bad_camera("near_clip lies " + number(c.near_clip / size) +
+                      " model sizes away, far beyond the model");
   return ok_status();
 }
 

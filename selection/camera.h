@@ -10,6 +10,9 @@
 
 namespace sketchbone::selection {
 
+/// The widest and tallest view a camera may have, in pixels.
+inline constexpr int kMaxImageSide = 32768;
+
 struct Camera {
   Eigen::Vector3d eye{0, 0, 5};
   Eigen::Vector3d target{0, 0, 0};
@@ -25,8 +28,17 @@ struct Camera {
   double aspect() const { return static_cast<double>(width) / height; }
 };
 
-/// Checks a camera for use. @return ok, or Error{invalid_camera}
+/// Checks a camera for use: finite numbers in range (a field of view from 0.001° to
+/// 179°, 1 to kMaxImageSide pixels a side), eye and target apart, up not along the view
+/// direction (both relative to the camera's own scale). @return ok, or Error{invalid_camera}
 Status validate_camera(const Camera& camera);
+
+/// Checks a camera for use on a model of this size about this centre: not farther than a
+/// million model sizes, an orthographic view from 1e-6 to 1e6 model sizes tall, a near
+/// clip within a million model sizes; so every ray it casts starts at a sane place.
+/// @return ok, or Error{invalid_camera}
+Status validate_camera_for(const Camera& camera, const Eigen::Vector3d& model_centre,
+                           double model_size);
 
 struct Ray {
   Eigen::Vector3d origin;

@@ -109,6 +109,20 @@ std::string byte_size(std::size_t bytes) {
   return text;
 }
 
+Status check_input_file(const std::string& path, const InputKind& kind) {
+  auto refuse = [&](const std::string& why) {
+    return make_error(kind.error_code,
+                      "cannot read the " + kind.noun + " " + quoted_path(path) + ": " + why);
+  };
+  if (path.empty()) return refuse("no file was named");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return refuse(reason_of_errno(errno));
+  if (S_ISDIR(st.st_mode)) return refuse("it is a folder, not a file");
+  if (!S_ISREG(st.st_mode))
+    return refuse("not a regular file (a FIFO, a device or a socket): name a file");
+  return ok_status();
+}
+
 Result<std::string> read_input_file(const std::string& path, const InputKind& kind) {
   auto refuse = [&](const std::string& why) {
     return make_error(kind.error_code,

@@ -22,6 +22,10 @@ struct InputKind {
 ///         regular file, permission, larger than the cap)
 Result<std::string> read_input_file(const std::string& path, const InputKind& kind);
 
+/// Checks that a path names a regular file (a symbolic link to one is one) without
+/// opening it. @return ok, or Error{kind.error_code} saying why
+Status check_input_file(const std::string& path, const InputKind& kind);
+
 /// The text with every byte that is not part of valid UTF-8, and every control
 /// character, written as \xHH: fit for a report (JSON is UTF-8) and a terminal, and
 /// the original bytes still readable from it.

@@ -4,6 +4,7 @@
 #include <OpenMesh/Core/System/omstream.hh>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -55,15 +56,15 @@ void update_normals(Mesh& mesh) {
   }
 }
 
+Eigen::AlignedBox3d bounding_box(const Mesh& mesh) {
+  Eigen::AlignedBox3d box;
+  for (auto v : mesh.vertices()) box.extend(position(mesh, v));
+  return box;
+}
+
 double bounding_box_diagonal(const Mesh& mesh) {
   if (mesh.n_vertices() == 0) return 0;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (auto v : mesh.vertices()) {
-    lo = lo.cwiseMin(position(mesh, v));
-    hi = hi.cwiseMax(position(mesh, v));
-  }
-  return (hi - lo).norm();
+  return bounding_box(mesh).diagonal().norm();
 }
 
 double mean_edge_length(const Mesh& mesh) {
@@ -95,12 +96,25 @@ Result<LoadedMesh> mesh_from_soup(const PolygonSoup& soup, const LoadOptions& op
                                         plural(polygons, "face") +
                                         ": load a file with at least one triangle");
   }
+  Eigen::AlignedBox3d box;
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     if (!vertices[i].allFinite()) {
       return make_error("invalid_coordinates",
                         "vertex " + std::to_string(i) +
                             " has a NaN or infinite coordinate: repair the file and load it again");
     }
+    box.extend(vertices[i]);
+  }
+  const double size = box.diagonal().norm();
+  const double far = std::max(box.min().cwiseAbs().maxCoeff(), box.max().cwiseAbs().maxCoeff());
+  if (!(size >= kMinMeshSize && size <= kMaxMeshSize && far <= kMaxCoordinate)) {
+    char what[256];
+    std::snprintf(what, sizeof what,
+                  "the mesh is %.3g units across and reaches %.3g from the origin; sketchbone "
+                  "works with meshes %.0e to %.0e units across within %.0e of the origin: "
+                  "scale or move it",
+                  size, far, kMinMeshSize, kMaxMeshSize, kMaxCoordinate);
+    return make_error("unsupported_scale", what);
   }
 
   Mesh& mesh = out.mesh;
@@ -179,13 +193,15 @@ Result<LoadedMesh> load_mesh_from_bytes(std::string_view bytes, MeshFormat forma
 
 Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options) {
   const std::string shown = quoted_path(path);
+  const InputKind kind{"unreadable_mesh", "mesh", options.max_file_bytes};
+  if (auto ok = check_input_file(path, kind); !ok.ok()) return ok.error();
   const auto format = mesh_format_of(path);
   if (!format) {
     return make_error("unsupported_format", "cannot read " + shown + ": the extension '" +
                                                 printable(fs::path(path).extension().string()) +
                                                 "' is not one of .obj .off .ply .stl");
   }
-  auto bytes = read_input_file(path, {"unreadable_mesh", "mesh", options.max_file_bytes});
+  auto bytes = read_input_file(path, kind);
   if (!bytes.ok()) return bytes.error();
   auto loaded = load_mesh_from_bytes(*bytes, *format, options);
   if (!loaded.ok()) return make_error(loaded.error().code, shown + ": " + loaded.error().message);
@@ -252,35 +268,39 @@ Status save_mesh(const Mesh& mesh, const std::string& path) {
   });
 }
 
+bool write_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& colors,
+                       const std::string& path) {
+  assert(colors.size() == mesh.n_vertices() && "one colour per vertex");
+  std::ofstream out(path, std::ios::binary);
+  out << "ply\nformat ascii 1.0\ncomment written by sketchbone\n"
+      << "element vertex " << mesh.n_vertices() << "\n"
+      << "property double x\nproperty double y\nproperty double z\n"
+      << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      << "element face " << mesh.n_faces() << "\n"
+      << "property list uchar int vertex_indices\nend_header\n";
+  out << std::setprecision(17);
+  auto to_byte = [](float c) {
+    return static_cast<int>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f));
+  };
+  for (auto v : mesh.vertices()) {
+    const auto& p = mesh.point(v);
+    const auto& c = colors[v.idx()];
+    out << p[0] << ' ' << p[1] << ' ' << p[2] << ' ' << to_byte(c.x()) << ' ' << to_byte(c.y())
+        << ' ' << to_byte(c.z()) << '\n';
+  }
+  for (auto f : mesh.faces()) {
+    out << 3;
+    for (auto v : mesh.fv_range(f)) out << ' ' << v.idx();
+    out << '\n';
+  }
+  out.close();
+  return static_cast<bool>(out);
+}
+
 Status save_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& colors,
                         const std::string& path) {
-  assert(colors.size() == mesh.n_vertices() && "one colour per vertex");
-  return write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << "ply\nformat ascii 1.0\ncomment written by sketchbone\n"
-        << "element vertex " << mesh.n_vertices() << "\n"
-        << "property double x\nproperty double y\nproperty double z\n"
-        << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-        << "element face " << mesh.n_faces() << "\n"
-        << "property list uchar int vertex_indices\nend_header\n";
-    out << std::setprecision(17);
-    auto to_byte = [](float c) {
-      return static_cast<int>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f));
-    };
-    for (auto v : mesh.vertices()) {
-      const auto& p = mesh.point(v);
-      const auto& c = colors[v.idx()];
-      out << p[0] << ' ' << p[1] << ' ' << p[2] << ' ' << to_byte(c.x()) << ' ' << to_byte(c.y())
-          << ' ' << to_byte(c.z()) << '\n';
-    }
-    for (auto f : mesh.faces()) {
-      out << 3;
-      for (auto v : mesh.fv_range(f)) out << ' ' << v.idx();
-      out << '\n';
-    }
-    out.close();
-    return static_cast<bool>(out);
-  });
+  return write_atomically(
+      path, [&](const std::string& tmp) { return write_colored_ply(mesh, colors, tmp); });
 }
 
 }  // namespace sketchbone::selection

@@ -34,6 +34,16 @@ inline Eigen::Vector3d position(const Mesh& mesh, VertexHandle v) {
 /// Area-weighted vertex normals and unit face normals, recomputed from the positions.
 void update_normals(Mesh& mesh);
 
+/// Axis-aligned bounding box (empty for an empty mesh).
+Eigen::AlignedBox3d bounding_box(const Mesh& mesh);
+
+/// The sizes of mesh sketchbone works with: the bounding box's diagonal, and how far from
+/// the origin a vertex may lie. Embree intersects in single precision, so a mesh far
+/// smaller, larger or farther away would lose its hits and its cuts.
+inline constexpr double kMinMeshSize = 1e-6;
+inline constexpr double kMaxMeshSize = 1e9;
+inline constexpr double kMaxCoordinate = 1e12;
+
 /// Axis-aligned bounding box diagonal length (0 for an empty mesh).
 double bounding_box_diagonal(const Mesh& mesh);
 
@@ -70,7 +80,7 @@ struct LoadedMesh {
 /// (ASCII or binary) from a regular file (selection/mesh_readers.h), keeping the file's
 /// vertex order and its coordinates in double precision, and computes normals.
 /// @return the mesh, or Error{unreadable_mesh | unsupported_format | empty_mesh |
-///         invalid_coordinates | non_manifold_mesh}
+///         invalid_coordinates | unsupported_scale | non_manifold_mesh}
 Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options = {});
 
 /// What load_mesh does once it has the file's bytes.
@@ -89,6 +99,11 @@ Result<LoadedMesh> mesh_from_triangles(const std::vector<Eigen::Vector3d>& verti
 /// whole or not at all: it is written beside the target and renamed into place.
 /// @return ok, or Error{unsupported_format | write_failed}
 Status save_mesh(const Mesh& mesh, const std::string& path);
+
+/// Writes a triangle mesh with per-vertex RGB colours as ASCII PLY, straight to `path`
+/// (for callers that commit several files together). @return whether it was written
+bool write_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& colors,
+                       const std::string& path);
 
 /// Writes a triangle mesh with per-vertex RGB colours as ASCII PLY, atomically.
 Status save_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& colors,

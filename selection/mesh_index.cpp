@@ -31,7 +31,9 @@ Result<MeshIndex> index_mesh(const Mesh& mesh) {
     }
   }
   index.mean_edge = mean_edge_length(mesh);
-  index.diagonal = bounding_box_diagonal(mesh);
+  const Eigen::AlignedBox3d box = bounding_box(mesh);
+  index.diagonal = mesh.n_vertices() ? box.diagonal().norm() : 0;
+  if (mesh.n_vertices()) index.centre = box.center();
   for (auto e : mesh.edges()) {
     if (mesh.is_boundary(e)) {
       index.closed = false;

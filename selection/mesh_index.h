@@ -17,7 +17,8 @@ struct MeshIndex {
   int components = 0;
   double mean_edge = 0;
   double diagonal = 0;
-  bool closed = true;  // no boundary edges
+  bool closed = true;                                // no boundary edges
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // of the bounding box
 
   int face_component(FaceHandle f) const;
 };

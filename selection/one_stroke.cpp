@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "selection/numeric.h"
 #include "selection/parallel.h"
 #include "selection/stage_clock.h"
 
@@ -230,7 +231,7 @@ int automatic_anchor_count(const Mesh& mesh, const SurfaceStroke& stroke,
   if (circumference <= 0) return 32;
   const double radius = circumference / (2 * std::numbers::pi);
   const double spacing = std::max(radius / 3, 1e-12);
-  return std::clamp(static_cast<int>(std::round(stroke.length / spacing)) + 1, 8, 128);
+  return clamped_round(stroke.length / spacing + 1, 8, 128);
 }
 
 // Planes, cuts, skeleton and ROI of a selection from its planes' cuts.
@@ -339,25 +340,35 @@ std::vector<std::string> one_stroke_method_names() {
 Status check_stroke_shape(const ScreenStroke& stroke, double scale_px) {
   for (const auto& p : stroke)
     if (!p.allFinite()) return ok_status();  // project_stroke names it
-  if (stroke.empty()) return ok_status();
+  if (stroke.empty() || !(scale_px > 0)) return ok_status();
   // Jitter below the scale is averaged away first: each sample becomes the mean of its
-  // neighbours along the stroke within `scale_px` of it. Then the stroke is resampled by
-  // distance, not by arc length (a jittery stroke's arc length grows with its jitter), and
-  // smoothed lightly, so that what is left is the drawn shape.
+  // neighbours along the stroke within `scale_px` of it (at most kWindow each way, so a
+  // stroke of a million samples on one pixel costs what a short one does). Then the
+  // stroke is resampled by distance, not by arc length (a jittery stroke's arc length
+  // grows with its jitter), and smoothed lightly, so that what is left is the drawn shape.
+  constexpr std::size_t kWindow = 64;
   const std::size_t n = stroke.size();
   std::vector<Vector2d> mean(n);
   for (std::size_t i = 0; i < n; ++i) {
     Vector2d sum = stroke[i];
     int count = 1;
     auto near = [&](std::size_t j) { return (stroke[j] - stroke[i]).norm() <= scale_px; };
-    for (std::size_t j = i; j > 0 && near(j - 1); --j, ++count) sum += stroke[j - 1];
-    for (std::size_t j = i + 1; j < n && near(j); ++j, ++count) sum += stroke[j];
+    for (std::size_t j = i; j > 0 && i - j < kWindow && near(j - 1); --j, ++count)
+      sum += stroke[j - 1];
+    for (std::size_t j = i + 1; j < n && j - i <= kWindow && near(j); ++j, ++count)
+      sum += stroke[j];
     mean[i] = sum / count;
   }
+  // The shape's samples are at least `step` apart; a stroke of more than kMaxShape of them
+  // is looked at more coarsely, which keeps the loop test below bounded.
+  constexpr std::size_t kMaxShape = 4096;
+  double arc = 0;
+  for (std::size_t i = 1; i < n; ++i) arc += (mean[i] - mean[i - 1]).norm();
+  const double step = std::max(scale_px, arc / kMaxShape);
   std::vector<Vector2d> q{mean.front()};
   for (std::size_t i = 1; i < n; ++i)
-    if ((mean[i] - q.back()).norm() >= scale_px) q.push_back(mean[i]);
-  if ((q.back() - mean.back()).norm() > 0.25 * scale_px) q.push_back(mean.back());
+    if ((mean[i] - q.back()).norm() >= step) q.push_back(mean[i]);
+  if ((q.back() - mean.back()).norm() > 0.25 * step) q.push_back(mean.back());
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<Vector2d> r = q;
     for (std::size_t i = 1; i + 1 < q.size(); ++i)
@@ -375,17 +386,35 @@ Status check_stroke_shape(const ScreenStroke& stroke, double scale_px) {
                                                "): draw it in one direction along the limb");
     }
   }
+  // Segments that cross: only those whose extents along the stroke's longer axis overlap
+  // can, so the segments are swept in order of where they begin along it (a sort, then few
+  // comparisons for a drawn stroke; at most kMaxShape² for any).
   auto cross = [](const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
-  for (std::size_t i = 0; i + 1 < m; ++i) {
-    for (std::size_t j = i + 2; j + 1 < m; ++j) {
-      const Vector2d r = q[i + 1] - q[i], s = q[j + 1] - q[j], pq = q[j] - q[i];
+  Eigen::AlignedBox2d box;
+  for (const auto& p : q) box.extend(p);
+  const int axis = box.sizes().x() >= box.sizes().y() ? 0 : 1;
+  std::vector<std::size_t> order(m - 1);
+  for (std::size_t i = 0; i + 1 < m; ++i) order[i] = i;
+  auto left = [&](std::size_t i) { return std::min(q[i][axis], q[i + 1][axis]); };
+  auto right = [&](std::size_t i) { return std::max(q[i][axis], q[i + 1][axis]); };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return left(a) < left(b) || (left(a) == left(b) && a < b);
+  });
+  for (std::size_t a = 0; a < order.size(); ++a) {
+    const std::size_t i = order[a];
+    for (std::size_t b = a + 1; b < order.size() && left(order[b]) <= right(i); ++b) {
+      const std::size_t j = order[b];
+      if (j + 1 == i || i + 1 == j || i == j) continue;  // neighbours share a corner
+      const std::size_t lo = std::min(i, j), hi = std::max(i, j);
+      const Vector2d r = q[lo + 1] - q[lo], s = q[hi + 1] - q[hi], pq = q[hi] - q[lo];
       const double den = cross(r, s);
       if (std::abs(den) < 1e-12) continue;
       const double t = cross(pq, s) / den, u = cross(pq, r) / den;
       if (t > 0 && t < 1 && u > 0 && u < 1) {
         return make_error("stroke_has_loop", "the stroke crosses itself near pixel (" +
-                                                 std::to_string(static_cast<int>(q[i].x())) + ", " +
-                                                 std::to_string(static_cast<int>(q[i].y())) +
+                                                 std::to_string(static_cast<int>(q[lo].x())) +
+                                                 ", " +
+                                                 std::to_string(static_cast<int>(q[lo].y())) +
                                                  "): draw it along the limb without a loop");
       }
     }

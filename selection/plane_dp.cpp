@@ -127,8 +127,9 @@ Status validate_weights(const Weights& weights) {
       for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
       return make_error("invalid_weights", "there is no criterion '" + name + "': use " + list);
     }
-    if (!std::isfinite(w) || w < 0)
-      return make_error("invalid_weights", "the weight of '" + name + "' must be a number >= 0");
+    if (!std::isfinite(w) || w < 0 || w > kMaxWeight)
+      return make_error("invalid_weights",
+                        "the weight of '" + name + "' must be a number from 0 to 1e6");
   }
   return ok_status();
 }

@@ -63,7 +63,9 @@ std::vector<std::string> criterion_names();
 /// Criterion weights by name; a criterion with weight 0 is dropped.
 using Weights = std::map<std::string, double>;
 Weights default_weights();
-/// Checks names and values. @return ok, or Error{invalid_weights}
+/// The largest weight a criterion may have (larger would overflow the costs' sums).
+inline constexpr double kMaxWeight = 1e6;
+/// Checks names and values (0 to kMaxWeight). @return ok, or Error{invalid_weights}
 Status validate_weights(const Weights& weights);
 
 struct CandidateOptions {

@@ -2,9 +2,12 @@
 
 #include <embree3/rtcore.h>
 
+#include <cmath>
 #include <limits>
 
 namespace sketchbone::selection {
+
+std::string ray_caster_version() { return std::string("Embree ") + RTC_VERSION_STRING; }
 
 struct RayCaster::Impl {
   const Mesh* mesh = nullptr;
@@ -82,6 +85,14 @@ Status RayCaster::refit() {
 }
 
 std::optional<RayHit> RayCaster::intersect(const Ray& ray, double t_min) const {
+  // Embree takes single-precision rays and asserts they are sane: every ray is checked
+  // here, and one that is not (a NaN, an origin beyond float's comfortable range, no
+  // direction) hits nothing.
+  constexpr double kMaxOrigin = 1e18;
+  if (!ray.origin.allFinite() || !ray.direction.allFinite() || !std::isfinite(t_min) || t_min < 0 ||
+      ray.origin.cwiseAbs().maxCoeff() > kMaxOrigin || !(ray.direction.squaredNorm() > 1e-30) ||
+      ray.direction.cwiseAbs().maxCoeff() > kMaxOrigin)
+    return std::nullopt;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh{};

@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "selection/camera.h"
 #include "selection/mesh.h"
@@ -16,6 +17,9 @@ struct RayHit {
   double distance = 0;          // along the ray
 };
 
+/// The ray caster's library and version ("Embree 3.13.5").
+std::string ray_caster_version();
+
 class RayCaster {
  public:
   /// Builds the acceleration structure over the mesh's current positions. The mesh must
@@ -26,7 +30,8 @@ class RayCaster {
   RayCaster& operator=(RayCaster&&) noexcept;
   ~RayCaster();
 
-  /// The nearest hit along the ray beyond t_min, or nullopt when it misses.
+  /// The nearest hit along the ray beyond t_min, or nullopt when it misses (or is not a
+  /// ray Embree can cast: a NaN, an origin past 1e18, no direction).
   std::optional<RayHit> intersect(const Ray& ray, double t_min = 0) const;
 
   /// Rebuilds after the mesh's positions changed (same connectivity).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <numbers>
 
@@ -36,13 +37,17 @@ std::vector<Point> resample_evenly(const std::vector<Point>& points, int count) 
   return out;
 }
 
-// The screen stroke resampled `spacing` pixels apart, so that the filter below works in
-// pixels whatever the input's sampling.
-ScreenStroke resample_screen(const ScreenStroke& in, double spacing) {
+// The screen stroke resampled `spacing` pixels apart (or farther, to at most `max_samples`
+// samples, which bounds the work whatever the stroke), so that the filter below works in
+// pixels whatever the input's sampling. @return the samples and their spacing
+std::pair<ScreenStroke, double> resample_screen(const ScreenStroke& in, double spacing,
+                                                int max_samples) {
   double total = 0;
   for (std::size_t i = 1; i < in.size(); ++i) total += (in[i] - in[i - 1]).norm();
-  if (in.size() < 2 || total <= 0) return ScreenStroke(in.begin(), in.begin() + 1);
-  return resample_evenly(in, std::max(2, static_cast<int>(std::ceil(total / spacing)) + 1));
+  if (in.size() < 2 || total <= 0) return {ScreenStroke(in.begin(), in.begin() + 1), spacing};
+  spacing = std::max(spacing, total / std::max(2, max_samples - 1));
+  const int count = std::max(2, static_cast<int>(std::ceil(total / spacing)) + 1);
+  return {resample_evenly(in, std::min(count, std::max(2, max_samples))), spacing};
 }
 
 // Gaussian smoothing along the (evenly densified) stroke; the ends are kept in place.
@@ -91,6 +96,27 @@ std::vector<Vector3d> resample_polyline(const std::vector<Vector3d>& points, int
   return resample_evenly(points, count);
 }
 
+Status validate_stroke(const Camera& camera, const ScreenStroke& pixels) {
+  if (pixels.empty()) return make_error("invalid_stroke", "the stroke has no points: draw one");
+  const double w = camera.width, h = camera.height;
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const Vector2d& p = pixels[i];
+    if (!p.allFinite()) {
+      return make_error("invalid_stroke", "point " + std::to_string(i) +
+                                              " of the stroke is NaN or infinite: draw it again");
+    }
+    if (p.x() < -w || p.x() > 2 * w || p.y() < -h || p.y() > 2 * h) {
+      char where[96];
+      std::snprintf(where, sizeof where, "(%.4g, %.4g)", p.x(), p.y());
+      return make_error("invalid_stroke",
+                        "point " + std::to_string(i) + " of the stroke, " + where +
+                            ", lies far outside the " + std::to_string(camera.width) + " x " +
+                            std::to_string(camera.height) + " view: draw the stroke on the view");
+    }
+  }
+  return ok_status();
+}
+
 Result<SurfaceStroke> project_stroke(const MeshIndex& index, const Camera& camera,
                                      const ScreenStroke& pixels, const StrokeOptions& options) {
   return project_stroke(index, std::vector<StrokeView>{{camera, pixels}}, options);
@@ -100,12 +126,10 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
                                      const StrokeOptions& options) {
   std::size_t pixel_count = 0;
   for (const auto& v : views) {
-    if (auto ok = validate_camera(v.camera); !ok.ok()) return ok.error();
-    for (const auto& p : v.pixels) {
-      if (!p.allFinite())
-        return make_error("invalid_stroke",
-                          "the stroke has a NaN or infinite pixel position: draw it again");
-    }
+    if (auto ok = validate_camera_for(v.camera, index.centre, index.diagonal); !ok.ok())
+      return ok.error();
+    if (v.pixels.empty()) continue;  // a part may be empty; the whole stroke may not
+    if (auto ok = validate_stroke(v.camera, v.pixels); !ok.ok()) return ok.error();
     pixel_count += v.pixels.size();
   }
   if (pixel_count == 0) return make_error("invalid_stroke", "the stroke has no points: draw one");
@@ -122,9 +146,13 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
     if (!hit) return std::nullopt;
     return Sample{px, *hit, arc, view};
   };
+  // Bisection is bounded in all: a stroke that zigzags across silhouettes everywhere costs
+  // a few casts a sample, not a thousand.
+  long long bisections = 0, max_bisections = 4 * static_cast<long long>(options.max_samples);
   std::function<void(const Sample&, const Sample&, int)> refine = [&](const Sample& a,
                                                                       const Sample& b, int depth) {
     if (depth == 0 || (a.hit.point - b.hit.point).norm() <= 0.5 * spacing) return;
+    if (++bisections > max_bisections) return;
     const auto mid = cast(b.view, 0.5 * (a.pixel + b.pixel), 0.5 * (a.arc + b.arc));
     if (!mid) return;
     refine(a, *mid, depth - 1);
@@ -141,9 +169,9 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
   std::optional<Vector2d> last_pixel;
   for (std::size_t v = 0; v < views.size(); ++v) {
     if (views[v].pixels.empty()) continue;
-    const ScreenStroke dense =
-        smooth(resample_screen(views[v].pixels, options.max_sample_spacing_px),
-               options.smoothing_px / options.max_sample_spacing_px);
+    const auto [resampled, step_px] =
+        resample_screen(views[v].pixels, options.max_sample_spacing_px, options.max_samples);
+    const ScreenStroke dense = smooth(resampled, options.smoothing_px / step_px);
     for (std::size_t i = 0; i < dense.size(); ++i) {
       const Sample* prev = !samples.empty() && samples.back() ? &*samples.back() : nullptr;
       if (prev && prev->view != v) {
@@ -236,7 +264,8 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
   std::vector<double> arc(run.size(), 0);
   for (std::size_t i = 1; i < run.size(); ++i)
     arc[i] = arc[i - 1] + (run[i].hit.point - run[i - 1].hit.point).norm();
-  const int count = std::max(3, static_cast<int>(std::ceil(best_len / spacing)) + 1);
+  const int count = static_cast<int>(
+      std::clamp(std::ceil(best_len / spacing) + 1, 3.0, std::max(3.0, 1.0 * options.max_samples)));
   std::size_t seg = 1;
   for (int k = 0; k < count; ++k) {
     const double s = best_len * k / (count - 1);

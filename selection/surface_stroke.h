@@ -12,8 +12,14 @@ namespace sketchbone::selection {
 
 using ScreenStroke = std::vector<Eigen::Vector2d>;  // pixels in the order drawn
 
+/// Checks a screen stroke drawn through a camera: at least one point, every point finite
+/// and within one view's width or height of the view (a stroke may run past the view's
+/// edge, not far away from it). @return ok, or Error{invalid_stroke}
+Status validate_stroke(const Camera& camera, const ScreenStroke& pixels);
+
 struct StrokeOptions {
-  double max_sample_spacing_px = 0.5;  // the screen stroke is resampled to this spacing
+  double max_sample_spacing_px = 0.5;  // the screen stroke is resampled to this spacing,
+  int max_samples = 1 << 16;           // or coarser, to at most this many samples a part
   double smoothing_px = 2.0;           // jitter filter: Gaussian sigma along the stroke (px)
   double spacing = 0;                  // 3D spacing of the result; 0: half the mean edge
   double jump_factor = 12;             // a step longer than this many pixel footprints (plus

@@ -1,5 +1,6 @@
 #include "selection/two_stroke.h"
 
+#include "selection/numeric.h"
 #include "selection/parallel.h"
 #include "selection/stage_clock.h"
 
@@ -51,7 +52,7 @@ bool polygon_pierces(const Cut& a, const Plane& pb, const Cut& b) {
 int automatic_anchor_count(double geodesic_length, const Cut& a, const Cut& b) {
   const double radius = 0.5 * (a.circumference + b.circumference) / (4 * std::numbers::pi);
   const double spacing = std::max(radius / 3, 1e-12);
-  return std::clamp(static_cast<int>(std::round(geodesic_length / spacing)) + 1, 8, 96);
+  return clamped_round(geodesic_length / spacing + 1, 8, 96);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "skeleton/joints.h"
+#include "selection/numeric.h"
 
 #include <algorithm>
 #include <cmath>
@@ -34,7 +35,7 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
   const double radius = mean_c / (2 * std::numbers::pi);
   if (bones <= 0) {
     const double diameter = 2 * radius;
-    bones = std::clamp(static_cast<int>(std::round(total / (3 * diameter))), 1, 8);
+    bones = clamped_round(total / (3 * diameter), 1, 8);
   }
   // Index (fractional) along the polyline at arc length s.
   auto param_at = [&](double s) {

@@ -122,6 +122,18 @@ Result<Image> Offscreen::draw(const Scene& scene, const selection::Camera& camer
   Impl& m = *impl_;
   if (!eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context))
     return make_error("no_opengl", "the offscreen context cannot be made current");
+  GLint max_side = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_side);
+  const auto pixels = static_cast<long long>(camera.width) * camera.height;
+  if (pixels > kMaxPicturePixels || camera.width > max_side || camera.height > max_side) {
+    return make_error(
+        "render_too_large",
+        "a picture of " + std::to_string(camera.width) + " x " + std::to_string(camera.height) +
+            " pixels is larger than sketchbone "
+            "draws (at most " +
+            std::to_string(kMaxPicturePixels) + " pixels, " + std::to_string(max_side) +
+            " a side here): give the camera a smaller width and height");
+  }
   if (!m.framebuffers(camera.width, camera.height))
     return make_error("no_opengl", "no framebuffer of " + std::to_string(camera.width) + " x " +
                                        std::to_string(camera.height) + " pixels");
@@ -136,12 +148,12 @@ Result<Image> Offscreen::draw(const Scene& scene, const selection::Camera& camer
   Image image;
   image.width = camera.width;
   image.height = camera.height;
-  std::vector<std::uint8_t> bottom_up(static_cast<std::size_t>(3 * camera.width * camera.height));
+  std::vector<std::uint8_t> bottom_up(3 * static_cast<std::size_t>(pixels));
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, camera.width, camera.height, GL_RGB, GL_UNSIGNED_BYTE, bottom_up.data());
   glFinish();
   image.rgb.resize(bottom_up.size());
-  const std::size_t row = static_cast<std::size_t>(3 * camera.width);
+  const std::size_t row = 3 * static_cast<std::size_t>(camera.width);
   for (int y = 0; y < camera.height; ++y)
     std::copy_n(bottom_up.begin() + static_cast<std::ptrdiff_t>((camera.height - 1 - y) * row), row,
                 image.rgb.begin() + static_cast<std::ptrdiff_t>(y * row));

@@ -14,6 +14,10 @@
 
 namespace sketchbone::viewer {
 
+/// The largest picture drawn: 4096 x 4096 pixels (a multisampled framebuffer of it takes
+/// about 0.5 GB of memory with software rendering).
+inline constexpr long long kMaxPicturePixels = 4096LL * 4096;
+
 struct Image {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;  // rows top first
@@ -31,7 +35,8 @@ class Offscreen {
   Offscreen(const Offscreen&) = delete;
   Offscreen& operator=(const Offscreen&) = delete;
 
-  /// Draws the scene through the camera. @return the picture, or Error{no_opengl}
+  /// Draws the scene through the camera.
+  /// @return the picture, or Error{no_opengl | render_too_large}
   Result<Image> draw(const Scene& scene, const selection::Camera& camera,
                      const RenderOptions& options = {});
 
