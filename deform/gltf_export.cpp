@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "selection/atomic_file.h"
+#include "selection/input_file.h"
 
 namespace sketchbone::deform {
 
@@ -56,9 +57,11 @@ std::vector<double> as_vector(const Vector3d& v) { return {v.x(), v.y(), v.z()};
 Status export_gltf(const selection::Mesh& rest, const skeleton::Rig& rig,
                    const std::vector<Keyframe>& keyframes, Skinning skinning,
                    const std::string& path) {
-  const std::string ext = std::filesystem::path(path).extension().string();
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".glb" && ext != ".gltf")
-    return make_error("unsupported_format", "glTF files end in .glb or .gltf, not '" + ext + "'");
+    return make_error("unsupported_format",
+                      "glTF files end in .glb or .gltf, not '" + printable(ext) + "'");
   const int bones = rig.bones();
   tinygltf::Model model;
   model.asset.version = "2.0";

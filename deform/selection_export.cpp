@@ -47,31 +47,21 @@ std::string selection_obj_text(const selection::Selection& sel) {
 }  // namespace
 
 Status save_selection(const selection::Mesh& mesh, const selection::Selection& sel,
-                      const std::string& obj_path) {
-  const std::string ply_path = selection_ply_path(obj_path);
-  // Write the PLY to a temporary file first; it is renamed into place only after the OBJ
-  // was written whole, so that either both appear or neither does.
-  const std::string ply_tmp = temporary_path_for(ply_path);
+                      const std::string& obj_path, const std::string& ply_path) {
   std::vector<Vector3f> colors(mesh.n_vertices(), Vector3f(0.72f, 0.72f, 0.72f));
   for (int v : sel.roi.vertices) colors[v] = Vector3f(0.95f, 0.55f, 0.15f);
-  auto ply = selection::save_colored_ply(mesh, colors, ply_tmp);
-  if (!ply.ok()) {
-    std::filesystem::remove(ply_tmp);
-    return ply;
-  }
-  auto obj = write_text_atomically(obj_path, selection_obj_text(sel));
-  std::error_code ec;
-  if (!obj.ok()) {
-    std::filesystem::remove(ply_tmp, ec);
-    return obj;
-  }
-  std::filesystem::rename(ply_tmp, ply_path, ec);
-  if (ec) {
-    std::filesystem::remove(ply_tmp, ec);
-    std::filesystem::remove(obj_path, ec);
-    return make_error("write_failed", "could not write '" + ply_path + "'");
-  }
-  return ok_status();
+  const std::string obj = selection_obj_text(sel);
+  // Both files or neither: an earlier pair stays whole when either cannot be written.
+  return write_files_atomically(
+      {{obj_path,
+        [&](const std::string& tmp) {
+          std::ofstream out(tmp, std::ios::binary);
+          out << obj;
+          out.close();
+          return static_cast<bool>(out);
+        }},
+       {ply_path.empty() ? selection_ply_path(obj_path) : ply_path,
+        [&](const std::string& tmp) { return selection::write_colored_ply(mesh, colors, tmp); }}});
 }
 
 }  // namespace sketchbone::deform

@@ -10,10 +10,11 @@
 
 namespace sketchbone::deform {
 
-/// Writes obj_path and its .ply sibling, both whole or neither.
+/// Writes obj_path and the PLY at ply_path (by default its .ply sibling), both whole or
+/// neither: when either cannot be written, the files there before are left as they were.
 /// @return ok, or Error{write_failed}
 Status save_selection(const selection::Mesh& mesh, const selection::Selection& selection,
-                      const std::string& obj_path);
+                      const std::string& obj_path, const std::string& ply_path = {});
 
 /// The PLY path written beside an OBJ path (same name, .ply).
 std::string selection_ply_path(const std::string& obj_path);

@@ -2,16 +2,25 @@
 // Session files and reports (../shared/SESSION_FORMAT.md, version 1): `sketchbone run`
 // replays a session file into a folder and writes report.json there.
 
+#include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "selection/result.h"
 
 namespace sketchbone::deform {
 
+/// A session file is read whole up to this size (a stroke of a hundred thousand points
+/// takes about 2 MB).
+inline constexpr std::size_t kMaxSessionFileBytes = std::size_t{64} << 20;
+
 struct RunOutcome {
-  int exit_code = 0;        // 0 every step succeeded; 2 a step failed; 1 unusable input
-  std::string report_json;  // what was written to report.json
+  int exit_code = 0;           // 0 every step succeeded; 2 a step failed; 1 unusable input
+  std::string report_json;     // what was written to report.json
+  std::optional<Error> error;  // the failure the report names, if any
+  int error_step = -1;         // its step (-1: before the first)
+  std::string report_error;    // why report.json could not be written, when it could not
 };
 
 class Session;

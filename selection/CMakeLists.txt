@@ -9,6 +9,7 @@ add_library(sketchbone_selection
   mesh_index.cpp
   mesh_readers.cpp
   one_stroke.cpp
+  output_folder.cpp
   pca.cpp
   plane_cut.cpp
   plane_dp.cpp

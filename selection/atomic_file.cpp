@@ -4,12 +4,15 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 #include <random>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+
+#include "selection/input_file.h"
 
 namespace sketchbone {
 
@@ -37,27 +40,80 @@ std::string temporary_path_for(const std::string& target) {
   return (p.parent_path() / (".sketchbone-tmp-" + p.filename().string())).string();
 }
 
+namespace {
+
+Error write_error(const std::string& target, const std::string& why) {
+  return make_error("write_failed", "could not write " + quoted_path(target) + ": " + why);
+}
+
+}  // namespace
+
 Status write_atomically(const std::string& target,
                         const std::function<bool(const std::string& tmp)>& write) {
-  const std::string tmp = temporary_path_for(target);
-  bool written = false;
-  try {
-    written = write(tmp);
-  } catch (const std::exception&) {
-    written = false;
-  }
+  return write_files_atomically({{target, write}});
+}
+
+Status write_files_atomically(const std::vector<PendingFile>& files) {
+  std::vector<std::string> temps;
   std::error_code ec;
-  if (!written) {
-    fs::remove(tmp, ec);
-    return make_error("write_failed", "could not write '" + target +
-                                          "': check that its folder exists and is writable");
+  auto remove_all = [&](const std::vector<std::string>& paths) {
+    for (const auto& p : paths) fs::remove(p, ec);
+  };
+  for (const auto& file : files) {
+    temps.push_back(temporary_path_for(file.target));
+    bool written = false;
+    try {
+      written = file.write(temps.back());
+    } catch (const std::exception&) {
+      written = false;
+    }
+    if (!written) {
+      remove_all(temps);
+      return write_error(file.target, "check that its folder exists, is writable and has room");
+    }
   }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    return make_error("write_failed",
-                      "could not move the finished file onto '" + target + "': " + ec.message());
+  // Each target that exists is kept as a backup (a hard link: the file itself stays in
+  // place) until every rename has succeeded.
+  std::vector<std::string> backups(files.size());
+  std::vector<bool> existed(files.size(), false);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string& target = files[i].target;
+    existed[i] = fs::exists(fs::symlink_status(target, ec));
+    if (existed[i] && files.size() > 1) {
+      backups[i] = temporary_path_for(target + ".backup");
+      fs::remove(backups[i], ec);
+      if (::link(target.c_str(), backups[i].c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        for (std::size_t k = 0; k < i; ++k)
+          if (!backups[k].empty()) fs::remove(backups[k], ec);
+        remove_all(temps);
+        return write_error(target,
+                           "its earlier version cannot be kept while the others are "
+                           "written: " +
+                               why);
+      }
+    }
   }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code rename_ec;
+    fs::rename(temps[i], files[i].target, rename_ec);
+    if (!rename_ec) continue;
+    const std::string why = rename_ec.message();  // before any cleanup overwrites it
+    // Put back what was replaced, remove what did not exist.
+    for (std::size_t k = 0; k < i; ++k) {
+      if (existed[k]) {
+        fs::rename(backups[k], files[k].target, ec);
+      } else {
+        fs::remove(files[k].target, ec);
+      }
+    }
+    for (std::size_t k = i; k < files.size(); ++k)
+      if (!backups[k].empty()) fs::remove(backups[k], ec);
+    remove_all(std::vector<std::string>(temps.begin() + static_cast<long>(i), temps.end()));
+    return write_error(files[i].target, "the finished file could not be moved into place: " + why);
+  }
+  for (const auto& b : backups)
+    if (!b.empty()) fs::remove(b, ec);
   return ok_status();
 }
 

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "selection/result.h"
 
@@ -17,6 +18,18 @@ std::string temporary_path_for(const std::string& target);
 /// otherwise. @return ok, or Error{write_failed}
 Status write_atomically(const std::string& target,
                         const std::function<bool(const std::string& tmp)>& write);
+
+/// One file of a group written together.
+struct PendingFile {
+  std::string target;
+  std::function<bool(const std::string& tmp)> write;
+};
+
+/// Writes every file to a temporary beside its target, then renames them all into
+/// place. When any write or rename fails, every target is left as it was before (the
+/// files already replaced are put back from backups), and no temporary remains.
+/// @return ok, or Error{write_failed}
+Status write_files_atomically(const std::vector<PendingFile>& files);
 
 /// Writes text to path atomically.
 Status write_text_atomically(const std::string& target, const std::string& text);

@@ -18,3 +18,4 @@ add_executable(sketchbone main.cpp window.cpp)
 target_compile_options(sketchbone PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(sketchbone PRIVATE sketchbone::deform sketchbone::render CLI11::CLI11
   PkgConfig::EPOXY PkgConfig::IMGUI glfw)
+target_compile_definitions(sketchbone PRIVATE SKETCHBONE_VERSION="${PROJECT_VERSION}")

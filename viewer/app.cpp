@@ -10,7 +10,9 @@
 #include <sstream>
 #include <tuple>
 
+#include "deform/session_file.h"
 #include "selection/atomic_file.h"
+#include "selection/input_file.h"
 #include "selection/pca.h"
 
 namespace sketchbone::viewer {
@@ -76,13 +78,11 @@ std::optional<Vector3d> arc_plane_normal(const std::vector<Vector3d>& points, do
 }  // namespace
 
 Result<std::vector<InputEvent>> read_events(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error("unreadable_replay", "cannot read the replay file '" + path + "'");
-  std::stringstream buf;
-  buf << in.rdbuf();
+  auto text = read_input_file(path, {"unreadable_replay", "replay file", 64 << 20});
+  if (!text.ok()) return text.error();
   std::vector<InputEvent> events;
   try {
-    const json j = json::parse(buf.str());
+    const json j = json::parse(*text);
     for (const auto& e : j.at("events")) {
       InputEvent ev;
       const std::string type = e.at("type").get<std::string>();
@@ -103,9 +103,8 @@ Result<std::vector<InputEvent>> read_events(const std::string& path) {
         return make_error("malformed_replay", "an event has a coordinate that is not a number");
       events.push_back(ev);
     }
-  } catch (const json::exception& e) {
-    return make_error("malformed_replay",
-                      std::string("the replay file is not usable: ") + e.what());
+  } catch (const std::exception& e) {
+    return make_error("malformed_replay", "the replay file is not usable: " + printable(e.what()));
   }
   std::stable_sort(events.begin(), events.end(),
                    [](const InputEvent& a, const InputEvent& b) { return a.frame < b.frame; });
@@ -241,13 +240,14 @@ Result<std::unique_ptr<App>> App::open(const deform::MeshSource& source, int wid
 }
 
 Result<std::unique_ptr<App>> App::open_session(const std::string& path, int width, int height) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error("unreadable_session", "cannot read the session file '" + path + "'");
+  auto text =
+      read_input_file(path, {"unreadable_session", "session file", deform::kMaxSessionFileBytes});
+  if (!text.ok()) return text.error();
   json j;
   try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    return make_error("malformed_session", std::string("not JSON: ") + e.what());
+    j = json::parse(*text);
+  } catch (const std::exception& e) {
+    return make_error("malformed_session", "not JSON: " + printable(e.what()));
   }
   if (!j.is_object() || j.value("format", "") != "sketchbone-session/1" || !j.contains("mesh") ||
       !j.contains("steps") || !j["steps"].is_array())

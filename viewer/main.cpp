@@ -1,26 +1,53 @@
 // The sketchbone program. `run` replays a session file without a window
 // (../shared/SESSION_FORMAT.md), its pictures drawn offscreen.
 
+#include <OpenMesh/Core/System/config.h>
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
+#include "deform/pose_fit.h"
 #include "deform/session_file.h"
+#include "selection/input_file.h"
+#include "selection/ray_caster.h"
 #include "viewer/offscreen.h"
 #include "viewer/window.h"
 
+namespace {
+
+std::string version_text() {
+  char openmesh[32], eigen[32], json[32];
+  std::snprintf(openmesh, sizeof openmesh, "OpenMesh %d.%d", OM_VERSION >> 16,
+                (OM_VERSION >> 8) & 0xFF);
+  std::snprintf(eigen, sizeof eigen, "Eigen %d.%d.%d", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
+                EIGEN_MINOR_VERSION);
+  std::snprintf(json, sizeof json, "nlohmann_json %d.%d.%d", NLOHMANN_JSON_VERSION_MAJOR,
+                NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH);
+  return std::string("sketchbone ") + SKETCHBONE_VERSION + "\nbuilt with " + openmesh + ", " +
+         eigen + ", " + sketchbone::selection::ray_caster_version() + ", " +
+         sketchbone::deform::solver_version() + ", " + json + ", CLI11 " + CLI11_VERSION + ", " +
+         sketchbone::viewer::window_library_versions();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  sketchbone::deform::silence_solver_logs();
   CLI::App app{
       "sketchbone: select a limb with strokes, get its 3D skeleton and region of interest"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", version_text(), "print the version and the libraries");
   std::string session_path, out_dir;
   bool quiet = false;
   CLI::App* run = app.add_subcommand("run", "replay a session file without a window");
   run->add_option("session", session_path, "the session file (sketchbone-session/1)")->required();
   run->add_option("--out", out_dir, "folder for report.json and the files the steps write")
       ->required();
-  run->add_flag("--quiet,-q", quiet, "print nothing; the report says everything");
+  run->add_flag("--quiet,-q", quiet, "print nothing but a failure (on stderr)");
   std::string render_png;
   run->add_option("--render", render_png,
                   "after the last step, draw the current view into this PNG (in the --out "
@@ -37,6 +64,13 @@ int main(int argc, char** argv) {
                    "folder for the saved session, mesh, glTF and screenshots");
   view->add_option("--size", size, "window size in pixels (W H)")->expected(2);
   view->add_flag("--hidden", view_options.hidden, "an invisible window (replays)");
+  if (argc > 1 && argv[1][0] != '-' && !run->check_name(argv[1]) && !view->check_name(argv[1])) {
+    std::fprintf(stderr,
+                 "sketchbone: there is no command '%s': use 'sketchbone run SESSION.json --out "
+                 "DIR' or 'sketchbone view [MESH]' (sketchbone --help)\n",
+                 sketchbone::printable(argv[1]).c_str());
+    return 1;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -54,13 +88,26 @@ int main(int argc, char** argv) {
   hooks.render = sketchbone::viewer::render_png;
   hooks.final_render = render_png;
   const auto outcome = sketchbone::deform::run_session_file(session_path, out_dir, hooks);
-  if (!quiet) {
-    if (outcome.exit_code == 0) {
-      std::printf("sketchbone: ok, report in %s/report.json\n", out_dir.c_str());
-    } else {
-      std::fprintf(stderr, "sketchbone: failed (exit %d), see %s/report.json\n", outcome.exit_code,
-                   out_dir.c_str());
-    }
+  const std::string report =
+      sketchbone::printable(out_dir.empty() ? "report.json" : out_dir + "/report.json");
+  if (outcome.error) {
+    const auto& e = *outcome.error;
+    const std::string where =
+        outcome.error_step < 0 ? "" : " at step " + std::to_string(outcome.error_step);
+    std::fprintf(stderr, "sketchbone: failed%s: %s: %s\n", where.c_str(), e.code.c_str(),
+                 sketchbone::printable(e.message).c_str());
+  }
+  if (!outcome.report_error.empty()) {
+    if (!outcome.error || outcome.report_error != outcome.error->message)
+      std::fprintf(stderr, "sketchbone: the report could not be written: %s\n",
+                   sketchbone::printable(outcome.report_error).c_str());
+    else
+      std::fprintf(stderr, "sketchbone: no report was written\n");
+  } else if (outcome.exit_code != 0) {
+    std::fprintf(stderr, "sketchbone: exit %d, the report is %s\n", outcome.exit_code,
+                 report.c_str());
+  } else if (!quiet) {
+    std::printf("sketchbone: ok, report in %s\n", report.c_str());
   }
   return outcome.exit_code;
 }

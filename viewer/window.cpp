@@ -392,4 +392,11 @@ int run_view(const ViewOptions& options) {
   return exit_code;
 }
 
+std::string window_library_versions() {
+  int major = 0, minor = 0, revision = 0;
+  glfwGetVersion(&major, &minor, &revision);
+  return "GLFW " + std::to_string(major) + "." + std::to_string(minor) + "." +
+         std::to_string(revision) + ", Dear ImGui " + IMGUI_VERSION;
+}
+
 }  // namespace sketchbone::viewer

@@ -18,4 +18,7 @@ struct ViewOptions {
 /// Runs the window until it is closed or the replay's quit event. @return the exit status
 int run_view(const ViewOptions& options);
 
+/// The window's libraries and their versions ("GLFW 3.3.8 ..., Dear ImGui 1.86").
+std::string window_library_versions();
+
 }  // namespace sketchbone::viewer
