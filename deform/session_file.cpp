@@ -209,9 +209,10 @@ double parse_number(const json& j, const std::string& where) {
 long long parse_integer(const json& j, const std::string& where, long long lo, long long hi,
                         const std::string& what) {
   if (!j.is_number_integer()) fail(where, "expected " + what);
-  if (j.is_number_unsigned()) {
+  if (j.is_number_unsigned()) {  // every integer without a sign
     const auto u = j.get<json::number_unsigned_t>();
-    if (u > static_cast<json::number_unsigned_t>(hi)) fail(where, "expected " + what);
+    if (u > static_cast<json::number_unsigned_t>(hi) || static_cast<long long>(u) < lo)
+      fail(where, "expected " + what);
     return static_cast<long long>(u);
   }
   const auto v = j.get<json::number_integer_t>();

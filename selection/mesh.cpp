@@ -26,8 +26,9 @@ void silence_openmesh() {
   omout().disable();
 }
 
-std::string plural(std::size_t n, const char* word) {
-  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+std::string plural(std::size_t n, const std::string& word) {
+  if (n == 1) return "1 " + word;
+  return std::to_string(n) + " " + (word == "vertex" ? std::string("vertices") : word + "s");
 }
 
 }  // namespace

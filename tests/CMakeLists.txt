@@ -9,6 +9,7 @@ target_link_libraries(sketchbone_test_support INTERFACE GTest::gtest_main)
 
 add_executable(selection_tests
   selection/camera_test.cpp
+  selection/files_test.cpp
   selection/geodesic_test.cpp
   selection/mesh_test.cpp
   selection/one_stroke_test.cpp
@@ -62,6 +63,19 @@ target_compile_definitions(e2e_tests PRIVATE
 target_link_libraries(e2e_tests PRIVATE sketchbone::selection nlohmann_json::nlohmann_json sketchbone_test_support)
 add_dependencies(e2e_tests sketchbone)
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
+
+# The bad-input corpus: the real program on a few hundred hostile inputs, each bounded in
+# time and memory, with the file system around it watched (tests/hostile/corpus.py).
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
+set(SKETCHBONE_CORPUS_FLAGS)
+if(SKETCHBONE_SANITIZE)
+  list(APPEND SKETCHBONE_CORPUS_FLAGS --sanitized
+       --lsan-suppressions ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/lsan.supp)
+endif()
+add_test(NAME hostile_input_corpus
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hostile/corpus.py
+          --binary $<TARGET_FILE:sketchbone> --jobs 2 ${SKETCHBONE_CORPUS_FLAGS})
+set_tests_properties(hostile_input_corpus PROPERTIES TIMEOUT 1200)
 
 # The table of every one-stroke optimiser (README); on small meshes it is also a test of
 # the goals that dynamic programming with the default weights must meet.

@@ -87,6 +87,41 @@ TEST(Camera, InvalidCamerasAreRefused) {
   EXPECT_EQ(code([](Camera& c) { c.near_clip = -0.5; }), "invalid_camera");
   EXPECT_EQ(code([](Camera& c) { c.near_clip = std::nan(""); }), "invalid_camera");
   EXPECT_EQ(code([](Camera& c) { c.near_clip = 2; }), "ok");
+  // Numbers in range: no wrapped sizes, no field of view that sees nothing or everything,
+  // no eye beyond where a ray can start.
+  EXPECT_EQ(code([](Camera& c) { c.width = selection::kMaxImageSide + 1; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.fov_y_deg = 1e-300; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.fov_y_deg = 179.5; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.eye.z() = 1e300; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.target.y() = -1e16; }), "invalid_camera");
+  // The eye-target tolerance is relative: a correct camera on a model 1e-30 across is one.
+  EXPECT_EQ(code([](Camera& c) {
+              c.eye = Vector3d(0, 0, 5e-30);
+              c.target = Vector3d(0, 0, 0);
+            }),
+            "ok");
+}
+
+// Against the model's size: a camera too far, an orthographic view too large or small, a
+// near clip far beyond the model are refused before any ray starts out there.
+TEST(Camera, CamerasAreCheckedAgainstTheModelsSize) {
+  const Vector3d centre(0, 1, 0);
+  const double size = 2.1;
+  auto code = [&](auto change) {
+    Camera c;
+    c.target = centre;
+    change(c);
+    auto s = selection::validate_camera_for(c, centre, size);
+    return s.ok() ? std::string("ok") : s.error().code;
+  };
+  EXPECT_EQ(code([](Camera&) {}), "ok");
+  EXPECT_EQ(code([](Camera& c) { c.eye = Vector3d(0, 1, 1e6); }), "ok");  // a telephoto view
+  EXPECT_EQ(code([](Camera& c) { c.eye = Vector3d(0, 1, 1e7); }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.ortho_height = 1e308; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.ortho_height = 1e-300; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.ortho_height = 3; }), "ok");
+  EXPECT_EQ(code([](Camera& c) { c.near_clip = 1e20; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.near_clip = 100; }), "ok");  // beyond the model: sees nothing
 }
 
 // With a near clip, a pixel's ray starts where it crosses the clip (so what lies nearer is

@@ -80,6 +80,42 @@ TEST_F(StrokeOnCylinder, ErrorsHaveStableCodes) {
       "stroke_too_short");
 }
 
+// A stroke's points must lie within a view's size of the view: a wild point is refused
+// before any work, whatever else the stroke holds.
+TEST_F(StrokeOnCylinder, PointsFarOutsideTheViewAreRefused) {
+  const Eigen::Vector2d a(400, 300), b(600, 300);
+  for (const Eigen::Vector2d& wild : {Eigen::Vector2d(9e8, 200), Eigen::Vector2d(1e200, 1),
+                                      Eigen::Vector2d(-1e308, 3), Eigen::Vector2d(400, -800)}) {
+    auto r = project_stroke(index_, camera_, {a, wild, b});
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, "invalid_stroke");
+    EXPECT_NE(r.error().message.find("far outside"), std::string::npos) << r.error().message;
+  }
+  // Past the view's edge, by less than its size, is drawing: it is projected.
+  EXPECT_TRUE(project_stroke(index_, camera_, {a, b, Eigen::Vector2d(1500, 300)}).ok());
+}
+
+// However long the stroke, its samples are bounded: a million points, or a zigzag over the
+// whole view, are projected with at most max_samples casts a part (and few bisections).
+TEST_F(StrokeOnCylinder, TheWorkIsBoundedWhateverTheStroke) {
+  const auto top = *selection::project_to_pixel(camera_, Vector3d(0, 1.8, 0.25));
+  const auto bottom = *selection::project_to_pixel(camera_, Vector3d(0, 0.2, 0.25));
+  ScreenStroke dense;
+  for (int i = 0; i <= 1'000'000; ++i) dense.push_back(bottom + (top - bottom) * (i / 1e6));
+  selection::StrokeOptions options;
+  options.max_samples = 4096;
+  auto line = project_stroke(index_, camera_, dense, options);
+  ASSERT_TRUE(line.ok()) << line.error().message;
+  EXPECT_LE(line->points.size(), 4096u);
+  EXPECT_NEAR(line->length, 1.6, 0.02);  // the same stroke, however sampled
+  ScreenStroke zigzag;
+  for (int i = 0; i < 100'000; ++i) zigzag.emplace_back(i % 2 ? 1000 : 20, 300 + i * 1e-3);
+  auto z = project_stroke(index_, camera_, zigzag, options);  // returns, whatever it finds
+  if (z.ok()) {
+    EXPECT_LE(z->points.size(), 4096u);
+  }
+}
+
 TEST(Stroke, AJumpAcrossASilhouetteIsCutOff) {
   // Two cylinders side by side, the far one seen behind the near one's silhouette.
   const auto shape = selection::make_creature({40000});
