@@ -578,7 +578,9 @@ json resolve_json(const ResolveReport& r) {
           {"timings_ms", timings_json(r.timings_ms)}};
 }
 
-json error_json(const Error& e) { return {{"code", e.code}, {"message", e.message}}; }
+// Messages quote what they were given (paths, a parser's view of the bytes): written
+// printable, so that bytes that are not UTF-8 stay readable in the report.
+json error_json(const Error& e) { return {{"code", e.code}, {"message", printable(e.message)}}; }
 
 struct Runner {
   Session& session;
@@ -691,7 +693,8 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
   RunOutcome outcome;
   auto fail_with = [&](const Error& e, int step, int code, const std::string& pointer = {}) {
     report["ok"] = false;
-    report["error"] = {{"step", step}, {"code", e.code}, {"message", e.message}};
+    report["error"] = error_json(e);
+    report["error"]["step"] = step;
     if (!pointer.empty() || e.code == "malformed_session") report["error"]["pointer"] = pointer;
     outcome.error = e;
     outcome.error_step = step;

@@ -204,6 +204,44 @@ TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
   EXPECT_NE(outcome.report_json.find("unreadable_session"), std::string::npos);
 }
 
+// Whatever is wrong with a session file, the error names the JSON pointer of the value it
+// is about, and the report is written whole (even when the file is not UTF-8).
+TEST_F(SessionFile, MalformedSessionsNameWhereAndAlwaysGetAReport) {
+  auto pointer_of = [&](const std::string& text) {
+    const auto [code, report] = run_text(text);
+    EXPECT_EQ(code, 1);
+    EXPECT_EQ(report["error"]["code"], "malformed_session") << report.dump();
+    return report["error"]["pointer"].get<std::string>();
+  };
+  std::string text = demo_session().dump();
+  const std::string fov = "\"fov_y_deg\":" + demo_session()["camera"]["fov_y_deg"].dump();
+  ASSERT_NE(text.find(fov), std::string::npos);
+  EXPECT_EQ(pointer_of(std::string(text).replace(text.find(fov), fov.size(), "\"fov_y_deg\":1e400")),
+            "/camera/fov_y_deg");
+  json s = demo_session();
+  s["steps"][0]["select"]["bones"] = 4294967296ull + 3;  // wrapped to 3 before
+  EXPECT_EQ(pointer_of(s.dump()), "/steps/0/select/bones");
+  s = demo_session();
+  s["steps"][0]["select"]["strokes"][1][2] = {1, "x"};
+  EXPECT_EQ(pointer_of(s.dump()), "/steps/0/select/strokes/1/2");
+  s = demo_session();
+  s["mesh"]["faces"] = 4294967296ull + 500;
+  EXPECT_EQ(pointer_of(s.dump()), "/mesh/faces");
+  s = demo_session();
+  s["steps"][2] = {{"a/b~c", {}}};
+  EXPECT_EQ(pointer_of(s.dump()), "/steps/2/a~1b~0c");  // RFC 6901 escapes
+  EXPECT_EQ(pointer_of(std::string(100, '[') + std::string(100, ']')).substr(0, 6), "/0/0/0");
+  // Bytes that are not UTF-8 in a description: refused where they are, the report still
+  // valid UTF-8 JSON (the message shows the bytes as \xHH).
+  s = demo_session();
+  s["description"] = "X";
+  text = s.dump();
+  text.replace(text.find("\"X\""), 3, "\"caf\xe9\"");
+  const auto [code, report] = run_text(text);
+  EXPECT_EQ(report["error"]["pointer"], "/description");
+  EXPECT_NE(report["error"]["message"].get<std::string>().find("\\xE9"), std::string::npos);
+}
+
 // A stroke drawn while the view turned (the viewer's turn at the silhouette) is written as
 // its parts, each with the camera it was drawn through: the tail's two ends, each drawn
 // all round. The run selects what the selection module selects from the same parts.
