@@ -12,6 +12,8 @@ endif()
 option(SKETCHBONE_BUILD_TESTS "Build the tests" ON)
 option(SKETCHBONE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SKETCHBONE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SKETCHBONE_FUZZ "Build the libFuzzer targets (Clang; with SKETCHBONE_SANITIZE)" OFF)
+set(SKETCHBONE_FUZZ_SECONDS 60 CACHE STRING "How long each fuzz target runs as a test")
 
 # Every dependency comes from a Debian 12 package; always CONFIG mode (see BUILD_NOTES).
 find_package(OpenMesh REQUIRED CONFIG)
@@ -32,6 +34,15 @@ if(SKETCHBONE_SANITIZE)
   # -O1: AddressSanitizer's advice, and an order of magnitude faster than -O0 here.
   add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(SKETCHBONE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SKETCHBONE_FUZZ needs Clang (libFuzzer): configure with CXX=clang++-14")
+  endif()
+  # Coverage for libFuzzer in the input layer (tests/fuzz/coverage.allowlist); the targets
+  # themselves link its main.
+  add_compile_options(-fsanitize=fuzzer-no-link
+    -fsanitize-coverage-allowlist=${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/coverage.allowlist)
 endif()
 
 # Shared data (../shared/data) is optional: tests skip with a message when it is absent.

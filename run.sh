@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 PACKAGES=(
-  cmake ninja-build g++ pkg-config
+  cmake ninja-build g++ pkg-config python3 clang-14 libclang-rt-14-dev
   libopenmesh-dev libeigen3-dev libceres-dev libembree-dev
   nlohmann-json3-dev libcli11-dev libstb-dev libtinygltf-dev
   libgtest-dev libbenchmark-dev
@@ -54,7 +54,14 @@ case $cmd in
   test)
     install_missing
     if [[ ${2:-} == --sanitize ]]; then
-      build build-sanitize -DCMAKE_BUILD_TYPE=Debug -DSKETCHBONE_SANITIZE=ON -DSKETCHBONE_BUILD_BENCHMARKS=OFF
+      # Clang's, so that the libFuzzer targets share the build (and run as tests); a
+      # sanitizer build made by an earlier version with g++ is made again.
+      if [[ -f build-sanitize/CMakeCache.txt ]] &&
+        ! grep -q '^SKETCHBONE_FUZZ:BOOL=ON' build-sanitize/CMakeCache.txt; then
+        rm -rf build-sanitize
+      fi
+      build build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++-14 \
+        -DSKETCHBONE_SANITIZE=ON -DSKETCHBONE_FUZZ=ON -DSKETCHBONE_BUILD_BENCHMARKS=OFF
       ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
         LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp" \
         ctest --test-dir build-sanitize --output-on-failure --parallel "$(nproc)" --timeout 1500

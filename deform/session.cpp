@@ -12,8 +12,6 @@ namespace sketchbone::deform {
 using selection::Camera;
 
 Result<std::unique_ptr<Session>> Session::open(const MeshSource& source) {
-  std::unique_ptr<Session> s(new Session());
-  s->source_ = source;
   if (!source.builtin.empty()) {
     if (source.builtin_faces < kMinBuiltinFaces || source.builtin_faces > kMaxBuiltinFaces)
       return make_error("invalid_mesh_source", "a bundled shape takes " +
@@ -21,13 +19,19 @@ Result<std::unique_ptr<Session>> Session::open(const MeshSource& source) {
                                                    std::to_string(kMaxBuiltinFaces) + " faces");
     auto shape = selection::make_builtin(source.builtin, {source.builtin_faces});
     if (!shape.ok()) return shape.error();
-    s->mesh_ = std::make_unique<selection::Mesh>(std::move(shape->mesh));
-  } else {
-    auto loaded = selection::load_mesh(source.path);
-    if (!loaded.ok()) return loaded.error();
-    s->load_report_ = std::move(loaded->report);
-    s->mesh_ = std::make_unique<selection::Mesh>(std::move(loaded->mesh));
+    return open(std::move(shape->mesh), source);
   }
+  auto loaded = selection::load_mesh(source.path);
+  if (!loaded.ok()) return loaded.error();
+  return open(std::move(loaded->mesh), source, std::move(loaded->report));
+}
+
+Result<std::unique_ptr<Session>> Session::open(selection::Mesh mesh, const MeshSource& source,
+                                               selection::LoadReport report) {
+  std::unique_ptr<Session> s(new Session());
+  s->source_ = source;
+  s->load_report_ = std::move(report);
+  s->mesh_ = std::make_unique<selection::Mesh>(std::move(mesh));
   auto index = selection::index_mesh(*s->mesh_);
   if (!index.ok()) return index.error();
   s->index_ = std::make_unique<selection::MeshIndex>(std::move(index).value());

@@ -75,6 +75,10 @@ class Session {
  public:
   /// Loads the mesh and builds its index. @return the session, or the loader's Error
   static Result<std::unique_ptr<Session>> open(const MeshSource& source);
+  /// A session on a mesh already made (its source names it for reports and outputs).
+  /// @return the session, or Error{ray_caster_failed}
+  static Result<std::unique_ptr<Session>> open(selection::Mesh mesh, const MeshSource& source,
+                                               selection::LoadReport report = {});
 
   const selection::Mesh& mesh() const { return *mesh_; }
   const selection::MeshIndex& index() const { return *index_; }  // over the rest mesh

@@ -741,7 +741,7 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     return finish();
   }
   if (!spec.mesh.path.empty()) out.protect(spec.mesh.path);
-  auto opened = Session::open(spec.mesh);
+  auto opened = hooks.open ? hooks.open(spec.mesh) : Session::open(spec.mesh);
   if (!opened.ok()) {
     fail_with(opened.error(), -1, 2);
     return finish();

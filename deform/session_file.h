@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -24,11 +25,15 @@ struct RunOutcome {
 };
 
 class Session;
+struct MeshSource;
 
 /// What the program that runs a session adds to the library: pictures (OpenGL stays in
 /// viewer/). Without `render`, a render step fails with unsupported_step.
 struct RunHooks {
   std::function<Status(const Session&, const std::string& png_path)> render;
+  // How the session's mesh is opened; by default Session::open (a fuzzer opens a small
+  // shape in its place, so that each run takes milliseconds).
+  std::function<Result<std::unique_ptr<Session>>(const MeshSource&)> open;
   std::string final_render;  // a PNG of the last state, after every step succeeded
 };
 

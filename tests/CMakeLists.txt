@@ -103,3 +103,39 @@ target_link_libraries(viewer_replay_tests PRIVATE sketchbone::render nlohmann_js
   PkgConfig::STB sketchbone_test_support)
 add_dependencies(viewer_replay_tests sketchbone)
 gtest_discover_tests(viewer_replay_tests DISCOVERY_TIMEOUT 60)
+
+# libFuzzer targets (the sanitizer build, with Clang): the session reader and replay, and
+# each mesh reader. Each runs as a test for SKETCHBONE_FUZZ_SECONDS from the seeds in
+# fuzz/corpus (and, for sessions, the examples); what it grows is kept in the build folder
+# (tests/fuzz/README.md says how to merge it into the seeds). Any finding fails the test.
+if(SKETCHBONE_FUZZ)
+  set(fuzz_dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+  file(MAKE_DIRECTORY ${fuzz_dir}/artifacts ${fuzz_dir}/examples)
+  file(GLOB example_sessions ${PROJECT_SOURCE_DIR}/examples/*.json)
+  file(COPY ${example_sessions} DESTINATION ${fuzz_dir}/examples)
+  set(fuzz_options -max_total_time=${SKETCHBONE_FUZZ_SECONDS} -timeout=25 -rss_limit_mb=4096
+      -print_final_stats=1 -artifact_prefix=${fuzz_dir}/artifacts/)
+  function(sketchbone_fuzz_target name dict)
+    target_compile_options(${name} PRIVATE ${SKETCHBONE_WARNINGS})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    file(MAKE_DIRECTORY ${fuzz_dir}/${name})
+    add_test(NAME ${name} COMMAND ${name} ${fuzz_options}
+             -dict=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/${dict} ${fuzz_dir}/${name} ${ARGN})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 600
+      ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/lsan.supp")
+  endfunction()
+  foreach(format obj off ply stl)
+    string(SUBSTRING ${format} 0 1 first)
+    string(TOUPPER ${first} first)
+    string(SUBSTRING ${format} 1 -1 rest)
+    add_executable(fuzz_mesh_${format} fuzz/fuzz_mesh.cpp)
+    target_compile_definitions(fuzz_mesh_${format} PRIVATE SKETCHBONE_FUZZ_FORMAT=k${first}${rest})
+    target_link_libraries(fuzz_mesh_${format} PRIVATE sketchbone::selection)
+    sketchbone_fuzz_target(fuzz_mesh_${format} mesh.dict
+                           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${format})
+  endforeach()
+  add_executable(fuzz_session fuzz/fuzz_session.cpp)
+  target_link_libraries(fuzz_session PRIVATE sketchbone::deform nlohmann_json::nlohmann_json)
+  sketchbone_fuzz_target(fuzz_session session.dict
+                         ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/session ${fuzz_dir}/examples)
+endif()

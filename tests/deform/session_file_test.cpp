@@ -346,16 +346,16 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   one["select"]["strokes"].erase(1);
   json stroke = one["select"]["strokes"][0];
   one["select"]["method"] = "guess";
-  EXPECT_EQ(error_of({one}), "invalid_method");
+  EXPECT_EQ(error_of(json::array({one})), "invalid_method");
   one["select"].erase("method");
   one["select"]["end_planes"] = "axis";
-  EXPECT_EQ(error_of({one}), "invalid_step");
+  EXPECT_EQ(error_of(json::array({one})), "invalid_step");
   one["select"].erase("end_planes");
   one["select"]["alpha"] = "sideways";
-  EXPECT_EQ(error_of({one}), "invalid_step");
+  EXPECT_EQ(error_of(json::array({one})), "invalid_step");
   one["select"]["alpha"] = "fixed";
   one["select"]["prune"] = true;
-  EXPECT_EQ(error_of({one}), "ok");
+  EXPECT_EQ(error_of(json::array({one})), "ok");
   one["select"].erase("alpha");
   one["select"].erase("prune");
   const double u = stroke.back()[0], v = stroke.back()[1];
@@ -363,7 +363,7 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   for (std::size_t i = stroke.size(); i-- > 0;)
     reversed.push_back({stroke[i][0].get<double>(), stroke[i][1].get<double>() + 2});
   one["select"]["strokes"] = {reversed};
-  EXPECT_EQ(error_of({one}), "stroke_reverses");
+  EXPECT_EQ(error_of(json::array({one})), "stroke_reverses");
   json looped = stroke;
   const auto dir =
       Eigen::Vector2d(u - stroke[0][0].get<double>(), v - stroke[0][1].get<double>()).normalized();
@@ -376,15 +376,15 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   }
   for (int i = 1; i <= 10; ++i) looped.push_back({u + 3 * i * dir.x(), v + 3 * i * dir.y()});
   one["select"]["strokes"] = {looped};
-  EXPECT_EQ(error_of({one}), "stroke_has_loop");
+  EXPECT_EQ(error_of(json::array({one})), "stroke_has_loop");
   json axis = demo_session()["steps"][0];
   axis["select"]["end_planes"] = "axis";
-  EXPECT_EQ(error_of({axis}), "ok");
+  EXPECT_EQ(error_of(json::array({axis})), "ok");
   axis["select"]["end_planes"] = "guess";
-  EXPECT_EQ(error_of({axis}), "invalid_step");
+  EXPECT_EQ(error_of(json::array({axis})), "invalid_step");
   axis["select"]["end_planes"] = "axis";
   axis["select"]["alpha"] = "alternate";
-  EXPECT_EQ(error_of({axis}), "invalid_step");
+  EXPECT_EQ(error_of(json::array({axis})), "invalid_step");
 }
 
 // One stroke along the creature's front leg; the `interpretation` step switches between the
