@@ -83,7 +83,12 @@ add_executable(method_table table/method_table.cpp)
 target_compile_options(method_table PRIVATE ${SKETCHBONE_WARNINGS})
 target_include_directories(method_table PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(method_table PRIVATE sketchbone::selection CLI11::CLI11)
-add_test(NAME method_table_goals COMMAND method_table --scale 0.35 --check)
+# The sanitizer build leaves it out to keep CI within its time (under AddressSanitizer it
+# takes 3 to 9 minutes); what it runs is covered there by the smaller tests of the same
+# code (every optimiser on a cylinder, the star, the cone).
+if(NOT SKETCHBONE_SANITIZE)
+  add_test(NAME method_table_goals COMMAND method_table --scale 0.35 --check)
+endif()
 
 # The renderer, headless (EGL, Mesa's software OpenGL).
 find_package(PkgConfig REQUIRED)

@@ -362,7 +362,7 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   json reversed = stroke;
   for (std::size_t i = stroke.size(); i-- > 0;)
     reversed.push_back({stroke[i][0].get<double>(), stroke[i][1].get<double>() + 2});
-  one["select"]["strokes"] = {reversed};
+  one["select"]["strokes"] = json::array({reversed});
   EXPECT_EQ(error_of(json::array({one})), "stroke_reverses");
   json looped = stroke;
   const auto dir =
@@ -375,7 +375,7 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
     looped.push_back({p.x(), p.y()});
   }
   for (int i = 1; i <= 10; ++i) looped.push_back({u + 3 * i * dir.x(), v + 3 * i * dir.y()});
-  one["select"]["strokes"] = {looped};
+  one["select"]["strokes"] = json::array({looped});
   EXPECT_EQ(error_of(json::array({one})), "stroke_has_loop");
   json axis = demo_session()["steps"][0];
   axis["select"]["end_planes"] = "axis";

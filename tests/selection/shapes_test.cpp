@@ -92,6 +92,10 @@ TEST(Shapes, SurfacesLieAtTheirLimbsRadius) {
 }
 
 TEST(Shapes, MillionFaceCreatureIsManifold) {
+  // 2.5 minutes under AddressSanitizer, past CI's time; the same code is checked there at
+  // up to 40k faces (EveryShapeIsClosedManifoldAndOutwardAtSeveralResolutions) and built
+  // at 200k (FaceCountFollowsTheRequest).
+  if (kSanitized) GTEST_SKIP() << "a million faces: run in the normal build";
   const auto s = selection::make_creature({1'000'000});
   EXPECT_GT(s.mesh.n_faces(), 700'000u);
   expect_closed_manifold(s);

@@ -17,7 +17,22 @@
 #include "selection/shapes.h"
 #include "selection/surface_stroke.h"
 
+// Whether this build runs under AddressSanitizer (GCC says so one way, Clang another).
+#if defined(__SANITIZE_ADDRESS__)
+#define SKETCHBONE_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SKETCHBONE_ASAN 1
+#endif
+#endif
+
 namespace sketchbone::testing {
+
+#if defined(SKETCHBONE_ASAN)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;

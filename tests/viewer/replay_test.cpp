@@ -26,18 +26,7 @@ using viewer::InputEvent;
 // two 56-byte blocks and is unloaded before LeakSanitizer looks, so the report names no
 // module and no suppression can match it (seen in CI; the EGL path, where the renderer and
 // the app are leak-checked in viewer_tests, does not leak).
-#if defined(__SANITIZE_ADDRESS__)  // GCC
-#define SKETCHBONE_ASAN 1
-#elif defined(__has_feature)  // Clang
-#if __has_feature(address_sanitizer)
-#define SKETCHBONE_ASAN 1
-#endif
-#endif
-#if defined(SKETCHBONE_ASAN)
-const std::string kViewerEnvironment = "ASAN_OPTIONS=detect_leaks=0 ";
-#else
-const std::string kViewerEnvironment;
-#endif
+const std::string kViewerEnvironment = kSanitized ? "ASAN_OPTIONS=detect_leaks=0 " : "";
 
 // A stroke as the mouse draws it: down, moves, up, in one frame.
 void drag(std::vector<InputEvent>& events, const ScreenStroke& stroke, int frame) {
