@@ -170,6 +170,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   ResolveReport report;
+  const Pose input_pose = pose;
+  const std::vector<Vector3d> input_positions = positions;
   for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
   const Detection first = m.detection(pose, positions);
   report.before = m.measure(first, m.rig_test->new_pairs(positions).size());
@@ -421,7 +423,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
         best_pairs = pairs;
         for (int v : candidates) best[v] = positions[v];
       }
-      if (pairs.empty() || report.passes >= options.max_passes) break;
+      if (pairs.empty() || report.passes >= std::min(options.max_passes, kMaxResolvePasses)) break;
       ++report.passes;
       if (report.passes == 1) {
         for (const auto& [f, g] : pairs)
@@ -506,7 +508,20 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   report.timings_ms.emplace_back("surface", ms_since(t3));
 
   report.after = m.measure(m.detection(pose, positions), pairs.size());
-  report.resolved = pairs.empty();
+  // Judged by the same test as `before`: the rig's faces against the whole mesh.
+  if (m.rig_test->new_pairs(positions).size() >
+      static_cast<std::size_t>(report.before.intersecting_face_pairs)) {
+    // More pairs than it came with (the pose stage can make a contact elsewhere): the
+    // input is kept, as it was, and the report says so.
+    pose = input_pose;
+    positions = input_positions;
+    report.after = report.before;
+    report.pose_blend = 0;
+    report.moved_vertices = 0;
+    report.max_move = 0;
+    report.kept_input = true;
+  }
+  report.resolved = report.after.intersecting_face_pairs == 0;
   for (const auto& t : targets) report.fit_after.push_back(measure_fit(m.rig, pose, t));
   for (std::size_t v = 0; v < targets.size(); ++v)
     report.fit_loss_px =

@@ -37,13 +37,17 @@ struct ContactMeasure {
   double max_depth = 0;             // deepest penetration, world units
 };
 
+/// The most stage-2 passes a resolution may ask for (each is a detection over the posed
+/// limb: a thousand take some seconds on a real limb).
+inline constexpr int kMaxResolvePasses = 1000;
+
 struct ResolveOptions {
   bool pose = true;            // stage 1
   bool surface = true;         // stage 2
   double max_fit_loss_px = 3;  // stage 1 gives up at most this much of any view's rms fit
   double clearance = 1.05;     // stage 1 keeps this multiple of the ring radius clear
   int pose_rounds = 4;         // stage 1: detect, add contacts, solve, repeated
-  int max_passes = 80;         // stage 2
+  int max_passes = 80;         // stage 2 (at most kMaxResolvePasses)
   double step = 0.025;         // stage 2, per pass, in limb radii
   double falloff = 0.8;        // stage 2, radius of a step's spread, in limb radii
   int relax = 8;               // stage 2, relaxation sweeps per pass
@@ -52,8 +56,9 @@ struct ResolveOptions {
 
 struct ResolveReport {
   ContactMeasure before, after;
-  bool resolved = false;  // after: no new intersecting face pair
-  double pose_blend = 0;  // how much of the contact-free pose stage 1 kept (0..1)
+  bool resolved = false;    // after: no new intersecting face pair
+  bool kept_input = false;  // what the stages made had more pairs than the input: undone
+  double pose_blend = 0;    // how much of the contact-free pose stage 1 kept (0..1)
   std::vector<ViewFit> fit_before, fit_after;  // per target, oldest first
   double fit_loss_px = 0;                      // largest rise of a view's rms
   int contacts = 0;                            // stage 1's

@@ -144,6 +144,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
   if (auto ok = selection::validate_stroke(camera_, target); !ok.ok()) return ok;
   SessionState next = cur;
+  next.resolve.reset();  // a resolution belongs to the state it resolved, not to this one
   // A target from nearly the same view replaces the earlier one.
   const Eigen::Vector3d forward = selection::camera_frame(camera_).forward;
   std::erase_if(next.targets, [&](const Target& t) {

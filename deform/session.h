@@ -23,9 +23,10 @@
 
 namespace sketchbone::deform {
 
-/// A bundled shape is made with this many faces, at least and at most.
+/// A bundled shape is made with this many faces, at least and at most (5 million faces
+/// take about 2.4 GB and 45 s to make and index).
 inline constexpr int kMinBuiltinFaces = 100;
-inline constexpr int kMaxBuiltinFaces = 20'000'000;
+inline constexpr int kMaxBuiltinFaces = 5'000'000;
 
 /// Where a session's mesh comes from: a file, or a bundled shape.
 struct MeshSource {

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -62,10 +63,13 @@ struct ResolveStep {
 struct RenderStep {
   std::string path;
 };
+struct UnavailableStep {  // in the format, not yet in this version
+  std::string kind;
+};
 
-using Step =
-    std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep, SaveMeshStep,
-                 SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep, RenderStep>;
+using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
+                          SaveMeshStep, SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep,
+                          RenderStep, UnavailableStep>;
 
 struct SessionSpec {
   MeshSource mesh;
@@ -208,6 +212,12 @@ double parse_number(const json& j, const std::string& where) {
 // A whole number from lo to hi: values past the range are refused, never wrapped.
 long long parse_integer(const json& j, const std::string& where, long long lo, long long hi,
                         const std::string& what) {
+  if (j.is_number_float()) {  // 2000.0 and 1e3 are whole numbers too
+    const double d = j.get<double>();
+    if (d != std::floor(d) || !(d >= static_cast<double>(lo) && d <= static_cast<double>(hi)))
+      fail(where, "expected " + what);
+    return static_cast<long long>(d);
+  }
   if (!j.is_number_integer()) fail(where, "expected " + what);
   if (j.is_number_unsigned()) {  // every integer without a sign
     const auto u = j.get<json::number_unsigned_t>();
@@ -356,7 +366,8 @@ ResolveOptions parse_resolve(const json& v, const std::string& where) {
         fail(key_at, "expected a number of pixels from 0 to 1e6");
     } else if (key == "max_passes") {
       o.max_passes = static_cast<int>(
-          parse_integer(value, key_at, 0, 10000, "a whole number from 0 to 10000"));
+          parse_integer(value, key_at, 0, kMaxResolvePasses,
+                        "a whole number from 0 to " + std::to_string(kMaxResolvePasses)));
     }
     // Other keys are options of later versions; they are ignored, as the format allows.
   }
@@ -423,6 +434,7 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
     if (lower_extension(r.path) != ".png") fail(where, "a render step writes a .png file");
     return r;
   }
+  if (kind == "chain" || kind == "key") return UnavailableStep{kind};
   fail(where, "unknown step \"" + kind + "\"");
 }
 
@@ -568,6 +580,7 @@ json resolve_json(const ResolveReport& r) {
   return {{"before", contact_json(r.before)},
           {"after", contact_json(r.after)},
           {"resolved", r.resolved},
+          {"kept_input", r.kept_input},
           {"pose_blend", r.pose_blend},
           {"contacts", r.contacts},
           {"fit_loss_px", r.fit_loss_px},
@@ -604,9 +617,22 @@ struct Runner {
   }
   Status run_one(const UndoStep&, json&) { return session.undo(); }
   Status run_one(const RedoStep&, json&) { return session.redo(); }
+  // Where an output goes: resolved inside the folder, its folders made. Called after the
+  // step's own checks, so that a refused step leaves no folder behind.
+  Result<std::string> place(const std::string& name, const std::vector<std::string>& others = {}) {
+    auto path = out.resolve(name, others);
+    if (!path.ok()) return path;
+    if (auto ok = out.make_folders_for(*path); !ok.ok()) return ok.error();
+    return path;
+  }
   Status run_one(const SaveMeshStep& s, json& report) {
     auto path = out.resolve(s.path);
     if (!path.ok()) return path.error();
+    if (!selection::mesh_format_of(s.path)) {
+      return make_error("unsupported_format", "cannot write " + quoted_path(s.path) +
+                                                  ": name it .obj, .off, .ply or .stl");
+    }
+    if (auto ok = out.make_folders_for(*path); !ok.ok()) return ok;
     if (auto ok = selection::save_mesh(session.current_mesh(), *path); !ok.ok()) return ok;
     report["file"] = s.path;
     return ok_status();
@@ -616,7 +642,7 @@ struct Runner {
       return make_error("no_selection", "there is no selection to save: select first");
     auto path = out.resolve(s.path);
     if (!path.ok()) return path.error();
-    auto ply = out.resolve(selection_ply_path(s.path));
+    auto ply = place(selection_ply_path(s.path), {*path});
     if (!ply.ok()) return ply.error();
     if (auto ok = save_selection(session.mesh(), *session.state().selection, *path, *ply); !ok.ok())
       return ok;
@@ -654,17 +680,24 @@ struct Runner {
     return ok_status();
   }
   Status run_one(const ExportGltfStep& s, json& report) {
-    auto path = out.resolve(s.path);
+    if (!session.state().rig)
+      return make_error("no_selection", "there is no rig to export: select first");
+    auto path = place(s.path);
     if (!path.ok()) return path.error();
     if (auto ok = session.export_gltf(*path); !ok.ok()) return ok;
     report["file"] = s.path;
     report["keyframes"] = session.keyframes().size();
     return ok_status();
   }
+  Status run_one(const UnavailableStep& s, json&) {
+    return make_error("unsupported_step", "the \"" + s.kind +
+                                              "\" step (SESSION_FORMAT.md, Chains) is not in "
+                                              "this version of sketchbone yet");
+  }
   Status run_one(const RenderStep& s, json& report) {
     if (!hooks.render)
       return make_error("unsupported_step", "this program draws no pictures (no renderer)");
-    auto path = out.resolve(s.path);
+    auto path = place(s.path);
     if (!path.ok()) return path.error();
     if (auto ok = hooks.render(session, *path); !ok.ok()) return ok;
     report["file"] = s.path;
@@ -741,7 +774,16 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     return finish();
   }
   if (!spec.mesh.path.empty()) out.protect(spec.mesh.path);
-  auto opened = hooks.open ? hooks.open(spec.mesh) : Session::open(spec.mesh);
+  Result<std::unique_ptr<Session>> opened = make_error("out_of_memory", "");
+  try {
+    opened = hooks.open ? hooks.open(spec.mesh) : Session::open(spec.mesh);
+  } catch (const std::bad_alloc&) {
+    opened = make_error("out_of_memory",
+                        "the mesh needs more memory than there is: load a smaller mesh (or "
+                        "fewer faces of a bundled shape)");
+  } catch (const std::exception& e) {
+    opened = make_error("internal_error", "opening the mesh failed: " + printable(e.what()));
+  }
   if (!opened.ok()) {
     fail_with(opened.error(), -1, 2);
     return finish();
@@ -758,6 +800,12 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
   Runner runner{session, out, hooks};
   for (std::size_t i = 0; i < spec.steps.size(); ++i) {
     const auto& [kind, step] = spec.steps[i];
+    if (hooks.interrupted && hooks.interrupted()) {  // stopped between steps, the report whole
+      fail_with(make_error("interrupted", "the run was interrupted before step " +
+                                              std::to_string(i) + "; the steps before it ran"),
+                static_cast<int>(i), 2);
+      return finish();
+    }
     json step_report;
     step_report["kind"] = kind;
     const auto t0 = std::chrono::steady_clock::now();
@@ -768,6 +816,9 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
       status = make_error("out_of_memory",
                           "the step needed more memory than there is: try a smaller mesh or "
                           "fewer anchors");
+    } catch (const std::exception& e) {
+      // Nothing a step does may end the run without its report.
+      status = make_error("internal_error", "the step failed: " + printable(e.what()));
     }
     step_report["time_ms"] = ms_since(t0);
     step_report["ok"] = status.ok();

@@ -34,6 +34,8 @@ struct RunHooks {
   // How the session's mesh is opened; by default Session::open (a fuzzer opens a small
   // shape in its place, so that each run takes milliseconds).
   std::function<Result<std::unique_ptr<Session>>(const MeshSource&)> open;
+  // Asked between steps; true stops the run there (a signal: the report is still written).
+  std::function<bool()> interrupted;
   std::string final_render;  // a PNG of the last state, after every step succeeded
 };
 

@@ -18,26 +18,36 @@ namespace sketchbone {
 
 namespace fs = std::filesystem;
 
-std::string temporary_path_for(const std::string& target) {
-  // A new file of a unique name beside the target, keeping its name (and so its extension,
-  // which writers use to pick the format). Created with O_EXCL and mode 0666 so that the
-  // umask applies, as it would to the target itself.
+Result<std::string> temporary_path_for(const std::string& target) {
+  // A new file of a unique name beside the target, keeping the end of its name (and so
+  // its extension, which writers use to pick the format), short enough for any file
+  // system whatever the target's name. Created with O_EXCL (never an existing file, never
+  // through a link) and mode 0666 so that the umask applies, as it would to the target.
   const fs::path p(target);
+  std::string tail = p.filename().string();
+  if (tail.size() > 48) {
+    std::size_t cut = tail.size() - 48;  // not inside a UTF-8 sequence
+    while (cut < tail.size() && (static_cast<unsigned char>(tail[cut]) & 0xC0) == 0x80) ++cut;
+    tail.erase(0, cut);
+  }
   std::random_device seed;
+  int err = 0;
   for (int attempt = 0; attempt < 100; ++attempt) {
     char tag[16];
     std::snprintf(tag, sizeof tag, "%08x", static_cast<unsigned>(seed()));
     const std::string name =
-        (p.parent_path() / (".sketchbone-tmp-" + std::string(tag) + "-" + p.filename().string()))
-            .string();
-    const int fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0666);
+        (p.parent_path() / (".sketchbone-tmp-" + std::string(tag) + "-" + tail)).string();
+    const int fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {
       ::close(fd);
       return name;
     }
-    if (errno != EEXIST) break;
+    err = errno;
+    if (err != EEXIST) break;
   }
-  return (p.parent_path() / (".sketchbone-tmp-" + p.filename().string())).string();
+  return make_error("write_failed", "could not write " + quoted_path(target) +
+                                        ": no temporary file can be made beside it (" +
+                                        std::strerror(err) + ")");
 }
 
 namespace {
@@ -60,7 +70,12 @@ Status write_files_atomically(const std::vector<PendingFile>& files) {
     for (const auto& p : paths) fs::remove(p, ec);
   };
   for (const auto& file : files) {
-    temps.push_back(temporary_path_for(file.target));
+    auto tmp = temporary_path_for(file.target);
+    if (!tmp.ok()) {
+      remove_all(temps);
+      return tmp.error();
+    }
+    temps.push_back(*tmp);
     bool written = false;
     try {
       written = file.write(temps.back());
@@ -80,10 +95,15 @@ Status write_files_atomically(const std::vector<PendingFile>& files) {
     const std::string& target = files[i].target;
     existed[i] = fs::exists(fs::symlink_status(target, ec));
     if (existed[i] && files.size() > 1) {
-      backups[i] = temporary_path_for(target + ".backup");
-      fs::remove(backups[i], ec);
-      if (::link(target.c_str(), backups[i].c_str()) != 0) {
-        const std::string why = std::strerror(errno);
+      // A fresh unique name (made by temporary_path_for, then freed for the link).
+      auto backup = temporary_path_for(target);
+      if (backup.ok()) {
+        backups[i] = *backup;
+        ::unlink(backups[i].c_str());
+      }
+      if (!backup.ok() || ::link(target.c_str(), backups[i].c_str()) != 0) {
+        const std::string why = backup.ok() ? std::strerror(errno) : backup.error().message;
+        backups[i].clear();
         for (std::size_t k = 0; k < i; ++k)
           if (!backups[k].empty()) fs::remove(backups[k], ec);
         remove_all(temps);

@@ -10,9 +10,10 @@
 
 namespace sketchbone {
 
-/// A temporary path in the target's folder that keeps the target's extension (writers
-/// that choose the format by extension still work on it).
-std::string temporary_path_for(const std::string& target);
+/// A new empty file of a unique name in the target's folder that keeps the end of the
+/// target's name and so its extension (writers that choose the format by extension still
+/// work on it). @return its path, or Error{write_failed}
+Result<std::string> temporary_path_for(const std::string& target);
 
 /// Calls write(tmp) and renames tmp onto target when it returned true; removes tmp
 /// otherwise. @return ok, or Error{write_failed}

@@ -29,7 +29,8 @@ Status validate_camera(const Camera& c) {
     return bad_camera("eye, target and up must be finite numbers");
   constexpr double kMaxCoordinate = 1e15;
   if (c.eye.cwiseAbs().maxCoeff() > kMaxCoordinate ||
-      c.target.cwiseAbs().maxCoeff() > kMaxCoordinate || c.up.cwiseAbs().maxCoeff() > kMaxCoordinate)
+      c.target.cwiseAbs().maxCoeff() > kMaxCoordinate ||
+      c.up.cwiseAbs().maxCoeff() > kMaxCoordinate)
     return bad_camera("eye, target and up must lie within 1e15 of the origin");
   if (!std::isfinite(c.fov_y_deg) || !std::isfinite(c.ortho_height))
     return bad_camera("fov_y_deg and ortho_height must be finite numbers");

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 #include "selection/atomic_file.h"
@@ -18,6 +19,18 @@ namespace sketchbone::selection {
 namespace {
 
 namespace fs = std::filesystem;
+
+std::optional<Error> over_limits_of(const PolygonSoup& soup, const MeshLimits& limits) {
+  auto refuse = [](std::size_t n, const char* what, std::size_t most) {
+    return make_error("mesh_too_large", "the mesh has " + std::to_string(n) + " " + what +
+                                            ", more than the " + std::to_string(most) +
+                                            " sketchbone takes: simplify it first");
+  };
+  if (soup.points.size() > limits.max_vertices)
+    return refuse(soup.points.size(), "vertices", limits.max_vertices);
+  if (soup.polygons() > limits.max_faces) return refuse(soup.polygons(), "faces", limits.max_faces);
+  return std::nullopt;
+}
 
 void silence_openmesh() {
   // OpenMesh reports through global streams; sketchbone reports through Result.
@@ -106,15 +119,17 @@ Result<LoadedMesh> mesh_from_soup(const PolygonSoup& soup, const LoadOptions& op
     }
     box.extend(vertices[i]);
   }
+  if (auto e = over_limits_of(soup, options.limits)) return *e;
   const double size = box.diagonal().norm();
   const double far = std::max(box.min().cwiseAbs().maxCoeff(), box.max().cwiseAbs().maxCoeff());
-  if (!(size >= kMinMeshSize && size <= kMaxMeshSize && far <= kMaxCoordinate)) {
-    char what[256];
+  if (!(size >= kMinMeshSize && size <= kMaxMeshSize && far <= kMaxCoordinate &&
+        far <= kMaxOffsetInSizes * size)) {
+    char what[320];
     std::snprintf(what, sizeof what,
                   "the mesh is %.3g units across and reaches %.3g from the origin; sketchbone "
-                  "works with meshes %.0e to %.0e units across within %.0e of the origin: "
-                  "scale or move it",
-                  size, far, kMinMeshSize, kMaxMeshSize, kMaxCoordinate);
+                  "works with meshes %.0e to %.0e units across, within %.0e of the origin "
+                  "and %.0e of their own sizes: scale or move it",
+                  size, far, kMinMeshSize, kMaxMeshSize, kMaxCoordinate, kMaxOffsetInSizes);
     return make_error("unsupported_scale", what);
   }
 
@@ -161,6 +176,16 @@ Result<LoadedMesh> mesh_from_soup(const PolygonSoup& soup, const LoadOptions& op
   }
   for (auto e : mesh.edges())
     if (mesh.is_boundary(e)) ++report.boundary_edges;
+  // A triangle soup (each face with corners of its own, as some exporters write) has no
+  // surface for a stroke to follow or a cut to walk round.
+  if (mesh.n_faces() > 1 && report.boundary_edges >= 3 * mesh.n_faces()) {
+    return make_error("unwelded_mesh",
+                      "no face of the mesh shares an edge with another (" +
+                          plural(mesh.n_faces(), "face") + ", " +
+                          plural(report.boundary_edges, "open edge") +
+                          "): weld the corners that coincide (e.g. MeshLab's Merge Close "
+                          "Vertices) and load it again");
+  }
   for (auto v : mesh.vertices())
     if (mesh.valence(v) == 0) ++report.isolated_vertices;
 
@@ -187,7 +212,7 @@ Result<LoadedMesh> mesh_from_soup(const PolygonSoup& soup, const LoadOptions& op
 
 Result<LoadedMesh> load_mesh_from_bytes(std::string_view bytes, MeshFormat format,
                                         const LoadOptions& options) {
-  auto soup = read_polygon_soup(bytes, format);
+  auto soup = read_polygon_soup(bytes, format, options.limits);
   if (!soup.ok()) return soup.error();
   return mesh_from_soup(*soup, options);
 }

@@ -43,6 +43,10 @@ Eigen::AlignedBox3d bounding_box(const Mesh& mesh);
 inline constexpr double kMinMeshSize = 1e-6;
 inline constexpr double kMaxMeshSize = 1e9;
 inline constexpr double kMaxCoordinate = 1e12;
+/// How far from the origin a mesh may lie, in its own sizes: rays are cast in single
+/// precision about the mesh's centre, and points kept in double precision, which keeps
+/// about 1e-8 of the size at this distance.
+inline constexpr double kMaxOffsetInSizes = 1e8;
 
 /// Axis-aligned bounding box diagonal length (0 for an empty mesh).
 double bounding_box_diagonal(const Mesh& mesh);
@@ -56,7 +60,8 @@ struct LoadOptions {
   // the load fails with `non_manifold_mesh`.
   bool drop_non_manifold_faces = true;
   // A larger file is refused before it is read (unreadable_mesh).
-  std::size_t max_file_bytes = std::size_t{1} << 30;
+  std::size_t max_file_bytes = std::size_t{512} << 20;
+  MeshLimits limits;  // larger meshes are refused (mesh_too_large)
 };
 
 /// What the loader did to the file's faces, so a caller can tell a person.
@@ -80,7 +85,8 @@ struct LoadedMesh {
 /// (ASCII or binary) from a regular file (selection/mesh_readers.h), keeping the file's
 /// vertex order and its coordinates in double precision, and computes normals.
 /// @return the mesh, or Error{unreadable_mesh | unsupported_format | empty_mesh |
-///         invalid_coordinates | unsupported_scale | non_manifold_mesh}
+///         invalid_coordinates | unsupported_scale | non_manifold_mesh | unwelded_mesh |
+///         mesh_too_large}
 Result<LoadedMesh> load_mesh(const std::string& path, const LoadOptions& options = {});
 
 /// What load_mesh does once it has the file's bytes.

@@ -123,6 +123,21 @@ void clamp_indices(PolygonSoup& soup) {
     if (c >= static_cast<long long>(soup.points.size())) c = -1;
 }
 
+Error too_large(std::size_t count, const char* what, std::size_t most) {
+  return make_error("mesh_too_large", "the file has " + std::to_string(count) + " " + what +
+                                          ", more than the " + std::to_string(most) +
+                                          " sketchbone reads: simplify the mesh first");
+}
+
+// The counts so far against the limits (files that declare nothing are checked as they go).
+std::optional<Error> over_limits(const PolygonSoup& soup, const MeshLimits& limits) {
+  if (soup.points.size() > limits.max_vertices)
+    return too_large(soup.points.size(), "vertices", limits.max_vertices);
+  if (soup.polygons() > limits.max_faces)
+    return too_large(soup.polygons(), "faces", limits.max_faces);
+  return std::nullopt;
+}
+
 Error non_finite(const std::string& where) {
   return make_error("invalid_coordinates",
                     where + "a coordinate is NaN or infinite: repair the file and load it again");
@@ -132,7 +147,7 @@ Error non_finite(const std::string& where) {
 // OBJ: `v x y z [...]` and `f i[/t][/n] ...` (1-based, negative counts back); every other
 // statement is ignored.
 
-Result<PolygonSoup> read_obj(std::string_view bytes) {
+Result<PolygonSoup> read_obj(std::string_view bytes, const MeshLimits& limits) {
   PolygonSoup soup;
   Lines lines(bytes);
   std::string_view line;
@@ -161,6 +176,7 @@ Result<PolygonSoup> read_obj(std::string_view bytes) {
       }
       if (!p.allFinite()) return non_finite(lines.at());
       soup.points.push_back(p);
+      if (soup.points.size() > limits.max_vertices) return *over_limits(soup, limits);
     } else if (has_keyword && (keyword == "f" || keyword == "fo")) {
       polygon.clear();
       while (tokens.next(token)) {
@@ -174,6 +190,7 @@ Result<PolygonSoup> read_obj(std::string_view bytes) {
             index >= 0 && index <= std::numeric_limits<int>::max() ? static_cast<int>(index) : -1);
       }
       soup.add_polygon(polygon);
+      if (soup.polygons() > limits.max_faces) return *over_limits(soup, limits);
     }
     joined.clear();
   }
@@ -186,7 +203,7 @@ Result<PolygonSoup> read_obj(std::string_view bytes) {
 // OFF (and COFF, NOFF, STOFF ...): a header keyword, the counts, a vertex per line (x y z
 // first, colours or normals after), a polygon per line (n i1 ... in, a colour after).
 
-Result<PolygonSoup> read_off(std::string_view bytes) {
+Result<PolygonSoup> read_off(std::string_view bytes, const MeshLimits& limits) {
   Lines lines(bytes);
   std::string_view line;
   // The next line with something on it, comments ('#' on) cut off.
@@ -255,6 +272,10 @@ Result<PolygonSoup> read_off(std::string_view bytes) {
                       std::to_string(nf) + " faces, more than the file's remaining " +
                       std::to_string(lines.remaining_bytes()) + " bytes can hold");
   }
+  if (static_cast<unsigned long long>(nv) > limits.max_vertices)
+    return too_large(static_cast<std::size_t>(nv), "vertices", limits.max_vertices);
+  if (static_cast<unsigned long long>(nf) > limits.max_faces)
+    return too_large(static_cast<std::size_t>(nf), "faces", limits.max_faces);
   PolygonSoup soup;
   soup.points.reserve(static_cast<std::size_t>(nv));
   soup.offsets.reserve(static_cast<std::size_t>(nf) + 1);
@@ -405,7 +426,7 @@ class Bytes {
   bool big_;
 };
 
-Result<PolygonSoup> read_ply(std::string_view bytes) {
+Result<PolygonSoup> read_ply(std::string_view bytes, const MeshLimits& limits) {
   Lines lines(bytes);
   std::string_view line, token;
   if (!lines.next(line) || line != "ply") return unreadable("the file does not start with 'ply'");
@@ -534,6 +555,10 @@ Result<PolygonSoup> read_ply(std::string_view bytes) {
                         " bytes can hold");
     }
     const bool is_vertex = e == vertex_element, is_face = e == face_element;
+    if (is_vertex && el.count > limits.max_vertices)
+      return too_large(el.count, "vertices", limits.max_vertices);
+    if (is_face && el.count > limits.max_faces)
+      return too_large(el.count, "faces", limits.max_faces);
     if (is_vertex) soup.points.reserve(el.count);
     for (unsigned long long i = 0; i < el.count; ++i) {
       Vector3d p = Vector3d::Zero();
@@ -621,44 +646,40 @@ bool starts_with_solid(std::string_view bytes) {
   return bytes.substr(i, 5) == "solid";
 }
 
-Result<PolygonSoup> read_stl(std::string_view bytes) {
+Result<PolygonSoup> read_binary_stl(std::string_view bytes, std::uint32_t declared,
+                                    const MeshLimits& limits) {
+  const unsigned long long needed = 84 + 50ull * declared;
+  if (needed > bytes.size()) {
+    return unreadable("a binary STL of " + std::to_string(declared) + " triangles takes " +
+                      std::to_string(needed) + " bytes; the file has " +
+                      std::to_string(bytes.size()));
+  }
+  if (declared > limits.max_faces) return too_large(declared, "faces", limits.max_faces);
   PolygonSoup soup;
   PointJoiner joiner(soup);
-  std::optional<std::uint32_t> declared;
-  if (bytes.size() >= 84) {
-    std::uint32_t n = 0;
-    const auto* b = reinterpret_cast<const unsigned char*>(bytes.data() + 80);
-    n = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
-    declared = n;
-  }
-  const bool exact_binary = declared && 84 + 50ull * *declared == bytes.size();
-  if (exact_binary || (!starts_with_solid(bytes) && declared)) {
-    const unsigned long long needed = 84 + 50ull * *declared;
-    if (needed > bytes.size()) {
-      return unreadable("a binary STL of " + std::to_string(*declared) + " triangles takes " +
-                        std::to_string(needed) + " bytes; the file has " +
-                        std::to_string(bytes.size()));
+  Bytes data(bytes.substr(84), false);
+  soup.corners.reserve(3ull * declared);
+  soup.offsets.reserve(declared + 1ull);
+  std::vector<int> triangle(3);
+  for (std::uint32_t t = 0; t < declared; ++t) {
+    double ignored = 0;
+    for (int k = 0; k < 3; ++k) data.read(PlyType::kFloat32, ignored);  // the normal
+    for (int c = 0; c < 3; ++c) {
+      Vector3d p;
+      for (int k = 0; k < 3; ++k) data.read(PlyType::kFloat32, p[k]);
+      if (!p.allFinite()) return non_finite("triangle " + std::to_string(t) + ": ");
+      triangle[c] = joiner.index(p);
     }
-    Bytes data(bytes.substr(84), false);
-    soup.corners.reserve(3ull * *declared);
-    soup.offsets.reserve(*declared + 1ull);
-    std::vector<int> triangle(3);
-    for (std::uint32_t t = 0; t < *declared; ++t) {
-      double ignored = 0;
-      for (int k = 0; k < 3; ++k) data.read(PlyType::kFloat32, ignored);  // the normal
-      for (int c = 0; c < 3; ++c) {
-        Vector3d p;
-        for (int k = 0; k < 3; ++k) data.read(PlyType::kFloat32, p[k]);
-        if (!p.allFinite()) return non_finite("triangle " + std::to_string(t) + ": ");
-        triangle[c] = joiner.index(p);
-      }
-      data.read(PlyType::kUint16, ignored);  // the attribute byte count
-      soup.add_polygon(triangle);
-    }
-    return soup;
+    data.read(PlyType::kUint16, ignored);  // the attribute byte count
+    soup.add_polygon(triangle);
+    if (soup.points.size() > limits.max_vertices) return *over_limits(soup, limits);
   }
-  if (!starts_with_solid(bytes))
-    return unreadable("this is not an STL file: neither 'solid' text nor a binary header");
+  return soup;
+}
+
+Result<PolygonSoup> read_ascii_stl(std::string_view bytes, const MeshLimits& limits) {
+  PolygonSoup soup;
+  PointJoiner joiner(soup);
   Lines lines(bytes);
   std::string_view line, token;
   std::vector<int> facet;
@@ -678,9 +699,11 @@ Result<PolygonSoup> read_stl(std::string_view bytes) {
         if (!p.allFinite()) return non_finite(lines.at());
         if (!in_facet) return unreadable(lines.at() + "a vertex outside a facet");
         facet.push_back(joiner.index(p));
+        if (soup.points.size() > limits.max_vertices) return *over_limits(soup, limits);
       } else if (token == "endfacet") {
         if (in_facet) soup.add_polygon(facet);
         in_facet = false;
+        if (auto e = over_limits(soup, limits)) return *e;
       } else if (token == "normal" && in_facet) {
         for (int k = 0; k < 3 && tokens.next(token); ++k) {
         }
@@ -689,6 +712,26 @@ Result<PolygonSoup> read_stl(std::string_view bytes) {
   }
   if (lines.too_long()) return lines.too_long_error();
   return soup;
+}
+
+Result<PolygonSoup> read_stl(std::string_view bytes, const MeshLimits& limits) {
+  std::optional<std::uint32_t> declared;
+  if (bytes.size() >= 84) {
+    const auto* b = reinterpret_cast<const unsigned char*>(bytes.data() + 80);
+    declared = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
+  }
+  const bool exact_binary = declared && 84 + 50ull * *declared == bytes.size();
+  if (exact_binary || (!starts_with_solid(bytes) && declared))
+    return read_binary_stl(bytes, *declared, limits);
+  if (!starts_with_solid(bytes))
+    return unreadable("this is not an STL file: neither 'solid' text nor a binary header");
+  // Text, or a binary file whose 80-byte header happens to begin with "solid" (many
+  // exporters write that) and which has a byte or two past its triangles.
+  auto text = read_ascii_stl(bytes, limits);
+  const bool could_be_binary = declared && *declared > 0 && 84 + 50ull * *declared <= bytes.size();
+  if (could_be_binary && (!text.ok() || text->polygons() == 0))
+    return read_binary_stl(bytes, *declared, limits);
+  return text;
 }
 
 }  // namespace
@@ -704,18 +747,19 @@ std::optional<MeshFormat> mesh_format_of(const std::string& path) {
   return std::nullopt;
 }
 
-Result<PolygonSoup> read_polygon_soup(std::string_view bytes, MeshFormat format) {
+Result<PolygonSoup> read_polygon_soup(std::string_view bytes, MeshFormat format,
+                                      const MeshLimits& limits) {
   // A UTF-8 byte order mark before a text format's first line.
   if (format != MeshFormat::kStl && bytes.starts_with("\xEF\xBB\xBF")) bytes.remove_prefix(3);
   switch (format) {
     case MeshFormat::kObj:
-      return read_obj(bytes);
+      return read_obj(bytes, limits);
     case MeshFormat::kOff:
-      return read_off(bytes);
+      return read_off(bytes, limits);
     case MeshFormat::kPly:
-      return read_ply(bytes);
+      return read_ply(bytes, limits);
     case MeshFormat::kStl:
-      return read_stl(bytes);
+      return read_stl(bytes, limits);
   }
   return unreadable("unknown format");
 }

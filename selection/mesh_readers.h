@@ -33,10 +33,18 @@ struct PolygonSoup {
   }
 };
 
+/// The most a mesh file may hold: sketchbone's work and memory grow with the mesh (about
+/// half a kilobyte a face, all told), so larger meshes are refused before they are read.
+struct MeshLimits {
+  std::size_t max_vertices = 10'000'000;
+  std::size_t max_faces = 20'000'000;  // polygons as the file has them
+};
+
 /// Reads a mesh file's bytes. STL's separate triangles are joined where their corners
 /// coincide exactly (first occurrence first).
-/// @return the soup, or Error{unreadable_mesh | invalid_coordinates | unsupported_format},
-///         the message saying where
-Result<PolygonSoup> read_polygon_soup(std::string_view bytes, MeshFormat format);
+/// @return the soup, or Error{unreadable_mesh | invalid_coordinates | unsupported_format |
+///         mesh_too_large}, the message saying where
+Result<PolygonSoup> read_polygon_soup(std::string_view bytes, MeshFormat format,
+                                      const MeshLimits& limits = {});
 
 }  // namespace sketchbone::selection

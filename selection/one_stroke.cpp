@@ -515,11 +515,22 @@ Result<Selection> select_one_stroke(const MeshIndex& index, const SurfaceStroke&
         std::min(cut_options.max_circumference, options.max_cut_growth * scale);
   const double half_pi = std::numbers::pi / 2;
   const std::vector<double> betas = candidate_betas(cand);
+  const auto grid_alphas =
+      angle_range(half_pi, options.alpha_span_deg * kDeg, options.grid_alpha_step_deg * kDeg);
+  const std::size_t per_anchor =
+      betas.size() * (options.joint == JointAlphaBeta::kGrid ? grid_alphas.size() : 1);
+  if (anchors.size() * per_anchor > static_cast<std::size_t>(options.max_candidate_cuts)) {
+    const std::size_t most = options.max_candidate_cuts / std::max<std::size_t>(per_anchor, 1);
+    return make_error("invalid_step",
+                      std::to_string(anchors.size()) + " anchors of " + std::to_string(per_anchor) +
+                          " candidate planes each are more cuts than " +
+                          std::to_string(options.max_candidate_cuts) + ": use at most " +
+                          std::to_string(most) + " anchors, or alpha \"alternate\"");
+  }
   std::vector<double> shortest;
   std::vector<std::vector<Candidate>> layers;
   if (options.joint == JointAlphaBeta::kGrid) {
-    const auto alphas =
-        angle_range(half_pi, options.alpha_span_deg * kDeg, options.grid_alpha_step_deg * kDeg);
+    const auto& alphas = grid_alphas;
     layers = candidate_layers(
         mesh, anchors, [&](std::size_t) { return std::make_pair(alphas, betas); }, cand, options,
         &shortest);

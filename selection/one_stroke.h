@@ -75,21 +75,23 @@ struct OneStrokeOptions {
   LocalOptions local;
   ClusterOptions cluster;
   JointAlphaBeta joint = JointAlphaBeta::kAlternate;
-  double alpha_span_deg = 24;       // joint: alpha candidates within 90° ± this
-  double alpha_step_deg = 3;        // alternate: alpha candidate spacing
-  double grid_alpha_step_deg = 12;  // grid: alpha spacing (beta keeps its spacing)
-  bool prune = false;               // keep only candidates near zeros of the natural rotation and
-                                    // near minima of circumference and area (§4.5)
-  int anchors = 0;                  // anchors along the stroke, ends included; 0: automatic
-                                    // (about three per limb radius, 8 to 128)
-  double max_cut_growth = 4;        // no candidate's cut is longer than this times the median
-                                    // cut perpendicular to the stroke (the limb's scale)
-  int max_interpretations = 8;      // dp: at most this many interpretations are offered
-  double distinct_angle_deg = 15;   // two interpretations differ at an anchor when their
-  double distinct_offset = 0.5;     // planes differ by this angle or their centres by this
-                                    // fraction of the local radius ...
-  double distinct_fraction = 0.2;   // ... at this fraction of the anchors (at least two)
-  unsigned threads = 0;             // for the candidate cuts; 0: one per core
+  double alpha_span_deg = 24;        // joint: alpha candidates within 90° ± this
+  double alpha_step_deg = 3;         // alternate: alpha candidate spacing
+  double grid_alpha_step_deg = 12;   // grid: alpha spacing (beta keeps its spacing)
+  bool prune = false;                // keep only candidates near zeros of the natural rotation and
+                                     // near minima of circumference and area (§4.5)
+  int anchors = 0;                   // anchors along the stroke, ends included; 0: automatic
+                                     // (about three per limb radius, 8 to 128)
+  double max_cut_growth = 4;         // no candidate's cut is longer than this times the median
+                                     // cut perpendicular to the stroke (the limb's scale)
+  int max_interpretations = 8;       // dp: at most this many interpretations are offered
+  double distinct_angle_deg = 15;    // two interpretations differ at an anchor when their
+  double distinct_offset = 0.5;      // planes differ by this angle or their centres by this
+                                     // fraction of the local radius ...
+  double distinct_fraction = 0.2;    // ... at this fraction of the anchors (at least two)
+  unsigned threads = 0;              // for the candidate cuts; 0: one per core
+  int max_candidate_cuts = 100'000;  // anchors × candidates per anchor: more is refused
+                                     // (invalid_step), as it would take minutes and gigabytes
 };
 
 /// Selects along one screen stroke seen through the camera.

@@ -27,13 +27,17 @@ Result<OutputFolder> OutputFolder::open(const std::string& path) {
     return make_error("invalid_path", "no output folder was named: give --out a folder");
   if (path.find('\0') != std::string::npos)
     return make_error("invalid_path", "the output folder's name has a NUL character");
+  // Every call takes an error_code: a link loop or a name too long is an answer, not a throw.
   std::error_code ec;
   fs::create_directories(path, ec);
-  if (!fs::is_directory(path)) {
-    return make_error(fs::exists(path) ? "invalid_path" : "write_failed",
-                      "the output folder " + quoted_path(path) +
-                          (fs::exists(path) ? " is a file, not a folder: name a folder"
-                                            : " cannot be made: " + ec.message()));
+  std::error_code status_ec;
+  const auto status = fs::status(path, status_ec);
+  if (!fs::is_directory(status)) {
+    const bool exists = fs::exists(status);
+    const std::string why = exists ? " is a file, not a folder: name a folder"
+                                   : " cannot be made: " + (ec ? ec : status_ec).message();
+    return make_error(exists ? "invalid_path" : "write_failed",
+                      "the output folder " + quoted_path(path) + why);
   }
   OutputFolder folder;
   folder.root_ = fs::canonical(path, ec);
@@ -55,14 +59,15 @@ bool OutputFolder::is_protected(const fs::path& path) const {
   for (const auto& p : protected_) {
     if (!ec && real == p) return true;
     std::error_code eq;
-    if (fs::exists(path, eq) && fs::exists(p, eq) && fs::equivalent(path, p, eq)) return true;
+    if (fs::equivalent(path, p, eq) && !eq) return true;  // the same file by another name
   }
   return false;
 }
 
 void OutputFolder::reserve(const std::string& name) { reserved_.push_back(root_ / name); }
 
-Result<std::string> OutputFolder::resolve(const std::string& name) const {
+Result<std::string> OutputFolder::resolve(
+    const std::string& name, const std::vector<std::string>& also_distinct_from) const {
   const std::string shown = quoted_path(name);
   auto refuse = [&](const std::string& why) {
     return make_error("invalid_path", shown + " " + why);
@@ -77,6 +82,11 @@ Result<std::string> OutputFolder::resolve(const std::string& name) const {
   std::error_code ec;
   const fs::path real = fs::weakly_canonical(root_ / rel, ec);
   if (ec) return make_error("write_failed", shown + " cannot be resolved: " + ec.message());
+  // Two outputs of one step must not be one file (a link from one name to the other).
+  for (const auto& other : also_distinct_from) {
+    if (real == fs::path(other))
+      return refuse("is the same file as another output of this step: choose another name");
+  }
   if (!strictly_inside(real, root_)) {
     return refuse(
         "leads out of the output folder (through a symbolic link): name a file "
@@ -91,15 +101,22 @@ Result<std::string> OutputFolder::resolve(const std::string& name) const {
                           "another name");
   }
   if (fs::is_directory(real, ec)) return refuse("is a folder: name a file");
-  fs::create_directories(real.parent_path(), ec);
-  if (ec || !fs::is_directory(real.parent_path())) {
-    return make_error("write_failed", "the folder of " + shown + " cannot be made: " +
+  return real.string();
+}
+
+Status OutputFolder::make_folders_for(const std::string& path) const {
+  const fs::path parent = fs::path(path).parent_path();
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec || !fs::is_directory(parent, ec)) {
+    return make_error("write_failed", "the folder of " + quoted_path(path) + " cannot be made: " +
                                           (ec ? ec.message() : "a file is in the way"));
   }
-  // The folders just made hold no links: the path resolves as it did.
-  if (fs::weakly_canonical(real.parent_path(), ec) != real.parent_path() || ec)
-    return refuse("changed while its folders were made");
-  return real.string();
+  // The folders just made hold no links: the path still resolves inside the folder.
+  const fs::path real = fs::weakly_canonical(parent, ec);
+  if (ec || real != parent || !(real == root_ || strictly_inside(real, root_)))
+    return make_error("invalid_path", quoted_path(path) + " changed while its folders were made");
+  return ok_status();
 }
 
 }  // namespace sketchbone

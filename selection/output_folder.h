@@ -28,9 +28,14 @@ class OutputFolder {
   void reserve(const std::string& name);
 
   /// Where an output named `name`, relative to the folder, is written: a real path
-  /// inside the folder, whose folders are created.
+  /// inside the folder (not yet made), and none of `also_distinct_from` (the step's other
+  /// outputs, resolved).
   /// @return the path, or Error{invalid_path | would_overwrite_input | write_failed}
-  Result<std::string> resolve(const std::string& name) const;
+  Result<std::string> resolve(const std::string& name,
+                              const std::vector<std::string>& also_distinct_from = {}) const;
+  /// Makes the folders of a resolved path, just before it is written (so that a step that
+  /// fails its checks leaves no folder behind). @return ok, or Error{write_failed | invalid_path}
+  Status make_folders_for(const std::string& path) const;
 
  private:
   std::filesystem::path root_;

@@ -15,6 +15,9 @@ struct RayCaster::Impl {
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;
   std::vector<VertexHandle> corners;  // 3 per face, in fv_range order
+  // Embree works in single precision: positions and rays are given to it about the
+  // mesh's centre, so a mesh far from the origin keeps its detail.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -27,7 +30,7 @@ struct RayCaster::Impl {
     if (!v) return false;
     for (auto vh : mesh->vertices()) {
       const auto& p = mesh->point(vh);
-      for (int k = 0; k < 3; ++k) v[3 * vh.idx() + k] = static_cast<float>(p[k]);
+      for (int k = 0; k < 3; ++k) v[3 * vh.idx() + k] = static_cast<float>(p[k] - origin[k]);
     }
     rtcUpdateGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0);
     rtcCommitGeometry(geometry);
@@ -44,6 +47,7 @@ RayCaster::~RayCaster() = default;
 Result<RayCaster> RayCaster::build(const Mesh& mesh) {
   auto impl = std::make_unique<Impl>();
   impl->mesh = &mesh;
+  if (mesh.n_vertices() > 0) impl->origin = bounding_box(mesh).center();
   impl->device = rtcNewDevice(nullptr);
   auto fail = [](const char* what) {
     return make_error("ray_caster_failed",
@@ -89,16 +93,17 @@ std::optional<RayHit> RayCaster::intersect(const Ray& ray, double t_min) const {
   // here, and one that is not (a NaN, an origin beyond float's comfortable range, no
   // direction) hits nothing.
   constexpr double kMaxOrigin = 1e18;
-  if (!ray.origin.allFinite() || !ray.direction.allFinite() || !std::isfinite(t_min) || t_min < 0 ||
-      ray.origin.cwiseAbs().maxCoeff() > kMaxOrigin || !(ray.direction.squaredNorm() > 1e-30) ||
+  const Eigen::Vector3d origin = ray.origin - impl_->origin;
+  if (!origin.allFinite() || !ray.direction.allFinite() || !std::isfinite(t_min) || t_min < 0 ||
+      origin.cwiseAbs().maxCoeff() > kMaxOrigin || !(ray.direction.squaredNorm() > 1e-30) ||
       ray.direction.cwiseAbs().maxCoeff() > kMaxOrigin)
     return std::nullopt;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh{};
-  rh.ray.org_x = static_cast<float>(ray.origin.x());
-  rh.ray.org_y = static_cast<float>(ray.origin.y());
-  rh.ray.org_z = static_cast<float>(ray.origin.z());
+  rh.ray.org_x = static_cast<float>(origin.x());
+  rh.ray.org_y = static_cast<float>(origin.y());
+  rh.ray.org_z = static_cast<float>(origin.z());
   rh.ray.dir_x = static_cast<float>(ray.direction.x());
   rh.ray.dir_y = static_cast<float>(ray.direction.y());
   rh.ray.dir_z = static_cast<float>(ray.direction.z());

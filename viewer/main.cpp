@@ -4,7 +4,9 @@
 #include <OpenMesh/Core/System/config.h>
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -18,6 +20,13 @@
 #include "viewer/window.h"
 
 namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+
+extern "C" void stop_between_steps(int signal) {
+  g_interrupted = 1;
+  std::signal(signal, SIG_DFL);
+}
 
 std::string version_text() {
   char openmesh[32], eigen[32], json[32];
@@ -84,9 +93,23 @@ int main(int argc, char** argv) {
     }
     return sketchbone::viewer::run_view(view_options);
   }
+  if (run->count("--render")) {
+    std::string ext = std::filesystem::path(render_png).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (render_png.empty() || ext != ".png") {
+      std::fprintf(stderr, "sketchbone: --render names a picture to write: NAME.png, not '%s'\n",
+                   sketchbone::printable(render_png).c_str());
+      return 1;
+    }
+  }
   sketchbone::deform::RunHooks hooks;
   hooks.render = sketchbone::viewer::render_png;
   hooks.final_render = render_png;
+  // A first SIGINT or SIGTERM stops the run between steps, the report written whole; a
+  // second one ends it at once.
+  std::signal(SIGINT, stop_between_steps);
+  std::signal(SIGTERM, stop_between_steps);
+  hooks.interrupted = [] { return g_interrupted != 0; };
   const auto outcome = sketchbone::deform::run_session_file(session_path, out_dir, hooks);
   const std::string report =
       sketchbone::printable(out_dir.empty() ? "report.json" : out_dir + "/report.json");

@@ -163,9 +163,10 @@ def snapshot(root):
 
 class Case:
     def __init__(self, name, build, exit, code=None, report=True, says=None, check=None,
-                 seconds=60):
+                 seconds=60, signal_after=None):
         self.name, self.build, self.exit, self.code = name, build, exit, code
         self.report, self.says, self.check, self.seconds = report, says, check, seconds
+        self.signal_after = signal_after  # seconds after which the run gets a SIGTERM
 
 
 CASES = []
@@ -805,6 +806,164 @@ for c in CASES:
         c.check = existing_files_kept
 
 # -------------------------------------------------------------------------------------
+# Found by trying the program as a hostile user after the corpus above passed.
+
+
+@case("found/a_long_name_whose_temporary_was_a_planted_link", 0)
+def _(w):
+    # A temporary name too long for the file system once fell back to a fixed name, opened
+    # through whatever link was planted there.
+    name = "y" * 231 + ".obj"
+    os.makedirs(w.out)
+    os.symlink(os.path.join(w.outside, "keep.txt"), os.path.join(w.out, ".sketchbone-tmp-" + name))
+    return w.run(w.session(session(steps=[{"save_mesh": name}])))
+
+
+cases("found/names_up_to_255_bytes", [
+    ("save_mesh_250", write_case([{"save_mesh": "z" * 246 + ".obj"}])),
+    ("save_selection_250", write_case([SELECT, {"save_selection": "s" * 246 + ".obj"}])),
+], 0, None)
+
+
+@case("found/ply_declaring_20m_vertices_in_a_sparse_file", 2, "mesh_too_large")
+def _(w):
+    # Within the file size cap, and every vertex's bytes there: too many vertices still.
+    p = w.path("in/big.ply")
+    with open(p, "wb") as f:
+        f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 20000000\n"
+                b"property uchar x\nproperty uchar y\nproperty uchar z\nelement face 0\n"
+                b"property list uchar int vertex_indices\nend_header\n")
+        f.truncate(70 << 20)
+    w.protected.append(p)
+    return w.run(w.session(session(mesh="big.ply")))
+
+
+@case("found/ply_declaring_100m_empty_faces", 2, "mesh_too_large")
+def _(w):
+    p = w.path("in/faces.ply")
+    with open(p, "wb") as f:
+        f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty uchar x\n"
+                b"property uchar y\nproperty uchar z\nelement face 100000000\n"
+                b"property list uchar int vertex_indices\nend_header\n\0\1\2\3\4\5\6\7\8")
+        f.truncate(110 << 20)
+    w.protected.append(p)
+    return w.run(w.session(session(mesh="faces.ply")))
+
+
+@case("found/out_is_a_link_loop", 1, "write_failed", report=False)
+def _(w):
+    os.symlink(w.path("l2"), w.path("l1"))
+    os.symlink(w.path("l1"), w.path("l2"))
+    return ["run", w.session(), "--out", w.path("l1")]
+
+
+case("found/out_has_a_300_byte_name", 1, "write_failed", report=False)(
+    lambda w: ["run", w.session(), "--out", w.path("x" * 300)])
+case("found/builtin_of_ten_million_faces", 1, "malformed_session")(
+    session_case(session(mesh={"builtin": "cylinder", "faces": 10_000_000})))
+case("found/max_passes_10000", 1, "malformed_session")(
+    session_case(session(steps=[SELECT, DEFORM, {"resolve_intersections": {"max_passes": 10000}}])))
+case("found/grid_of_1024_anchors", 2, "invalid_step", says="use at most")(
+    session_case(session(steps=[{"select": {"strokes": [ALONG], "anchors": 1024,
+                                            "alpha": "grid"}}])))
+case("found/chain_step_not_yet", 2, "unsupported_step")(
+    session_case(session(steps=[SELECT, {"chain": 0}])))
+case("found/key_step_not_yet", 2, "unsupported_step")(
+    session_case(session(steps=[SELECT, DEFORM, {"key": {"time": 1}}])))
+case("found/render_names_a_mesh", 1, report=False, says="NAME.png")(
+    lambda w: w.run(w.session(session(steps=[SELECT, {"save_mesh": "m.obj"}])), "--render",
+                    "m.obj"))
+case("found/render_names_nothing", 1, report=False, says="NAME.png")(
+    lambda w: w.run(w.session(session(steps=[SELECT])), "--render", ""))
+
+
+@case("found/save_selection_whose_ply_links_to_its_obj", 2, "invalid_path", says="same file")
+def _(w):
+    w.file("out/x.obj", b"# kept\n", protect=True)
+    os.symlink("x.obj", os.path.join(w.out, "x.ply"))
+    return w.run(w.session(session(steps=[SELECT, {"save_selection": "x.obj"}])))
+
+
+@case("found/a_mesh_ten_million_units_from_the_origin", 0)
+def _(w):
+    # Rays are cast about the mesh's centre: far from the origin it selects as near it.
+    p = cylinder_file(w, "in/c.ply")
+    lines = open(p, "rb").read().split(b"\n")
+    head = lines.index(b"end_header") + 1
+    nv = int([l for l in lines if l.startswith(b"element vertex")][0].split()[2])
+    for i in range(head, head + nv):
+        x, y, z = lines[i].split()
+        lines[i] = b"%.17g %s %s" % (float(x) + 1e7, y, z)
+    w.file("in/far.ply", b"\n".join(lines), protect=True)
+    cam = with_camera(eye=[1e7, 1, 5], target=[1e7, 1, 0])
+    return w.run(w.session(session(mesh="far.ply", camera=cam, steps=[SELECT])))
+
+
+def binary_stl_with_solid_header():
+    b = stl_binary(TET_TRIANGLES)
+    return b"solid exported by someone" + b[25:] + b"\0"
+
+
+case("found/binary_stl_whose_header_says_solid", 0)(
+    mesh_case("solid.stl", binary_stl_with_solid_header()))
+
+
+def unwelded_obj():
+    out = b""
+    for k, f in enumerate(TET_F):
+        out += b"".join(b"v %g %g %g\n" % TET_V[i] for i in f)
+        out += b"f %d %d %d\n" % (3 * k + 1, 3 * k + 2, 3 * k + 3)
+    return out
+
+
+case("found/unwelded_obj", 2, "unwelded_mesh")(mesh_case("soup.obj", unwelded_obj()))
+case("found/whole_numbers_written_as_floats", 0)(
+    session_case(session(mesh={"builtin": "cylinder", "faces": 2000.0},
+                         camera=with_camera(width=1.024e3),
+                         steps=[{"select": {"strokes": [LOW, HIGH], "bones": 2e0}}])))
+
+
+def no_folder(name):
+    def check(w, result):
+        return ["the failed step left %s" % name] if os.path.exists(os.path.join(w.out, name)) else []
+    return check
+
+
+case("found/a_refused_save_leaves_no_folder", 2, "unsupported_format",
+     check=no_folder("newdir"))(session_case(session(steps=[{"save_mesh": "newdir/sub/m.xyz"}])))
+case("found/a_refused_export_leaves_no_folder", 2, "no_selection", check=no_folder("d1"))(
+    session_case(session(steps=[{"export_gltf": "d1/d2/r.glb"}])))
+case("found/sigterm_stops_between_steps", 2, "interrupted", signal_after=2, seconds=120)(
+    session_case(session(steps=[{"save_mesh": "x.obj"}] * 100000)))
+
+
+def fewer_pairs_after(w, result):
+    report = json.load(open(os.path.join(w.out, "report.json")))
+    r = [s for s in report["steps"] if s["kind"] == "resolve_intersections"][0]
+    if r["after"]["intersecting_face_pairs"] > r["before"]["intersecting_face_pairs"]:
+        return ["resolving left more pairs than it found: %r" % r]
+    deforms = [s for s in report["steps"] if s["kind"] == "deform"]
+    if "intersections" in deforms[-1]:
+        return ["the later deform reports the earlier resolution as its own"]
+    return []
+
+
+# The creature's front leg (the demo's strokes) bent up into its body: resolving once made
+# more pairs than it found and kept them; the deform after it reported them as its own.
+CREATURE_CAMERA = {"eye": [2.0, 1.3, 4.2], "target": [0.3, 0.9, 0.0], "up": [0, 1, 0],
+                   "fov_y_deg": 40, "width": 1024, "height": 768}
+CREATURE_SELECT = {"select": {"strokes": [
+    [[531.7, 469.3], [542.9, 472.5], [552.4, 473.3], [565.4, 473.3], [574.7, 472.5],
+     [582.9, 470.0]],
+    [[533.7, 554.8], [540.4, 560.8], [551.5, 562.5], [564.3, 562.5], [574.8, 561.0],
+     [581.4, 557.0]]], "bones": 3}}
+case("found/resolving_never_leaves_more_pairs", 0, check=fewer_pairs_after, seconds=120)(
+    session_case(session(mesh={"builtin": "creature"}, camera=CREATURE_CAMERA, steps=[
+        CREATURE_SELECT, {"deform": {"target": [[557, 468 - 4 * i] for i in range(23)]}},
+        {"resolve_intersections": {}},
+        {"deform": {"target": [[557, 468], [575, 500], [600, 530]]}}])))
+
+# -------------------------------------------------------------------------------------
 # Running a case
 
 
@@ -832,7 +991,14 @@ def run_case(c, args):
             resource.prlimit(proc.pid, resource.RLIMIT_AS, (limit, limit))
         resource.prlimit(proc.pid, resource.RLIMIT_CORE, (0, 0))
         try:
-            out, err = proc.communicate(timeout=seconds)
+            if c.signal_after is not None:
+                try:
+                    out, err = proc.communicate(timeout=c.signal_after * args.time_scale)
+                except subprocess.TimeoutExpired:
+                    proc.send_signal(signal.SIGTERM)
+                    out, err = proc.communicate(timeout=seconds)
+            else:
+                out, err = proc.communicate(timeout=seconds)
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             out, err = proc.communicate()
@@ -863,7 +1029,7 @@ def run_case(c, args):
         for p in after:
             if p not in before and not in_out(p):
                 problems.append("written outside --out: %s" % os.fsdecode(p))
-            if b".sketchbone-tmp" in os.path.basename(p):
+            if b".sketchbone-tmp" in os.path.basename(p) and p not in before:
                 problems.append("temporary left: %s" % os.fsdecode(p))
         for p, was in protected.items():
             if after.get(p) != was:

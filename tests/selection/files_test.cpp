@@ -74,7 +74,9 @@ TEST(OutputFolder, OutputsStayInsideAndInputsAreKept) {
   };
   EXPECT_EQ(code("x.obj"), "ok");
   EXPECT_EQ(code("a/b/x.obj"), "ok");
-  EXPECT_TRUE(fs::is_directory(out / "a" / "b"));
+  EXPECT_FALSE(fs::exists(out / "a"));  // resolving makes nothing ...
+  ASSERT_TRUE(folder->make_folders_for(*folder->resolve("a/b/x.obj")).ok());
+  EXPECT_TRUE(fs::is_directory(out / "a" / "b"));  // ... until its folders are asked for
   EXPECT_EQ(code("../x.obj"), "invalid_path");
   EXPECT_EQ(code("a/../../x.obj"), "invalid_path");
   EXPECT_EQ(code((outside / "x.obj").string()), "invalid_path");
