@@ -52,6 +52,7 @@ set(SKETCHBONE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PA
 add_subdirectory(selection)
 add_subdirectory(skeleton)
 add_subdirectory(deform)
+add_subdirectory(session)
 add_subdirectory(viewer)
 add_subdirectory(examples)
 

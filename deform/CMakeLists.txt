@@ -4,9 +4,6 @@ add_library(sketchbone_deform
   intersections.cpp
   pose_fit.cpp
   resolve.cpp
-  selection_export.cpp
-  session.cpp
-  session_file.cpp
   skinning.cpp
 )
 add_library(sketchbone::deform ALIAS sketchbone_deform)

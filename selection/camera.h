@@ -26,6 +26,8 @@ struct Camera {
 
   bool orthographic() const { return ortho_height > 0; }
   double aspect() const { return static_cast<double>(width) / height; }
+  /// The same view: every field equal (a stroke's pixels mean the same points).
+  friend bool operator==(const Camera&, const Camera&) = default;
 };
 
 /// Checks a camera for use: finite numbers in range (a field of view from 0.001° to

@@ -7,6 +7,17 @@
 
 namespace sketchbone::selection {
 
+Result<EndPlaneMethod> parse_end_plane_method(const std::string& name) {
+  if (name == "regression") return EndPlaneMethod::kRegression;
+  if (name == "axis") return EndPlaneMethod::kAxis;
+  return make_error("invalid_step",
+                    "end_planes must be \"regression\" or \"axis\", not \"" + name + "\"");
+}
+
+std::string end_plane_method_name(EndPlaneMethod method) {
+  return method == EndPlaneMethod::kAxis ? "axis" : "regression";
+}
+
 using Eigen::Vector3d;
 
 namespace {

@@ -2,6 +2,7 @@
 // End planes from end strokes (seed §5.1, §5.3).
 
 #include <optional>
+#include <string>
 #include <utility>
 
 #include "selection/camera.h"
@@ -15,6 +16,10 @@ enum class EndPlaneMethod {
   kAxis,        // §5.3: the first principal component is an axis of the plane; the
                 // rotation about it is optimised (least circumference, natural normals)
 };
+
+/// "regression", "axis". @return the method, or Error{invalid_step}
+Result<EndPlaneMethod> parse_end_plane_method(const std::string& name);
+std::string end_plane_method_name(EndPlaneMethod method);
 
 struct EndPlaneOptions {
   EndPlaneMethod method = EndPlaneMethod::kRegression;

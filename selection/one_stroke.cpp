@@ -333,6 +333,22 @@ Result<JointAlphaBeta> parse_alpha_mode(const std::string& name) {
                     "alpha must be \"fixed\", \"alternate\" or \"grid\", not \"" + name + "\"");
 }
 
+std::string alpha_mode_name(JointAlphaBeta mode) {
+  switch (mode) {
+    case JointAlphaBeta::kNone:
+      return "fixed";
+    case JointAlphaBeta::kAlternate:
+      return "alternate";
+    case JointAlphaBeta::kGrid:
+      return "grid";
+  }
+  return "alternate";
+}
+
+std::string mode_name(SelectionMode mode) {
+  return mode == SelectionMode::kOneStroke ? "one_stroke" : "two_strokes";
+}
+
 std::vector<std::string> one_stroke_method_names() {
   return {"normals", "local", "sweep", "cluster", "dp"};
 }
@@ -443,8 +459,8 @@ Result<Selection> select_one_stroke(const MeshIndex& index, const SurfaceStroke&
   const Mesh& mesh = *index.mesh;
   if (auto w = validate_weights(options.weights); !w.ok()) return w.error();
   Selection sel;
-  sel.mode = "one_stroke";
-  sel.method = method_name(options.method);
+  sel.mode = SelectionMode::kOneStroke;
+  sel.method = options.method;
   StageClock clock(&sel.timings_ms);
   std::vector<Vector3d> points;
   std::vector<FaceHandle> faces;

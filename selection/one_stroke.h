@@ -20,8 +20,6 @@
 
 namespace sketchbone::selection {
 
-enum class OneStrokeMethod { kNormals, kLocal, kSweep, kCluster, kDp };
-
 /// "normals", "local", "sweep", "cluster", "dp". @return the method, or Error{invalid_method}
 Result<OneStrokeMethod> parse_one_stroke_method(const std::string& name);
 std::string method_name(OneStrokeMethod method);
@@ -66,6 +64,7 @@ enum class JointAlphaBeta {
 
 /// "fixed", "alternate", "grid". @return the mode, or Error{invalid_step}
 Result<JointAlphaBeta> parse_alpha_mode(const std::string& name);
+std::string alpha_mode_name(JointAlphaBeta mode);
 
 struct OneStrokeOptions {
   StrokeOptions stroke;

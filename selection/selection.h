@@ -9,12 +9,20 @@
 #include <utility>
 #include <vector>
 
+#include "selection/end_planes.h"
 #include "selection/geodesic.h"
 #include "selection/plane_cut.h"
 #include "selection/plane_dp.h"
 #include "selection/region.h"
 
 namespace sketchbone::selection {
+
+enum class SelectionMode { kOneStroke, kTwoStrokes };
+/// "one_stroke", "two_strokes"
+std::string mode_name(SelectionMode mode);
+
+/// The one-stroke optimisers (seed §4); two strokes orient their inner planes by kDp.
+enum class OneStrokeMethod { kNormals, kLocal, kSweep, kCluster, kDp };
 
 /// One interpretation of a one-stroke selection: the chosen candidate per anchor.
 struct Interpretation {
@@ -24,9 +32,9 @@ struct Interpretation {
 };
 
 struct Selection {
-  std::string mode;        // "one_stroke" | "two_strokes"
-  std::string method;      // what produced the planes
-  std::string end_planes;  // two strokes: "regression" | "axis"
+  SelectionMode mode = SelectionMode::kOneStroke;
+  OneStrokeMethod method = OneStrokeMethod::kDp;  // what oriented the (inner) planes
+  std::optional<EndPlaneMethod> end_planes;       // two strokes: how the ends were read
   std::vector<std::vector<Eigen::Vector3d>> surface_strokes;
   std::optional<SurfacePath> geodesic;    // two strokes
   std::vector<Plane> planes;              // first to last

@@ -109,9 +109,9 @@ Result<Selection> select_between(const MeshIndex& index, const SurfaceStroke& fi
                                  const Camera* first_camera, const Camera* last_camera) {
   const Mesh& mesh = *index.mesh;
   Selection sel;
-  sel.mode = "two_strokes";
-  sel.method = "dp";
-  sel.end_planes = options.end_planes.method == EndPlaneMethod::kAxis ? "axis" : "regression";
+  sel.mode = SelectionMode::kTwoStrokes;
+  sel.method = OneStrokeMethod::kDp;
+  sel.end_planes = options.end_planes.method;
   StageClock clock(&sel.timings_ms);
   if (auto w = validate_weights(options.weights); !w.ok()) return w.error();
   for (const auto* s : {&first, &last}) {

@@ -34,7 +34,7 @@ if(SKETCHBONE_BUILD_BENCHMARKS)
   target_compile_options(bench_deform PRIVATE ${SKETCHBONE_WARNINGS})
   target_include_directories(bench_deform PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(bench_deform PRIVATE SKETCHBONE_SHARED_DATA_DEFAULT="${SKETCHBONE_SHARED_DATA}")
-  target_link_libraries(bench_deform PRIVATE sketchbone::deform GTest::gtest benchmark::benchmark_main)
+  target_link_libraries(bench_deform PRIVATE sketchbone::session GTest::gtest benchmark::benchmark_main)
   add_executable(bench_viewer bench/bench_viewer.cpp)
   target_compile_options(bench_viewer PRIVATE ${SKETCHBONE_WARNINGS})
   target_include_directories(bench_viewer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -48,12 +48,20 @@ target_link_libraries(skeleton_tests PRIVATE sketchbone::skeleton sketchbone_tes
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(deform_tests deform/cut_cylinders_test.cpp deform/intersections_test.cpp
-  deform/pose_test.cpp deform/resolve_test.cpp
-  deform/session_file_test.cpp)
+  deform/pose_test.cpp deform/resolve_test.cpp)
 target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
-target_link_libraries(deform_tests PRIVATE sketchbone::deform nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  sketchbone_test_support)
+# resolve_test drives its scenes through a Session.
+target_link_libraries(deform_tests PRIVATE sketchbone::session nlohmann_json::nlohmann_json
+  TinyGLTF::TinyGLTF sketchbone_test_support)
 gtest_discover_tests(deform_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(session_tests session/codec_test.cpp session/run_test.cpp)
+target_compile_options(session_tests PRIVATE ${SKETCHBONE_WARNINGS})
+target_link_libraries(session_tests PRIVATE sketchbone::session nlohmann_json::nlohmann_json
+  TinyGLTF::TinyGLTF sketchbone_test_support)
+target_compile_definitions(session_tests PRIVATE
+  SKETCHBONE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+gtest_discover_tests(session_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(e2e_tests e2e/examples_test.cpp)
 target_compile_options(e2e_tests PRIVATE ${SKETCHBONE_WARNINGS})
@@ -93,7 +101,7 @@ endif()
 # The renderer, headless (EGL, Mesa's software OpenGL).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-add_executable(viewer_tests viewer/render_test.cpp viewer/app_test.cpp)
+add_executable(viewer_tests viewer/agreement_test.cpp viewer/render_test.cpp viewer/app_test.cpp)
 target_compile_options(viewer_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(viewer_tests PRIVATE sketchbone::render nlohmann_json::nlohmann_json
   PkgConfig::STB sketchbone_test_support)
@@ -140,7 +148,7 @@ if(SKETCHBONE_FUZZ)
                            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${format})
   endforeach()
   add_executable(fuzz_session fuzz/fuzz_session.cpp)
-  target_link_libraries(fuzz_session PRIVATE sketchbone::deform nlohmann_json::nlohmann_json)
+  target_link_libraries(fuzz_session PRIVATE sketchbone::session nlohmann_json::nlohmann_json)
   sketchbone_fuzz_target(fuzz_session session.dict
                          ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/session ${fuzz_dir}/examples)
 endif()

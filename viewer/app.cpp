@@ -10,10 +10,10 @@
 #include <sstream>
 #include <tuple>
 
-#include "deform/session_file.h"
 #include "selection/atomic_file.h"
 #include "selection/input_file.h"
 #include "selection/pca.h"
+#include "session/run.h"
 
 namespace sketchbone::viewer {
 
@@ -35,33 +35,12 @@ const std::vector<std::pair<InputEvent::Type, std::string>> kTypeNames = {
     {InputEvent::Type::kDrop, "drop"},
     {InputEvent::Type::kQuit, "quit"}};
 
-json vec(const Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json camera_json(const selection::Camera& c) {
-  json j = {{"eye", vec(c.eye)},
-            {"target", vec(c.target)},
-            {"up", vec(c.up)},
-            {"width", c.width},
-            {"height", c.height}};
-  if (c.orthographic()) {
-    j["ortho_height"] = c.ortho_height;
-  } else {
-    j["fov_y_deg"] = c.fov_y_deg;
-  }
-  if (c.near_clip > 0) j["near_clip"] = c.near_clip;
-  return j;
-}
-
-json stroke_json(const selection::ScreenStroke& s) {
-  json a = json::array();
-  for (const auto& p : s) a.push_back({p.x(), p.y()});
-  return a;
-}
-
-bool same_camera(const selection::Camera& a, const selection::Camera& b) {
-  return a.eye == b.eye && a.target == b.target && a.up == b.up && a.width == b.width &&
-         a.height == b.height && a.fov_y_deg == b.fov_y_deg && a.ortho_height == b.ortho_height &&
-         a.near_clip == b.near_clip;
+// Whether two resolve settings are the same as a session file writes them.
+bool same_resolve(const std::optional<session::ResolveOptions>& a,
+                  const std::optional<session::ResolveOptions>& b) {
+  if (a.has_value() != b.has_value()) return false;
+  return !a || (a->pose == b->pose && a->surface == b->surface &&
+                a->max_fit_loss_px == b->max_fit_loss_px && a->max_passes == b->max_passes);
 }
 
 // The plane a stroke drawn round a limb lies in, by its normal (the limb's axis), or
@@ -225,8 +204,8 @@ void OrbitCamera::turn_about(const Vector3d& pivot, const Eigen::Quaterniond& tu
 
 // ---------------------------------------------------------------------------------------
 
-Result<std::unique_ptr<App>> App::open(const deform::MeshSource& source, int width, int height) {
-  auto session = deform::Session::open(source);
+Result<std::unique_ptr<App>> App::open(const session::MeshSource& source, int width, int height) {
+  auto session = session::Session::open(source);
   if (!session.ok()) return session.error();
   std::unique_ptr<App> app(new App());
   app->session_ = std::move(session).value();
@@ -240,94 +219,39 @@ Result<std::unique_ptr<App>> App::open(const deform::MeshSource& source, int wid
 }
 
 Result<std::unique_ptr<App>> App::open_session(const std::string& path, int width, int height) {
-  auto text =
-      read_input_file(path, {"unreadable_session", "session file", deform::kMaxSessionFileBytes});
-  if (!text.ok()) return text.error();
-  json j;
-  try {
-    j = json::parse(*text);
-  } catch (const std::exception& e) {
-    return make_error("malformed_session", "not JSON: " + printable(e.what()));
-  }
-  if (!j.is_object() || j.value("format", "") != "sketchbone-session/1" || !j.contains("mesh") ||
-      !j.contains("steps") || !j["steps"].is_array())
-    return make_error("malformed_session", "not a sketchbone-session/1 file with a mesh and steps");
-  deform::MeshSource source;
-  const json& m = j["mesh"];
-  if (m.is_string()) {
-    const fs::path p(m.get<std::string>());
-    source.path = p.is_absolute() ? p.string() : (fs::path(path).parent_path() / p).string();
-  } else if (m.is_object() && m.contains("builtin")) {
-    source.builtin = m["builtin"].get<std::string>();
-    source.builtin_faces = m.value("faces", 20000);
-  } else {
-    return make_error("malformed_session", "the session's mesh is neither a path nor a builtin");
-  }
-  auto opened = open(source, width, height);
+  auto spec = session::read_session_file(path);
+  if (!spec.ok()) return spec.error();
+  auto opened = open(spec->mesh, width, height);
   if (!opened.ok()) return opened.error();
   App& app = **opened;
-  auto camera_of = [](const json& c) {
-    selection::Camera cam;
-    for (int k = 0; k < 3; ++k) {
-      cam.eye[k] = c.at("eye")[k].get<double>();
-      cam.target[k] = c.at("target")[k].get<double>();
-      if (c.contains("up")) cam.up[k] = c["up"][k].get<double>();
+  app.resolve_after_deform_ = spec->resolve_after_deform;
+  app.session_->set_auto_resolve(spec->resolve_after_deform);
+  app.auto_resolve_ = spec->resolve_after_deform.has_value();
+  app.view_ = OrbitCamera::of(spec->camera);
+  app.initial_camera_ = app.recorded_camera_ = spec->camera;
+  if (auto ok = app.session_->set_camera(spec->camera); !ok.ok()) return ok.error();
+  for (std::size_t i = 0; i < spec->steps.size(); ++i) {
+    const session::Step& step = spec->steps[i];
+    if (session::writes_file(step)) continue;  // the viewer writes files when asked to
+    if (auto ok = session::apply_step(*app.session_, step); !ok.ok()) {
+      return make_error(ok.error().code, "step " + std::to_string(i) + " (" +
+                                             session::step_kind(step) + "): " + ok.error().message);
     }
-    cam.fov_y_deg = c.value("fov_y_deg", 40.0);
-    cam.width = c.value("width", 1024);
-    cam.height = c.value("height", 768);
-    cam.near_clip = c.value("near_clip", 0.0);
-    return cam;
-  };
-  auto stroke_of = [](const json& a) {
-    selection::ScreenStroke s;
-    for (const auto& p : a) s.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
-    return s;
-  };
-  try {
-    if (j.contains("camera")) app.view_ = OrbitCamera::of(camera_of(j["camera"]));
-    for (const auto& step : j["steps"]) {
-      const std::string kind = step.begin().key();
-      const json& v = step.begin().value();
-      if (kind == "camera") {
-        app.view_ = OrbitCamera::of(camera_of(v));
-      } else if (kind == "select") {
-        app.set_mode(Mode::kSelect);
-        app.set_one_stroke(v.at("strokes").size() == 1);
-        if (v.contains("method")) app.method_ = v["method"].get<std::string>();
-        app.bones_ = v.value("bones", 0);
-        for (const auto& s : v["strokes"]) {
-          if (s.is_object()) {  // drawn while the view turned: its parts and their views
-            for (const auto& part : s.at("views"))
-              app.drawn_parts_.push_back(
-                  {camera_of(part.at("camera")), stroke_of(part.at("stroke"))});
-          } else {
-            app.drawing_ = stroke_of(s);
-          }
-          app.finish_stroke();
-        }
-      } else if (kind == "interpretation") {
-        app.choose_interpretation(v.get<int>());
-      } else if (kind == "deform") {
-        app.set_mode(Mode::kDeform);
-        const bool was = app.auto_resolve_;
-        if (v.contains("resolve_intersections"))
-          app.set_auto_resolve(v["resolve_intersections"] == true);
-        app.drawing_ = stroke_of(v.at("target"));
-        app.finish_stroke();
-        app.set_auto_resolve(was);
-      } else if (kind == "resolve_intersections") {
-        app.resolve();
-      } else if (kind == "undo") {
-        app.undo();
-      } else if (kind == "redo") {
-        app.redo();
-      }
-      if (!app.error_.empty()) return make_error("session_step_failed", kind + ": " + app.error_);
+    // What the panel shows follows the steps.
+    if (const auto* c = std::get_if<session::CameraStep>(&step)) {
+      app.view_ = OrbitCamera::of(c->camera);
+      app.recorded_camera_ = c->camera;
+    } else if (const auto* sel = std::get_if<session::SelectStep>(&step)) {
+      app.mode_ = Mode::kSelect;
+      app.one_stroke_ = sel->request.strokes.size() == 1;
+      if (sel->request.method) app.method_ = *sel->request.method;
+      app.bones_ = sel->request.bones;
+    } else if (std::holds_alternative<session::DeformStep>(step)) {
+      app.mode_ = Mode::kDeform;
     }
-  } catch (const json::exception& e) {
-    return make_error("malformed_session", std::string("a step is not usable: ") + e.what());
+    app.record(step);
   }
+  app.dirty_ = true;
   app.status_ = "session " + path + " replayed";
   return opened;
 }
@@ -360,13 +284,13 @@ void App::report(const Status& status, const std::string& done) {
 void App::sync_camera() {
   const selection::Camera c = view_.camera();
   if (!initial_camera_) initial_camera_ = c;
-  if (recorded_camera_ && same_camera(*recorded_camera_, c)) return;
+  if (recorded_camera_ && *recorded_camera_ == c) return;
   (void)session_->set_camera(c);
-  if (recorded_camera_ || !same_camera(*initial_camera_, c)) record({{"camera", camera_json(c)}});
+  if (recorded_camera_ || *initial_camera_ != c) record(session::CameraStep{c});
   recorded_camera_ = c;
 }
 
-void App::record(json step) { steps_.push_back(std::move(step)); }
+void App::record(session::Step step) { steps_.push_back(std::move(step)); }
 
 void App::handle(const InputEvent& e) {
   const Vector2d at(e.x, e.y);
@@ -489,9 +413,12 @@ void App::finish_stroke() {
     const Status s = session_->deform(stroke);
     report(s, "");
     if (!s.ok()) return;
-    json d = {{"target", stroke_json(stroke)}};
-    if (auto_resolve_) d["resolve_intersections"] = true;
-    record({{"deform", d}});
+    session::DeformStep d;
+    d.target = stroke;
+    // Said only where it differs from the session file's resolve_after_deform.
+    if (!same_resolve(session_->auto_resolve(), resolve_after_deform_))
+      d.resolve.emplace(session_->auto_resolve());
+    record(std::move(d));
     const auto& st = session_->state();
     std::ostringstream msg;
     msg.precision(3);
@@ -513,23 +440,20 @@ void App::finish_stroke() {
   }
   // A stroke drawn through the current view is its pixels; one drawn through others (the
   // view turned while it was drawn, or changed after it) keeps its views.
-  deform::SelectRequest req;
-  json sel = {{"strokes", json::array()}};
+  session::SelectRequest req;
   const selection::Camera now = view_.camera();
   for (const auto& views : pending_) {
-    if (views.size() == 1 && same_camera(views.front().camera, now)) {
+    if (views.size() == 1 && views.front().camera == now) {
       req.strokes.push_back(views.front().pixels);
       req.turning.emplace_back();
-      sel["strokes"].push_back(stroke_json(views.front().pixels));
       continue;
     }
     req.strokes.emplace_back();
     req.turning.push_back(views);
-    json v = json::array();
-    for (const auto& part : views)
-      v.push_back({{"camera", camera_json(part.camera)}, {"stroke", stroke_json(part.pixels)}});
-    sel["strokes"].push_back({{"views", v}});
   }
+  if (std::all_of(req.turning.begin(), req.turning.end(),
+                  [](const auto& views) { return views.empty(); }))
+    req.turning.clear();
   if (one_stroke_) req.method = method_;
   req.bones = bones_;
   pending_.clear();
@@ -537,9 +461,7 @@ void App::finish_stroke() {
   const Status s = session_->select(req);
   report(s, "");
   if (!s.ok()) return;
-  if (one_stroke_) sel["method"] = method_;
-  if (bones_ > 0) sel["bones"] = bones_;
-  record({{"select", sel}});
+  record(session::SelectStep{std::move(req)});
   const auto& selection = *session_->state().selection;
   std::ostringstream msg;
   msg.precision(3);
@@ -812,7 +734,7 @@ void App::choose_interpretation(int k) {
   const Status s = session_->choose_interpretation(k);
   report(s, "interpretation " + std::to_string(k));
   if (!s.ok()) return;
-  record({{"interpretation", k}});
+  record(session::InterpretationStep{k});
   dirty_ = true;
 }
 
@@ -820,7 +742,7 @@ void App::resolve() {
   const Status s = session_->resolve_intersections();
   report(s, "");
   if (!s.ok()) return;
-  record({{"resolve_intersections", json::object()}});
+  record(session::ResolveStep{});
   const auto& r = *session_->state().resolve;
   status_ = "intersections: " + std::to_string(r.before.intersecting_face_pairs) + " -> " +
             std::to_string(r.after.intersecting_face_pairs) +
@@ -838,7 +760,7 @@ void App::undo() {
   const Status s = session_->undo();
   report(s, "undone");
   if (!s.ok()) return;
-  record({{"undo", json::object()}});
+  record(session::UndoStep{});
   dirty_ = true;
 }
 
@@ -846,23 +768,19 @@ void App::redo() {
   const Status s = session_->redo();
   report(s, "redone");
   if (!s.ok()) return;
-  record({{"redo", json::object()}});
+  record(session::RedoStep{});
   dirty_ = true;
 }
 
 void App::save_session(const std::string& path) {
-  const selection::Camera first = initial_camera_ ? *initial_camera_ : view_.camera();
-  json mesh;
-  if (!source_.builtin.empty()) {
-    mesh = {{"builtin", source_.builtin}, {"faces", source_.builtin_faces}};
-  } else {
-    mesh = std::filesystem::absolute(source_.path).lexically_normal().string();
-  }
-  const json s = {{"format", "sketchbone-session/1"},
-                  {"mesh", mesh},
-                  {"camera", camera_json(first)},
-                  {"steps", steps_}};
-  report(write_text_atomically(path, s.dump(1) + "\n"), "session saved to " + path);
+  session::SessionSpec spec;
+  spec.mesh = source_;
+  if (spec.mesh.builtin.empty())  // the file may be saved anywhere
+    spec.mesh.path = std::filesystem::absolute(source_.path).lexically_normal().string();
+  spec.resolve_after_deform = resolve_after_deform_;
+  spec.camera = initial_camera_ ? *initial_camera_ : view_.camera();
+  spec.steps = steps_;
+  report(write_text_atomically(path, session::write_session(spec)), "session saved to " + path);
 }
 
 void App::save_mesh(const std::string& path) {

@@ -12,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "deform/session.h"
+#include "session/codec.h"
+#include "session/session.h"
 #include "viewer/scene.h"
 
 namespace sketchbone::viewer {
@@ -77,10 +78,13 @@ enum class Mode { kSelect, kDeform };
 class App {
  public:
   /// Opens a mesh file or a bundled shape. @return the app, or the loader's Error
-  static Result<std::unique_ptr<App>> open(const deform::MeshSource& source, int width, int height);
-  /// Opens a session file's mesh and does its steps as the viewer would (camera, select,
-  /// interpretation, deform, resolve_intersections, undo, redo; the files it would write
-  /// are not written). @return the app, or Error{malformed_session | the step's error}
+  static Result<std::unique_ptr<App>> open(const session::MeshSource& source, int width,
+                                           int height);
+  /// Opens a session file's mesh and replays its steps as `sketchbone run` does, through
+  /// the same codec and step runner, except the steps that write files (save_mesh,
+  /// save_selection, export_gltf, render: not written, not kept). The steps become the
+  /// app's own, so that saving the session writes them again.
+  /// @return the app, or Error{unreadable_session | malformed_session | the step's error}
   static Result<std::unique_ptr<App>> open_session(const std::string& path, int width, int height);
 
   /// One input event: strokes with the left button (select or deform, by mode), orbit
@@ -125,14 +129,14 @@ class App {
   /// is open; when it cannot be opened, an error message and nothing changes.
   void open_file(const std::string& path);
 
-  const deform::Session& session() const { return *session_; }
+  const session::Session& session() const { return *session_; }
   const OrbitCamera& view() const { return view_; }
   OrbitCamera& view() { return view_; }
   Mode mode() const { return mode_; }
   bool one_stroke() const { return one_stroke_; }
   bool auto_resolve() const { return auto_resolve_; }
   bool wireframe() const { return wireframe_; }
-  std::string& method() { return method_; }  // one stroke's optimiser
+  selection::OneStrokeMethod& method() { return method_; }  // one stroke's optimiser
   int& bones() { return bones_; }
 
   /// The scene: the session's state, the strokes being drawn and those waiting for their
@@ -158,15 +162,17 @@ class App {
   App() = default;
   void finish_stroke();
   void sync_camera();  // the session's camera is the view's; recorded when it changed
-  void record(nlohmann::json step);
+  void record(session::Step step);
   void report(const Status& status, const std::string& done);
 
-  std::unique_ptr<deform::Session> session_;
-  deform::MeshSource source_;
+  std::unique_ptr<session::Session> session_;
+  session::MeshSource source_;
   OrbitCamera view_;
   Mode mode_ = Mode::kSelect;
   bool one_stroke_ = false, auto_resolve_ = false, wireframe_ = false, auto_turn_ = true;
-  std::string method_ = "dp";
+  selection::OneStrokeMethod method_ = selection::OneStrokeMethod::kDp;
+  // The session file's resolve_after_deform (a deform that resolves otherwise says so).
+  std::optional<session::ResolveOptions> resolve_after_deform_;
   int bones_ = 0;
   void clear_strokes();
   void add_surface_point(const Eigen::Vector2d& pixel);
@@ -213,7 +219,7 @@ class App {
   Eigen::Vector2d pen_from_{0, 0}, pen_dir_{0, 0};  // the way the pen went (unit, or 0)
   int dragging_ = -1;                               // the button held, -1 none
   Eigen::Vector2d last_{0, 0};
-  nlohmann::json steps_ = nlohmann::json::array();
+  std::vector<session::Step> steps_;  // what was done, as a session file's steps
   std::optional<selection::Camera> recorded_camera_, initial_camera_;
   Scene scene_;
   bool dirty_ = true, overlay_dirty_ = true;

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "deform/pose_fit.h"
-#include "deform/session_file.h"
+#include "session/run.h"
 #include "selection/input_file.h"
 #include "selection/ray_caster.h"
 #include "viewer/offscreen.h"
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  sketchbone::deform::RunHooks hooks;
+  sketchbone::session::RunHooks hooks;
   hooks.render = sketchbone::viewer::render_png;
   hooks.final_render = render_png;
   // A first SIGINT or SIGTERM stops the run between steps, the report written whole; a
@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, stop_between_steps);
   std::signal(SIGTERM, stop_between_steps);
   hooks.interrupted = [] { return g_interrupted != 0; };
-  const auto outcome = sketchbone::deform::run_session_file(session_path, out_dir, hooks);
+  const auto outcome = sketchbone::session::run_session_file(session_path, out_dir, hooks);
   const std::string report =
       sketchbone::printable(out_dir.empty() ? "report.json" : out_dir + "/report.json");
   if (outcome.error) {

@@ -161,7 +161,7 @@ Result<Image> Offscreen::draw(const Scene& scene, const selection::Camera& camer
   return image;
 }
 
-Status render_png(const deform::Session& session, const std::string& path) {
+Status render_png(const session::Session& session, const std::string& path) {
   static std::mutex mutex;
   static std::unique_ptr<Offscreen> context;
   const std::lock_guard lock(mutex);

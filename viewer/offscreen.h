@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "deform/session.h"
+#include "session/session.h"
 #include "selection/result.h"
 #include "viewer/renderer.h"
 
@@ -49,6 +49,6 @@ class Offscreen {
 /// The session's current view — mesh, strokes, cuts, skeleton, ROI, intersections — as a
 /// PNG file (the `render` step). The context is made once and kept.
 /// @return ok, or Error{no_opengl | write_failed}
-Status render_png(const deform::Session& session, const std::string& path);
+Status render_png(const session::Session& session, const std::string& path);
 
 }  // namespace sketchbone::viewer

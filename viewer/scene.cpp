@@ -9,11 +9,6 @@ using Eigen::Vector3d;
 
 namespace {
 
-bool same_view(const selection::Camera& a, const selection::Camera& b) {
-  return (a.eye - b.eye).norm() < 1e-9 && (a.target - b.target).norm() < 1e-9 &&
-         (a.up - b.up).norm() < 1e-9 && a.width == b.width && a.height == b.height;
-}
-
 // Faces that make a pair the rest mesh did not have: only faces with a moved corner can.
 std::vector<char> intersecting_faces(const selection::Mesh& rest,
                                      const std::vector<Vector3d>& positions) {
@@ -36,9 +31,9 @@ std::vector<char> intersecting_faces(const selection::Mesh& rest,
 
 }  // namespace
 
-Scene build_scene(const deform::Session& session, const SceneOptions& options) {
+Scene build_scene(const session::Session& session, const SceneOptions& options) {
   Scene scene;
-  const deform::SessionState& st = session.state();
+  const session::SessionState& st = session.state();
   const selection::Mesh mesh = session.current_mesh();
   std::vector<Rgb> vertex_colour(mesh.n_vertices(), colours::kMesh);
   if (options.roi && st.selection)
@@ -101,7 +96,7 @@ Scene build_scene(const deform::Session& session, const SceneOptions& options) {
   }
   if (options.strokes && posed)
     for (const auto& t : st.targets)
-      if (same_view(t.camera, session.camera()))
+      if (t.camera == session.camera())
         scene.screen_lines.push_back({t.stroke, colours::kStroke, 3});
   return scene;
 }

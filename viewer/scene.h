@@ -8,7 +8,7 @@
 #include <array>
 #include <vector>
 
-#include "deform/session.h"
+#include "session/session.h"
 
 namespace sketchbone::viewer {
 
@@ -61,6 +61,6 @@ struct SceneOptions {
 };
 
 /// The session's current state as a scene.
-Scene build_scene(const deform::Session& session, const SceneOptions& options = {});
+Scene build_scene(const session::Session& session, const SceneOptions& options = {});
 
 }  // namespace sketchbone::viewer

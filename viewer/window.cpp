@@ -15,6 +15,7 @@
 #include <optional>
 #include <thread>
 
+#include "selection/one_stroke.h"
 #include "viewer/app.h"
 #include "viewer/offscreen.h"
 #include "viewer/renderer.h"
@@ -107,7 +108,7 @@ class Loader {
   ~Loader() {
     if (thread_.joinable()) thread_.join();
   }
-  void start(const deform::MeshSource& source, int width, int height) {
+  void start(const session::MeshSource& source, int width, int height) {
     what_ = source.path.empty() ? source.builtin : source.path;
     started_ = std::chrono::steady_clock::now();
     ready_ = false;
@@ -159,8 +160,9 @@ void panel(App& app, double frame_ms) {
     static const char* kMethods[] = {"dp", "normals", "local", "sweep", "cluster"};
     int current = 0;
     for (int i = 0; i < 5; ++i)
-      if (app.method() == kMethods[i]) current = i;
-    if (ImGui::Combo("method", &current, kMethods, 5)) app.method() = kMethods[current];
+      if (selection::method_name(app.method()) == kMethods[i]) current = i;
+    if (ImGui::Combo("method", &current, kMethods, 5))
+      app.method() = *selection::parse_one_stroke_method(kMethods[current]);
   }
   ImGui::SliderInt("bones (0: auto)", &app.bones(), 0, 12);
   const auto& st = app.session().state();
@@ -262,8 +264,8 @@ int run_view(const ViewOptions& options) {
     // Loading (and indexing) a large mesh takes a while: the window says so meanwhile.
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window, &fw, &fh);
-    deform::MeshSource source{options.mesh, options.mesh.empty() ? options.builtin : "",
-                              options.faces};
+    session::MeshSource source{options.mesh, options.mesh.empty() ? options.builtin : "",
+                               options.faces};
     if (source.path.empty() && source.builtin.empty()) source.builtin = "creature";
     Loader loader;
     loader.start(source, fw, fh);

@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "deform/intersections.h"
-#include "deform/session.h"
+#include "session/session.h"
 #include "support/demo.h"
 #include "support/fixtures.h"
 #include "support/gltf_playback.h"
@@ -17,7 +17,7 @@ namespace sketchbone::testing {
 namespace {
 
 using deform::Pose;
-using deform::Session;
+using session::Session;
 
 // The stroke a person would draw for a pose: the posed skeleton through the camera.
 ScreenStroke target_of(const skeleton::Rig& rig, const Pose& pose, const Camera& camera) {
@@ -42,13 +42,13 @@ Pose bend(const std::vector<double>& degrees, const Vector3d& axis) {
   return p;
 }
 
-std::unique_ptr<Session> open(const deform::MeshSource& src, const Camera& cam,
+std::unique_ptr<Session> open(const session::MeshSource& src, const Camera& cam,
                               const std::vector<ScreenStroke>& strokes, int bones) {
   auto s = Session::open(src);
   EXPECT_TRUE(s.ok()) << s.error().message;
   auto session = std::move(s).value();
   EXPECT_TRUE(session->set_camera(cam).ok());
-  deform::SelectRequest req;
+  session::SelectRequest req;
   req.strokes = strokes;
   req.bones = bones;
   auto ok = session->select(req);
@@ -173,7 +173,7 @@ std::unique_ptr<Session> bent_tube_curled(deform::Skinning skinning) {
   EXPECT_TRUE(session->set_camera(cam).ok());
   const auto index = std::move(selection::index_mesh(session->mesh())).value();
   const auto& axis = *shape.limb("axis");
-  deform::SelectRequest req;
+  session::SelectRequest req;
   req.strokes = {cross_stroke(index, cam, axis, 0.3),
                  cross_stroke(index, cam, axis, axis.length() - 0.15)};
   req.bones = 6;

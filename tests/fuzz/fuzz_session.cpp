@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "deform/session.h"
-#include "deform/session_file.h"
+#include "session/session.h"
+#include "session/run.h"
 #include "selection/input_file.h"
 #include "selection/shapes.h"
 
@@ -47,11 +47,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   }
   fs::remove_all(s.out);
-  deform::RunHooks hooks;
-  hooks.open = [&](const deform::MeshSource& source) {
-    return deform::Session::open(s.cylinder, source);
+  session::RunHooks hooks;
+  hooks.open = [&](const session::MeshSource& source) {
+    return session::Session::open(s.cylinder, source);
   };
-  const auto outcome = deform::run_session_file(s.session.string(), s.out.string(), hooks);
+  const auto outcome = session::run_session_file(s.session.string(), s.out.string(), hooks);
   if (outcome.exit_code < 0 || outcome.exit_code > 2) __builtin_trap();
   if (!valid_utf8(outcome.report_json)) __builtin_trap();
   const auto report = nlohmann::json::parse(outcome.report_json, nullptr, false);

@@ -482,10 +482,6 @@ for suffix, build, code in [
      "no_such_interpretation"),
     ("undo_nothing", stroke_case([{"undo": {}}]), "nothing_to_undo"),
     ("redo_nothing", stroke_case([SELECT, {"redo": {}}]), "nothing_to_redo"),
-    ("method_unknown", stroke_case([{"select": {"strokes": [ALONG], "method": "magic"}}]),
-     "invalid_method"),
-    ("end_planes_unknown", stroke_case([{"select": {"strokes": [LOW, HIGH],
-                                                    "end_planes": "magic"}}]), "invalid_step"),
     ("one_stroke_with_views", stroke_case([{"select": {"strokes": [
         {"views": [{"camera": CAMERA, "stroke": ALONG}]}]}}]), "invalid_step"),
     ("save_mesh_unknown_extension", stroke_case([{"save_mesh": "m.xyz"}]), "unsupported_format"),
@@ -493,6 +489,18 @@ for suffix, build, code in [
                                       {"render": "big.png"}]), "render_too_large"),
 ]:
     CASES.append(Case("steps/" + suffix, build, 2, code))
+
+# A name that is none of an option's choices: refused as the file is read (exit 1, nothing
+# runs), with the option's own code.
+for suffix, build, code in [
+    ("method_unknown", stroke_case([{"select": {"strokes": [ALONG], "method": "magic"}}]),
+     "invalid_method"),
+    ("end_planes_unknown", stroke_case([{"select": {"strokes": [LOW, HIGH],
+                                                    "end_planes": "magic"}}]), "invalid_step"),
+    ("alpha_unknown", stroke_case([{"select": {"strokes": [ALONG], "alpha": "magic"}}]),
+     "invalid_step"),
+]:
+    CASES.append(Case("steps/" + suffix, build, 1, code))
 
 # Heavy but legal input: bounded work, whatever the result.
 cases("bounded", [

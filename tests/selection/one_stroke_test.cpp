@@ -53,8 +53,8 @@ TEST(OneStroke, EveryMethodCutsAcrossAStraightCylinder) {
     options.method = *selection::parse_one_stroke_method(name);
     auto sel = selection::select_one_stroke(scene.index, scene.camera, stroke, options);
     ASSERT_TRUE(sel.ok()) << name << ": " << sel.error().message;
-    EXPECT_EQ(sel->mode, "one_stroke");
-    EXPECT_EQ(sel->method, name);
+    EXPECT_EQ(sel->mode, selection::SelectionMode::kOneStroke);
+    EXPECT_EQ(selection::method_name(sel->method), name);
     ASSERT_GE(sel->planes.size(), 8u) << name;
     ASSERT_EQ(sel->cuts.size(), sel->planes.size());
     ASSERT_EQ(sel->skeleton.size(), sel->planes.size());

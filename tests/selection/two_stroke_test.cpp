@@ -298,7 +298,7 @@ TEST(TwoStroke, LoopsDrawnWhileTheViewTurnsGiveTheCrossSections) {
     EXPECT_LT(m.median_error, kSkeletonTolerance) << name;
     EXPECT_LT(m.first_deg, kNormalToleranceDeg) << name;
     EXPECT_LT(m.last_deg, kNormalToleranceDeg) << name;
-    EXPECT_EQ(sel->end_planes, "regression") << name;
+    EXPECT_EQ(sel->end_planes, selection::EndPlaneMethod::kRegression) << name;
     // The surface strokes went round: their points lie on every side of the axis.
     for (const auto& stroke : sel->surface_strokes) {
       Vector3d mean = Vector3d::Zero();

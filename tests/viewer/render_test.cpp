@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <tuple>
 
-#include "deform/session_file.h"
+#include "session/run.h"
 #include "support/demo.h"
 #include "support/fixtures.h"
 #include "viewer/offscreen.h"
@@ -46,11 +46,11 @@ int count_colour(const Image& im, const Rgb& c, int tol = 60) {
 }
 
 // The demo: the creature's front leg selected with two strokes (three bones).
-std::unique_ptr<deform::Session> demo(Camera& cam) {
+std::unique_ptr<session::Session> demo(Camera& cam) {
   cam = demo_camera();
-  auto s = std::move(deform::Session::open({"", "creature", 20000})).value();
+  auto s = std::move(session::Session::open({"", "creature", 20000})).value();
   EXPECT_TRUE(s->set_camera(cam).ok());
-  deform::SelectRequest req;
+  session::SelectRequest req;
   req.strokes = demo_strokes();
   req.bones = 3;
   const auto ok = s->select(req);
@@ -167,7 +167,7 @@ TEST_F(Render, OnlyClosedOutwardMeshesSkipTheirBackFaces) {
   for (const auto& [name, inward, hole, cull] :
        {std::tuple{"outward", false, false, true}, std::tuple{"inward", true, false, false},
         std::tuple{"open", false, true, false}}) {
-    auto session = deform::Session::open(
+    auto session = session::Session::open(
         {tmp.write(std::string(name) + ".obj", cube_obj(inward, hole)), "", 0});
     ASSERT_TRUE(session.ok()) << session.error().message;
     const auto scene = viewer::build_scene(**session);
@@ -195,11 +195,11 @@ TEST_F(Render, TheRenderStepWritesAPngOrNothing) {
                         {"height", 240}}},
                       {"steps", {{{"render", "view.png"}}}}};
   const auto path = tmp.write("s.json", s.dump());
-  deform::RunHooks hooks;
+  session::RunHooks hooks;
   hooks.render = viewer::render_png;
   hooks.final_render = "last.png";
   const auto out = (tmp.path() / "out").string();
-  auto outcome = deform::run_session_file(path, out, hooks);
+  auto outcome = session::run_session_file(path, out, hooks);
   ASSERT_EQ(outcome.exit_code, 0) << outcome.report_json.substr(0, 800);
   for (const char* name : {"view.png", "last.png"}) {
     int w = 0, h = 0, c = 0;
@@ -214,10 +214,10 @@ TEST_F(Render, TheRenderStepWritesAPngOrNothing) {
   EXPECT_EQ(report["render"]["ok"], true);
   // Not a PNG name: refused before anything runs; without a renderer: unsupported_step.
   s["steps"] = {{{"render", "view.jpg"}}};
-  outcome = deform::run_session_file(tmp.write("s2.json", s.dump()), out, hooks);
+  outcome = session::run_session_file(tmp.write("s2.json", s.dump()), out, hooks);
   EXPECT_EQ(outcome.exit_code, 1);
   s["steps"] = {{{"render", "again.png"}}};
-  outcome = deform::run_session_file(tmp.write("s3.json", s.dump()), out);
+  outcome = session::run_session_file(tmp.write("s3.json", s.dump()), out);
   EXPECT_EQ(outcome.exit_code, 2);
   EXPECT_EQ(nlohmann::json::parse(outcome.report_json)["error"]["code"], "unsupported_step");
   EXPECT_FALSE(std::filesystem::exists(tmp.path() / "out" / "again.png"));

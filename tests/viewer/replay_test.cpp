@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "deform/session.h"
+#include "session/session.h"
 #include "support/fixtures.h"
 #include "viewer/app.h"
 
@@ -125,9 +125,9 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
   ASSERT_GT(a.size(), 3u);
   ASSERT_GT(b.size(), 3u);
   // The same selection through the library, for the rig the targets are drawn from.
-  auto session = std::move(deform::Session::open({"", "creature", faces})).value();
+  auto session = std::move(session::Session::open({"", "creature", faces})).value();
   ASSERT_TRUE(session->set_camera(first).ok());
-  deform::SelectRequest req;
+  session::SelectRequest req;
   req.strokes = {a, b};
   ASSERT_TRUE(session->select(req).ok());
   const auto rig = session->state().rig;

@@ -1,4 +1,4 @@
-#include "deform/session_file.h"
+#include "session/run.h"
 
 #include <tiny_gltf.h>
 
@@ -103,7 +103,7 @@ class SessionFile : public ::testing::Test {
   std::pair<int, json> run(const json& session) { return run_text(session.dump()); }
   std::pair<int, json> run_text(const std::string& text) {
     const auto path = write("session.json", text);
-    const auto outcome = deform::run_session_file(path, (dir_ / "out").string());
+    const auto outcome = session::run_session_file(path, (dir_ / "out").string());
     std::ifstream in(dir_ / "out" / "report.json");
     json report = json::parse(in);
     EXPECT_EQ(report.dump(2) + "\n", outcome.report_json);
@@ -199,7 +199,7 @@ TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
   EXPECT_EQ(code_of(s.dump()).second, "malformed_session");
   // A session file that cannot be read at all.
   const auto outcome =
-      deform::run_session_file((dir_ / "absent.json").string(), (dir_ / "out").string());
+      session::run_session_file((dir_ / "absent.json").string(), (dir_ / "out").string());
   EXPECT_EQ(outcome.exit_code, 1);
   EXPECT_NE(outcome.report_json.find("unreadable_session"), std::string::npos);
 }
@@ -216,8 +216,9 @@ TEST_F(SessionFile, MalformedSessionsNameWhereAndAlwaysGetAReport) {
   std::string text = demo_session().dump();
   const std::string fov = "\"fov_y_deg\":" + demo_session()["camera"]["fov_y_deg"].dump();
   ASSERT_NE(text.find(fov), std::string::npos);
-  EXPECT_EQ(pointer_of(std::string(text).replace(text.find(fov), fov.size(), "\"fov_y_deg\":1e400")),
-            "/camera/fov_y_deg");
+  EXPECT_EQ(
+      pointer_of(std::string(text).replace(text.find(fov), fov.size(), "\"fov_y_deg\":1e400")),
+      "/camera/fov_y_deg");
   json s = demo_session();
   s["steps"][0]["select"]["bones"] = 4294967296ull + 3;  // wrapped to 3 before
   EXPECT_EQ(pointer_of(s.dump()), "/steps/0/select/bones");
@@ -318,7 +319,13 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
       if (step == "SELECT") step = select;
     s["steps"] = steps;
     const auto [code, report] = run(s);
-    EXPECT_EQ(code, report["ok"].get<bool>() ? 0 : 2);
+    // A step fails as it runs (exit 2); a name none of an option's choices is refused as
+    // the file is read (exit 1, before the first step).
+    if (report["ok"].get<bool>()) {
+      EXPECT_EQ(code, 0);
+    } else {
+      EXPECT_EQ(code, report["error"]["step"].get<int>() < 0 ? 1 : 2);
+    }
     return report["ok"].get<bool>() ? std::string("ok")
                                     : report["error"]["code"].get<std::string>();
   };

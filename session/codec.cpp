@@ -1,21 +1,13 @@
-#include "deform/session_file.h"
+#include "session/codec.h"
 
-#include <cctype>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <optional>
-#include <variant>
 
-#include "deform/selection_export.h"
-#include "deform/session.h"
-#include "selection/atomic_file.h"
 #include "selection/input_file.h"
-#include "selection/output_folder.h"
 
-namespace sketchbone::deform {
+namespace sketchbone::session {
 
 namespace {
 
@@ -30,52 +22,6 @@ using selection::Camera;
 
 struct ParseError {
   std::string code, message, pointer;
-};
-
-struct CameraStep {
-  Camera camera;
-};
-struct SelectStep {
-  SelectRequest request;
-};
-struct InterpretationStep {
-  int k = 0;
-};
-struct UndoStep {};
-struct RedoStep {};
-struct SaveMeshStep {
-  std::string path;
-};
-struct SaveSelectionStep {
-  std::string path;
-};
-struct ExportGltfStep {
-  std::string path;
-};
-struct DeformStep {
-  selection::ScreenStroke target;
-  Skinning skinning = Skinning::kDualQuaternion;
-  std::optional<ResolveOptions> resolve;  // resolve its intersections at once
-};
-struct ResolveStep {
-  ResolveOptions options;
-};
-struct RenderStep {
-  std::string path;
-};
-struct UnavailableStep {  // in the format, not yet in this version
-  std::string kind;
-};
-
-using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
-                          SaveMeshStep, SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep,
-                          RenderStep, UnavailableStep>;
-
-struct SessionSpec {
-  MeshSource mesh;
-  std::optional<ResolveOptions> resolve_after_deform;
-  Camera camera;
-  std::vector<std::pair<std::string, Step>> steps;  // kind, step
 };
 
 // A session file nests a camera's vector at depth 9; nothing legitimate goes deeper.
@@ -290,6 +236,14 @@ std::string parse_name(const json& j, const std::string& where, const std::strin
   return j.get<std::string>();
 }
 
+// A name among the choices of an option: what it names, or the parser's error (its own
+// code, e.g. invalid_method) at the option's pointer.
+template <class T>
+T parse_choice(Result<T> choice, const std::string& where) {
+  if (!choice.ok()) throw ParseError{choice.error().code, choice.error().message, where};
+  return *choice;
+}
+
 SelectStep parse_select(const json& j, const std::string& where) {
   if (!j.is_object() || !j.contains("strokes"))
     fail(where, "a select step is {\"strokes\": [STROKE] or [STROKE, STROKE], ...}");
@@ -323,9 +277,12 @@ SelectStep parse_select(const json& j, const std::string& where) {
     const std::string key_at = at(where, key);
     if (key == "strokes") continue;
     if (key == "method") {
-      s.request.method = parse_name(value, key_at, "a name");
+      s.request.method = parse_choice(
+          selection::parse_one_stroke_method(parse_name(value, key_at, "a name")), key_at);
     } else if (key == "end_planes") {
-      s.request.end_planes = parse_name(value, key_at, "\"regression\" or \"axis\"");
+      s.request.end_planes = parse_choice(selection::parse_end_plane_method(parse_name(
+                                              value, key_at, "\"regression\" or \"axis\"")),
+                                          key_at);
     } else if (key == "anchors") {
       s.request.anchors =
           static_cast<int>(parse_integer(value, key_at, 3, 1024, "a whole number from 3 to 1024"));
@@ -333,7 +290,9 @@ SelectStep parse_select(const json& j, const std::string& where) {
       s.request.bones =
           static_cast<int>(parse_integer(value, key_at, 1, 32, "a whole number from 1 to 32"));
     } else if (key == "alpha") {
-      s.request.alpha = parse_name(value, key_at, "\"fixed\", \"alternate\" or \"grid\"");
+      s.request.alpha = parse_choice(selection::parse_alpha_mode(parse_name(
+                                         value, key_at, "\"fixed\", \"alternate\" or \"grid\"")),
+                                     key_at);
     } else if (key == "prune") {
       if (!value.is_boolean()) fail(key_at, "expected true or false");
       s.request.prune = value.get<bool>();
@@ -366,8 +325,8 @@ ResolveOptions parse_resolve(const json& v, const std::string& where) {
         fail(key_at, "expected a number of pixels from 0 to 1e6");
     } else if (key == "max_passes") {
       o.max_passes = static_cast<int>(
-          parse_integer(value, key_at, 0, kMaxResolvePasses,
-                        "a whole number from 0 to " + std::to_string(kMaxResolvePasses)));
+          parse_integer(value, key_at, 0, deform::kMaxResolvePasses,
+                        "a whole number from 0 to " + std::to_string(deform::kMaxResolvePasses)));
     }
     // Other keys are options of later versions; they are ignored, as the format allows.
   }
@@ -418,8 +377,8 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
       }
     }
     if (v.contains("resolve_intersections"))
-      d.resolve =
-          parse_resolve_switch(v["resolve_intersections"], at(where, "resolve_intersections"));
+      d.resolve.emplace(
+          parse_resolve_switch(v["resolve_intersections"], at(where, "resolve_intersections")));
     return d;
   }
   if (kind == "resolve_intersections") return ResolveStep{parse_resolve(v, where)};
@@ -434,7 +393,7 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
     if (lower_extension(r.path) != ".png") fail(where, "a render step writes a .png file");
     return r;
   }
-  if (kind == "chain" || kind == "key") return UnavailableStep{kind};
+  if (kind == "chain" || kind == "key") return UnavailableStep{kind, v.dump()};
   fail(where, "unknown step \"" + kind + "\"");
 }
 
@@ -481,367 +440,171 @@ SessionSpec parse_session_text(const std::string& text, const std::string& sessi
     const std::string where = at("/steps", i);
     if (!s.is_object() || s.size() != 1) fail(where, "each step is an object with exactly one key");
     const std::string kind = s.begin().key();
-    spec.steps.emplace_back(kind, parse_step(kind, s.begin().value(), at(where, kind)));
+    spec.steps.push_back(parse_step(kind, s.begin().value(), at(where, kind)));
   }
   return spec;
 }
 
-SessionSpec parse_session(const std::string& session_path) {
-  auto text =
-      read_input_file(session_path, {"unreadable_session", "session file", kMaxSessionFileBytes});
-  if (!text.ok()) throw ParseError{text.error().code, text.error().message, ""};
+}  // namespace
+
+Result<SessionSpec> read_session_text(const std::string& text, const std::string& session_path,
+                                      ReadFailure* failure) {
   try {
-    return parse_session_text(*text, session_path);
-  } catch (const ParseError&) {
-    throw;
+    return parse_session_text(text, session_path);
+  } catch (const ParseError& e) {
+    if (failure) *failure = {make_error(e.code, e.message), e.pointer};
+    return make_error(e.code, e.message);
   } catch (const std::exception& e) {
     // Nothing in reading a session may end the program: whatever else is thrown (a JSON
     // type error that a check above missed, memory) is a malformed session too.
-    throw ParseError{"malformed_session",
-                     std::string("the session file could not be read: ") + e.what(), ""};
+    const Error error = make_error("malformed_session",
+                                   std::string("the session file could not be read: ") + e.what());
+    if (failure) *failure = {error, ""};
+    return error;
   }
+}
+
+Result<SessionSpec> read_session_file(const std::string& path, ReadFailure* failure) {
+  auto text = read_input_file(path, {"unreadable_session", "session file", kMaxSessionFileBytes});
+  if (!text.ok()) {
+    if (failure) *failure = {text.error(), ""};
+    return text.error();
+  }
+  return read_session_text(*text, path, failure);
 }
 
 // ---------------------------------------------------------------------------------------
-// Report
+// Writing
 
-json to_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+namespace {
 
-json to_json(const std::vector<Eigen::Vector3d>& pts) {
-  json a = json::array();
-  for (const auto& p : pts) a.push_back(to_json(p));
-  return a;
-}
+json vec3_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-json timings_json(const std::vector<std::pair<std::string, double>>& timings) {
-  // "total" is the sum of the stages unless a stage of that name measured it whole.
-  json t = json::object();
-  double total = 0;
-  for (const auto& [stage, ms] : timings) {
-    t[stage] = ms;
-    if (stage != "total") total += ms;
+json camera_json(const Camera& c) {
+  json j = {{"eye", vec3_json(c.eye)},
+            {"target", vec3_json(c.target)},
+            {"up", vec3_json(c.up)},
+            {"width", c.width},
+            {"height", c.height}};
+  if (c.orthographic()) {
+    j["ortho_height"] = c.ortho_height;
+  } else {
+    j["fov_y_deg"] = c.fov_y_deg;
   }
-  if (!t.contains("total")) t["total"] = total;
-  return t;
-}
-
-json selection_json(const selection::Selection& sel, const skeleton::Joints& joints) {
-  json j;
-  j["mode"] = sel.mode;
-  j["method"] = sel.method;
-  if (!sel.end_planes.empty()) j["end_planes"] = sel.end_planes;
-  json strokes = json::array();
-  for (const auto& s : sel.surface_strokes) strokes.push_back(to_json(s));
-  j["surface_strokes"] = strokes;
-  if (sel.geodesic)
-    j["geodesic"] = {{"points", to_json(sel.geodesic->points)}, {"length", sel.geodesic->length}};
-  json planes = json::array(), cuts = json::array();
-  for (std::size_t i = 0; i < sel.planes.size(); ++i) {
-    planes.push_back(
-        {{"point", to_json(sel.planes[i].point)}, {"normal", to_json(sel.planes[i].normal)}});
-    const auto& c = sel.cuts[i];
-    cuts.push_back({{"centroid", to_json(c.centroid)},
-                    {"centre", to_json(c.centre)},
-                    {"circumference", c.circumference},
-                    {"area", c.area},
-                    {"form_factor", c.form_factor},
-                    {"closed", c.closed},
-                    {"polygon", to_json(c.polygon)}});
-  }
-  j["planes"] = planes;
-  j["cuts"] = cuts;
-  j["skeleton"] = to_json(sel.skeleton);
-  j["joints"] = to_json(joints.positions);
-  j["root"] = sel.root_at_first ? "first" : "last";
-  j["roi_vertices"] = sel.roi.vertices;
-  j["interpretations"] = sel.interpretations;
-  j["interpretation"] = sel.interpretation;
-  j["cost"] = sel.cost;
-  j["cost_by_criterion"] = sel.cost_by_criterion;
-  j["warnings"] = sel.warnings;
-  j["timings_ms"] = timings_json(sel.timings_ms);
+  if (c.near_clip > 0) j["near_clip"] = c.near_clip;
   return j;
 }
 
-json contact_json(const ContactMeasure& m) {
-  return {{"intersecting_face_pairs", m.intersecting_face_pairs},
-          {"penetrating_vertices", m.penetrating_vertices},
-          {"max_depth", m.max_depth},
-          {"folds", m.folds}};
+json stroke_json(const selection::ScreenStroke& s) {
+  json a = json::array();
+  for (const auto& p : s) a.push_back(json::array({p.x(), p.y()}));
+  return a;
 }
 
-json resolve_json(const ResolveReport& r) {
-  json views = json::array();
-  for (std::size_t v = 0; v < r.fit_after.size(); ++v) {
-    views.push_back({{"rms_px_before", r.fit_before[v].rms_px},
-                     {"rms_px", r.fit_after[v].rms_px},
-                     {"max_px", r.fit_after[v].max_px}});
-  }
-  return {{"before", contact_json(r.before)},
-          {"after", contact_json(r.after)},
-          {"resolved", r.resolved},
-          {"kept_input", r.kept_input},
-          {"pose_blend", r.pose_blend},
-          {"contacts", r.contacts},
-          {"fit_loss_px", r.fit_loss_px},
-          {"views", views},
-          {"passes", r.passes},
-          {"moved_vertices", r.moved_vertices},
-          {"max_move", r.max_move},
-          {"timings_ms", timings_json(r.timings_ms)}};
+// The options that differ from the defaults ({} for none).
+json resolve_json(const ResolveOptions& o) {
+  const ResolveOptions d;
+  json j = json::object();
+  if (o.pose != d.pose) j["pose"] = o.pose;
+  if (o.surface != d.surface) j["surface"] = o.surface;
+  if (o.max_fit_loss_px != d.max_fit_loss_px) j["max_fit_loss_px"] = o.max_fit_loss_px;
+  if (o.max_passes != d.max_passes) j["max_passes"] = o.max_passes;
+  return j;
 }
 
-// Messages quote what they were given (paths, a parser's view of the bytes): written
-// printable, so that bytes that are not UTF-8 stay readable in the report.
-json error_json(const Error& e) { return {{"code", e.code}, {"message", printable(e.message)}}; }
+json resolve_switch_json(const std::optional<ResolveOptions>& o) {
+  if (!o) return false;
+  const json j = resolve_json(*o);
+  return j.empty() ? json(true) : j;
+}
 
-struct Runner {
-  Session& session;
-  const OutputFolder& out;
-  const RunHooks& hooks;
-
-  Status run(const Step& step, json& report) {
-    return std::visit([&](const auto& s) { return run_one(s, report); }, step);
-  }
-  Status run_one(const CameraStep& s, json&) { return session.set_camera(s.camera); }
-  Status run_one(const SelectStep& s, json& report) {
-    if (auto ok = session.select(s.request); !ok.ok()) return ok;
-    report["selection"] = selection_json(*session.state().selection, *session.state().joints);
-    return ok_status();
-  }
-  Status run_one(const InterpretationStep& s, json& report) {
-    if (auto ok = session.choose_interpretation(s.k); !ok.ok()) return ok;
-    report["interpretation"] = s.k;
-    report["selection"] = selection_json(*session.state().selection, *session.state().joints);
-    return ok_status();
-  }
-  Status run_one(const UndoStep&, json&) { return session.undo(); }
-  Status run_one(const RedoStep&, json&) { return session.redo(); }
-  // Where an output goes: resolved inside the folder, its folders made. Called after the
-  // step's own checks, so that a refused step leaves no folder behind.
-  Result<std::string> place(const std::string& name, const std::vector<std::string>& others = {}) {
-    auto path = out.resolve(name, others);
-    if (!path.ok()) return path;
-    if (auto ok = out.make_folders_for(*path); !ok.ok()) return ok.error();
-    return path;
-  }
-  Status run_one(const SaveMeshStep& s, json& report) {
-    auto path = out.resolve(s.path);
-    if (!path.ok()) return path.error();
-    if (!selection::mesh_format_of(s.path)) {
-      return make_error("unsupported_format", "cannot write " + quoted_path(s.path) +
-                                                  ": name it .obj, .off, .ply or .stl");
+json select_json(const SelectRequest& r) {
+  json strokes = json::array();
+  for (std::size_t i = 0; i < r.strokes.size(); ++i) {
+    if (i < r.turning.size() && !r.turning[i].empty()) {
+      json views = json::array();
+      for (const auto& part : r.turning[i])
+        views.push_back(
+            {{"camera", camera_json(part.camera)}, {"stroke", stroke_json(part.pixels)}});
+      strokes.push_back({{"views", views}});
+    } else {
+      strokes.push_back(stroke_json(r.strokes[i]));
     }
-    if (auto ok = out.make_folders_for(*path); !ok.ok()) return ok;
-    if (auto ok = selection::save_mesh(session.current_mesh(), *path); !ok.ok()) return ok;
-    report["file"] = s.path;
-    return ok_status();
   }
-  Status run_one(const SaveSelectionStep& s, json& report) {
-    if (!session.state().selection)
-      return make_error("no_selection", "there is no selection to save: select first");
-    auto path = out.resolve(s.path);
-    if (!path.ok()) return path.error();
-    auto ply = place(selection_ply_path(s.path), {*path});
-    if (!ply.ok()) return ply.error();
-    if (auto ok = save_selection(session.mesh(), *session.state().selection, *path, *ply); !ok.ok())
-      return ok;
-    report["files"] = {s.path, selection_ply_path(s.path)};
-    return ok_status();
+  json j = {{"strokes", strokes}};
+  if (r.method) j["method"] = selection::method_name(*r.method);
+  if (r.end_planes) j["end_planes"] = selection::end_plane_method_name(*r.end_planes);
+  if (r.anchors > 0) j["anchors"] = r.anchors;
+  if (r.bones > 0) j["bones"] = r.bones;
+  if (r.alpha) j["alpha"] = selection::alpha_mode_name(*r.alpha);
+  if (r.prune) j["prune"] = *r.prune;
+  if (!r.weights.empty()) j["weights"] = r.weights;
+  return j;
+}
+
+struct StepWriter {
+  json operator()(const CameraStep& s) const { return camera_json(s.camera); }
+  json operator()(const SelectStep& s) const { return select_json(s.request); }
+  json operator()(const InterpretationStep& s) const { return s.k; }
+  json operator()(const UndoStep&) const { return json::object(); }
+  json operator()(const RedoStep&) const { return json::object(); }
+  json operator()(const SaveMeshStep& s) const { return s.path; }
+  json operator()(const SaveSelectionStep& s) const { return s.path; }
+  json operator()(const DeformStep& s) const {
+    json j = {{"target", stroke_json(s.target)}};
+    if (s.skinning == Skinning::kLinear) j["skinning"] = "linear";
+    if (s.resolve) j["resolve_intersections"] = resolve_switch_json(*s.resolve);
+    return j;
   }
-  Status run_one(const DeformStep& s, json& report) {
-    const auto session_default = session.auto_resolve();
-    if (s.resolve) session.set_auto_resolve(s.resolve);
-    const Status status = session.deform(s.target, s.skinning);
-    session.set_auto_resolve(session_default);
-    if (!status.ok()) return status;
-    const SessionState& st = session.state();
-    const FitReport& fit = st.deform->fit;
-    report["fit"] = {{"rms_px", fit.rms_px},
-                     {"max_px", fit.max_px},
-                     {"iterations", fit.iterations},
-                     {"converged", fit.converged}};
-    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
-    report["bone_length_change"] = fit.bone_length_change;
-    json views = json::array();
-    for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
-    report["views"] = views;
-    report["timings_ms"] = timings_json(st.deform->timings_ms);
-    report["skinning"] = st.skinning == Skinning::kLinear ? "linear" : "dual_quaternion";
-    if (st.resolve) report["intersections"] = resolve_json(*st.resolve);
-    return ok_status();
-  }
-  Status run_one(const ResolveStep& s, json& report) {
-    if (auto ok = session.resolve_intersections(s.options); !ok.ok()) return ok;
-    const SessionState& st = session.state();
-    const json r = resolve_json(*st.resolve);
-    for (const auto& [key, value] : r.items()) report[key] = value;
-    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
-    return ok_status();
-  }
-  Status run_one(const ExportGltfStep& s, json& report) {
-    if (!session.state().rig)
-      return make_error("no_selection", "there is no rig to export: select first");
-    auto path = place(s.path);
-    if (!path.ok()) return path.error();
-    if (auto ok = session.export_gltf(*path); !ok.ok()) return ok;
-    report["file"] = s.path;
-    report["keyframes"] = session.keyframes().size();
-    return ok_status();
-  }
-  Status run_one(const UnavailableStep& s, json&) {
-    return make_error("unsupported_step", "the \"" + s.kind +
-                                              "\" step (SESSION_FORMAT.md, Chains) is not in "
-                                              "this version of sketchbone yet");
-  }
-  Status run_one(const RenderStep& s, json& report) {
-    if (!hooks.render)
-      return make_error("unsupported_step", "this program draws no pictures (no renderer)");
-    auto path = place(s.path);
-    if (!path.ok()) return path.error();
-    if (auto ok = hooks.render(session, *path); !ok.ok()) return ok;
-    report["file"] = s.path;
-    return ok_status();
+  json operator()(const ResolveStep& s) const { return resolve_json(s.options); }
+  json operator()(const ExportGltfStep& s) const { return s.path; }
+  json operator()(const RenderStep& s) const { return s.path; }
+  json operator()(const UnavailableStep& s) const {
+    return s.value_json.empty() ? json::object() : json::parse(s.value_json);
   }
 };
 
-double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
-
-std::string dump(const json& report) {
-  // Every string in a report is UTF-8 already (paths pass through printable()); should
-  // one not be, it is replaced rather than lose the whole report.
-  return report.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
-}
+struct StepKind {
+  std::string operator()(const CameraStep&) const { return "camera"; }
+  std::string operator()(const SelectStep&) const { return "select"; }
+  std::string operator()(const InterpretationStep&) const { return "interpretation"; }
+  std::string operator()(const UndoStep&) const { return "undo"; }
+  std::string operator()(const RedoStep&) const { return "redo"; }
+  std::string operator()(const SaveMeshStep&) const { return "save_mesh"; }
+  std::string operator()(const SaveSelectionStep&) const { return "save_selection"; }
+  std::string operator()(const DeformStep&) const { return "deform"; }
+  std::string operator()(const ResolveStep&) const { return "resolve_intersections"; }
+  std::string operator()(const ExportGltfStep&) const { return "export_gltf"; }
+  std::string operator()(const RenderStep&) const { return "render"; }
+  std::string operator()(const UnavailableStep& s) const { return s.kind; }
+};
 
 }  // namespace
 
-RunOutcome run_session_file(const std::string& session_path, const std::string& out_dir,
-                            const RunHooks& hooks) {
-  json report;
-  report["format"] = "sketchbone-report/1";
-  report["ok"] = true;
-  report["steps"] = json::array();
-  RunOutcome outcome;
-  auto fail_with = [&](const Error& e, int step, int code, const std::string& pointer = {}) {
-    report["ok"] = false;
-    report["error"] = error_json(e);
-    report["error"]["step"] = step;
-    if (!pointer.empty() || e.code == "malformed_session") report["error"]["pointer"] = pointer;
-    outcome.error = e;
-    outcome.error_step = step;
-    outcome.exit_code = code;
-  };
+std::string step_kind(const Step& step) { return std::visit(StepKind{}, step); }
 
-  auto folder = OutputFolder::open(out_dir);
-  if (!folder.ok()) {  // nowhere to write the report
-    fail_with(folder.error(), -1, 1);
-    outcome.report_json = dump(report);
-    outcome.report_error = folder.error().message;
-    return outcome;
-  }
-  OutputFolder& out = *folder;
-  out.protect(session_path);
-  const std::string report_path = (out.root() / "report.json").string();
-  if (out.is_protected(report_path)) {
-    const Error e = make_error(
-        "would_overwrite_input",
-        "the session file " + quoted_path(session_path) +
-            " is the report this run would write: inputs are never overwritten, give --out "
-            "another folder");
-    fail_with(e, -1, 1);
-    outcome.report_json = dump(report);
-    outcome.report_error = e.message;
-    return outcome;
-  }
-  out.reserve("report.json");
-  auto finish = [&]() {
-    outcome.report_json = dump(report);
-    const auto written = write_text_atomically(report_path, outcome.report_json);
-    if (!written.ok()) {
-      outcome.report_error = written.error().message;
-      if (outcome.exit_code == 0) outcome.exit_code = 1;
-    }
-    return outcome;
-  };
-
-  SessionSpec spec;
-  try {
-    spec = parse_session(session_path);
-  } catch (const ParseError& e) {
-    fail_with(make_error(e.code, e.message), -1, 1, e.pointer);
-    return finish();
-  }
-  if (!spec.mesh.path.empty()) out.protect(spec.mesh.path);
-  Result<std::unique_ptr<Session>> opened = make_error("out_of_memory", "");
-  try {
-    opened = hooks.open ? hooks.open(spec.mesh) : Session::open(spec.mesh);
-  } catch (const std::bad_alloc&) {
-    opened = make_error("out_of_memory",
-                        "the mesh needs more memory than there is: load a smaller mesh (or "
-                        "fewer faces of a bundled shape)");
-  } catch (const std::exception& e) {
-    opened = make_error("internal_error", "opening the mesh failed: " + printable(e.what()));
-  }
-  if (!opened.ok()) {
-    fail_with(opened.error(), -1, 2);
-    return finish();
-  }
-  Session& session = **opened;
-  report["mesh"] = {{"vertices", session.mesh().n_vertices()}, {"faces", session.mesh().n_faces()}};
-  if (!session.load_report().warnings.empty())
-    report["mesh"]["warnings"] = session.load_report().warnings;
-  if (auto ok = session.set_camera(spec.camera); !ok.ok()) {
-    fail_with(ok.error(), -1, 2);
-    return finish();
-  }
-  session.set_auto_resolve(spec.resolve_after_deform);
-  Runner runner{session, out, hooks};
-  for (std::size_t i = 0; i < spec.steps.size(); ++i) {
-    const auto& [kind, step] = spec.steps[i];
-    if (hooks.interrupted && hooks.interrupted()) {  // stopped between steps, the report whole
-      fail_with(make_error("interrupted", "the run was interrupted before step " +
-                                              std::to_string(i) + "; the steps before it ran"),
-                static_cast<int>(i), 2);
-      return finish();
-    }
-    json step_report;
-    step_report["kind"] = kind;
-    const auto t0 = std::chrono::steady_clock::now();
-    Status status = ok_status();
-    try {
-      status = runner.run(step, step_report);
-    } catch (const std::bad_alloc&) {
-      status = make_error("out_of_memory",
-                          "the step needed more memory than there is: try a smaller mesh or "
-                          "fewer anchors");
-    } catch (const std::exception& e) {
-      // Nothing a step does may end the run without its report.
-      status = make_error("internal_error", "the step failed: " + printable(e.what()));
-    }
-    step_report["time_ms"] = ms_since(t0);
-    step_report["ok"] = status.ok();
-    if (!status.ok()) step_report["error"] = error_json(status.error());
-    report["steps"].push_back(step_report);
-    if (!status.ok()) {
-      fail_with(status.error(), static_cast<int>(i), 2);
-      return finish();
-    }
-  }
-  if (!hooks.final_render.empty()) {  // run --render: the last state's picture
-    json render;
-    render["file"] = hooks.final_render;
-    const Status status = runner.run_one(RenderStep{hooks.final_render}, render);
-    render["ok"] = status.ok();
-    if (!status.ok()) render["error"] = error_json(status.error());
-    report["render"] = render;
-    if (!status.ok()) {
-      fail_with(status.error(), static_cast<int>(spec.steps.size()), 2);
-      return finish();
-    }
-  }
-  return finish();
+bool writes_file(const Step& step) {
+  return std::holds_alternative<SaveMeshStep>(step) ||
+         std::holds_alternative<SaveSelectionStep>(step) ||
+         std::holds_alternative<ExportGltfStep>(step) || std::holds_alternative<RenderStep>(step);
 }
 
-}  // namespace sketchbone::deform
+std::string write_session(const SessionSpec& spec) {
+  json j;
+  j["format"] = "sketchbone-session/1";
+  if (spec.mesh.builtin.empty()) {
+    j["mesh"] = spec.mesh.path;
+  } else {
+    j["mesh"] = {{"builtin", spec.mesh.builtin}, {"faces", spec.mesh.builtin_faces}};
+  }
+  if (spec.resolve_after_deform)
+    j["resolve_after_deform"] = resolve_switch_json(spec.resolve_after_deform);
+  j["camera"] = camera_json(spec.camera);
+  json steps = json::array();
+  for (const Step& step : spec.steps)
+    steps.push_back({{step_kind(step), std::visit(StepWriter{}, step)}});
+  j["steps"] = steps;
+  return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+}  // namespace sketchbone::session

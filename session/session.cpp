@@ -1,4 +1,4 @@
-#include "deform/session.h"
+#include "session/session.h"
 
 #include "deform/gltf_export.h"
 
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace sketchbone::deform {
+namespace sketchbone::session {
 
 using selection::Camera;
 
@@ -69,16 +69,8 @@ Status Session::select(const SelectRequest& request) {
       return make_error("invalid_step",
                         "end_planes applies to two strokes; one stroke takes \"method\"");
     }
-    if (request.method) {
-      auto method = selection::parse_one_stroke_method(*request.method);
-      if (!method.ok()) return method.error();
-      options.method = *method;
-    }
-    if (request.alpha) {
-      auto mode = selection::parse_alpha_mode(*request.alpha);
-      if (!mode.ok()) return mode.error();
-      options.joint = *mode;
-    }
+    if (request.method) options.method = *request.method;
+    if (request.alpha) options.joint = *request.alpha;
     if (request.prune) options.prune = *request.prune;
     options.anchors = request.anchors;
     for (const auto& [name, w] : request.weights) options.weights[name] = w;
@@ -89,24 +81,16 @@ Status Session::select(const SelectRequest& request) {
   if (request.strokes.size() != 2)
     return make_error("invalid_step", "a selection takes one or two strokes");
   selection::TwoStrokeOptions options;
-  if (request.end_planes) {
-    if (*request.end_planes == "regression") {
-      options.end_planes.method = selection::EndPlaneMethod::kRegression;
-    } else if (*request.end_planes == "axis") {
-      options.end_planes.method = selection::EndPlaneMethod::kAxis;
-    } else {
-      return make_error("invalid_step", "end_planes must be \"regression\" or \"axis\"");
-    }
-  }
+  if (request.end_planes) options.end_planes.method = *request.end_planes;
   if (request.alpha || request.prune) {
     return make_error("invalid_step",
                       "alpha and prune apply to one stroke; two strokes fix alpha at 90°");
   }
-  if (request.method && *request.method != "dp") {
+  if (request.method && *request.method != selection::OneStrokeMethod::kDp) {
     return make_error("invalid_step",
                       "two-stroke selection orients its inner planes by \"dp\" "
                       "(dynamic programming); method \"" +
-                          *request.method + "\" applies to one stroke");
+                          selection::method_name(*request.method) + "\" applies to one stroke");
   }
   options.anchors = request.anchors;
   for (const auto& [name, w] : request.weights) options.weights[name] = w;
@@ -152,13 +136,13 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
     return std::acos(c) * 180 / std::numbers::pi < same_view_deg;
   });
   next.targets.push_back({camera_, target});
-  auto fit = fit_pose(*next.rig, next.targets, next.pose);
+  auto fit = deform::fit_pose(*next.rig, next.targets, next.pose);
   if (!fit.ok()) return fit.error();
   const auto t1 = std::chrono::steady_clock::now();
   auto positions = std::make_shared<std::vector<Eigen::Vector3d>>();
-  SkinOptions skin_options;
+  deform::SkinOptions skin_options;
   skin_options.method = skinning;
-  skin(*next.rig, next.pose, rest_, *positions, skin_options);
+  deform::skin(*next.rig, next.pose, rest_, *positions, skin_options);
   next.skinning = skinning;
   const auto t2 = std::chrono::steady_clock::now();
   next.positions = std::move(positions);
@@ -177,7 +161,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
 
 void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
   if (resolver_rig_ != state.rig) {
-    resolver_ = std::make_unique<Resolver>(*mesh_, *state.selection, *state.rig);
+    resolver_ = std::make_unique<deform::Resolver>(*mesh_, *state.selection, *state.rig);
     resolver_rig_ = state.rig;
   }
   auto positions = state.positions ? *state.positions : rest_;
@@ -211,9 +195,9 @@ std::vector<Keyframe> Session::keyframes() const {
     if (s.resolve && s.resolve->moved_vertices > 0 && s.positions) {
       // What the surface stage moved: the state's positions less its pose's skinning.
       std::vector<Eigen::Vector3d> skinned = rest_;
-      SkinOptions o;
+      deform::SkinOptions o;
       o.method = s.skinning;
-      skin(*s.rig, s.pose, rest_, skinned, o);
+      deform::skin(*s.rig, s.pose, rest_, skinned, o);
       key.surface_moves.resize(rest_.size(), Eigen::Vector3d::Zero());
       for (std::size_t v = 0; v < rest_.size(); ++v)
         if ((*s.positions)[v] != skinned[v]) key.surface_moves[v] = (*s.positions)[v] - skinned[v];
@@ -234,12 +218,12 @@ selection::Mesh Session::current_mesh() const {
   const SessionState& cur = state();
   if (!cur.positions || !cur.rig) return mesh;
   if (!cur.resolve) {
-    apply_positions(*cur.rig, *cur.positions, mesh);
+    deform::apply_positions(*cur.rig, *cur.positions, mesh);
   } else {  // resolving may have moved vertices of the rest of the mesh too
     std::vector<int> moved;
     for (std::size_t v = 0; v < rest_.size(); ++v)
       if ((*cur.positions)[v] != rest_[v]) moved.push_back(static_cast<int>(v));
-    apply_positions(moved, *cur.positions, mesh);
+    deform::apply_positions(moved, *cur.positions, mesh);
   }
   return mesh;
 }
@@ -266,4 +250,4 @@ Status Session::redo() {
   return ok_status();
 }
 
-}  // namespace sketchbone::deform
+}  // namespace sketchbone::session

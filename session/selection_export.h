@@ -8,7 +8,7 @@
 #include "selection/mesh.h"
 #include "selection/selection.h"
 
-namespace sketchbone::deform {
+namespace sketchbone::session {
 
 /// Writes obj_path and the PLY at ply_path (by default its .ply sibling), both whole or
 /// neither: when either cannot be written, the files there before are left as they were.
@@ -19,4 +19,4 @@ Status save_selection(const selection::Mesh& mesh, const selection::Selection& s
 /// The PLY path written beside an OBJ path (same name, .ply).
 std::string selection_ply_path(const std::string& obj_path);
 
-}  // namespace sketchbone::deform
+}  // namespace sketchbone::session

@@ -1,6 +1,6 @@
 #pragma once
-// Session files and reports (../shared/SESSION_FORMAT.md, version 1): `sketchbone run`
-// replays a session file into a folder and writes report.json there.
+// `sketchbone run` (../shared/SESSION_FORMAT.md): replays a session file into a folder and
+// writes report.json there; and the replay of one step, which the viewer shares.
 
 #include <cstddef>
 #include <functional>
@@ -9,12 +9,9 @@
 #include <string>
 
 #include "selection/result.h"
+#include "session/codec.h"
 
-namespace sketchbone::deform {
-
-/// A session file is read whole up to this size (a stroke of a hundred thousand points
-/// takes about 2 MB).
-inline constexpr std::size_t kMaxSessionFileBytes = std::size_t{64} << 20;
+namespace sketchbone::session {
 
 struct RunOutcome {
   int exit_code = 0;           // 0 every step succeeded; 2 a step failed; 1 unusable input
@@ -23,9 +20,6 @@ struct RunOutcome {
   int error_step = -1;         // its step (-1: before the first)
   std::string report_error;    // why report.json could not be written, when it could not
 };
-
-class Session;
-struct MeshSource;
 
 /// What the program that runs a session adds to the library: pictures (OpenGL stays in
 /// viewer/). Without `render`, a render step fails with unsupported_step.
@@ -37,6 +31,8 @@ struct RunHooks {
   // Asked between steps; true stops the run there (a signal: the report is still written).
   std::function<bool()> interrupted;
   std::string final_render;  // a PNG of the last state, after every step succeeded
+  // Given the session as the run leaves it (after its last step, or the one that failed).
+  std::function<void(const Session&)> finished;
 };
 
 /// Replays a session file: loads its mesh, runs its steps in order and writes
@@ -45,4 +41,9 @@ struct RunHooks {
 RunOutcome run_session_file(const std::string& session_path, const std::string& out_dir,
                             const RunHooks& hooks = {});
 
-}  // namespace sketchbone::deform
+/// Runs one step that writes no file on a session, as `run` does (the viewer's replay of
+/// an opened session file). @return ok, or the step's Error; Error{unsupported_step} for a
+/// step that writes a file (writes_file) or that this version does not run
+Status apply_step(Session& session, const Step& step);
+
+}  // namespace sketchbone::session

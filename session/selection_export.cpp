@@ -1,4 +1,4 @@
-#include "deform/selection_export.h"
+#include "session/selection_export.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -8,7 +8,7 @@
 
 #include "selection/atomic_file.h"
 
-namespace sketchbone::deform {
+namespace sketchbone::session {
 
 using Eigen::Vector3d;
 using Eigen::Vector3f;
@@ -64,4 +64,4 @@ Status save_selection(const selection::Mesh& mesh, const selection::Selection& s
         [&](const std::string& tmp) { return selection::write_colored_ply(mesh, colors, tmp); }}});
 }
 
-}  // namespace sketchbone::deform
+}  // namespace sketchbone::session

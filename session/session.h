@@ -21,7 +21,14 @@
 #include "skeleton/joints.h"
 #include "skeleton/rig.h"
 
-namespace sketchbone::deform {
+namespace sketchbone::session {
+
+using deform::Keyframe;
+using deform::Pose;
+using deform::ResolveOptions;
+using deform::ResolveReport;
+using deform::Skinning;
+using deform::Target;
 
 /// A bundled shape is made with this many faces, at least and at most (5 million faces
 /// take about 2.4 GB and 45 s to make and index).
@@ -37,7 +44,7 @@ struct MeshSource {
 
 /// What the last deformation measured.
 struct DeformReport {
-  FitReport fit;
+  deform::FitReport fit;
   std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, normals, total
 };
 
@@ -63,13 +70,13 @@ struct SelectRequest {
   /// Per stroke, when not empty: it was drawn while the view turned, part by part through
   /// these cameras (its entry in `strokes` is then unused). Two strokes only.
   std::vector<std::vector<selection::StrokeView>> turning;
-  std::optional<std::string> method;      // one stroke: optimiser name
-  std::optional<std::string> end_planes;  // two strokes: "regression" | "axis"
-  int anchors = 0;                        // 0: automatic
-  selection::Weights weights;             // overrides of the defaults
-  std::optional<std::string> alpha;       // one stroke, dp: "fixed" | "alternate" | "grid"
-  std::optional<bool> prune;              // one stroke, dp: seed §4.5's pruning
-  int bones = 0;                          // bones of the rig; 0: automatic
+  std::optional<selection::OneStrokeMethod> method;     // one stroke (two strokes: kDp only)
+  std::optional<selection::EndPlaneMethod> end_planes;  // two strokes
+  int anchors = 0;                                      // 0: automatic
+  selection::Weights weights;                           // overrides of the defaults
+  std::optional<selection::JointAlphaBeta> alpha;       // one stroke, dp
+  std::optional<bool> prune;                            // one stroke, dp: seed §4.5's pruning
+  int bones = 0;                                        // bones of the rig; 0: automatic
 };
 
 class Session {
@@ -142,7 +149,7 @@ class Session {
   std::size_t cursor_ = 0;
   std::optional<ResolveOptions> auto_resolve_;
   std::shared_ptr<const skeleton::Rig> resolver_rig_;  // the rig the resolver was made for
-  std::unique_ptr<Resolver> resolver_;
+  std::unique_ptr<deform::Resolver> resolver_;
 };
 
-}  // namespace sketchbone::deform
+}  // namespace sketchbone::session

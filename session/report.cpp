@@ -1,0 +1,100 @@
+#include "session/report.h"
+
+#include "selection/input_file.h"
+#include "selection/one_stroke.h"
+
+namespace sketchbone::session {
+
+using nlohmann::json;
+
+json to_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json to_json(const std::vector<Eigen::Vector3d>& pts) {
+  json a = json::array();
+  for (const auto& p : pts) a.push_back(to_json(p));
+  return a;
+}
+
+json timings_json(const std::vector<std::pair<std::string, double>>& timings) {
+  // "total" is the sum of the stages unless a stage of that name measured it whole.
+  json t = json::object();
+  double total = 0;
+  for (const auto& [stage, ms] : timings) {
+    t[stage] = ms;
+    if (stage != "total") total += ms;
+  }
+  if (!t.contains("total")) t["total"] = total;
+  return t;
+}
+
+json selection_json(const selection::Selection& sel, const skeleton::Joints& joints) {
+  json j;
+  j["mode"] = selection::mode_name(sel.mode);
+  j["method"] = selection::method_name(sel.method);
+  if (sel.end_planes) j["end_planes"] = selection::end_plane_method_name(*sel.end_planes);
+  json strokes = json::array();
+  for (const auto& s : sel.surface_strokes) strokes.push_back(to_json(s));
+  j["surface_strokes"] = strokes;
+  if (sel.geodesic)
+    j["geodesic"] = {{"points", to_json(sel.geodesic->points)}, {"length", sel.geodesic->length}};
+  json planes = json::array(), cuts = json::array();
+  for (std::size_t i = 0; i < sel.planes.size(); ++i) {
+    planes.push_back(
+        {{"point", to_json(sel.planes[i].point)}, {"normal", to_json(sel.planes[i].normal)}});
+    const auto& c = sel.cuts[i];
+    cuts.push_back({{"centroid", to_json(c.centroid)},
+                    {"centre", to_json(c.centre)},
+                    {"circumference", c.circumference},
+                    {"area", c.area},
+                    {"form_factor", c.form_factor},
+                    {"closed", c.closed},
+                    {"polygon", to_json(c.polygon)}});
+  }
+  j["planes"] = planes;
+  j["cuts"] = cuts;
+  j["skeleton"] = to_json(sel.skeleton);
+  j["joints"] = to_json(joints.positions);
+  j["root"] = sel.root_at_first ? "first" : "last";
+  j["roi_vertices"] = sel.roi.vertices;
+  j["interpretations"] = sel.interpretations;
+  j["interpretation"] = sel.interpretation;
+  j["cost"] = sel.cost;
+  j["cost_by_criterion"] = sel.cost_by_criterion;
+  j["warnings"] = sel.warnings;
+  j["timings_ms"] = timings_json(sel.timings_ms);
+  return j;
+}
+
+json contact_json(const deform::ContactMeasure& m) {
+  return {{"intersecting_face_pairs", m.intersecting_face_pairs},
+          {"penetrating_vertices", m.penetrating_vertices},
+          {"max_depth", m.max_depth},
+          {"folds", m.folds}};
+}
+
+json resolve_json(const deform::ResolveReport& r) {
+  json views = json::array();
+  for (std::size_t v = 0; v < r.fit_after.size(); ++v) {
+    views.push_back({{"rms_px_before", r.fit_before[v].rms_px},
+                     {"rms_px", r.fit_after[v].rms_px},
+                     {"max_px", r.fit_after[v].max_px}});
+  }
+  return {{"before", contact_json(r.before)},
+          {"after", contact_json(r.after)},
+          {"resolved", r.resolved},
+          {"kept_input", r.kept_input},
+          {"pose_blend", r.pose_blend},
+          {"contacts", r.contacts},
+          {"fit_loss_px", r.fit_loss_px},
+          {"views", views},
+          {"passes", r.passes},
+          {"moved_vertices", r.moved_vertices},
+          {"max_move", r.max_move},
+          {"timings_ms", timings_json(r.timings_ms)}};
+}
+
+// Messages quote what they were given (paths, a parser's view of the bytes): written
+// printable, so that bytes that are not UTF-8 stay readable in the report.
+json error_json(const Error& e) { return {{"code", e.code}, {"message", printable(e.message)}}; }
+
+}  // namespace sketchbone::session

@@ -1,0 +1,29 @@
+#pragma once
+// The report's parts (SESSION_FORMAT.md, "The report"): what `sketchbone run` writes for
+// each step. Private to session/ and its tests; nlohmann_json is not part of any public
+// header of the libraries below.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "deform/resolve.h"
+#include "selection/result.h"
+#include "selection/selection.h"
+#include "skeleton/joints.h"
+
+namespace sketchbone::session {
+
+nlohmann::json to_json(const Eigen::Vector3d& v);
+nlohmann::json to_json(const std::vector<Eigen::Vector3d>& points);
+/// Stages in order, and "total": the sum of the stages unless a stage measured it whole.
+nlohmann::json timings_json(const std::vector<std::pair<std::string, double>>& timings);
+nlohmann::json selection_json(const selection::Selection& selection,
+                              const skeleton::Joints& joints);
+nlohmann::json contact_json(const deform::ContactMeasure& measure);
+nlohmann::json resolve_json(const deform::ResolveReport& report);
+/// {"code", "message"}, the message printable (bytes that are not UTF-8 escaped).
+nlohmann::json error_json(const Error& error);
+
+}  // namespace sketchbone::session

@@ -1,0 +1,294 @@
+#include "session/run.h"
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <variant>
+
+#include "selection/atomic_file.h"
+#include "selection/input_file.h"
+#include "selection/output_folder.h"
+#include "session/report.h"
+#include "session/selection_export.h"
+
+namespace sketchbone::session {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// Runs the steps of a session on it, each adding its fields to its report. Without an
+// output folder (the viewer's replay) the steps that write files are refused.
+struct Runner {
+  Session& session;
+  const OutputFolder* out = nullptr;
+  const RunHooks* hooks = nullptr;
+
+  Status run(const Step& step, json& report) {
+    if (!out && writes_file(step))
+      return make_error("unsupported_step", "the " + step_kind(step) +
+                                                " step writes a file: it "
+                                                "runs in `sketchbone run`, into its output folder");
+    return std::visit([&](const auto& s) { return run_one(s, report); }, step);
+  }
+  Status run_one(const CameraStep& s, json&) { return session.set_camera(s.camera); }
+  Status run_one(const SelectStep& s, json& report) {
+    if (auto ok = session.select(s.request); !ok.ok()) return ok;
+    report["selection"] = selection_json(*session.state().selection, *session.state().joints);
+    return ok_status();
+  }
+  Status run_one(const InterpretationStep& s, json& report) {
+    if (auto ok = session.choose_interpretation(s.k); !ok.ok()) return ok;
+    report["interpretation"] = s.k;
+    report["selection"] = selection_json(*session.state().selection, *session.state().joints);
+    return ok_status();
+  }
+  Status run_one(const UndoStep&, json&) { return session.undo(); }
+  Status run_one(const RedoStep&, json&) { return session.redo(); }
+  // Where an output goes: resolved inside the folder, its folders made. Called after the
+  // step's own checks, so that a refused step leaves no folder behind.
+  Result<std::string> place(const std::string& name, const std::vector<std::string>& others = {}) {
+    auto path = out->resolve(name, others);
+    if (!path.ok()) return path;
+    if (auto ok = out->make_folders_for(*path); !ok.ok()) return ok.error();
+    return path;
+  }
+  Status run_one(const SaveMeshStep& s, json& report) {
+    auto path = out->resolve(s.path);
+    if (!path.ok()) return path.error();
+    if (!selection::mesh_format_of(s.path)) {
+      return make_error("unsupported_format", "cannot write " + quoted_path(s.path) +
+                                                  ": name it .obj, .off, .ply or .stl");
+    }
+    if (auto ok = out->make_folders_for(*path); !ok.ok()) return ok;
+    if (auto ok = selection::save_mesh(session.current_mesh(), *path); !ok.ok()) return ok;
+    report["file"] = s.path;
+    return ok_status();
+  }
+  Status run_one(const SaveSelectionStep& s, json& report) {
+    if (!session.state().selection)
+      return make_error("no_selection", "there is no selection to save: select first");
+    auto path = out->resolve(s.path);
+    if (!path.ok()) return path.error();
+    auto ply = place(selection_ply_path(s.path), {*path});
+    if (!ply.ok()) return ply.error();
+    if (auto ok = save_selection(session.mesh(), *session.state().selection, *path, *ply); !ok.ok())
+      return ok;
+    report["files"] = {s.path, selection_ply_path(s.path)};
+    return ok_status();
+  }
+  Status run_one(const DeformStep& s, json& report) {
+    const auto session_default = session.auto_resolve();
+    if (s.resolve) session.set_auto_resolve(*s.resolve);
+    const Status status = session.deform(s.target, s.skinning);
+    session.set_auto_resolve(session_default);
+    if (!status.ok()) return status;
+    const SessionState& st = session.state();
+    const deform::FitReport& fit = st.deform->fit;
+    report["fit"] = {{"rms_px", fit.rms_px},
+                     {"max_px", fit.max_px},
+                     {"iterations", fit.iterations},
+                     {"converged", fit.converged}};
+    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
+    report["bone_length_change"] = fit.bone_length_change;
+    json views = json::array();
+    for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
+    report["views"] = views;
+    report["timings_ms"] = timings_json(st.deform->timings_ms);
+    report["skinning"] = st.skinning == Skinning::kLinear ? "linear" : "dual_quaternion";
+    if (st.resolve) report["intersections"] = resolve_json(*st.resolve);
+    return ok_status();
+  }
+  Status run_one(const ResolveStep& s, json& report) {
+    if (auto ok = session.resolve_intersections(s.options); !ok.ok()) return ok;
+    const SessionState& st = session.state();
+    const json r = resolve_json(*st.resolve);
+    for (const auto& [key, value] : r.items()) report[key] = value;
+    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
+    return ok_status();
+  }
+  Status run_one(const ExportGltfStep& s, json& report) {
+    if (!session.state().rig)
+      return make_error("no_selection", "there is no rig to export: select first");
+    auto path = place(s.path);
+    if (!path.ok()) return path.error();
+    if (auto ok = session.export_gltf(*path); !ok.ok()) return ok;
+    report["file"] = s.path;
+    report["keyframes"] = session.keyframes().size();
+    return ok_status();
+  }
+  Status run_one(const UnavailableStep& s, json&) {
+    return make_error("unsupported_step", "the \"" + s.kind +
+                                              "\" step (SESSION_FORMAT.md, Chains) is not in "
+                                              "this version of sketchbone yet");
+  }
+  Status run_one(const RenderStep& s, json& report) {
+    if (!hooks || !hooks->render)
+      return make_error("unsupported_step", "this program draws no pictures (no renderer)");
+    auto path = place(s.path);
+    if (!path.ok()) return path.error();
+    if (auto ok = hooks->render(session, *path); !ok.ok()) return ok;
+    report["file"] = s.path;
+    return ok_status();
+  }
+};
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::string dump(const json& report) {
+  // Every string in a report is UTF-8 already (paths pass through printable()); should
+  // one not be, it is replaced rather than lose the whole report.
+  return report.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+}  // namespace
+
+RunOutcome run_session_file(const std::string& session_path, const std::string& out_dir,
+                            const RunHooks& hooks) {
+  json report;
+  report["format"] = "sketchbone-report/1";
+  report["ok"] = true;
+  report["steps"] = json::array();
+  RunOutcome outcome;
+  auto fail_with = [&](const Error& e, int step, int code, const std::string& pointer = {}) {
+    report["ok"] = false;
+    report["error"] = error_json(e);
+    report["error"]["step"] = step;
+    if (!pointer.empty() || e.code == "malformed_session") report["error"]["pointer"] = pointer;
+    outcome.error = e;
+    outcome.error_step = step;
+    outcome.exit_code = code;
+  };
+
+  auto folder = OutputFolder::open(out_dir);
+  if (!folder.ok()) {  // nowhere to write the report
+    fail_with(folder.error(), -1, 1);
+    outcome.report_json = dump(report);
+    outcome.report_error = folder.error().message;
+    return outcome;
+  }
+  OutputFolder& out = *folder;
+  out.protect(session_path);
+  const std::string report_path = (out.root() / "report.json").string();
+  if (out.is_protected(report_path)) {
+    const Error e = make_error(
+        "would_overwrite_input",
+        "the session file " + quoted_path(session_path) +
+            " is the report this run would write: inputs are never overwritten, give --out "
+            "another folder");
+    fail_with(e, -1, 1);
+    outcome.report_json = dump(report);
+    outcome.report_error = e.message;
+    return outcome;
+  }
+  out.reserve("report.json");
+  auto finish = [&]() {
+    outcome.report_json = dump(report);
+    const auto written = write_text_atomically(report_path, outcome.report_json);
+    if (!written.ok()) {
+      outcome.report_error = written.error().message;
+      if (outcome.exit_code == 0) outcome.exit_code = 1;
+    }
+    return outcome;
+  };
+
+  ReadFailure failure;
+  auto read = read_session_file(session_path, &failure);
+  if (!read.ok()) {
+    fail_with(failure.error, -1, 1, failure.pointer);
+    return finish();
+  }
+  const SessionSpec& spec = *read;
+  if (!spec.mesh.path.empty()) out.protect(spec.mesh.path);
+  Result<std::unique_ptr<Session>> opened = make_error("out_of_memory", "");
+  try {
+    opened = hooks.open ? hooks.open(spec.mesh) : Session::open(spec.mesh);
+  } catch (const std::bad_alloc&) {
+    opened = make_error("out_of_memory",
+                        "the mesh needs more memory than there is: load a smaller mesh (or "
+                        "fewer faces of a bundled shape)");
+  } catch (const std::exception& e) {
+    opened = make_error("internal_error", "opening the mesh failed: " + printable(e.what()));
+  }
+  if (!opened.ok()) {
+    fail_with(opened.error(), -1, 2);
+    return finish();
+  }
+  Session& session = **opened;
+  report["mesh"] = {{"vertices", session.mesh().n_vertices()}, {"faces", session.mesh().n_faces()}};
+  if (!session.load_report().warnings.empty())
+    report["mesh"]["warnings"] = session.load_report().warnings;
+  if (auto ok = session.set_camera(spec.camera); !ok.ok()) {
+    fail_with(ok.error(), -1, 2);
+    return finish();
+  }
+  session.set_auto_resolve(spec.resolve_after_deform);
+  Runner runner{session, &out, &hooks};
+  struct Finished {  // however the run ends from here on
+    const RunHooks& hooks;
+    const Session& session;
+    ~Finished() {
+      if (hooks.finished) hooks.finished(session);
+    }
+  } finished{hooks, session};
+  for (std::size_t i = 0; i < spec.steps.size(); ++i) {
+    const Step& step = spec.steps[i];
+    if (hooks.interrupted && hooks.interrupted()) {  // stopped between steps, the report whole
+      fail_with(make_error("interrupted", "the run was interrupted before step " +
+                                              std::to_string(i) + "; the steps before it ran"),
+                static_cast<int>(i), 2);
+      return finish();
+    }
+    json step_report;
+    step_report["kind"] = step_kind(step);
+    const auto t0 = std::chrono::steady_clock::now();
+    Status status = ok_status();
+    try {
+      status = runner.run(step, step_report);
+    } catch (const std::bad_alloc&) {
+      status = make_error("out_of_memory",
+                          "the step needed more memory than there is: try a smaller mesh or "
+                          "fewer anchors");
+    } catch (const std::exception& e) {
+      // Nothing a step does may end the run without its report.
+      status = make_error("internal_error", "the step failed: " + printable(e.what()));
+    }
+    step_report["time_ms"] = ms_since(t0);
+    step_report["ok"] = status.ok();
+    if (!status.ok()) step_report["error"] = error_json(status.error());
+    report["steps"].push_back(step_report);
+    if (!status.ok()) {
+      fail_with(status.error(), static_cast<int>(i), 2);
+      return finish();
+    }
+  }
+  if (!hooks.final_render.empty()) {  // run --render: the last state's picture
+    json render;
+    render["file"] = hooks.final_render;
+    const Status status = runner.run_one(RenderStep{hooks.final_render}, render);
+    render["ok"] = status.ok();
+    if (!status.ok()) render["error"] = error_json(status.error());
+    report["render"] = render;
+    if (!status.ok()) {
+      fail_with(status.error(), static_cast<int>(spec.steps.size()), 2);
+      return finish();
+    }
+  }
+  return finish();
+}
+
+Status apply_step(Session& session, const Step& step) {
+  json report;
+  Runner runner{session};
+  try {
+    return runner.run(step, report);
+  } catch (const std::bad_alloc&) {
+    return make_error("out_of_memory", "the step needed more memory than there is");
+  }
+}
+
+}  // namespace sketchbone::session
