@@ -8,10 +8,10 @@ target_link_libraries(cross_stroke PRIVATE sketchbone::selection CLI11::CLI11)
 
 add_executable(snapshot snapshot.cpp)
 target_compile_options(snapshot PRIVATE ${SKETCHBONE_WARNINGS})
-target_link_libraries(snapshot PRIVATE sketchbone::selection CLI11::CLI11
+target_link_libraries(snapshot PRIVATE sketchbone::session CLI11::CLI11
   nlohmann_json::nlohmann_json PkgConfig::STB)
 
 add_executable(along_stroke along_stroke.cpp)
 target_compile_options(along_stroke PRIVATE ${SKETCHBONE_WARNINGS})
-target_link_libraries(along_stroke PRIVATE sketchbone::selection CLI11::CLI11
+target_link_libraries(along_stroke PRIVATE sketchbone::session CLI11::CLI11
   nlohmann_json::nlohmann_json)

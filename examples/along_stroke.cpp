@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "selection/camera.h"
+#include "session/codec.h"
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
@@ -35,18 +36,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   using nlohmann::json;
-  std::ifstream session_in(session_path);
-  const json session = json::parse(session_in, nullptr, false);
-  if (session.is_discarded()) return std::fprintf(stderr, "unreadable session\n"), 1;
-  const json& cj = session["camera"];
-  sel::Camera cam;
-  auto vec = [](const json& a) { return Vector3d(a[0], a[1], a[2]); };
-  cam.eye = vec(cj["eye"]);
-  cam.target = vec(cj["target"]);
-  cam.up = vec(cj["up"]);
-  cam.fov_y_deg = cj.value("fov_y_deg", 40.0);
-  cam.width = cj.value("width", 1024);
-  cam.height = cj.value("height", 768);
+  auto session = sketchbone::session::read_session_file(session_path);
+  if (!session.ok()) return std::fprintf(stderr, "%s\n", session.error().message.c_str()), 1;
+  const sel::Camera cam = session->camera;
 
   std::vector<Vector3d> poly;
   if (!report_path.empty()) {

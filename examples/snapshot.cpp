@@ -18,6 +18,7 @@
 #include "selection/camera.h"
 #include "selection/mesh.h"
 #include "selection/shapes.h"
+#include "session/codec.h"
 
 namespace {
 
@@ -145,21 +146,24 @@ int main(int argc, char** argv) {
   app.add_option("--deform", deform_step, "with --mesh: which deform step (default: the last)");
   CLI11_PARSE(app, argc, argv);
 
-  std::ifstream sin(session_path), rin(report_path);
-  const json session = json::parse(sin), report = json::parse(rin);
+  auto session = sketchbone::session::read_session_file(session_path);
+  if (!session.ok()) {
+    std::fprintf(stderr, "%s\n", session.error().message.c_str());
+    return 1;
+  }
+  std::ifstream rin(report_path);
+  const json report = json::parse(rin);
   sketchbone::selection::Mesh mesh;
-  if (session["mesh"].is_string()) {
-    auto loaded = sketchbone::selection::load_mesh(
-        (fs::path(session_path).parent_path() / session["mesh"].get<std::string>()).string());
+  const auto& source = session->mesh;
+  if (!source.path.empty()) {
+    auto loaded = sketchbone::selection::load_mesh(source.path);
     if (!loaded.ok()) {
       std::fprintf(stderr, "%s\n", loaded.error().message.c_str());
       return 1;
     }
     mesh = std::move(loaded->mesh);
   } else {
-    const int faces = session["mesh"].value("faces", 20000);
-    auto shape =
-        sketchbone::selection::make_builtin(session["mesh"]["builtin"].get<std::string>(), {faces});
+    auto shape = sketchbone::selection::make_builtin(source.builtin, {source.builtin_faces});
     if (!shape.ok()) return 1;
     mesh = std::move(shape->mesh);
   }
@@ -171,15 +175,7 @@ int main(int argc, char** argv) {
     }
     mesh = std::move(posed->mesh);
   }
-  Camera cam;
-  const json& c = session["camera"];
-  cam.eye = vec3(c["eye"]);
-  cam.target = vec3(c["target"]);
-  cam.up = vec3(c["up"]);
-  cam.fov_y_deg = c.value("fov_y_deg", 40.0);
-  cam.ortho_height = c.value("ortho_height", 0.0);
-  cam.width = c["width"];
-  cam.height = c["height"];
+  Camera cam = session->camera;
 
   const json* sel = nullptr;
   int seen = 0;
