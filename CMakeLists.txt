@@ -49,6 +49,7 @@ endif()
 set(SKETCHBONE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the public test meshes (read-only; tests skip when absent)")
 
+add_subdirectory(core)
 add_subdirectory(selection)
 add_subdirectory(skeleton)
 add_subdirectory(deform)

@@ -6,8 +6,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "selection/atomic_file.h"
-#include "selection/input_file.h"
+#include "core/atomic_file.h"
+#include "core/input_file.h"
 
 namespace sketchbone::deform {
 
@@ -54,7 +54,7 @@ std::vector<double> as_vector(const Vector3d& v) { return {v.x(), v.y(), v.z()};
 
 }  // namespace
 
-Status export_gltf(const selection::Mesh& rest, const skeleton::Rig& rig,
+Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
                    const std::vector<Keyframe>& keyframes, Skinning skinning,
                    const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -74,7 +74,7 @@ Status export_gltf(const selection::Mesh& rest, const skeleton::Rig& rig,
   std::vector<std::uint16_t> joints(4 * n, 0);
   Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
   for (auto v : rest.vertices()) {
-    const Vector3d p = selection::position(rest, v);
+    const Vector3d p = position(rest, v);
     lo = lo.cwiseMin(p.cast<float>().cast<double>());
     hi = hi.cwiseMax(p.cast<float>().cast<double>());
     const auto nn = rest.normal(v);

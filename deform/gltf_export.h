@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "core/mesh.h"
+#include "core/result.h"
 #include "deform/skinning.h"
-#include "selection/mesh.h"
-#include "selection/result.h"
 #include "skeleton/rig.h"
 
 namespace sketchbone::deform {
@@ -30,7 +30,7 @@ struct Keyframe {
 
 /// Writes `path` (.glb binary, .gltf text with the buffer embedded), whole or not at all.
 /// @return ok, or Error{unsupported_format | write_failed}
-Status export_gltf(const selection::Mesh& rest, const skeleton::Rig& rig,
+Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
                    const std::vector<Keyframe>& keyframes, Skinning skinning,
                    const std::string& path);
 

@@ -203,7 +203,7 @@ std::vector<std::pair<int, int>> collide_sets(const FaceSet& a, const FaceSet& b
   return c.hits;
 }
 
-std::vector<std::array<int, 3>> face_corners(const selection::Mesh& mesh) {
+std::vector<std::array<int, 3>> face_corners(const Mesh& mesh) {
   std::vector<std::array<int, 3>> corners;
   corners.reserve(mesh.n_faces());
   for (auto f : mesh.faces()) {
@@ -215,16 +215,16 @@ std::vector<std::array<int, 3>> face_corners(const selection::Mesh& mesh) {
   return corners;
 }
 
-std::vector<Vector3d> points_of(const selection::Mesh& mesh) {
+std::vector<Vector3d> points_of(const Mesh& mesh) {
   std::vector<Vector3d> p;
   p.reserve(mesh.n_vertices());
-  for (auto v : mesh.vertices()) p.push_back(selection::position(mesh, v));
+  for (auto v : mesh.vertices()) p.push_back(position(mesh, v));
   return p;
 }
 
 }  // namespace
 
-std::vector<std::pair<int, int>> intersecting_face_pairs(const selection::Mesh& mesh,
+std::vector<std::pair<int, int>> intersecting_face_pairs(const Mesh& mesh,
                                                          const std::vector<Vector3d>& positions) {
   const std::vector<Vector3d> own = positions.empty() ? points_of(mesh) : std::vector<Vector3d>{};
   const auto& p = positions.empty() ? own : positions;
@@ -249,7 +249,7 @@ struct SelfIntersections::Impl {
   }
 };
 
-SelfIntersections::SelfIntersections(const selection::Mesh& mesh, std::vector<int> moving_faces)
+SelfIntersections::SelfIntersections(const Mesh& mesh, std::vector<int> moving_faces)
     : impl_(std::make_unique<Impl>()) {
   impl_->corners = face_corners(mesh);
   impl_->rest = points_of(mesh);

@@ -28,14 +28,14 @@ using Eigen::Vector3d;
 namespace {
 
 // What the projection needs of a camera, as plain numbers (for the sample residuals, which
-// project as selection::project_to_pixel does, with the derivative).
+// project as project_to_pixel does, with the derivative).
 struct Projector {
   Vector3d eye, right, up, forward;
   double focal = 1, aspect = 1, half_h = 0;  // half_h > 0: orthographic
   double width = 1, height = 1;
 
-  explicit Projector(const selection::Camera& c) {
-    const auto fr = selection::camera_frame(c);
+  explicit Projector(const Camera& c) {
+    const auto fr = camera_frame(c);
     eye = c.eye;
     right = fr.right;
     up = fr.up;
@@ -363,17 +363,16 @@ struct TwistCost {
 // chain's length from the root (foreshortening moves it from the 3D fraction).
 // @return false when a point lies behind a perspective camera
 bool projected_samples(const ChainSamples& chain, const std::vector<Vector3d>& joints,
-                       const selection::Camera& camera, std::vector<Vector2d>& px,
+                       const Camera& camera, std::vector<Vector2d>& px,
                        std::vector<double>& fraction) {
   px.clear();
   fraction.clear();
-  const auto root = selection::project_to_pixel(camera, joints[0]);
+  const auto root = project_to_pixel(camera, joints[0]);
   if (!root) return false;
   double total = 0;
   for (std::size_t s = 0; s < chain.bone.size(); ++s) {
     const int b = chain.bone[s];
-    const auto p =
-        selection::project_to_pixel(camera, joints[b] + chain.t[s] * (joints[b + 1] - joints[b]));
+    const auto p = project_to_pixel(camera, joints[b] + chain.t[s] * (joints[b + 1] - joints[b]));
     if (!p) return false;
     total += (*p - (px.empty() ? *root : px.back())).norm();
     px.push_back(*p);
@@ -387,7 +386,7 @@ ViewFit measure_fit(const skeleton::Rig& rig, const Pose& pose, const Target& ta
                     int samples_per_bone) {
   ViewFit fit;
   const auto joints = posed_joints(rig, pose);
-  const auto root_px = selection::project_to_pixel(target.camera, joints[0]);
+  const auto root_px = project_to_pixel(target.camera, joints[0]);
   if (!root_px) return {1e9, 1e9};
   auto track = make_track(target, *root_px);
   if (!track.ok()) return fit;
@@ -413,7 +412,7 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
     return make_error("no_selection", "the rig has no bones to pose");
   if (targets.empty()) return make_error("invalid_stroke", "no target stroke");
   for (const auto& t : targets) {
-    if (auto ok = selection::validate_camera(t.camera); !ok.ok()) return ok.error();
+    if (auto ok = validate_camera(t.camera); !ok.ok()) return ok.error();
     if (auto ok = selection::validate_stroke(t.camera, t.stroke); !ok.ok()) return ok.error();
   }
 
@@ -432,7 +431,7 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
   std::vector<Track> tracks;
   std::vector<Projector> cameras;
   for (const auto& target : targets) {
-    const auto root_px = selection::project_to_pixel(target.camera, previous_joints[0]);
+    const auto root_px = project_to_pixel(target.camera, previous_joints[0]);
     if (!root_px)
       return make_error("invalid_camera", "the limb's root is behind a target's camera");
     auto track = make_track(target, *root_px);
@@ -442,7 +441,7 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
   }
 
   // Where each sample lies along the chain as seen through a camera, in the current pose.
-  auto seen_fractions = [&](const selection::Camera& camera) {
+  auto seen_fractions = [&](const Camera& camera) {
     Pose now;
     for (const auto& r : q) now.rotations.emplace_back(r[0], r[1], r[2], r[3]);
     std::vector<Vector2d> px;

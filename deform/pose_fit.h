@@ -14,16 +14,16 @@
 #include <string>
 #include <vector>
 
+#include "core/camera.h"
+#include "core/result.h"
 #include "deform/skinning.h"
-#include "selection/camera.h"
-#include "selection/result.h"
 #include "selection/surface_stroke.h"
 
 namespace sketchbone::deform {
 
 /// A target stroke and the camera it was drawn in.
 struct Target {
-  selection::Camera camera;
+  Camera camera;
   std::vector<Eigen::Vector2d> stroke;  // pixels, from either end
 };
 

@@ -39,7 +39,7 @@ Pose blend(const Pose& from, const Pose& to, double t) {
 }  // namespace
 
 struct Resolver::Impl {
-  const selection::Mesh& mesh;
+  const Mesh& mesh;
   const skeleton::Rig& rig;
   CutCylinder rest;
   std::vector<skeleton::Influences> ring_influences;
@@ -52,12 +52,12 @@ struct Resolver::Impl {
   std::vector<char> entered_at_rest;            // still vertices inside the rest cylinder
   std::unique_ptr<SelfIntersections> rig_test;  // moving: the rig's faces
 
-  Impl(const selection::Mesh& m, const selection::Selection& sel, const skeleton::Rig& r)
+  Impl(const Mesh& m, const selection::Selection& sel, const skeleton::Rig& r)
       : mesh(m), rig(r), rest(rest_cylinder(sel)) {
     for (std::size_t i = 0; i < rest.rings.size(); ++i)
       ring_influences.push_back(skeleton::influences_at(rig, ring_arc(static_cast<int>(i))));
     rest_points.resize(mesh.n_vertices());
-    for (auto v : mesh.vertices()) rest_points[v.idx()] = selection::position(mesh, v);
+    for (auto v : mesh.vertices()) rest_points[v.idx()] = position(mesh, v);
     for (auto f : mesh.faces()) {
       std::array<int, 3> c{};
       int k = 0;
@@ -153,7 +153,7 @@ struct Resolver::Impl {
   }
 };
 
-Resolver::Resolver(const selection::Mesh& mesh, const selection::Selection& selection,
+Resolver::Resolver(const Mesh& mesh, const selection::Selection& selection,
                    const skeleton::Rig& rig)
     : impl_(std::make_unique<Impl>(mesh, selection, rig)) {}
 

@@ -21,10 +21,10 @@
 #include <utility>
 #include <vector>
 
+#include "core/mesh.h"
 #include "deform/cut_cylinders.h"
 #include "deform/pose_fit.h"
 #include "deform/skinning.h"
-#include "selection/mesh.h"
 #include "skeleton/rig.h"
 
 namespace sketchbone::deform {
@@ -73,8 +73,7 @@ struct ResolveReport {
 class Resolver {
  public:
   /// `selection` is the one the rig was bound to; `mesh` the rest mesh.
-  Resolver(const selection::Mesh& mesh, const selection::Selection& selection,
-           const skeleton::Rig& rig);
+  Resolver(const Mesh& mesh, const selection::Selection& selection, const skeleton::Rig& rig);
   ~Resolver();
   Resolver(const Resolver&) = delete;
   Resolver& operator=(const Resolver&) = delete;

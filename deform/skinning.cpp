@@ -135,19 +135,17 @@ std::vector<Vector3d> skin_points(const skeleton::Rig& rig, const Pose& pose,
   return out;
 }
 
-void apply_positions(const skeleton::Rig& rig, const std::vector<Vector3d>& positions,
-                     selection::Mesh& mesh) {
+void apply_positions(const skeleton::Rig& rig, const std::vector<Vector3d>& positions, Mesh& mesh) {
   apply_positions(rig.vertices, positions, mesh);
 }
 
 void apply_positions(const std::vector<int>& vertices, const std::vector<Vector3d>& positions,
-                     selection::Mesh& mesh) {
+                     Mesh& mesh) {
   std::vector<char> touched(mesh.n_vertices(), 0);
   std::vector<char> face_done(mesh.n_faces(), 0);
-  for (int v : vertices)
-    mesh.set_point(selection::VertexHandle(v), selection::to_point(positions[v]));
+  for (int v : vertices) mesh.set_point(VertexHandle(v), to_point(positions[v]));
   for (int v : vertices) {
-    for (auto f : mesh.vf_range(selection::VertexHandle(v))) {
+    for (auto f : mesh.vf_range(VertexHandle(v))) {
       if (face_done[f.idx()]) continue;
       face_done[f.idx()] = 1;
       mesh.set_normal(f, mesh.calc_face_normal(f));
@@ -156,11 +154,11 @@ void apply_positions(const std::vector<int>& vertices, const std::vector<Vector3
   }
   for (std::size_t v = 0; v < touched.size(); ++v) {
     if (!touched[v]) continue;
-    const selection::VertexHandle vh(static_cast<int>(v));
+    const VertexHandle vh(static_cast<int>(v));
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    for (auto f : mesh.vf_range(vh)) n += selection::to_eigen(mesh.normal(f));
+    for (auto f : mesh.vf_range(vh)) n += to_eigen(mesh.normal(f));
     if (n.norm() > 0) n.normalize();
-    mesh.set_normal(vh, selection::to_point(n));
+    mesh.set_normal(vh, to_point(n));
   }
 }
 

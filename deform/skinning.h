@@ -7,7 +7,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "selection/mesh.h"
+#include "core/mesh.h"
 #include "skeleton/rig.h"
 
 namespace sketchbone::deform {
@@ -52,9 +52,9 @@ std::vector<Eigen::Vector3d> skin_points(const skeleton::Rig& rig, const Pose& p
 /// Sets the mesh's points to `positions` for the rig's vertices and updates the face and
 /// vertex normals around them.
 void apply_positions(const skeleton::Rig& rig, const std::vector<Eigen::Vector3d>& positions,
-                     selection::Mesh& mesh);
+                     Mesh& mesh);
 /// The same for the given vertices (ascending), whichever they are.
 void apply_positions(const std::vector<int>& vertices,
-                     const std::vector<Eigen::Vector3d>& positions, selection::Mesh& mesh);
+                     const std::vector<Eigen::Vector3d>& positions, Mesh& mesh);
 
 }  // namespace sketchbone::deform

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "selection/camera.h"
+#include "core/camera.h"
 #include "session/codec.h"
 
 using Eigen::Vector2d;
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   using nlohmann::json;
   auto session = sketchbone::session::read_session_file(session_path);
   if (!session.ok()) return std::fprintf(stderr, "%s\n", session.error().message.c_str()), 1;
-  const sel::Camera cam = session->camera;
+  const sketchbone::Camera cam = session->camera;
 
   std::vector<Vector3d> poly;
   if (!report_path.empty()) {
@@ -62,9 +62,10 @@ int main(int argc, char** argv) {
   std::vector<Vector2d> fine;
   for (std::size_t i = 0; i + 1 < poly.size(); ++i)
     for (int k = 0; k < 200; ++k)
-      if (auto p = sel::project_to_pixel(cam, poly[i] + (k / 200.0) * (poly[i + 1] - poly[i])))
+      if (auto p =
+              sketchbone::project_to_pixel(cam, poly[i] + (k / 200.0) * (poly[i + 1] - poly[i])))
         fine.push_back(*p);
-  if (auto p = sel::project_to_pixel(cam, poly.back())) fine.push_back(*p);
+  if (auto p = sketchbone::project_to_pixel(cam, poly.back())) fine.push_back(*p);
   std::printf("[");
   double walked = spacing;
   bool first = true;

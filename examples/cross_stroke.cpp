@@ -8,10 +8,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "selection/camera.h"
-#include "selection/mesh_index.h"
+#include "core/camera.h"
+#include "core/mesh_index.h"
+#include "core/shapes.h"
 #include "selection/plane_cut.h"
-#include "selection/shapes.h"
 
 using Eigen::Vector3d;
 namespace sel = sketchbone::selection;
@@ -34,19 +34,19 @@ int main(int argc, char** argv) {
   app.add_option("--step", step_px, "pixels between printed points");
   CLI11_PARSE(app, argc, argv);
 
-  sel::Mesh mesh;
+  sketchbone::Mesh mesh;
   if (mesh_arg.rfind("builtin:", 0) == 0) {
-    auto shape = sel::make_builtin(mesh_arg.substr(8), {faces});
+    auto shape = sketchbone::make_builtin(mesh_arg.substr(8), {faces});
     if (!shape.ok()) return std::fprintf(stderr, "%s\n", shape.error().message.c_str()), 1;
     mesh = std::move(shape->mesh);
   } else {
-    auto loaded = sel::load_mesh(mesh_arg);
+    auto loaded = sketchbone::load_mesh(mesh_arg);
     if (!loaded.ok()) return std::fprintf(stderr, "%s\n", loaded.error().message.c_str()), 1;
     mesh = std::move(loaded->mesh);
   }
-  auto index = sel::index_mesh(mesh);
+  auto index = sketchbone::index_mesh(mesh);
   if (!index.ok()) return 1;
-  sel::Camera cam;
+  sketchbone::Camera cam;
   cam.eye = Vector3d(eye[0], eye[1], eye[2]);
   cam.target = Vector3d(target[0], target[1], target[2]);
   cam.up = Vector3d(up[0], up[1], up[2]);
@@ -55,9 +55,9 @@ int main(int argc, char** argv) {
   cam.height = static_cast<int>(size[1]);
   const Vector3d p(point[0], point[1], point[2]);
   // The surface point the camera sees at p's pixel.
-  auto px = sel::project_to_pixel(cam, p);
+  auto px = sketchbone::project_to_pixel(cam, p);
   if (!px) return std::fprintf(stderr, "the point is behind the camera\n"), 1;
-  auto hit = index->caster.intersect(sel::pixel_ray(cam, *px));
+  auto hit = index->caster.intersect(sketchbone::pixel_ray(cam, *px));
   if (!hit) return std::fprintf(stderr, "the point's pixel misses the mesh\n"), 1;
   const sel::Plane plane{hit->point, Vector3d(normal[0], normal[1], normal[2]).normalized()};
   auto cut = sel::cut_mesh(mesh, plane, hit->face, hit->point);
@@ -68,10 +68,10 @@ int main(int argc, char** argv) {
   std::vector<char> vis(n);
   std::vector<Eigen::Vector2d> pix(n);
   for (int i = 0; i < n; ++i) {
-    auto q = sel::project_to_pixel(cam, poly[i]);
+    auto q = sketchbone::project_to_pixel(cam, poly[i]);
     if (!q) continue;
     pix[i] = *q;
-    auto h = index->caster.intersect(sel::pixel_ray(cam, *q));
+    auto h = index->caster.intersect(sketchbone::pixel_ray(cam, *q));
     vis[i] = h && (h->point - poly[i]).norm() < 2 * index->mean_edge;
   }
   int best = -1, best_len = 0;

@@ -15,9 +15,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "selection/camera.h"
-#include "selection/mesh.h"
-#include "selection/shapes.h"
+#include "core/camera.h"
+#include "core/mesh.h"
+#include "core/shapes.h"
 #include "session/codec.h"
 
 namespace {
@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 using nlohmann::json;
-using sketchbone::selection::Camera;
+using sketchbone::Camera;
 
 Vector3d vec3(const json& j) {
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
@@ -51,24 +51,24 @@ struct Projected {
 };
 
 Projected project(const Camera& cam, const Vector3d& p) {
-  auto px = sketchbone::selection::project_to_pixel(cam, p);
-  return {px ? *px : Vector2d::Zero(), sketchbone::selection::view_depth(cam, p), px.has_value()};
+  auto px = sketchbone::project_to_pixel(cam, p);
+  return {px ? *px : Vector2d::Zero(), sketchbone::view_depth(cam, p), px.has_value()};
 }
 
-void draw_mesh(Image& img, const Camera& cam, const sketchbone::selection::Mesh& mesh,
+void draw_mesh(Image& img, const Camera& cam, const sketchbone::Mesh& mesh,
                const std::vector<Vector3d>& colors) {
-  const auto frame = sketchbone::selection::camera_frame(cam);
+  const auto frame = sketchbone::camera_frame(cam);
   for (auto f : mesh.faces()) {
     Projected p[3];
     Vector3d col[3];
     int k = 0;
     for (auto v : mesh.fv_range(f)) {
-      p[k] = project(cam, sketchbone::selection::position(mesh, v));
+      p[k] = project(cam, sketchbone::position(mesh, v));
       col[k] = colors[v.idx()];
       ++k;
     }
     if (!p[0].ok || !p[1].ok || !p[2].ok) continue;
-    const Vector3d n = sketchbone::selection::to_eigen(mesh.normal(f));
+    const Vector3d n = sketchbone::to_eigen(mesh.normal(f));
     const double shade = 0.25 + 0.75 * std::abs(n.dot(frame.forward));
     const double x0 = std::min({p[0].px.x(), p[1].px.x(), p[2].px.x()});
     const double x1 = std::max({p[0].px.x(), p[1].px.x(), p[2].px.x()});
@@ -153,22 +153,22 @@ int main(int argc, char** argv) {
   }
   std::ifstream rin(report_path);
   const json report = json::parse(rin);
-  sketchbone::selection::Mesh mesh;
+  sketchbone::Mesh mesh;
   const auto& source = session->mesh;
   if (!source.path.empty()) {
-    auto loaded = sketchbone::selection::load_mesh(source.path);
+    auto loaded = sketchbone::load_mesh(source.path);
     if (!loaded.ok()) {
       std::fprintf(stderr, "%s\n", loaded.error().message.c_str());
       return 1;
     }
     mesh = std::move(loaded->mesh);
   } else {
-    auto shape = sketchbone::selection::make_builtin(source.builtin, {source.builtin_faces});
+    auto shape = sketchbone::make_builtin(source.builtin, {source.builtin_faces});
     if (!shape.ok()) return 1;
     mesh = std::move(shape->mesh);
   }
   if (!posed_path.empty()) {
-    auto posed = sketchbone::selection::load_mesh(posed_path);
+    auto posed = sketchbone::load_mesh(posed_path);
     if (!posed.ok() || posed->mesh.n_vertices() != mesh.n_vertices()) {
       std::fprintf(stderr, "%s: not a posed copy of the session's mesh\n", posed_path.c_str());
       return 1;
@@ -189,10 +189,8 @@ int main(int argc, char** argv) {
   if (fit && sel) {
     Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
     for (int v : (*sel)["roi_vertices"]) {
-      lo = lo.cwiseMin(
-          sketchbone::selection::position(mesh, sketchbone::selection::VertexHandle(v)));
-      hi = hi.cwiseMax(
-          sketchbone::selection::position(mesh, sketchbone::selection::VertexHandle(v)));
+      lo = lo.cwiseMin(sketchbone::position(mesh, sketchbone::VertexHandle(v)));
+      hi = hi.cwiseMax(sketchbone::position(mesh, sketchbone::VertexHandle(v)));
     }
     const Vector3d dir = (cam.eye - cam.target).normalized();
     cam.target = 0.5 * (lo + hi);

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "selection/mesh_index.h"
+#include "core/mesh_index.h"
 
 namespace sketchbone::selection {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "selection/pca.h"
+#include "core/pca.h"
 
 namespace sketchbone::selection {
 
@@ -26,7 +26,7 @@ Pca principal_components(const SurfaceStroke& stroke) {
   std::vector<Vector3d> points;
   points.reserve(stroke.points.size());
   for (const auto& p : stroke.points) points.push_back(p.point);
-  return selection::principal_components(points);
+  return sketchbone::principal_components(points);
 }
 
 // The stroke point nearest the plane, preferring the middle of the stroke: the cut goes

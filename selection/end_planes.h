@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-#include "selection/camera.h"
+#include "core/camera.h"
 #include "selection/plane_dp.h"
 #include "selection/surface_stroke.h"
 

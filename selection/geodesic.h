@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "selection/mesh.h"
+#include "core/mesh.h"
 #include "selection/plane_cut.h"
 
 namespace sketchbone::selection {

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "selection/numeric.h"
-#include "selection/parallel.h"
-#include "selection/stage_clock.h"
+#include "core/numeric.h"
+#include "core/parallel.h"
+#include "core/stage_clock.h"
 
 namespace sketchbone::selection {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "selection/camera.h"
-#include "selection/mesh_index.h"
+#include "core/camera.h"
+#include "core/mesh_index.h"
 #include "selection/plane_dp.h"
 #include "selection/selection.h"
 #include "selection/surface_stroke.h"

@@ -5,8 +5,8 @@
 
 #include <vector>
 
-#include "selection/camera.h"
-#include "selection/mesh_index.h"
+#include "core/camera.h"
+#include "core/mesh_index.h"
 
 namespace sketchbone::selection {
 

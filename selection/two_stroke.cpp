@@ -1,8 +1,8 @@
 #include "selection/two_stroke.h"
 
-#include "selection/numeric.h"
-#include "selection/parallel.h"
-#include "selection/stage_clock.h"
+#include "core/numeric.h"
+#include "core/parallel.h"
+#include "core/stage_clock.h"
 
 #include <algorithm>
 #include <chrono>

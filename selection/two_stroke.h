@@ -4,10 +4,10 @@
 // the skeleton's projection; inner planes along it are chosen by dynamic programming with
 // both ends fixed; the skeleton runs through the cut centres.
 
-#include "selection/camera.h"
+#include "core/camera.h"
+#include "core/mesh_index.h"
 #include "selection/end_planes.h"
 #include "selection/geodesic.h"
-#include "selection/mesh_index.h"
 #include "selection/plane_dp.h"
 #include "selection/selection.h"
 #include "selection/surface_stroke.h"

@@ -5,7 +5,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "selection/input_file.h"
+#include "core/input_file.h"
 
 namespace sketchbone::session {
 
@@ -13,7 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using selection::Camera;
 
 // ---------------------------------------------------------------------------------------
 // Parsing: the whole file is checked before anything runs, so that an unusable session
@@ -193,12 +192,11 @@ Camera parse_camera(const json& j, const std::string& where) {
   c.eye = parse_vec3(need("eye"), at(where, "eye"));
   c.target = parse_vec3(need("target"), at(where, "target"));
   c.up = parse_vec3(need("up"), at(where, "up"));
-  const std::string pixels =
-      "a whole number of pixels from 1 to " + std::to_string(selection::kMaxImageSide);
-  c.width = static_cast<int>(
-      parse_integer(need("width"), at(where, "width"), 1, selection::kMaxImageSide, pixels));
+  const std::string pixels = "a whole number of pixels from 1 to " + std::to_string(kMaxImageSide);
+  c.width =
+      static_cast<int>(parse_integer(need("width"), at(where, "width"), 1, kMaxImageSide, pixels));
   c.height = static_cast<int>(
-      parse_integer(need("height"), at(where, "height"), 1, selection::kMaxImageSide, pixels));
+      parse_integer(need("height"), at(where, "height"), 1, kMaxImageSide, pixels));
   if (j.contains("ortho_height")) {
     c.ortho_height = parse_number(j["ortho_height"], at(where, "ortho_height"));
   } else if (j.contains("fov_y_deg")) {
@@ -207,7 +205,7 @@ Camera parse_camera(const json& j, const std::string& where) {
     fail(where, "the camera needs \"fov_y_deg\" (perspective) or \"ortho_height\" (orthographic)");
   }
   if (j.contains("near_clip")) c.near_clip = parse_number(j["near_clip"], at(where, "near_clip"));
-  if (auto ok = selection::validate_camera(c); !ok.ok()) fail(where, ok.error().message);
+  if (auto ok = validate_camera(c); !ok.ok()) fail(where, ok.error().message);
   return c;
 }
 

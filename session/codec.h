@@ -10,8 +10,8 @@
 #include <variant>
 #include <vector>
 
-#include "selection/camera.h"
-#include "selection/result.h"
+#include "core/camera.h"
+#include "core/result.h"
 #include "session/session.h"
 
 namespace sketchbone::session {
@@ -21,7 +21,7 @@ namespace sketchbone::session {
 inline constexpr std::size_t kMaxSessionFileBytes = std::size_t{64} << 20;
 
 struct CameraStep {
-  selection::Camera camera;
+  Camera camera;
 };
 struct SelectStep {
   SelectRequest request;
@@ -72,7 +72,7 @@ bool writes_file(const Step& step);
 struct SessionSpec {
   MeshSource mesh;  // a path is absolute, or relative to the folder the file was read from
   std::optional<ResolveOptions> resolve_after_deform;
-  selection::Camera camera;
+  Camera camera;
   std::vector<Step> steps;
 };
 

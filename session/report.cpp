@@ -1,6 +1,6 @@
 #include "session/report.h"
 
-#include "selection/input_file.h"
+#include "core/input_file.h"
 #include "selection/one_stroke.h"
 
 namespace sketchbone::session {

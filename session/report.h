@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/result.h"
 #include "deform/resolve.h"
-#include "selection/result.h"
 #include "selection/selection.h"
 #include "skeleton/joints.h"
 

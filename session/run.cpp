@@ -6,9 +6,9 @@
 #include <optional>
 #include <variant>
 
-#include "selection/atomic_file.h"
-#include "selection/input_file.h"
-#include "selection/output_folder.h"
+#include "core/atomic_file.h"
+#include "core/input_file.h"
+#include "core/output_folder.h"
 #include "session/report.h"
 #include "session/selection_export.h"
 
@@ -58,12 +58,12 @@ struct Runner {
   Status run_one(const SaveMeshStep& s, json& report) {
     auto path = out->resolve(s.path);
     if (!path.ok()) return path.error();
-    if (!selection::mesh_format_of(s.path)) {
+    if (!mesh_format_of(s.path)) {
       return make_error("unsupported_format", "cannot write " + quoted_path(s.path) +
                                                   ": name it .obj, .off, .ply or .stl");
     }
     if (auto ok = out->make_folders_for(*path); !ok.ok()) return ok;
-    if (auto ok = selection::save_mesh(session.current_mesh(), *path); !ok.ok()) return ok;
+    if (auto ok = save_mesh(session.current_mesh(), *path); !ok.ok()) return ok;
     report["file"] = s.path;
     return ok_status();
   }

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "selection/result.h"
+#include "core/result.h"
 #include "session/codec.h"
 
 namespace sketchbone::session {

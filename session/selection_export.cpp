@@ -6,7 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "selection/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace sketchbone::session {
 
@@ -46,7 +46,7 @@ std::string selection_obj_text(const selection::Selection& sel) {
 
 }  // namespace
 
-Status save_selection(const selection::Mesh& mesh, const selection::Selection& sel,
+Status save_selection(const Mesh& mesh, const selection::Selection& sel,
                       const std::string& obj_path, const std::string& ply_path) {
   std::vector<Vector3f> colors(mesh.n_vertices(), Vector3f(0.72f, 0.72f, 0.72f));
   for (int v : sel.roi.vertices) colors[v] = Vector3f(0.95f, 0.55f, 0.15f);
@@ -61,7 +61,7 @@ Status save_selection(const selection::Mesh& mesh, const selection::Selection& s
           return static_cast<bool>(out);
         }},
        {ply_path.empty() ? selection_ply_path(obj_path) : ply_path,
-        [&](const std::string& tmp) { return selection::write_colored_ply(mesh, colors, tmp); }}});
+        [&](const std::string& tmp) { return write_colored_ply(mesh, colors, tmp); }}});
 }
 
 }  // namespace sketchbone::session

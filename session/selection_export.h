@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "selection/mesh.h"
+#include "core/mesh.h"
 #include "selection/selection.h"
 
 namespace sketchbone::session {
@@ -13,7 +13,7 @@ namespace sketchbone::session {
 /// Writes obj_path and the PLY at ply_path (by default its .ply sibling), both whole or
 /// neither: when either cannot be written, the files there before are left as they were.
 /// @return ok, or Error{write_failed}
-Status save_selection(const selection::Mesh& mesh, const selection::Selection& selection,
+Status save_selection(const Mesh& mesh, const selection::Selection& selection,
                       const std::string& obj_path, const std::string& ply_path = {});
 
 /// The PLY path written beside an OBJ path (same name, .ply).

@@ -9,40 +9,37 @@
 
 namespace sketchbone::session {
 
-using selection::Camera;
-
 Result<std::unique_ptr<Session>> Session::open(const MeshSource& source) {
   if (!source.builtin.empty()) {
     if (source.builtin_faces < kMinBuiltinFaces || source.builtin_faces > kMaxBuiltinFaces)
       return make_error("invalid_mesh_source", "a bundled shape takes " +
                                                    std::to_string(kMinBuiltinFaces) + " to " +
                                                    std::to_string(kMaxBuiltinFaces) + " faces");
-    auto shape = selection::make_builtin(source.builtin, {source.builtin_faces});
+    auto shape = make_builtin(source.builtin, {source.builtin_faces});
     if (!shape.ok()) return shape.error();
     return open(std::move(shape->mesh), source);
   }
-  auto loaded = selection::load_mesh(source.path);
+  auto loaded = load_mesh(source.path);
   if (!loaded.ok()) return loaded.error();
   return open(std::move(loaded->mesh), source, std::move(loaded->report));
 }
 
-Result<std::unique_ptr<Session>> Session::open(selection::Mesh mesh, const MeshSource& source,
-                                               selection::LoadReport report) {
+Result<std::unique_ptr<Session>> Session::open(Mesh mesh, const MeshSource& source,
+                                               LoadReport report) {
   std::unique_ptr<Session> s(new Session());
   s->source_ = source;
   s->load_report_ = std::move(report);
-  s->mesh_ = std::make_unique<selection::Mesh>(std::move(mesh));
-  auto index = selection::index_mesh(*s->mesh_);
+  s->mesh_ = std::make_unique<Mesh>(std::move(mesh));
+  auto index = index_mesh(*s->mesh_);
   if (!index.ok()) return index.error();
-  s->index_ = std::make_unique<selection::MeshIndex>(std::move(index).value());
+  s->index_ = std::make_unique<MeshIndex>(std::move(index).value());
   s->rest_.resize(s->mesh_->n_vertices());
-  for (auto v : s->mesh_->vertices()) s->rest_[v.idx()] = selection::position(*s->mesh_, v);
+  for (auto v : s->mesh_->vertices()) s->rest_[v.idx()] = position(*s->mesh_, v);
   return s;
 }
 
 Status Session::set_camera(const Camera& camera) {
-  if (auto ok = selection::validate_camera_for(camera, index_->centre, index_->diagonal); !ok.ok())
-    return ok;
+  if (auto ok = validate_camera_for(camera, index_->centre, index_->diagonal); !ok.ok()) return ok;
   camera_ = camera;
   return ok_status();
 }
@@ -54,7 +51,7 @@ void Session::push(SessionState state) {
 }
 
 Status Session::select(const SelectRequest& request) {
-  if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
+  if (auto ok = validate_camera(camera_); !ok.ok()) return ok;
   auto turning = [&](std::size_t i) {
     return i < request.turning.size() && !request.turning[i].empty();
   };
@@ -125,14 +122,14 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   const SessionState& cur = state();
   if (!cur.selection || !cur.rig)
     return make_error("no_selection", "there is no selection to deform: select first");
-  if (auto ok = selection::validate_camera(camera_); !ok.ok()) return ok;
+  if (auto ok = validate_camera(camera_); !ok.ok()) return ok;
   if (auto ok = selection::validate_stroke(camera_, target); !ok.ok()) return ok;
   SessionState next = cur;
   next.resolve.reset();  // a resolution belongs to the state it resolved, not to this one
   // A target from nearly the same view replaces the earlier one.
-  const Eigen::Vector3d forward = selection::camera_frame(camera_).forward;
+  const Eigen::Vector3d forward = camera_frame(camera_).forward;
   std::erase_if(next.targets, [&](const Target& t) {
-    const double c = std::clamp(selection::camera_frame(t.camera).forward.dot(forward), -1.0, 1.0);
+    const double c = std::clamp(camera_frame(t.camera).forward.dot(forward), -1.0, 1.0);
     return std::acos(c) * 180 / std::numbers::pi < same_view_deg;
   });
   next.targets.push_back({camera_, target});
@@ -213,8 +210,8 @@ Status Session::export_gltf(const std::string& path) const {
   return deform::export_gltf(*mesh_, *cur.rig, keyframes(), cur.skinning, path);
 }
 
-selection::Mesh Session::current_mesh() const {
-  selection::Mesh mesh = *mesh_;
+Mesh Session::current_mesh() const {
+  Mesh mesh = *mesh_;
   const SessionState& cur = state();
   if (!cur.positions || !cur.rig) return mesh;
   if (!cur.resolve) {

@@ -7,16 +7,16 @@
 #include <string>
 #include <vector>
 
+#include "core/camera.h"
+#include "core/mesh.h"
+#include "core/mesh_index.h"
+#include "core/shapes.h"
 #include "deform/gltf_export.h"
 #include "deform/pose_fit.h"
 #include "deform/resolve.h"
 #include "deform/skinning.h"
-#include "selection/camera.h"
-#include "selection/mesh.h"
-#include "selection/mesh_index.h"
 #include "selection/one_stroke.h"
 #include "selection/selection.h"
-#include "selection/shapes.h"
 #include "selection/two_stroke.h"
 #include "skeleton/joints.h"
 #include "skeleton/rig.h"
@@ -38,7 +38,7 @@ inline constexpr int kMaxBuiltinFaces = 5'000'000;
 /// Where a session's mesh comes from: a file, or a bundled shape.
 struct MeshSource {
   std::string path;     // a mesh file, or
-  std::string builtin;  // the name of a bundled shape (selection::builtin_shape_names())
+  std::string builtin;  // the name of a bundled shape (builtin_shape_names())
   int builtin_faces = 20000;
 };
 
@@ -85,18 +85,18 @@ class Session {
   static Result<std::unique_ptr<Session>> open(const MeshSource& source);
   /// A session on a mesh already made (its source names it for reports and outputs).
   /// @return the session, or Error{ray_caster_failed}
-  static Result<std::unique_ptr<Session>> open(selection::Mesh mesh, const MeshSource& source,
-                                               selection::LoadReport report = {});
+  static Result<std::unique_ptr<Session>> open(Mesh mesh, const MeshSource& source,
+                                               LoadReport report = {});
 
-  const selection::Mesh& mesh() const { return *mesh_; }
-  const selection::MeshIndex& index() const { return *index_; }  // over the rest mesh
-  const selection::LoadReport& load_report() const { return load_report_; }
-  const selection::Camera& camera() const { return camera_; }
+  const Mesh& mesh() const { return *mesh_; }
+  const MeshIndex& index() const { return *index_; }  // over the rest mesh
+  const LoadReport& load_report() const { return load_report_; }
+  const Camera& camera() const { return camera_; }
   const SessionState& state() const { return history_[cursor_]; }
   const std::string& mesh_path() const { return source_.path; }
 
   /// @return ok, or Error{invalid_camera}
-  Status set_camera(const selection::Camera& camera);
+  Status set_camera(const Camera& camera);
   /// Selects through the current camera and pushes the result onto the history.
   /// @return ok, or the selection's Error
   Status select(const SelectRequest& request);
@@ -122,7 +122,7 @@ class Session {
   Status undo();
   Status redo();
   /// The mesh as it is now: the rest mesh with the current deformation applied.
-  selection::Mesh current_mesh() const;
+  Mesh current_mesh() const;
   /// The poses of the current selection so far, the rest pose first, then one per
   /// deformation up to the current state (what undo left out is not among them), each with
   /// the moves resolving's surface stage made in it.
@@ -140,11 +140,11 @@ class Session {
   void resolve_state(SessionState& state, const ResolveOptions& options);
 
   MeshSource source_;
-  std::unique_ptr<selection::Mesh> mesh_;
-  selection::LoadReport load_report_;
-  std::unique_ptr<selection::MeshIndex> index_;
+  std::unique_ptr<Mesh> mesh_;
+  LoadReport load_report_;
+  std::unique_ptr<MeshIndex> index_;
   std::vector<Eigen::Vector3d> rest_;  // the rest mesh's points
-  selection::Camera camera_;
+  Camera camera_;
   std::vector<SessionState> history_{SessionState{}};
   std::size_t cursor_ = 0;
   std::optional<ResolveOptions> auto_resolve_;

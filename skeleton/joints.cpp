@@ -1,5 +1,5 @@
 #include "skeleton/joints.h"
-#include "selection/numeric.h"
+#include "core/numeric.h"
 
 #include <algorithm>
 #include <cmath>

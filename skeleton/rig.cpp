@@ -9,7 +9,6 @@ namespace sketchbone::skeleton {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-using selection::Mesh;
 using selection::Plane;
 
 namespace {
@@ -108,7 +107,7 @@ std::vector<int> beyond_tip(const Mesh& mesh, const selection::Cut& tip_cut,
     if (root_side[v]) return {};
     out.push_back(v);
     if (out.size() > limit) return {};
-    for (auto w : mesh.vv_range(selection::VertexHandle(v))) {
+    for (auto w : mesh.vv_range(VertexHandle(v))) {
       if (in_roi[w.idx()] || seen[w.idx()]) continue;
       seen[w.idx()] = 1;
       stack.push_back(w.idx());
@@ -232,8 +231,7 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
       ++rig.beyond_tip;
       continue;
     }
-    const double s =
-        chain.arc_of(selection::position(mesh, selection::VertexHandle(static_cast<int>(v))));
+    const double s = chain.arc_of(position(mesh, VertexHandle(static_cast<int>(v))));
     rig.arc.push_back(s);
     rig.influences.push_back(influences_at(rig, s));
   }

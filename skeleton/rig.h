@@ -55,7 +55,7 @@ Influences influences_at(const Rig& rig, double s);
 
 /// Binds the mesh to the selection's joints.
 /// @return the rig, or Error{no_selection} for a selection without cuts or joints
-Result<Rig> bind(const selection::Mesh& mesh, const selection::Selection& selection,
-                 const Joints& joints, const BindOptions& options = {});
+Result<Rig> bind(const Mesh& mesh, const selection::Selection& selection, const Joints& joints,
+                 const BindOptions& options = {});
 
 }  // namespace sketchbone::skeleton

@@ -7,15 +7,22 @@ target_compile_definitions(sketchbone_test_support INTERFACE
   SKETCHBONE_SHARED_DATA_DEFAULT="${SKETCHBONE_SHARED_DATA}")
 target_link_libraries(sketchbone_test_support INTERFACE GTest::gtest_main)
 
+add_executable(core_tests
+  core/camera_test.cpp
+  core/files_test.cpp
+  core/mesh_test.cpp
+  core/shapes_test.cpp
+)
+target_compile_options(core_tests PRIVATE ${SKETCHBONE_WARNINGS})
+# (the shared fixtures draw strokes with selection's projection)
+target_link_libraries(core_tests PRIVATE sketchbone::selection sketchbone_test_support)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(selection_tests
-  selection/camera_test.cpp
-  selection/files_test.cpp
   selection/geodesic_test.cpp
-  selection/mesh_test.cpp
   selection/one_stroke_test.cpp
   selection/plane_cut_test.cpp
   selection/plane_dp_test.cpp
-  selection/shapes_test.cpp
   selection/surface_stroke_test.cpp
   selection/two_stroke_test.cpp
 )

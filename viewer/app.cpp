@@ -10,9 +10,9 @@
 #include <sstream>
 #include <tuple>
 
-#include "selection/atomic_file.h"
-#include "selection/input_file.h"
-#include "selection/pca.h"
+#include "core/atomic_file.h"
+#include "core/input_file.h"
+#include "core/pca.h"
 #include "session/run.h"
 
 namespace sketchbone::viewer {
@@ -47,7 +47,7 @@ bool same_resolve(const std::optional<session::ResolveOptions>& a,
 // nothing while it is too short or too straight to say.
 std::optional<Vector3d> arc_plane_normal(const std::vector<Vector3d>& points, double mean_edge) {
   if (points.size() < 6) return std::nullopt;
-  const selection::Pca pca = selection::principal_components(points);
+  const Pca pca = principal_components(points);
   // An arc bends out of its chord: with none (a straight stroke), no plane.
   if (pca.values[1] < 1e-4 * pca.values[0] || std::sqrt(pca.values[0]) < 0.25 * mean_edge)
     return std::nullopt;
@@ -114,8 +114,8 @@ json events_json(const std::vector<InputEvent>& events) {
 
 // ---------------------------------------------------------------------------------------
 
-selection::Camera OrbitCamera::camera() const {
-  selection::Camera c;
+Camera OrbitCamera::camera() const {
+  Camera c;
   c.target = target;
   c.eye = eye;
   c.up = up;
@@ -126,7 +126,7 @@ selection::Camera OrbitCamera::camera() const {
   return c;
 }
 
-OrbitCamera OrbitCamera::of(const selection::Camera& c) {
+OrbitCamera OrbitCamera::of(const Camera& c) {
   OrbitCamera o;
   o.target = c.target;
   o.eye = c.eye;
@@ -139,7 +139,7 @@ OrbitCamera OrbitCamera::of(const selection::Camera& c) {
 }
 
 Eigen::Quaterniond OrbitCamera::orientation() const {
-  const auto f = selection::camera_frame(camera());
+  const auto f = camera_frame(camera());
   Eigen::Matrix3d m;
   m << f.right, f.up, -f.forward;
   return Eigen::Quaterniond(m).normalized();
@@ -177,7 +177,7 @@ void OrbitCamera::orbit(double dx, double dy) {
 }
 
 void OrbitCamera::pan(double dx, double dy) {
-  const auto f = selection::camera_frame(camera());
+  const auto f = camera_frame(camera());
   const double per_px = 2 * distance() * std::tan(0.5 * fov_y_deg * kDeg) / std::max(height, 1);
   const Vector3d shift = per_px * (-dx * f.right + dy * f.up);
   target += shift;
@@ -211,8 +211,7 @@ Result<std::unique_ptr<App>> App::open(const session::MeshSource& source, int wi
   app->session_ = std::move(session).value();
   app->source_ = source;
   Eigen::AlignedBox3d box;
-  for (auto v : app->session_->mesh().vertices())
-    box.extend(selection::position(app->session_->mesh(), v));
+  for (auto v : app->session_->mesh().vertices()) box.extend(position(app->session_->mesh(), v));
   app->view_ = OrbitCamera::framing(box, width, height);
   app->status_ = std::to_string(app->session_->mesh().n_faces()) + " faces";
   return app;
@@ -282,7 +281,7 @@ void App::report(const Status& status, const std::string& done) {
 }
 
 void App::sync_camera() {
-  const selection::Camera c = view_.camera();
+  const Camera c = view_.camera();
   if (!initial_camera_) initial_camera_ = c;
   if (recorded_camera_ && *recorded_camera_ == c) return;
   (void)session_->set_camera(c);
@@ -441,7 +440,7 @@ void App::finish_stroke() {
   // A stroke drawn through the current view is its pixels; one drawn through others (the
   // view turned while it was drawn, or changed after it) keeps its views.
   session::SelectRequest req;
-  const selection::Camera now = view_.camera();
+  const Camera now = view_.camera();
   for (const auto& views : pending_) {
     if (views.size() == 1 && views.front().camera == now) {
       req.strokes.push_back(views.front().pixels);
@@ -486,7 +485,7 @@ void App::clear_strokes() {
 
 void App::add_surface_point(const Vector2d& pixel) {
   if (mode_ != Mode::kSelect) return;
-  const auto hit = session_->index().caster.intersect(selection::pixel_ray(view_.camera(), pixel));
+  const auto hit = session_->index().caster.intersect(pixel_ray(view_.camera(), pixel));
   if (hit) drawing_surface_.push_back(hit->point);
 }
 
@@ -497,7 +496,7 @@ void App::set_auto_turn(bool on) {
                : "the mesh stays still while a stroke is drawn";
 }
 
-std::optional<Vector2d> App::outline_near(const selection::Camera& camera, const Vector2d& from,
+std::optional<Vector2d> App::outline_near(const Camera& camera, const Vector2d& from,
                                           const Vector2d& dir, int reach_px) const {
   const auto& index = session_->index();
   auto hit_at = [&](const Vector2d& p) { return index.caster.intersect(pixel_ray(camera, p)); };
@@ -522,7 +521,7 @@ std::optional<Vector2d> App::outline_near(const selection::Camera& camera, const
   return last;
 }
 
-bool App::start_turn(const selection::Ray& ray, const selection::RayHit& hit) {
+bool App::start_turn(const Ray& ray, const RayHit& hit) {
   const auto& index = session_->index();
   // The cross-section the stroke runs round: the plane its arc lies in, whose normal is the
   // limb's axis, and the limb's cut by that plane through the pen, whose centroid is the
@@ -583,7 +582,7 @@ bool App::start_turn(const selection::Ray& ray, const selection::RayHit& hit) {
   if (moves.dot(on) > 0) turn.axis = -turn.axis;
   // The point nearest the pen may lie just past the silhouette: from the last one before
   // it that the view shows.
-  const selection::Camera camera = view_.camera();
+  const Camera camera = view_.camera();
   for (int k = 0; k < n / 4 && !shown(turn, camera, turn.at); ++k)
     turn.at = (turn.at - turn.step + n) % n;
   turn.pen = last_;
@@ -591,22 +590,21 @@ bool App::start_turn(const selection::Ray& ray, const selection::RayHit& hit) {
   return true;
 }
 
-std::optional<Vector2d> App::shown(const Turn& turn, const selection::Camera& camera, int i) const {
+std::optional<Vector2d> App::shown(const Turn& turn, const Camera& camera, int i) const {
   // Its own face is the first thing the ray through its pixel meets, and not seen edge-on
   // (where rays graze).
-  const auto px = selection::project_to_pixel(camera, turn.loop[i]);
+  const auto px = project_to_pixel(camera, turn.loop[i]);
   if (!px) return std::nullopt;
-  const selection::Ray ray = selection::pixel_ray(camera, *px);
+  const Ray ray = pixel_ray(camera, *px);
   const auto hit = session_->index().caster.intersect(ray);
   if (!hit || hit->face != turn.faces[i] ||
-      std::abs(selection::to_eigen(session_->mesh().normal(hit->face)).dot(ray.direction)) <
-          turn_grazing)
+      std::abs(to_eigen(session_->mesh().normal(hit->face)).dot(ray.direction)) < turn_grazing)
     return std::nullopt;
   return px;
 }
 
 std::optional<std::pair<int, Vector2d>> App::follow_section(const Turn& turn,
-                                                            const selection::Camera& camera) const {
+                                                            const Camera& camera) const {
   const int n = static_cast<int>(turn.loop.size());
   // On as far as it is seen. (Not over a hidden point to one seen beyond it: the stroke
   // would be bridged across whatever hides it.)
@@ -637,19 +635,19 @@ bool App::tick(double dt) {
     stop_turning();  // (a stroke not yet drawn has no way round)
     return false;
   }
-  const selection::Camera camera = view_.camera();
+  const Camera camera = view_.camera();
   if (!turn_) {
     // Held near the silhouette: the surface under the pen nearly edge-on, or the outline
     // (or another part in front) a few pixels on along the way the pen went (on a coarse
     // mesh the last facet before it can still face the eye by 60°).
     const auto& index = session_->index();
-    const selection::Ray ray = selection::pixel_ray(camera, last_);
+    const Ray ray = pixel_ray(camera, last_);
     const auto hit = index.caster.intersect(ray);
     if (!hit) {
       stop_turning();
       return false;
     }
-    Vector3d n = selection::interpolated_normal(session_->mesh(), hit->face, hit->barycentric);
+    Vector3d n = interpolated_normal(session_->mesh(), hit->face, hit->barycentric);
     if (n.dot(ray.direction) > 0) n = -n;  // a back face (through a hole): its other side
     if (-n.dot(ray.direction) > turn_facing &&
         (*outline_near(camera, last_, pen_dir_, turn_outline_px + 1) - last_).norm() >
@@ -689,7 +687,7 @@ bool App::tick(double dt) {
                                                {turn.loop[turn.at], turn.clearance}};
   std::optional<std::pair<int, Vector2d>> next;
   for (const auto& [from, clear_of] : clips) {
-    turned.near_clip = std::max(0.0, selection::view_depth(turned.camera(), from) - clear_of);
+    turned.near_clip = std::max(0.0, view_depth(turned.camera(), from) - clear_of);
     if ((next = follow_section(turn, turned.camera()))) break;
   }
   turn.stalled_deg = next && next->first == turn.at ? turn.stalled_deg + step_deg : 0;
@@ -784,7 +782,7 @@ void App::save_session(const std::string& path) {
 }
 
 void App::save_mesh(const std::string& path) {
-  report(selection::save_mesh(session_->current_mesh(), path), "mesh saved to " + path);
+  report(sketchbone::save_mesh(session_->current_mesh(), path), "mesh saved to " + path);
 }
 
 void App::export_gltf(const std::string& path) {

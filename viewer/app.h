@@ -54,8 +54,8 @@ struct OrbitCamera {
 
   OrbitCamera() { standard_view(0); }
   /// The camera (exactly the one `of` was given, until the orbit moves).
-  selection::Camera camera() const;
-  static OrbitCamera of(const selection::Camera& camera);
+  Camera camera() const;
+  static OrbitCamera of(const Camera& camera);
   /// Framing a box from the default direction (yaw 20°, pitch 10°).
   static OrbitCamera framing(const Eigen::AlignedBox3d& bounds, int width, int height);
   double distance() const { return (eye - target).norm(); }
@@ -178,20 +178,18 @@ class App {
   void add_surface_point(const Eigen::Vector2d& pixel);
   /// The outline of the surface under `from` along `dir` (unit, pixels): on from it while
   /// the surface goes on (no farther than `reach_px`), or back to it when `from` is off.
-  std::optional<Eigen::Vector2d> outline_near(const selection::Camera& camera,
-                                              const Eigen::Vector2d& from,
+  std::optional<Eigen::Vector2d> outline_near(const Camera& camera, const Eigen::Vector2d& from,
                                               const Eigen::Vector2d& dir, int reach_px) const;
   /// The turn about the limb's section under the pen (`hit`, seen along `ray`): its plane is
   /// the one the drawn arc lies in. @return false (and says why) where there is no way round
-  bool start_turn(const selection::Ray& ray, const selection::RayHit& hit);
+  bool start_turn(const Ray& ray, const RayHit& hit);
   struct Turn;
   /// How far on round the section the view shows it from the pen's point. @return that
   /// point and where it is seen, or nothing when the pen's own point is lost from view
-  std::optional<std::pair<int, Eigen::Vector2d>> follow_section(
-      const Turn& turn, const selection::Camera& camera) const;
+  std::optional<std::pair<int, Eigen::Vector2d>> follow_section(const Turn& turn,
+                                                                const Camera& camera) const;
   /// Where the view shows the section's point i, or nothing where it does not.
-  std::optional<Eigen::Vector2d> shown(const Turn& turn, const selection::Camera& camera,
-                                       int i) const;
+  std::optional<Eigen::Vector2d> shown(const Turn& turn, const Camera& camera, int i) const;
   void stop_turning();
 
   // Two strokes: the first, waiting, part by part through the views it was drawn in.
@@ -208,11 +206,11 @@ class App {
     Eigen::Vector3d axis, pivot;
     double reach = 0;      // the view is clipped this far in front of the pivot,
     double clearance = 0;  // or, where something nearer hides the pen, this far in front of it
-    std::vector<Eigen::Vector3d> loop;         // the section (the cut), as its segments' middles
-    std::vector<selection::FaceHandle> faces;  // the face each lies in
-    int at = 0, step = 1;                      // the loop's point at the pen, the way on
-    Eigen::Vector2d pen{0, 0};                 // where that point is seen
-    double stalled_deg = 0;                    // turned since the pen last went on
+    std::vector<Eigen::Vector3d> loop;  // the section (the cut), as its segments' middles
+    std::vector<FaceHandle> faces;      // the face each lies in
+    int at = 0, step = 1;               // the loop's point at the pen, the way on
+    Eigen::Vector2d pen{0, 0};          // where that point is seen
+    double stalled_deg = 0;             // turned since the pen last went on
   };
   std::optional<Turn> turn_;
   bool turn_refused_ = false;  // no turn here until the pen moves (no section, or lost)
@@ -220,7 +218,7 @@ class App {
   int dragging_ = -1;                               // the button held, -1 none
   Eigen::Vector2d last_{0, 0};
   std::vector<session::Step> steps_;  // what was done, as a session file's steps
-  std::optional<selection::Camera> recorded_camera_, initial_camera_;
+  std::optional<Camera> recorded_camera_, initial_camera_;
   Scene scene_;
   bool dirty_ = true, overlay_dirty_ = true;
   std::string status_, error_;

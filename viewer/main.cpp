@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "core/input_file.h"
+#include "core/ray_caster.h"
 #include "deform/pose_fit.h"
 #include "session/run.h"
-#include "selection/input_file.h"
-#include "selection/ray_caster.h"
 #include "viewer/offscreen.h"
 #include "viewer/window.h"
 
@@ -37,7 +37,7 @@ std::string version_text() {
   std::snprintf(json, sizeof json, "nlohmann_json %d.%d.%d", NLOHMANN_JSON_VERSION_MAJOR,
                 NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH);
   return std::string("sketchbone ") + SKETCHBONE_VERSION + "\nbuilt with " + openmesh + ", " +
-         eigen + ", " + sketchbone::selection::ray_caster_version() + ", " +
+         eigen + ", " + sketchbone::ray_caster_version() + ", " +
          sketchbone::deform::solver_version() + ", " + json + ", CLI11 " + CLI11_VERSION + ", " +
          sketchbone::viewer::window_library_versions();
 }

@@ -6,7 +6,7 @@
 
 #include <mutex>
 
-#include "selection/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace sketchbone::viewer {
 
@@ -117,7 +117,7 @@ Result<std::unique_ptr<Offscreen>> Offscreen::create() {
 
 Offscreen::~Offscreen() = default;
 
-Result<Image> Offscreen::draw(const Scene& scene, const selection::Camera& camera,
+Result<Image> Offscreen::draw(const Scene& scene, const Camera& camera,
                               const RenderOptions& options) {
   Impl& m = *impl_;
   if (!eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context))

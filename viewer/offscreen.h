@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/result.h"
 #include "session/session.h"
-#include "selection/result.h"
 #include "viewer/renderer.h"
 
 namespace sketchbone::viewer {
@@ -37,8 +37,7 @@ class Offscreen {
 
   /// Draws the scene through the camera.
   /// @return the picture, or Error{no_opengl | render_too_large}
-  Result<Image> draw(const Scene& scene, const selection::Camera& camera,
-                     const RenderOptions& options = {});
+  Result<Image> draw(const Scene& scene, const Camera& camera, const RenderOptions& options = {});
 
  private:
   Offscreen() = default;

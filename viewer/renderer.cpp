@@ -15,8 +15,8 @@ using Eigen::Matrix4f;
 using Eigen::Vector3d;
 using Eigen::Vector3f;
 
-Matrix4f view_matrix(const selection::Camera& camera) {
-  const auto f = selection::camera_frame(camera);
+Matrix4f view_matrix(const Camera& camera) {
+  const auto f = camera_frame(camera);
   Matrix4f m = Matrix4f::Identity();
   m.block<1, 3>(0, 0) = f.right.cast<float>().transpose();
   m.block<1, 3>(1, 0) = f.up.cast<float>().transpose();
@@ -27,8 +27,8 @@ Matrix4f view_matrix(const selection::Camera& camera) {
   return m;
 }
 
-Matrix4f projection_matrix(const selection::Camera& camera, const Eigen::AlignedBox3d& bounds) {
-  const Vector3d forward = selection::camera_frame(camera).forward;
+Matrix4f projection_matrix(const Camera& camera, const Eigen::AlignedBox3d& bounds) {
+  const Vector3d forward = camera_frame(camera).forward;
   double lo = 1e300, hi = -1e300;
   if (bounds.isEmpty()) {
     lo = 0.01;
@@ -317,7 +317,7 @@ void Renderer::upload_overlays(const Scene& scene) {
   }
 }
 
-void Renderer::draw(const selection::Camera& camera, const RenderOptions& options) {
+void Renderer::draw(const Camera& camera, const RenderOptions& options) {
   Impl& m = *impl_;
   const Matrix4f view = view_matrix(camera);
   const Matrix4f projection = projection_matrix(camera, m.bounds);

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <memory>
 
-#include "selection/camera.h"
+#include "core/camera.h"
 #include "viewer/scene.h"
 
 namespace sketchbone::viewer {
@@ -20,9 +20,8 @@ struct RenderOptions {
 
 /// The camera's view and projection matrices (OpenGL conventions), with near and far
 /// planes that hold `bounds`.
-Eigen::Matrix4f view_matrix(const selection::Camera& camera);
-Eigen::Matrix4f projection_matrix(const selection::Camera& camera,
-                                  const Eigen::AlignedBox3d& bounds);
+Eigen::Matrix4f view_matrix(const Camera& camera);
+Eigen::Matrix4f projection_matrix(const Camera& camera, const Eigen::AlignedBox3d& bounds);
 
 class Renderer {
  public:
@@ -37,7 +36,7 @@ class Renderer {
   void upload_overlays(const Scene& scene);
   /// Draws the uploaded scene through `camera` into the bound framebuffer of
   /// camera.width x camera.height pixels.
-  void draw(const selection::Camera& camera, const RenderOptions& options = {});
+  void draw(const Camera& camera, const RenderOptions& options = {});
 
  private:
   struct Impl;

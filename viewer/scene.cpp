@@ -10,11 +10,9 @@ using Eigen::Vector3d;
 namespace {
 
 // Faces that make a pair the rest mesh did not have: only faces with a moved corner can.
-std::vector<char> intersecting_faces(const selection::Mesh& rest,
-                                     const std::vector<Vector3d>& positions) {
+std::vector<char> intersecting_faces(const Mesh& rest, const std::vector<Vector3d>& positions) {
   std::vector<char> moved(rest.n_vertices(), 0);
-  for (auto v : rest.vertices())
-    moved[v.idx()] = positions[v.idx()] != selection::position(rest, v);
+  for (auto v : rest.vertices()) moved[v.idx()] = positions[v.idx()] != position(rest, v);
   std::vector<int> faces;
   for (auto f : rest.faces())
     for (auto v : rest.fv_range(f))
@@ -34,7 +32,7 @@ std::vector<char> intersecting_faces(const selection::Mesh& rest,
 Scene build_scene(const session::Session& session, const SceneOptions& options) {
   Scene scene;
   const session::SessionState& st = session.state();
-  const selection::Mesh mesh = session.current_mesh();
+  const Mesh mesh = session.current_mesh();
   std::vector<Rgb> vertex_colour(mesh.n_vertices(), colours::kMesh);
   if (options.roi && st.selection)
     for (int v : st.selection->roi.vertices) vertex_colour[v] = colours::kRoi;
@@ -43,8 +41,8 @@ Scene build_scene(const session::Session& session, const SceneOptions& options) 
     hit = intersecting_faces(session.mesh(), *st.positions);
   scene.positions.reserve(mesh.n_vertices());
   for (auto v : mesh.vertices()) {
-    scene.positions.push_back(selection::position(mesh, v).cast<float>());
-    scene.normals.push_back(selection::to_eigen(mesh.normal(v)).cast<float>());
+    scene.positions.push_back(position(mesh, v).cast<float>());
+    scene.normals.push_back(to_eigen(mesh.normal(v)).cast<float>());
     scene.colours.push_back(vertex_colour[v.idx()]);
   }
   scene.triangles.reserve(3 * mesh.n_faces());
@@ -58,7 +56,7 @@ Scene build_scene(const session::Session& session, const SceneOptions& options) 
       scene.red_normals.push_back(scene.normals[v.idx()]);
     }
   }
-  for (auto v : mesh.vertices()) scene.bounds.extend(selection::position(mesh, v));
+  for (auto v : mesh.vertices()) scene.bounds.extend(position(mesh, v));
   if (session.index().closed) {  // outward when its signed volume is positive
     double volume = 0;
     for (std::size_t f = 0; f < scene.triangles.size(); f += 3) {

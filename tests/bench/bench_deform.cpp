@@ -11,12 +11,12 @@
 #include <optional>
 #include <random>
 
+#include "core/mesh_index.h"
 #include "deform/cut_cylinders.h"
 #include "deform/intersections.h"
 #include "deform/pose_fit.h"
 #include "deform/resolve.h"
 #include "deform/skinning.h"
-#include "selection/mesh_index.h"
 #include "selection/two_stroke.h"
 #include "skeleton/rig.h"
 #include "support/fixtures.h"
@@ -25,8 +25,8 @@ namespace sketchbone::testing {
 namespace {
 
 struct Scene {
-  selection::Shape shape;
-  std::unique_ptr<selection::MeshIndex> index;
+  Shape shape;
+  std::unique_ptr<MeshIndex> index;
   Camera camera;
   skeleton::Rig rig;
   std::vector<Vector3d> rest;
@@ -40,9 +40,8 @@ Scene& scene(int faces, int bones) {
   auto& s = scenes[{faces, bones}];
   if (s) return *s;
   s = std::make_unique<Scene>();
-  s->shape = selection::make_cylinder(0.25, 4, {faces});
-  s->index = std::make_unique<selection::MeshIndex>(
-      std::move(selection::index_mesh(s->shape.mesh)).value());
+  s->shape = make_cylinder(0.25, 4, {faces});
+  s->index = std::make_unique<MeshIndex>(std::move(index_mesh(s->shape.mesh)).value());
   s->camera = look_at(Vector3d(0, 2, 0), Vector3d(0, 0, 1), 8);
   const auto& axis = *s->shape.limb("axis");
   auto sel = selection::select_two_strokes(*s->index, s->camera,
@@ -53,7 +52,7 @@ Scene& scene(int faces, int bones) {
   jo.bones = bones;
   jo.narrowing_window = 0;
   s->rig = std::move(skeleton::bind(s->shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
-  for (auto v : s->shape.mesh.vertices()) s->rest.push_back(selection::position(s->shape.mesh, v));
+  for (auto v : s->shape.mesh.vertices()) s->rest.push_back(position(s->shape.mesh, v));
   deform::Pose bent;
   for (int b = 0; b < s->rig.bones(); ++b)
     bent.rotations.emplace_back(
@@ -62,9 +61,9 @@ Scene& scene(int faces, int bones) {
   s->target.camera = s->camera;
   for (std::size_t j = 0; j + 1 < joints.size(); ++j)
     for (int k = 0; k < 8; ++k)
-      s->target.stroke.push_back(*selection::project_to_pixel(
-          s->camera, joints[j] + (k / 8.0) * (joints[j + 1] - joints[j])));
-  s->target.stroke.push_back(*selection::project_to_pixel(s->camera, joints.back()));
+      s->target.stroke.push_back(
+          *project_to_pixel(s->camera, joints[j] + (k / 8.0) * (joints[j + 1] - joints[j])));
+  s->target.stroke.push_back(*project_to_pixel(s->camera, joints.back()));
   return *s;
 }
 
@@ -132,7 +131,7 @@ BENCHMARK(BM_Skin)
 void BM_DeformStep(benchmark::State& state) {
   Scene& s = scene(static_cast<int>(state.range(0)), 8);
   if (s.rig.bones() < 1) return state.SkipWithError("no rig");
-  selection::Mesh mesh = s.shape.mesh;
+  Mesh mesh = s.shape.mesh;
   std::vector<Vector3d> out;
   for (auto _ : state) {
     deform::Pose pose = deform::Pose::rest(s.rig);
@@ -148,9 +147,9 @@ BENCHMARK(BM_DeformStep)->Arg(250'000)->Unit(benchmark::kMillisecond);
 // The exact self-intersection test (Embree BVH collision of face bounds, then exact
 // triangle pairs) on the whole creature.
 void BM_IntersectingFaces(benchmark::State& state) {
-  static std::map<int, selection::Shape> shapes;
+  static std::map<int, Shape> shapes;
   const int faces = static_cast<int>(state.range(0));
-  if (!shapes.count(faces)) shapes.emplace(faces, selection::make_creature({faces}));
+  if (!shapes.count(faces)) shapes.emplace(faces, make_creature({faces}));
   const auto& mesh = shapes.at(faces).mesh;
   std::size_t pairs = 0;
   for (auto _ : state) pairs = deform::intersecting_face_pairs(mesh).size();
@@ -167,12 +166,12 @@ BENCHMARK(BM_IntersectingFaces)
 // The new-pair test after a pose: the faces of the creature's front leg move (shifted a
 // little), the BVH of the rest was built once.
 void BM_NewFacePairs(benchmark::State& state) {
-  const auto shape = selection::make_creature({static_cast<int>(state.range(0))});
+  const auto shape = make_creature({static_cast<int>(state.range(0))});
   const auto& leg = *shape.limb("front_left_leg");
   std::vector<Vector3d> posed;
   std::vector<char> moving(shape.mesh.n_vertices(), 0);
   for (auto v : shape.mesh.vertices()) {
-    const Vector3d p = selection::position(shape.mesh, v);
+    const Vector3d p = position(shape.mesh, v);
     moving[v.idx()] = leg.distance_to_axis(p) < 2 * leg.radius.front();
     posed.push_back(moving[v.idx()] ? Vector3d(p + Vector3d(0.002, 0, 0)) : p);
   }
@@ -200,15 +199,15 @@ BENCHMARK(BM_NewFacePairs)
 // The creature's front leg (two strokes, three bones) bent back toward the body: the scene
 // of the detection and resolution benchmarks.
 struct LegBentBack {
-  selection::Shape shape;
+  Shape shape;
   Camera cam;
   std::optional<selection::Selection> sel;
   std::optional<skeleton::Rig> rig;
   std::vector<Vector3d> rest;
   deform::Pose pose;
 
-  explicit LegBentBack(int faces) : shape(selection::make_creature({faces})) {
-    auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  explicit LegBentBack(int faces) : shape(make_creature({faces})) {
+    auto index = std::move(index_mesh(shape.mesh)).value();
     const auto& leg = *shape.limb("front_left_leg");
     cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
     auto s = selection::select_two_strokes(index, cam, cross_stroke(index, cam, leg, 0.42),
@@ -218,7 +217,7 @@ struct LegBentBack {
     skeleton::JointOptions jo;
     jo.bones = 3;
     rig = std::move(skeleton::bind(shape.mesh, *sel, skeleton::place_joints(*sel, jo))).value();
-    for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
+    for (auto v : shape.mesh.vertices()) rest.push_back(position(shape.mesh, v));
     for (int b = 0; b < rig->bones(); ++b)
       pose.rotations.emplace_back(Eigen::AngleAxisd(-0.6 * (b + 1), Vector3d::UnitZ()));
   }
@@ -259,7 +258,7 @@ void BM_Resolve(benchmark::State& state) {
   for (int b = 0; b < s.rig->bones(); ++b)
     for (int k = 0; k < 20; ++k)
       target.stroke.push_back(
-          *selection::project_to_pixel(s.cam, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])));
+          *project_to_pixel(s.cam, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])));
   std::vector<Vector3d> skinned;
   deform::skin(*s.rig, s.pose, s.rest, skinned);
   const deform::Resolver resolver(s.shape.mesh, *s.sel, *s.rig);

@@ -17,8 +17,8 @@ namespace sketchbone::testing {
 namespace {
 
 struct Scene {
-  selection::Shape shape;
-  std::unique_ptr<selection::MeshIndex> index;
+  Shape shape;
+  std::unique_ptr<MeshIndex> index;
   Camera camera;
   ScreenStroke first, last;
   Camera along_camera;  // one stroke along the leg, seen as in the method table
@@ -31,9 +31,8 @@ Scene& scene(int faces) {
   auto& s = scenes[faces];
   if (!s) {
     s = std::make_unique<Scene>();
-    s->shape = selection::make_creature({faces});
-    s->index = std::make_unique<selection::MeshIndex>(
-        std::move(selection::index_mesh(s->shape.mesh)).value());
+    s->shape = make_creature({faces});
+    s->index = std::make_unique<MeshIndex>(std::move(index_mesh(s->shape.mesh)).value());
     const auto& leg = *s->shape.limb("front_left_leg");
     s->camera = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
     s->first = cross_stroke(*s->index, s->camera, leg, 0.42);
@@ -54,7 +53,7 @@ void BM_Cut(benchmark::State& state) {
   const auto& leg = *s.shape.limb("front_left_leg");
   // A cut across the leg, through a surface point on it.
   const Vector3d c = leg.point_at(0.55);
-  const selection::Ray ray{c + Vector3d(0, 0, 1), Vector3d(0, 0, -1)};
+  const Ray ray{c + Vector3d(0, 0, 1), Vector3d(0, 0, -1)};
   const auto hit = s.index->caster.intersect(ray);
   const selection::Plane plane{hit->point, leg.tangent_at(0.55)};
   std::size_t points = 0;

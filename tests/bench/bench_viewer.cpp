@@ -23,8 +23,8 @@ App& turning_app(int faces) {
   auto& app = apps[faces];
   if (app) return *app;
   app = std::move(App::open({"", "creature", faces}, 1024, 768)).value();
-  const auto shape = selection::make_creature({faces});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({faces});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& tail = *shape.limb("tail");
   app->view() = viewer::OrbitCamera::of(look_at(tail.point_at(0.4), Vector3d(0.1, 0.5, 1), 3.5));
   const ScreenStroke across = cross_stroke_to_silhouette(index, app->view().camera(), tail, 0.4);

@@ -16,7 +16,7 @@ using deform::Pose;
 // A cylinder along +y (r 0.25, y 0..2), with a ball of radius 0.3 beside it at (1, 1.5, 0)
 // (the "body" a bent limb can enter), its upper part selected and rigged with `bones` bones.
 struct Scene {
-  selection::Mesh mesh;
+  Mesh mesh;
   selection::Selection sel;
   skeleton::Rig rig;
   std::vector<Vector3d> rest;
@@ -24,20 +24,19 @@ struct Scene {
   Camera cam = look_at(Vector3d(0.5, 1.2, 0), Vector3d(0, 0, 1), 5);
 
   explicit Scene(int bones, double length = 2) {
-    auto shape = selection::make_cylinder(0.25, length, {12000});
+    auto shape = make_cylinder(0.25, length, {12000});
     mesh = shape.mesh;
-    const auto ball = selection::make_sphere(0.3, 3);
-    std::vector<selection::VertexHandle> map;
+    const auto ball = make_sphere(0.3, 3);
+    std::vector<VertexHandle> map;
     for (auto v : ball.mesh.vertices())
-      map.push_back(mesh.add_vertex(
-          selection::to_point(selection::position(ball.mesh, v) + Vector3d(1, 1.5, 0))));
+      map.push_back(mesh.add_vertex(to_point(position(ball.mesh, v) + Vector3d(1, 1.5, 0))));
     for (auto f : ball.mesh.faces()) {
-      std::vector<selection::VertexHandle> c;
+      std::vector<VertexHandle> c;
       for (auto v : ball.mesh.fv_range(f)) c.push_back(map[v.idx()]);
       mesh.add_face(c);
     }
-    selection::update_normals(mesh);
-    auto index = std::move(selection::index_mesh(mesh)).value();
+    update_normals(mesh);
+    auto index = std::move(index_mesh(mesh)).value();
     const auto& axis = *shape.limb("axis");
     auto s = selection::select_two_strokes(index, cam, cross_stroke(index, cam, axis, 0.5),
                                            cross_stroke(index, cam, axis, length - 0.2));
@@ -47,7 +46,7 @@ struct Scene {
     jo.bones = bones;
     jo.narrowing_window = 0;
     rig = std::move(skeleton::bind(mesh, sel, skeleton::place_joints(sel, jo))).value();
-    for (auto v : mesh.vertices()) rest.push_back(selection::position(mesh, v));
+    for (auto v : mesh.vertices()) rest.push_back(position(mesh, v));
     std::vector<char> moves(rest.size(), 0);
     for (int v : rig.vertices) moves[v] = 1;
     for (std::size_t v = 0; v < rest.size(); ++v)

@@ -2,7 +2,7 @@
 
 #include "deform/intersections.h"
 
-#include "selection/shapes.h"
+#include "core/shapes.h"
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -30,10 +30,10 @@ TEST(Triangles, KnownCases) {
 }
 
 // A closed axis-aligned box as 12 triangles, added to a mesh.
-void add_box(selection::Mesh& mesh, const Vector3d& lo, const Vector3d& hi) {
-  std::vector<selection::VertexHandle> v;
+void add_box(Mesh& mesh, const Vector3d& lo, const Vector3d& hi) {
+  std::vector<VertexHandle> v;
   for (int i = 0; i < 8; ++i)
-    v.push_back(mesh.add_vertex(selection::to_point(
+    v.push_back(mesh.add_vertex(to_point(
         Vector3d(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z()))));
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
                            {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
@@ -44,14 +44,14 @@ void add_box(selection::Mesh& mesh, const Vector3d& lo, const Vector3d& hi) {
 }
 
 TEST(IntersectingFaces, ACleanMeshHasNone) {
-  const auto sphere = selection::make_sphere(1.0, 4);
+  const auto sphere = make_sphere(1.0, 4);
   EXPECT_TRUE(deform::intersecting_face_pairs(sphere.mesh).empty());
-  const auto creature = selection::make_creature({20000});
+  const auto creature = make_creature({20000});
   EXPECT_TRUE(deform::intersecting_face_pairs(creature.mesh).empty());
 }
 
 TEST(IntersectingFaces, TwoCrossingBoxes) {
-  selection::Mesh apart, crossing;
+  Mesh apart, crossing;
   add_box(apart, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
   add_box(apart, Vector3d(2, 0, 0), Vector3d(3, 1, 1));
   EXPECT_TRUE(deform::intersecting_face_pairs(apart).empty());
@@ -75,18 +75,18 @@ TEST(IntersectingFaces, TwoCrossingBoxes) {
 }
 
 TEST(IntersectingFaces, AVertexPushedThroughTheOtherSide) {
-  auto sphere = selection::make_sphere(1.0, 4);
+  auto sphere = make_sphere(1.0, 4);
   const auto before = deform::intersecting_face_pairs(sphere.mesh);
   ASSERT_TRUE(before.empty());
   // The vertex nearest +z pushed down to z = -1.3: its fan of faces now crosses the far side.
-  selection::VertexHandle top;
+  VertexHandle top;
   double best = -1;
   for (auto v : sphere.mesh.vertices()) {
-    const double z = selection::position(sphere.mesh, v).z();
+    const double z = position(sphere.mesh, v).z();
     if (z > best) best = z, top = v;
   }
   std::vector<Vector3d> moved;
-  for (auto v : sphere.mesh.vertices()) moved.push_back(selection::position(sphere.mesh, v));
+  for (auto v : sphere.mesh.vertices()) moved.push_back(position(sphere.mesh, v));
   moved[top.idx()] = Vector3d(0, 0, -1.3);
   const auto after = deform::intersecting_face_pairs(sphere.mesh, moved);
   const auto fresh = deform::new_pairs(before, after);
@@ -103,7 +103,7 @@ TEST(IntersectingFaces, AVertexPushedThroughTheOtherSide) {
 
 // A pair the input already has is not new; one the pose makes is.
 TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
-  selection::Mesh mesh;
+  Mesh mesh;
   add_box(mesh, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
   add_box(mesh, Vector3d(0.5, 0.25, 0.25), Vector3d(1.5, 0.75, 0.75));  // already crossing
   add_box(mesh, Vector3d(3, 0, 0), Vector3d(4, 1, 1));                  // the one that moves
@@ -113,7 +113,7 @@ TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
   const deform::SelfIntersections tester(mesh, third);
   EXPECT_TRUE(tester.input_pairs().empty());  // none of the input's pairs has a moving face
   std::vector<Vector3d> posed;
-  for (auto v : mesh.vertices()) posed.push_back(selection::position(mesh, v));
+  for (auto v : mesh.vertices()) posed.push_back(position(mesh, v));
   EXPECT_TRUE(tester.new_pairs(posed).empty());
   for (int v = 16; v < 24; ++v) posed[v] -= Vector3d(2.7, 0, 0);  // into the second box
   const auto fresh = tester.new_pairs(posed);

@@ -19,16 +19,16 @@ using Eigen::Quaterniond;
 
 // A cylinder along +y (radius 0.25, y from 0 to 2), its upper part selected between two
 // cross strokes (the root at the lower cut: more mesh lies below it), four bones.
-struct Limb {
-  selection::Shape shape = selection::make_cylinder(0.25, 2, {20000});
-  selection::MeshIndex index = std::move(selection::index_mesh(shape.mesh)).value();
-  const selection::Limb& axis = *shape.limb("axis");
+struct LimbScene {
+  Shape shape = make_cylinder(0.25, 2, {20000});
+  MeshIndex index = std::move(index_mesh(shape.mesh)).value();
+  const sketchbone::Limb& axis = *shape.limb("axis");
   Camera front = look_at(Vector3d(0, 1.2, 0), Vector3d(0, 0, 1), 5);
   selection::Selection sel;
   skeleton::Rig rig;
   std::vector<Vector3d> rest;
 
-  explicit Limb(int bones = 4) {
+  explicit LimbScene(int bones = 4) {
     auto s = selection::select_two_strokes(index, front, cross_stroke(index, front, axis, 0.7),
                                            cross_stroke(index, front, axis, 1.8));
     EXPECT_TRUE(s.ok()) << s.error().message;
@@ -37,7 +37,7 @@ struct Limb {
     jo.bones = bones;
     jo.narrowing_window = 0;
     rig = std::move(skeleton::bind(shape.mesh, sel, skeleton::place_joints(sel, jo))).value();
-    for (auto v : shape.mesh.vertices()) rest.push_back(selection::position(shape.mesh, v));
+    for (auto v : shape.mesh.vertices()) rest.push_back(position(shape.mesh, v));
   }
 };
 
@@ -46,9 +46,8 @@ std::vector<Vector2d> projected_chain(const std::vector<Vector3d>& joints, const
   std::vector<Vector2d> px;
   for (std::size_t j = 0; j + 1 < joints.size(); ++j)
     for (int k = 0; k < 20; ++k)
-      px.push_back(
-          *selection::project_to_pixel(cam, joints[j] + (k / 20.0) * (joints[j + 1] - joints[j])));
-  px.push_back(*selection::project_to_pixel(cam, joints.back()));
+      px.push_back(*project_to_pixel(cam, joints[j] + (k / 20.0) * (joints[j + 1] - joints[j])));
+  px.push_back(*project_to_pixel(cam, joints.back()));
   return px;
 }
 
@@ -61,7 +60,7 @@ Pose bent(int bones, const Vector3d& axis, double degrees_per_bone) {
 }
 
 TEST(Rig, BindsTheRoiAndTheTipToTheBones) {
-  Limb limb;
+  LimbScene limb;
   const auto& rig = limb.rig;
   ASSERT_EQ(rig.bones(), 4);
   EXPECT_NEAR(rig.joints.front().y(), 0.7, 0.02);  // root at the lower cut
@@ -86,7 +85,7 @@ TEST(Rig, BindsTheRoiAndTheTipToTheBones) {
 }
 
 TEST(PoseFit, FollowsATargetInItsViewWithBoneLengthsKept) {
-  Limb limb;
+  LimbScene limb;
   const Pose truth = bent(4, Vector3d(0, 0, 1), 15);  // a bend in the front view's plane
   const auto target_joints = deform::posed_joints(limb.rig, truth);
   Pose pose = Pose::rest(limb.rig);
@@ -102,7 +101,7 @@ TEST(PoseFit, FollowsATargetInItsViewWithBoneLengthsKept) {
 }
 
 TEST(PoseFit, TwoViewsPinTheJointsIn3D) {
-  Limb limb;
+  LimbScene limb;
   const Pose truth = bent(4, Vector3d(1, 0, 1), 14);  // out of the front view's plane
   const auto target_joints = deform::posed_joints(limb.rig, truth);
   const Camera side = look_at(Vector3d(0, 1.2, 0), Vector3d(1, 0, 0.2), 5);  // 79° away
@@ -121,11 +120,11 @@ TEST(PoseFit, TwoViewsPinTheJointsIn3D) {
   EXPECT_LT(fit->bone_length_change, 1e-9);
 }
 
-double volume(const selection::Mesh& mesh) {
+double volume(const Mesh& mesh) {
   double v = 0;
   for (auto f : mesh.faces()) {
     std::vector<Vector3d> p;
-    for (auto vh : mesh.fv_range(f)) p.push_back(selection::position(mesh, vh));
+    for (auto vh : mesh.fv_range(f)) p.push_back(position(mesh, vh));
     v += p[0].dot(p[1].cross(p[2])) / 6;
   }
   return v;
@@ -134,8 +133,7 @@ double volume(const selection::Mesh& mesh) {
 // Triangles turned over: the posed normal against the rest normal carried by the rotation
 // of the bone that weighs most at the face's first corner (a face far along a 90° bend
 // turns by 90°; a flip is a face turned over relative to that).
-int flipped(const skeleton::Rig& rig, const Pose& pose, const selection::Mesh& before,
-            const selection::Mesh& after) {
+int flipped(const skeleton::Rig& rig, const Pose& pose, const Mesh& before, const Mesh& after) {
   std::vector<int> dominant(before.n_vertices(), -1);
   for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
     const auto& inf = rig.influences[k];
@@ -149,10 +147,10 @@ int flipped(const skeleton::Rig& rig, const Pose& pose, const selection::Mesh& b
     std::vector<Vector3d> a, b;
     int bone = -1;
     for (auto vh : before.fv_range(f)) {
-      a.push_back(selection::position(before, vh));
+      a.push_back(position(before, vh));
       if (a.size() == 1) bone = dominant[vh.idx()];
     }
-    for (auto vh : after.fv_range(f)) b.push_back(selection::position(after, vh));
+    for (auto vh : after.fv_range(f)) b.push_back(position(after, vh));
     Vector3d na = (a[1] - a[0]).cross(a[2] - a[0]);
     const Vector3d nb = (b[1] - b[0]).cross(b[2] - b[0]);
     if (bone >= 0) na = pose.rotations[bone] * na;
@@ -164,7 +162,7 @@ int flipped(const skeleton::Rig& rig, const Pose& pose, const selection::Mesh& b
 // A 90° bend of the cylinder: outside the ROI nothing moves, the tip moves rigidly, no
 // triangle flips, and the volume stays (dual quaternions; linear blending reported).
 TEST(Skinning, ABentCylinderKeepsItsVolumeAndNoTriangleFlips) {
-  Limb limb(3);
+  LimbScene limb(3);
   const Pose pose = bent(3, Vector3d(0, 0, 1), 30);  // 30, 60, 90 degrees
   const double v0 = volume(limb.shape.mesh);
   for (auto method : {deform::Skinning::kDualQuaternion, deform::Skinning::kLinear}) {
@@ -172,7 +170,7 @@ TEST(Skinning, ABentCylinderKeepsItsVolumeAndNoTriangleFlips) {
     deform::SkinOptions so;
     so.method = method;
     deform::skin(limb.rig, pose, limb.rest, out, so);
-    selection::Mesh mesh = limb.shape.mesh;
+    Mesh mesh = limb.shape.mesh;
     deform::apply_positions(limb.rig, out, mesh);
     std::vector<char> moved(limb.rest.size(), 0);
     for (int v : limb.rig.vertices) moved[v] = 1;
@@ -195,7 +193,7 @@ TEST(Skinning, ABentCylinderKeepsItsVolumeAndNoTriangleFlips) {
     const selection::Cut& tip_cut =
         limb.sel.root_at_first ? limb.sel.cuts.back() : limb.sel.cuts.front();
     double end_stretch = 0, worst_stretch = 0;
-    auto stretch = [&](selection::HalfedgeHandle h) {
+    auto stretch = [&](HalfedgeHandle h) {
       const int a = limb.shape.mesh.from_vertex_handle(h).idx(),
                 b = limb.shape.mesh.to_vertex_handle(h).idx();
       return std::abs((out[a] - out[b]).norm() / (limb.rest[a] - limb.rest[b]).norm() - 1);

@@ -25,8 +25,7 @@ ScreenStroke target_of(const skeleton::Rig& rig, const Pose& pose, const Camera&
   ScreenStroke s;
   for (int b = 0; b < rig.bones(); ++b)
     for (int k = b == 0 ? 0 : 1; k <= 20; ++k)
-      if (auto p = selection::project_to_pixel(camera,
-                                               joints[b] + k / 20.0 * (joints[b + 1] - joints[b])))
+      if (auto p = project_to_pixel(camera, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])))
         s.push_back(*p);
   return s;
 }
@@ -94,7 +93,7 @@ deform::ResolveReport check_resolution(Session& session, bool contact_expected) 
   EXPECT_LE(r.fit_loss_px, 3.0);
   // The surface stage against the resolved pose's skinned mesh.
   std::vector<Vector3d> rest, posed;
-  for (auto v : session.mesh().vertices()) rest.push_back(selection::position(session.mesh(), v));
+  for (auto v : session.mesh().vertices()) rest.push_back(position(session.mesh(), v));
   deform::SkinOptions so;
   so.method = st.skinning;
   deform::skin(*rig, st.pose, rest, posed, so);
@@ -168,10 +167,10 @@ TEST(IntersectionResolution, APoseWithNoContact) {
 // with six bones, curled 27° more per bone: its end comes round onto its own base.
 std::unique_ptr<Session> bent_tube_curled(deform::Skinning skinning) {
   const Camera cam = camera({0.6, 0.8, 4.0}, {0.6, 0.8, 0});
-  const auto shape = selection::make_bent_tube(0.2, 0.8, 90, 0.6, {20000});
+  const auto shape = make_bent_tube(0.2, 0.8, 90, 0.6, {20000});
   auto session = std::move(Session::open({"", "bent_tube", 20000})).value();
   EXPECT_TRUE(session->set_camera(cam).ok());
-  const auto index = std::move(selection::index_mesh(session->mesh())).value();
+  const auto index = std::move(index_mesh(session->mesh())).value();
   const auto& axis = *shape.limb("axis");
   session::SelectRequest req;
   req.strokes = {cross_stroke(index, cam, axis, 0.3),
@@ -216,7 +215,7 @@ TEST(IntersectionResolution, TheSurfaceMovesAreInTheGltf) {
   const auto played = play.at(2, true);
   double worst = 0, moved = 0;
   for (auto v : mesh.vertices()) {
-    worst = std::max(worst, (played[v.idx()] - selection::position(mesh, v)).norm());
+    worst = std::max(worst, (played[v.idx()] - position(mesh, v)).norm());
     moved = std::max(moved, keys[2].surface_moves[v.idx()].norm());
   }
   std::printf("glTF playback of the resolved tube: %.2g off, surface moves up to %.2g\n", worst,
@@ -227,7 +226,7 @@ TEST(IntersectionResolution, TheSurfaceMovesAreInTheGltf) {
   double unmorphed = 0;
   const auto skinned_only = play.at(2, true, /*morphs=*/false);
   for (auto v : mesh.vertices())
-    unmorphed = std::max(unmorphed, (skinned_only[v.idx()] - selection::position(mesh, v)).norm());
+    unmorphed = std::max(unmorphed, (skinned_only[v.idx()] - position(mesh, v)).norm());
   EXPECT_GT(unmorphed, 0.5 * moved);
 }
 
@@ -296,8 +295,7 @@ TEST(IntersectionResolution, AutomaticallyAfterEveryDeform) {
   ASSERT_TRUE(st.resolve.has_value());
   EXPECT_TRUE(st.resolve->resolved);
   const auto mesh = session->current_mesh();
-  for (auto v : mesh.vertices())
-    ASSERT_EQ(selection::position(mesh, v), (*st.positions)[v.idx()]) << v.idx();
+  for (auto v : mesh.vertices()) ASSERT_EQ(position(mesh, v), (*st.positions)[v.idx()]) << v.idx();
   EXPECT_TRUE(deform::intersecting_face_pairs(mesh).size() <=
               deform::intersecting_face_pairs(session->mesh()).size());
 }

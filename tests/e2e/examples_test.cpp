@@ -5,8 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "selection/mesh_index.h"
-#include "selection/shapes.h"
+#include "core/mesh_index.h"
+#include "core/shapes.h"
 #include "selection/two_stroke.h"
 #include "support/fixtures.h"
 
@@ -19,9 +19,9 @@ using nlohmann::json;
 Vector3d vec(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
 
 // Inside a closed mesh: an odd number of crossings along a ray.
-bool inside(const selection::MeshIndex& index, const Vector3d& p) {
+bool inside(const MeshIndex& index, const Vector3d& p) {
   int crossings = 0;
-  const selection::Ray ray{p, Vector3d(0.5773, 0.5774, 0.5775).normalized()};
+  const Ray ray{p, Vector3d(0.5773, 0.5774, 0.5775).normalized()};
   double t = 0;
   for (int guard = 0; guard < 1000; ++guard) {
     auto hit = index.caster.intersect(ray, t);
@@ -77,19 +77,18 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
   ASSERT_TRUE(report["ok"].get<bool>()) << report.dump(2).substr(0, 1000);
 
   // The mesh, to check the result against.
-  selection::Mesh mesh;
+  Mesh mesh;
   if (shared) {
-    auto loaded = selection::load_mesh(
-        (session_path.parent_path() / session["mesh"].get<std::string>()).string());
+    auto loaded =
+        load_mesh((session_path.parent_path() / session["mesh"].get<std::string>()).string());
     ASSERT_TRUE(loaded.ok());
     mesh = std::move(loaded->mesh);
   } else {
-    auto shape = selection::make_builtin(session["mesh"]["builtin"],
-                                         {session["mesh"].value("faces", 20000)});
+    auto shape = make_builtin(session["mesh"]["builtin"], {session["mesh"].value("faces", 20000)});
     ASSERT_TRUE(shape.ok());
     mesh = std::move(shape->mesh);
   }
-  auto index = std::move(selection::index_mesh(mesh)).value();
+  auto index = std::move(index_mesh(mesh)).value();
   ASSERT_TRUE(kSeen.count(name)) << name << ": look at its selections and pin them here";
   std::size_t selections = 0;
   for (const auto& step : report["steps"]) {
@@ -119,7 +118,7 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     const double tol = 1e-9;
     std::size_t outside_planes = 0, far = 0;
     for (int v : roi) {
-      const Vector3d p = selection::position(mesh, selection::VertexHandle(v));
+      const Vector3d p = position(mesh, VertexHandle(v));
       outside_planes += first.signed_distance(p) < -tol || last.signed_distance(p) > tol;
       double d = 1e300;
       for (const auto& s : skeleton) d = std::min(d, (p - s).norm());
@@ -152,7 +151,7 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
       EXPECT_TRUE(fs::exists(out / s["export_gltf"].get<std::string>()));
     }
     if (!s.contains("save_mesh") || !last_selection) continue;
-    auto posed = selection::load_mesh((out / s["save_mesh"].get<std::string>()).string());
+    auto posed = load_mesh((out / s["save_mesh"].get<std::string>()).string());
     ASSERT_TRUE(posed.ok());
     ASSERT_EQ(posed->mesh.n_vertices(), mesh.n_vertices());
     const json& sel = *last_selection;
@@ -167,8 +166,8 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     const double tol = 1e-6 * index.diagonal;
     std::size_t moved_behind = 0, moved = 0;
     for (auto v : mesh.vertices()) {
-      const Vector3d p = selection::position(mesh, v);
-      const double d = (selection::position(posed->mesh, v) - p).norm();
+      const Vector3d p = position(mesh, v);
+      const double d = (position(posed->mesh, v) - p).norm();
       moved += d > tol;
       if (in_roi[v.idx()] || root.signed_distance(p) > -1e-9) continue;
       moved_behind += d > tol;

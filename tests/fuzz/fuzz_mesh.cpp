@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "selection/mesh.h"
+#include "core/mesh.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace sketchbone::selection;

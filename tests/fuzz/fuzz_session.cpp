@@ -14,10 +14,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "session/session.h"
+#include "core/input_file.h"
+#include "core/shapes.h"
 #include "session/run.h"
-#include "selection/input_file.h"
-#include "selection/shapes.h"
+#include "session/session.h"
 
 namespace {
 
@@ -28,7 +28,7 @@ struct Scratch {
   fs::path dir = fs::temp_directory_path() / ("sketchbone-fuzz-" + std::to_string(::getpid()));
   fs::path session = dir / "in" / "session.json";
   fs::path out = dir / "out";
-  selection::Mesh cylinder = std::move(selection::make_builtin("cylinder", {600})->mesh);
+  Mesh cylinder = std::move(make_builtin("cylinder", {600})->mesh);
   Scratch() { fs::create_directories(dir / "in"); }
   ~Scratch() { fs::remove_all(dir); }
 };

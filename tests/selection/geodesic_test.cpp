@@ -1,6 +1,6 @@
 #include "selection/geodesic.h"
 
-#include "selection/mesh_index.h"
+#include "core/mesh_index.h"
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -8,30 +8,30 @@ namespace {
 
 using selection::PathEnd;
 
-selection::VertexHandle nearest_vertex(const selection::Mesh& mesh, const Vector3d& p) {
-  selection::VertexHandle best;
+VertexHandle nearest_vertex(const Mesh& mesh, const Vector3d& p) {
+  VertexHandle best;
   double d = 1e300;
   for (auto v : mesh.vertices()) {
-    const double e = (selection::position(mesh, v) - p).norm();
+    const double e = (position(mesh, v) - p).norm();
     if (e < d) d = e, best = v;
   }
   return best;
 }
 
-PathEnd vertex_end(const selection::Mesh& mesh, selection::VertexHandle v) {
-  return {selection::position(mesh, v), *mesh.vf_range(v).begin(), selection::FaceHandle()};
+PathEnd vertex_end(const Mesh& mesh, VertexHandle v) {
+  return {position(mesh, v), *mesh.vf_range(v).begin(), FaceHandle()};
 }
 
 // A helix on a cylinder: on the (faceted) surface unrolled, a straight line between two
 // vertices of the lateral grid.
 TEST(Geodesic, HelixOnACylinderWithinOnePercent) {
   const double r = 0.25;
-  const auto shape = selection::make_cylinder(r, 2, {40000});
+  const auto shape = make_cylinder(r, 2, {40000});
   const auto& mesh = shape.mesh;
   // Columns of the lateral grid and the chord between neighbouring columns.
   int n = 0;
   for (auto v : mesh.vertices()) {
-    const Vector3d p = selection::position(mesh, v);
+    const Vector3d p = position(mesh, v);
     n += std::abs(p.y()) < 1e-12 && std::abs(std::hypot(p.x(), p.z()) - r) < 1e-12;
   }
   const double chord = 2 * r * std::sin(std::numbers::pi / n);
@@ -39,7 +39,7 @@ TEST(Geodesic, HelixOnACylinderWithinOnePercent) {
     const auto a = nearest_vertex(mesh, Vector3d(0, 0.3, r));
     const double angle = 2 * std::numbers::pi * columns / n;
     const auto b = nearest_vertex(mesh, Vector3d(r * std::sin(angle), 1.7, r * std::cos(angle)));
-    const double dy = selection::position(mesh, b).y() - selection::position(mesh, a).y();
+    const double dy = position(mesh, b).y() - position(mesh, a).y();
     const double exact = std::hypot(columns * chord, dy);
     auto path = selection::shortest_path(mesh, {vertex_end(mesh, a)}, {vertex_end(mesh, b)});
     ASSERT_TRUE(path.ok());
@@ -57,13 +57,13 @@ TEST(Geodesic, HelixOnACylinderWithinOnePercent) {
 }
 
 TEST(Geodesic, GreatCircleOnASphereWithinOnePercent) {
-  const auto sphere = selection::make_sphere(1.0, 5);
+  const auto sphere = make_sphere(1.0, 5);
   const auto& mesh = sphere.mesh;
   for (const Vector3d& target :
        {Vector3d(0, 0, 1), Vector3d(-1, 0.2, 0.3), Vector3d(0.1, -1, -0.2)}) {
     const auto a = nearest_vertex(mesh, Vector3d(1, 0, 0));
     const auto b = nearest_vertex(mesh, target.normalized());
-    const Vector3d pa = selection::position(mesh, a), pb = selection::position(mesh, b);
+    const Vector3d pa = position(mesh, a), pb = position(mesh, b);
     const double arc = std::acos(std::clamp(pa.normalized().dot(pb.normalized()), -1.0, 1.0));
     auto path = selection::shortest_path(mesh, {vertex_end(mesh, a)}, {vertex_end(mesh, b)});
     ASSERT_TRUE(path.ok());
@@ -74,7 +74,7 @@ TEST(Geodesic, GreatCircleOnASphereWithinOnePercent) {
 }
 
 TEST(Geodesic, MultipleSourcesAndTargetsAndMasks) {
-  const auto shape = selection::make_cylinder(0.25, 2, {8000});
+  const auto shape = make_cylinder(0.25, 2, {8000});
   const auto& mesh = shape.mesh;
   const auto a1 = nearest_vertex(mesh, Vector3d(0, 0.5, 0.25));
   const auto a2 = nearest_vertex(mesh, Vector3d(0, 0.9, -0.25));
@@ -87,7 +87,7 @@ TEST(Geodesic, MultipleSourcesAndTargetsAndMasks) {
   // A mask that separates the ends: no path.
   std::vector<char> mask(mesh.n_faces(), 1);
   for (auto f : mesh.faces()) {
-    const auto c = selection::face_corners(mesh, f);
+    const auto c = face_corners(mesh, f);
     if ((c[0] + c[1] + c[2]).y() / 3 > 1.1 && (c[0] + c[1] + c[2]).y() / 3 < 1.2) mask[f.idx()] = 0;
   }
   EXPECT_EQ(selection::shortest_path(mesh, {vertex_end(mesh, a2)}, {vertex_end(mesh, b)}, &mask)

@@ -14,9 +14,9 @@ using selection::OneStrokeMethod;
 // A cylinder of radius 0.25 along its axis, seen from the side, and the stroke a person
 // draws along it.
 struct CylinderScene {
-  selection::Shape shape = selection::make_cylinder(0.25, 2, {12000});
-  selection::MeshIndex index = std::move(selection::index_mesh(shape.mesh)).value();
-  const selection::Limb& axis = *shape.limb("axis");
+  Shape shape = make_cylinder(0.25, 2, {12000});
+  MeshIndex index = std::move(index_mesh(shape.mesh)).value();
+  const Limb& axis = *shape.limb("axis");
   Camera camera = look_at(axis.point_at(1.0), Vector3d(0.3, 0.2, 1), 3);
   ScreenStroke stroke(double from = 0.3, double to = 1.7) const {
     AlongStroke o;
@@ -109,8 +109,8 @@ TEST(OneStroke, InterpretationsDifferAndCanBeChosen) {
 // On the star, a stroke spanning two prongs: the second interpretation offered differs,
 // and the first is across the prongs (the table checks the clusters of planes).
 TEST(OneStroke, StarOffersAnotherReadingOfTwoProngs) {
-  const auto star = selection::make_star({20000});
-  auto index = std::move(selection::index_mesh(star.mesh)).value();
+  const auto star = make_star({20000});
+  auto index = std::move(index_mesh(star.mesh)).value();
   const auto drawn = joined_limbs(to_tip(*star.limb("prong1")), to_tip(*star.limb("prong0")));
   AlongStroke o;  // as in the method table
   o.from = 0.35;

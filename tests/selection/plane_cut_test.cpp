@@ -1,6 +1,6 @@
 #include "selection/plane_cut.h"
 
-#include "selection/mesh_index.h"
+#include "core/mesh_index.h"
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -10,26 +10,25 @@ using selection::cut_mesh;
 using selection::Plane;
 
 // The face the camera-less way: the surface point straight out along +z from (x, y).
-selection::RayHit surface_hit(const selection::MeshIndex& index, const Vector3d& from,
-                              const Vector3d& dir) {
+RayHit surface_hit(const MeshIndex& index, const Vector3d& from, const Vector3d& dir) {
   auto hit = index.caster.intersect({from, dir.normalized()});
   EXPECT_TRUE(hit);
   return *hit;
 }
 
-int segments_of(const selection::Mesh& mesh) {
+int segments_of(const Mesh& mesh) {
   // Vertices of the first ring: those at y == 0 on the lateral surface (radius 0.25).
   int n = 0;
   for (auto v : mesh.vertices()) {
-    const Vector3d p = selection::position(mesh, v);
+    const Vector3d p = position(mesh, v);
     n += std::abs(p.y()) < 1e-12 && std::abs(std::hypot(p.x(), p.z()) - 0.25) < 1e-12;
   }
   return n;
 }
 
 TEST(PlaneCut, CylinderCrossSectionHasExactDescriptors) {
-  const auto shape = selection::make_cylinder(0.25, 2, {20000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_cylinder(0.25, 2, {20000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const int n = segments_of(shape.mesh);
   const double r = 0.25, pi = std::numbers::pi;
   for (double y : {0.7345, 1.0}) {  // between rings, and (for some ring count) on one
@@ -50,13 +49,13 @@ TEST(PlaneCut, CylinderCrossSectionHasExactDescriptors) {
 }
 
 TEST(PlaneCut, PlanesThroughVerticesAndAlongEdgesGiveClosedLoops) {
-  const auto shape = selection::make_cylinder(0.25, 2, {5000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_cylinder(0.25, 2, {5000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const int n = segments_of(shape.mesh);
   // Through a ring of vertices: find a ring height.
   double ring_y = -1;
   for (auto v : shape.mesh.vertices()) {
-    const Vector3d p = selection::position(shape.mesh, v);
+    const Vector3d p = position(shape.mesh, v);
     if (p.y() > 0.5 && p.y() < 1.5 && std::abs(std::hypot(p.x(), p.z()) - 0.25) < 1e-12) {
       ring_y = p.y();
       break;
@@ -80,18 +79,18 @@ TEST(PlaneCut, PlanesThroughVerticesAndAlongEdgesGiveClosedLoops) {
 }
 
 TEST(PlaneCut, OpenCutAtAHole) {
-  auto shape = selection::make_cylinder(0.25, 2, {5000});
+  auto shape = make_cylinder(0.25, 2, {5000});
   auto& mesh = shape.mesh;
   mesh.request_face_status();
   mesh.request_edge_status();
   mesh.request_vertex_status();
   for (auto f : mesh.faces()) {
     bool top = true;
-    for (auto v : mesh.fv_range(f)) top = top && selection::position(mesh, v).y() > 2 - 1e-9;
+    for (auto v : mesh.fv_range(f)) top = top && position(mesh, v).y() > 2 - 1e-9;
     if (top) mesh.delete_face(f, false);
   }
   mesh.garbage_collection();
-  auto index = std::move(selection::index_mesh(mesh)).value();
+  auto index = std::move(index_mesh(mesh)).value();
   EXPECT_FALSE(index.closed);
   const auto side = surface_hit(index, Vector3d(0.013, 1, 2), Vector3d(0, 0, -1));
   auto cut = cut_mesh(mesh, Plane{side.point, Vector3d(1, 0, 0)}, side.face, side.point);
@@ -105,8 +104,8 @@ TEST(PlaneCut, OpenCutAtAHole) {
 }
 
 TEST(PlaneCut, TheLoopIsTheOneThroughTheAnchor) {
-  const auto shape = selection::make_creature({40000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({40000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   // The plane y = 0.45 crosses all four legs; each anchor picks its own leg.
   for (const char* name : {"front_left_leg", "hind_right_leg"}) {
     const auto& leg = *shape.limb(name);
@@ -122,8 +121,8 @@ TEST(PlaneCut, TheLoopIsTheOneThroughTheAnchor) {
 }
 
 TEST(PlaneCut, LimitsAndErrors) {
-  const auto shape = selection::make_cylinder(0.25, 2, {5000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_cylinder(0.25, 2, {5000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto hit = surface_hit(index, Vector3d(0.01, 1, 2), Vector3d(0, 0, -1));
   const Plane across{hit.point, Vector3d(0, 1, 0)};
   selection::CutOptions short_limit;

@@ -3,7 +3,7 @@
 #include <random>
 #include <set>
 
-#include "selection/mesh_index.h"
+#include "core/mesh_index.h"
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -165,13 +165,13 @@ TEST(PlaneDp, EachCriterionMeasuresWhatItNames) {
 }
 
 TEST(PlaneDp, NaturalRotationPointsBackToTheCrossSection) {
-  const auto shape = selection::make_cylinder(0.25, 2, {20000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_cylinder(0.25, 2, {20000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   // An anchor on the +z side, stroke along +y: tilting by beta about the binormal.
   auto hit = index.caster.intersect({Vector3d(0.001, 1, 2), Vector3d(0, 0, -1)});
   ASSERT_TRUE(hit);
   selection::Anchor anchor;
-  anchor.surface = selection::surface_point(shape.mesh, hit->face, hit->point);
+  anchor.surface = surface_point(shape.mesh, hit->face, hit->point);
   anchor.tangent = Vector3d(0, 1, 0);
   anchor.binormal = anchor.surface.normal.cross(anchor.tangent);
   for (double beta_deg : {-30.0, -10.0, 0.0, 20.0}) {

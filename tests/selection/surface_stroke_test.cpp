@@ -13,11 +13,11 @@ using selection::project_stroke;
 class StrokeOnCylinder : public ::testing::Test {
  protected:
   StrokeOnCylinder()
-      : shape_(selection::make_cylinder(0.25, 2, {20000})),
-        index_(std::move(selection::index_mesh(shape_.mesh)).value()),
+      : shape_(make_cylinder(0.25, 2, {20000})),
+        index_(std::move(index_mesh(shape_.mesh)).value()),
         camera_(look_at(Vector3d(0, 1, 0), Vector3d(0, 0, 1), 3)) {}
-  selection::Shape shape_;
-  selection::MeshIndex index_;
+  Shape shape_;
+  MeshIndex index_;
   Camera camera_;
 };
 
@@ -74,7 +74,7 @@ TEST_F(StrokeOnCylinder, ErrorsHaveStableCodes) {
   EXPECT_EQ(project_stroke(index_, camera_, {{1, 1}, {std::nan(""), 2}}).error().code,
             "invalid_stroke");
   EXPECT_EQ(project_stroke(index_, camera_, {{5, 5}, {60, 5}}).error().code, "stroke_misses_mesh");
-  const auto centre = *selection::project_to_pixel(camera_, Vector3d(0, 1, 0.25));
+  const auto centre = *project_to_pixel(camera_, Vector3d(0, 1, 0.25));
   EXPECT_EQ(
       project_stroke(index_, camera_, {centre, centre + Eigen::Vector2d(0.3, 0)}).error().code,
       "stroke_too_short");
@@ -98,8 +98,8 @@ TEST_F(StrokeOnCylinder, PointsFarOutsideTheViewAreRefused) {
 // However long the stroke, its samples are bounded: a million points, or a zigzag over the
 // whole view, are projected with at most max_samples casts a part (and few bisections).
 TEST_F(StrokeOnCylinder, TheWorkIsBoundedWhateverTheStroke) {
-  const auto top = *selection::project_to_pixel(camera_, Vector3d(0, 1.8, 0.25));
-  const auto bottom = *selection::project_to_pixel(camera_, Vector3d(0, 0.2, 0.25));
+  const auto top = *project_to_pixel(camera_, Vector3d(0, 1.8, 0.25));
+  const auto bottom = *project_to_pixel(camera_, Vector3d(0, 0.2, 0.25));
   ScreenStroke dense;
   for (int i = 0; i <= 1'000'000; ++i) dense.push_back(bottom + (top - bottom) * (i / 1e6));
   selection::StrokeOptions options;
@@ -118,8 +118,8 @@ TEST_F(StrokeOnCylinder, TheWorkIsBoundedWhateverTheStroke) {
 
 TEST(Stroke, AJumpAcrossASilhouetteIsCutOff) {
   // Two cylinders side by side, the far one seen behind the near one's silhouette.
-  const auto shape = selection::make_creature({40000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({40000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& leg = *shape.limb("front_left_leg");
   const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.35, 0, 1), 3);
   ScreenStroke s = cross_stroke(index, cam, leg, 0.55);
@@ -135,26 +135,25 @@ TEST(Stroke, AJumpAcrossASilhouetteIsCutOff) {
 TEST(Stroke, ThePartUnderTheMiddleIsKeptWhenTheOvershootIsLonger) {
   // A thin tube in front of a wide one: a stroke across the thin tube overshoots onto the
   // wide one on both sides, in runs longer than the one on the thin tube.
-  const auto thin = selection::make_cylinder(0.08, 2, {4000});
-  const auto wide = selection::make_cylinder(1.2, 2, {20000});
+  const auto thin = make_cylinder(0.08, 2, {4000});
+  const auto wide = make_cylinder(1.2, 2, {20000});
   std::vector<Vector3d> verts;
   std::vector<std::vector<int>> faces;
   for (const auto* part : {&thin, &wide}) {
     const Vector3d offset = part == &thin ? Vector3d(0, 0, 0.5) : Vector3d(0, 0, -1.5);
     const int base = static_cast<int>(verts.size());
-    for (auto v : part->mesh.vertices())
-      verts.push_back(selection::position(part->mesh, v) + offset);
+    for (auto v : part->mesh.vertices()) verts.push_back(position(part->mesh, v) + offset);
     for (auto f : part->mesh.faces()) {
       std::vector<int> tri;
       for (auto v : part->mesh.fv_range(f)) tri.push_back(base + v.idx());
       faces.push_back(tri);
     }
   }
-  auto both = selection::mesh_from_triangles(verts, faces);
+  auto both = mesh_from_triangles(verts, faces);
   ASSERT_TRUE(both.ok());
-  auto index = std::move(selection::index_mesh(both->mesh)).value();
+  auto index = std::move(index_mesh(both->mesh)).value();
   const Camera cam = look_at(Vector3d(0, 1, 0.5), Vector3d(0, 0, 1), 3);
-  const Eigen::Vector2d c = *selection::project_to_pixel(cam, Vector3d(0, 1, 0.58));
+  const Eigen::Vector2d c = *project_to_pixel(cam, Vector3d(0, 1, 0.58));
   ScreenStroke s;
   for (int k = -160; k <= 160; ++k) s.push_back(c + Eigen::Vector2d(k, 0));
   auto stroke = project_stroke(index, cam, s);
@@ -167,9 +166,9 @@ TEST(Stroke, ThePartUnderTheMiddleIsKeptWhenTheOvershootIsLonger) {
 // held there while the view turns all the way round.
 TEST_F(StrokeOnCylinder, AStrokeDrawnWhileTheViewTurnsGoesAllRound) {
   const double theta = 75 * std::numbers::pi / 180;  // from the view direction, to the right
-  const Eigen::Vector2d from = *selection::project_to_pixel(camera_, Vector3d(0, 1, 0.25));
-  const Eigen::Vector2d to = *selection::project_to_pixel(
-      camera_, Vector3d(0.25 * std::sin(theta), 1, 0.25 * std::cos(theta)));
+  const Eigen::Vector2d from = *project_to_pixel(camera_, Vector3d(0, 1, 0.25));
+  const Eigen::Vector2d to =
+      *project_to_pixel(camera_, Vector3d(0.25 * std::sin(theta), 1, 0.25 * std::cos(theta)));
   ScreenStroke first;
   for (int k = 0; k <= 20; ++k) first.push_back(from + (to - from) * k / 20.0);
   for (double step : {3.0, 20.0}) {  // a smooth turn, and one in big jumps

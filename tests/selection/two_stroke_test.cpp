@@ -8,10 +8,7 @@
 namespace sketchbone::testing {
 namespace {
 
-using selection::Limb;
-using selection::MeshIndex;
 using selection::Selection;
-using selection::Shape;
 
 constexpr double kSkeletonTolerance = 0.05;  // median skeleton error, relative to the radius
 constexpr double kNormalToleranceDeg = 3;    // end-plane normals
@@ -61,7 +58,7 @@ void expect_roi_is_the_limb_between(const Shape& shape, const MeshIndex& index, 
   const double band = 1.5 * index.mean_edge;
   std::size_t missing = 0, extra = 0;
   for (auto v : shape.mesh.vertices()) {
-    const Vector3d p = selection::position(shape.mesh, v);
+    const Vector3d p = position(shape.mesh, v);
     double s = 0;
     const double d = limb.distance_to_axis(p, &s);
     const bool on_limb = d < reach * limb.radius_at(s) + band;
@@ -78,7 +75,7 @@ class TwoStrokeOnShapes : public ::testing::TestWithParam<Case> {};
 TEST_P(TwoStrokeOnShapes, SkeletonPlanesAndRoiMatchTheTruth) {
   const Case& c = GetParam();
   const Shape shape = c.make();
-  auto index = selection::index_mesh(shape.mesh);
+  auto index = index_mesh(shape.mesh);
   ASSERT_TRUE(index.ok());
   const Limb& limb = *shape.limb(c.limb);
   const Camera cam = camera_for(c, limb);
@@ -114,24 +111,24 @@ TEST_P(TwoStrokeOnShapes, SkeletonPlanesAndRoiMatchTheTruth) {
   }
 }
 
-Shape creature() { return selection::make_creature({40000}); }
+Shape creature() { return make_creature({40000}); }
 
 INSTANTIATE_TEST_SUITE_P(
     Shapes, TwoStrokeOnShapes,
     ::testing::Values(
-        Case{"cylinder", [] { return selection::make_cylinder(0.25, 2, {20000}); }, "axis", 0.5,
-             1.5, Vector3d(0.3, 0.2, 1)},
-        Case{"cylinder_oblique_view", [] { return selection::make_cylinder(0.25, 2, {20000}); },
-             "axis", 0.4, 1.6, Vector3d(1, 0.9, 0.6)},
-        Case{"cylinder_orthographic", [] { return selection::make_cylinder(0.25, 2, {20000}); },
-             "axis", 0.5, 1.5, Vector3d(0.2, -0.3, 1), 2.5},
-        Case{"cone", [] { return selection::make_cone(0.5, 1.5, {30000}); }, "axis", 0.3, 0.95,
+        Case{"cylinder", [] { return make_cylinder(0.25, 2, {20000}); }, "axis", 0.5, 1.5,
+             Vector3d(0.3, 0.2, 1)},
+        Case{"cylinder_oblique_view", [] { return make_cylinder(0.25, 2, {20000}); }, "axis", 0.4,
+             1.6, Vector3d(1, 0.9, 0.6)},
+        Case{"cylinder_orthographic", [] { return make_cylinder(0.25, 2, {20000}); }, "axis", 0.5,
+             1.5, Vector3d(0.2, -0.3, 1), 2.5},
+        Case{"cone", [] { return make_cone(0.5, 1.5, {30000}); }, "axis", 0.3, 0.95,
              Vector3d(0.1, 0.3, 1)},
-        Case{"bent_tube", [] { return selection::make_bent_tube(0.2, 0.8, 90, 0.6, {30000}); },
-             "axis", 0.3, 2.15, Vector3d(0, 0, 1)},
-        Case{"bump_cylinder", [] { return selection::make_bump_cylinder(0.25, 2, 0.12, {30000}); },
-             "axis", 0.45, 1.55, Vector3d(1, 0.2, 0.4), 0, 1.6},
-        Case{"star_prong", [] { return selection::make_star({40000}); }, "prong0", 0.75, 1.35,
+        Case{"bent_tube", [] { return make_bent_tube(0.2, 0.8, 90, 0.6, {30000}); }, "axis", 0.3,
+             2.15, Vector3d(0, 0, 1)},
+        Case{"bump_cylinder", [] { return make_bump_cylinder(0.25, 2, 0.12, {30000}); }, "axis",
+             0.45, 1.55, Vector3d(1, 0.2, 0.4), 0, 1.6},
+        Case{"star_prong", [] { return make_star({40000}); }, "prong0", 0.75, 1.35,
              Vector3d(0.2, 0.1, 1)},
         Case{"creature_front_leg", creature, "front_left_leg", 0.42, 0.74, Vector3d(0.3, 0.15, 1)},
         Case{"creature_hind_leg", creature, "hind_right_leg", 0.45, 0.72, Vector3d(-0.3, 0.1, -1)},
@@ -142,8 +139,8 @@ INSTANTIATE_TEST_SUITE_P(
 class TwoStrokeCylinder : public ::testing::Test {
  protected:
   TwoStrokeCylinder()
-      : shape_(selection::make_cylinder(0.25, 2, {20000})),
-        index_(std::move(selection::index_mesh(shape_.mesh)).value()),
+      : shape_(make_cylinder(0.25, 2, {20000})),
+        index_(std::move(index_mesh(shape_.mesh)).value()),
         limb_(shape_.limbs[0]),
         cam_(look_at(Vector3d(0, 1, 0), Vector3d(0.3, 0.2, 1), 3.5)) {}
   ScreenStroke at(double s) const { return cross_stroke(index_, cam_, limb_, s); }
@@ -158,7 +155,7 @@ TEST_F(TwoStrokeCylinder, RoiIsExactlyTheVerticesBetweenTheEndPlanes) {
   ASSERT_TRUE(sel.ok());
   std::size_t expected = 0, wrong = 0;
   for (auto v : shape_.mesh.vertices()) {
-    const Vector3d p = selection::position(shape_.mesh, v);
+    const Vector3d p = position(shape_.mesh, v);
     const bool between =
         sel->planes.front().signed_distance(p) >= 0 && sel->planes.back().signed_distance(p) < 0;
     expected += between;
@@ -221,7 +218,7 @@ TEST_F(TwoStrokeCylinder, StrokeErrorsHaveStableCodes) {
   };
   EXPECT_EQ(code(off, at(1.5)), "stroke_misses_mesh");
   EXPECT_EQ(code(at(0.5), off), "stroke_misses_mesh");
-  const auto p = *selection::project_to_pixel(cam_, Vector3d(0, 1, 0.25));
+  const auto p = *project_to_pixel(cam_, Vector3d(0, 1, 0.25));
   EXPECT_EQ(code(at(0.5), {p, p + Eigen::Vector2d(0.2, 0.1)}), "stroke_too_short");
   EXPECT_EQ(code({}, at(1.5)), "invalid_stroke");
   EXPECT_EQ(code(at(0.5), {{1, 1}, {std::nan(""), 4}}), "invalid_stroke");
@@ -239,8 +236,8 @@ ScreenStroke straight_screen_stroke(const Camera& cam, const Limb& limb, double 
   const Vector3d c = limb.point_at(s), t = limb.tangent_at(s);
   const Vector3d view = (c - cam.eye).normalized();
   const Vector3d across = t.cross(view).normalized();
-  const Eigen::Vector2d a = *selection::project_to_pixel(cam, c - 1.6 * limb.radius_at(s) * across);
-  const Eigen::Vector2d b = *selection::project_to_pixel(cam, c + 1.6 * limb.radius_at(s) * across);
+  const Eigen::Vector2d a = *project_to_pixel(cam, c - 1.6 * limb.radius_at(s) * across);
+  const Eigen::Vector2d b = *project_to_pixel(cam, c + 1.6 * limb.radius_at(s) * across);
   ScreenStroke stroke;
   for (int k = 0; k <= 40; ++k) stroke.push_back(a + (b - a) * (k / 40.0));
   return stroke;
@@ -254,11 +251,11 @@ TEST(TwoStroke, StraightScreenStrokesGiveCrossSections) {
     double s0, s1;
   };
   std::vector<Straight> cases;
-  cases.push_back({"cylinder", selection::make_cylinder(0.25, 2, {20000}), "axis", 0.5, 1.5});
-  cases.push_back({"cone", selection::make_cone(0.5, 1.5, {30000}), "axis", 0.3, 0.95});
-  cases.push_back({"creature", selection::make_creature({40000}), "front_left_leg", 0.42, 0.74});
+  cases.push_back({"cylinder", make_cylinder(0.25, 2, {20000}), "axis", 0.5, 1.5});
+  cases.push_back({"cone", make_cone(0.5, 1.5, {30000}), "axis", 0.3, 0.95});
+  cases.push_back({"creature", make_creature({40000}), "front_left_leg", 0.42, 0.74});
   for (const auto& c : cases) {
-    auto index = std::move(selection::index_mesh(c.shape.mesh)).value();
+    auto index = std::move(index_mesh(c.shape.mesh)).value();
     const Limb& limb = *c.shape.limb(c.limb);
     for (double elevation : {0.0, 0.35, 0.7}) {
       const Camera cam =
@@ -279,8 +276,8 @@ TEST(TwoStroke, StraightScreenStrokesGiveCrossSections) {
 // viewer starts turning: the last tenth of the cross-section left out), then held there.
 // The whole loop fixes the plane's tilt in depth, which one view's half cannot.
 TEST(TwoStroke, LoopsDrawnWhileTheViewTurnsGiveTheCrossSections) {
-  const auto shape = selection::make_creature({40000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({40000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   for (const auto& [name, s0, s1, from] : {std::tuple{"tail", 0.4, 0.8, Vector3d(0.1, 0.5, 1)},
                                            std::tuple{"neck", 0.35, 0.6, Vector3d(0.2, 0.1, 1)}}) {
     const Limb& limb = *shape.limb(name);
@@ -311,22 +308,21 @@ TEST(TwoStroke, LoopsDrawnWhileTheViewTurnsGiveTheCrossSections) {
 
 TEST(TwoStroke, StrokesOnSeparateComponentsAreRefused) {
   // Two cylinders side by side in one mesh.
-  const auto one = selection::make_cylinder(0.25, 2, {5000});
+  const auto one = make_cylinder(0.25, 2, {5000});
   std::vector<Vector3d> verts;
   std::vector<std::vector<int>> faces;
   for (double dx : {-0.5, 0.5}) {
     const int base = static_cast<int>(verts.size());
-    for (auto v : one.mesh.vertices())
-      verts.push_back(selection::position(one.mesh, v) + Vector3d(dx, 0, 0));
+    for (auto v : one.mesh.vertices()) verts.push_back(position(one.mesh, v) + Vector3d(dx, 0, 0));
     for (auto f : one.mesh.faces()) {
       std::vector<int> tri;
       for (auto v : one.mesh.fv_range(f)) tri.push_back(base + v.idx());
       faces.push_back(tri);
     }
   }
-  auto two = selection::mesh_from_triangles(verts, faces);
+  auto two = mesh_from_triangles(verts, faces);
   ASSERT_TRUE(two.ok());
-  auto index = std::move(selection::index_mesh(two->mesh)).value();
+  auto index = std::move(index_mesh(two->mesh)).value();
   EXPECT_EQ(index.components, 2);
   const Camera cam = look_at(Vector3d(0, 1, 0), Vector3d(0, 0, 1), 4);
   Limb left{"left", {Vector3d(-0.5, 0, 0), Vector3d(-0.5, 2, 0)}, {0.25, 0.25}};

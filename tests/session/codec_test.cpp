@@ -66,7 +66,7 @@ SessionSpec every_option() {
   session::SelectRequest two;
   two.strokes = {{{1, 2}, {3, 4}}, {}};
   two.turning.resize(2);
-  selection::Camera turned;
+  Camera turned;
   turned.eye = {4, 0, 0};
   turned.fov_y_deg = 33;
   two.turning[1] = {{turned, {{5, 6}, {7, 8}}}, {spec.camera, {{9, 10}, {11, 12}}}};

@@ -8,7 +8,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "selection/mesh_index.h"
+#include "core/mesh_index.h"
 #include "selection/two_stroke.h"
 #include "support/fixtures.h"
 #include "support/gltf_playback.h"
@@ -23,8 +23,8 @@ using nlohmann::json;
 // A small creature, a camera on its front leg and two strokes across the leg: the session
 // of the demo, built in code.
 json demo_session() {
-  const auto shape = selection::make_creature({8000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({8000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& leg = *shape.limb("front_left_leg");
   const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3);
   auto stroke = [&](double s) {
@@ -82,13 +82,12 @@ Camera side_camera(const Camera& c) {
 
 // A target stroke: the joints' pixels turned by `deg` about the root's pixel.
 json turned_target(const std::vector<Vector3d>& joints, const Camera& c, double deg) {
-  const Vector2d root = *selection::project_to_pixel(c, joints.front());
+  const Vector2d root = *project_to_pixel(c, joints.front());
   const Eigen::Rotation2Dd r(deg * std::numbers::pi / 180);
   json stroke = json::array();
   for (std::size_t j = 0; j + 1 < joints.size(); ++j)
     for (int k = 0; k < 10; ++k) {
-      const Vector2d p =
-          *selection::project_to_pixel(c, joints[j] + (k / 10.0) * (joints[j + 1] - joints[j]));
+      const Vector2d p = *project_to_pixel(c, joints[j] + (k / 10.0) * (joints[j + 1] - joints[j]));
       const Vector2d q = root + r * (p - root);
       stroke.push_back({q.x(), q.y()});
     }
@@ -151,7 +150,7 @@ TEST_F(SessionFile, ADemoSessionReportsEveryField) {
   EXPECT_TRUE(fs::exists(dir_ / "out" / "leg.ply"));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "mesh.off"));
   // The PLY holds the whole mesh with the ROI coloured; the OBJ one polyline per cut.
-  auto ply = selection::load_mesh((dir_ / "out" / "leg.ply").string());
+  auto ply = load_mesh((dir_ / "out" / "leg.ply").string());
   ASSERT_TRUE(ply.ok());
   EXPECT_EQ(ply->mesh.n_vertices(), report["mesh"]["vertices"].get<std::size_t>());
   std::ifstream obj(dir_ / "out" / "leg.obj");
@@ -247,8 +246,8 @@ TEST_F(SessionFile, MalformedSessionsNameWhereAndAlwaysGetAReport) {
 // its parts, each with the camera it was drawn through: the tail's two ends, each drawn
 // all round. The run selects what the selection module selects from the same parts.
 TEST_F(SessionFile, StrokesDrawnWhileTheViewTurnedAreTheirViews) {
-  const auto shape = selection::make_creature({8000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({8000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& tail = *shape.limb("tail");
   std::vector<std::vector<selection::StrokeView>> loops;
   json strokes = json::array();
@@ -397,7 +396,7 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
 // One stroke along the creature's front leg; the `interpretation` step switches between the
 // readings offered and back, each reported with its selection.
 TEST_F(SessionFile, OneStrokeInterpretationsAreSwitched) {
-  const auto shape = selection::make_creature({8000});
+  const auto shape = make_creature({8000});
   const auto leg = to_tip(*shape.limb("front_left_leg"));
   const Camera cam = look_at(leg.point_at(0.55), Vector3d(0.3, 0.15, 1), 3.5);
   AlongStroke o;
@@ -476,10 +475,10 @@ TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
   for (const char* k : {"fit", "skin", "total"}) EXPECT_TRUE(d2["timings_ms"].contains(k)) << k;
   // Meshes: the rest is where it was; undo gave the first pose back.
   auto points = [&](const std::string& name) {
-    auto m = selection::load_mesh((dir_ / "out" / name).string());
+    auto m = load_mesh((dir_ / "out" / name).string());
     EXPECT_TRUE(m.ok()) << name;
     std::vector<Vector3d> p;
-    for (auto v : m->mesh.vertices()) p.push_back(selection::position(m->mesh, v));
+    for (auto v : m->mesh.vertices()) p.push_back(position(m->mesh, v));
     return p;
   };
   const auto p1 = points("posed1.obj"), undone = points("undone.obj"), p2 = points("posed2.obj");
@@ -535,12 +534,12 @@ TEST_P(GltfExport, PlaysTheSessionBack) {
   const double diagonal = (hi - lo).norm();
   for (int k : {1, 2}) {
     const auto played = play.at(k, method == "linear");
-    auto m = selection::load_mesh((dir_ / "out" / ("posed" + std::to_string(k) + ".obj")).string());
+    auto m = load_mesh((dir_ / "out" / ("posed" + std::to_string(k) + ".obj")).string());
     ASSERT_TRUE(m.ok());
     ASSERT_EQ(m->mesh.n_vertices(), n);
     double worst = 0;
     for (auto v : m->mesh.vertices())
-      worst = std::max(worst, (played[v.idx()] - selection::position(m->mesh, v)).norm());
+      worst = std::max(worst, (played[v.idx()] - position(m->mesh, v)).norm());
     EXPECT_LT(worst, 1e-5 * diagonal) << "keyframe " << k;
   }
 }
@@ -589,8 +588,8 @@ TEST_F(SessionFile, IntersectionsAreResolvedByAStepOrAfterEveryDeform) {
 TEST_F(SessionFile, InputsAreNeverOverwritten) {
   // A mesh file in the output folder itself, saved onto by name.
   fs::create_directories(dir_ / "out");
-  const auto shape = selection::make_cylinder(0.25, 2, {500});
-  ASSERT_TRUE(selection::save_mesh(shape.mesh, (dir_ / "out" / "input.obj").string()).ok());
+  const auto shape = make_cylinder(0.25, 2, {500});
+  ASSERT_TRUE(save_mesh(shape.mesh, (dir_ / "out" / "input.obj").string()).ok());
   std::ifstream before_in(dir_ / "out" / "input.obj");
   std::stringstream before;
   before << before_in.rdbuf();

@@ -12,9 +12,9 @@
 #include <numbers>
 #include <string>
 
-#include "selection/camera.h"
-#include "selection/mesh_index.h"
-#include "selection/shapes.h"
+#include "core/camera.h"
+#include "core/mesh_index.h"
+#include "core/shapes.h"
 #include "selection/surface_stroke.h"
 
 // Whether this build runs under AddressSanitizer (GCC says so one way, Clang another).
@@ -36,7 +36,6 @@ inline constexpr bool kSanitized = false;
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-using selection::Camera;
 using selection::ScreenStroke;
 
 /// A fresh folder for one test, removed afterwards.
@@ -92,8 +91,7 @@ inline Camera look_at(const Vector3d& target, const Vector3d& from_dir, double d
 }
 
 /// Points of the true circular cross-section of a limb at arc length s.
-inline std::vector<Vector3d> cross_section(const selection::Limb& limb, double s,
-                                           int samples = 720) {
+inline std::vector<Vector3d> cross_section(const Limb& limb, double s, int samples = 720) {
   const Vector3d c = limb.point_at(s), t = limb.tangent_at(s);
   const Vector3d seed = std::abs(t.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
   const Vector3d u = t.cross(seed).normalized(), v = t.cross(u);
@@ -108,16 +106,16 @@ inline std::vector<Vector3d> cross_section(const selection::Limb& limb, double s
 
 /// The visible arc of a 3D loop as a screen stroke: the loop's points whose pixel ray
 /// first hits the mesh at that point (within tol), in loop order, the longest visible run.
-inline ScreenStroke visible_stroke(const selection::MeshIndex& index, const Camera& camera,
+inline ScreenStroke visible_stroke(const MeshIndex& index, const Camera& camera,
                                    const std::vector<Vector3d>& loop, double tol) {
   const int n = static_cast<int>(loop.size());
   std::vector<char> vis(n, 0);
   std::vector<Vector2d> px(n);
   for (int i = 0; i < n; ++i) {
-    auto p = selection::project_to_pixel(camera, loop[i]);
+    auto p = project_to_pixel(camera, loop[i]);
     if (!p) continue;
     px[i] = *p;
-    auto hit = index.caster.intersect(selection::pixel_ray(camera, *p));
+    auto hit = index.caster.intersect(pixel_ray(camera, *p));
     vis[i] = hit && (hit->point - loop[i]).norm() < tol;
   }
   // Longest cyclic run of visible points.
@@ -141,21 +139,22 @@ inline ScreenStroke visible_stroke(const selection::MeshIndex& index, const Came
 }
 
 /// The stroke a person draws across a limb at arc length s: its visible cross-section.
-inline ScreenStroke cross_stroke(const selection::MeshIndex& index, const Camera& camera,
-                                 const selection::Limb& limb, double s) {
+inline ScreenStroke cross_stroke(const MeshIndex& index, const Camera& camera, const Limb& limb,
+                                 double s) {
   return visible_stroke(index, camera, cross_section(limb, s),
                         0.08 * limb.radius_at(s) + 2 * index.mean_edge);
 }
 
 /// A stroke across a limb, stopped just short of its silhouette: where the surface under
 /// the pen is `deg` from facing the eye (where the viewer's turn at the silhouette starts).
-inline ScreenStroke trimmed_to_silhouette(const selection::MeshIndex& index, const Camera& camera,
+inline ScreenStroke trimmed_to_silhouette(const MeshIndex& index, const Camera& camera,
                                           ScreenStroke across, double deg = 80) {
   while (across.size() > 2) {
-    const auto ray = selection::pixel_ray(camera, across.back());
+    const auto ray = pixel_ray(camera, across.back());
     const auto hit = index.caster.intersect(ray);
-    if (hit && std::abs(selection::interpolated_normal(*index.mesh, hit->face, hit->barycentric)
-                            .dot(ray.direction)) > std::cos(deg * std::numbers::pi / 180))
+    if (hit &&
+        std::abs(interpolated_normal(*index.mesh, hit->face, hit->barycentric).dot(ray.direction)) >
+            std::cos(deg * std::numbers::pi / 180))
       break;
     across.pop_back();
   }
@@ -163,9 +162,8 @@ inline ScreenStroke trimmed_to_silhouette(const selection::MeshIndex& index, con
 }
 
 /// The same across a procedural limb at arc length s (its true cross-section).
-inline ScreenStroke cross_stroke_to_silhouette(const selection::MeshIndex& index,
-                                               const Camera& camera, const selection::Limb& limb,
-                                               double s, double deg = 80) {
+inline ScreenStroke cross_stroke_to_silhouette(const MeshIndex& index, const Camera& camera,
+                                               const Limb& limb, double s, double deg = 80) {
   return trimmed_to_silhouette(index, camera, cross_stroke(index, camera, limb, s), deg);
 }
 

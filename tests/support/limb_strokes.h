@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "selection/camera.h"
-#include "selection/shapes.h"
+#include "core/camera.h"
+#include "core/shapes.h"
 #include "selection/surface_stroke.h"
 
 namespace sketchbone::testing {
@@ -21,14 +21,14 @@ struct AlongStroke {
 };
 
 /// A screen stroke along the limb's axis between two arc lengths.
-inline selection::ScreenStroke along_stroke(const selection::Camera& camera,
-                                            const selection::Limb& limb, const AlongStroke& o) {
+inline selection::ScreenStroke along_stroke(const Camera& camera, const Limb& limb,
+                                            const AlongStroke& o) {
   // The axis's pixels, finely, then resampled at the drawing spacing.
   std::vector<Eigen::Vector2d> fine;
   const int steps = 2000;
   for (int i = 0; i <= steps; ++i) {
     const double s = o.from + (o.to - o.from) * i / steps;
-    if (auto p = selection::project_to_pixel(camera, limb.point_at(s))) fine.push_back(*p);
+    if (auto p = project_to_pixel(camera, limb.point_at(s))) fine.push_back(*p);
   }
   selection::ScreenStroke out;
   if (fine.size() < 2) return out;
@@ -57,7 +57,7 @@ inline selection::ScreenStroke along_stroke(const selection::Camera& camera,
 
 /// A limb whose axis ends at the centre of a rounded tip, carried on to the tip itself: the
 /// cuts over the tip are measured against the axis they belong to.
-inline selection::Limb to_tip(selection::Limb limb) {
+inline Limb to_tip(Limb limb) {
   const double s = limb.length();
   limb.axis.push_back(limb.point_at(s) + limb.radius.back() * limb.tangent_at(s));
   limb.radius.push_back(limb.radius.back());
@@ -66,8 +66,8 @@ inline selection::Limb to_tip(selection::Limb limb) {
 
 /// Two limbs joined into one axis: the first walked from its tip back to its start, then
 /// the second from its start to its tip (a stroke spanning two prongs of the star).
-inline selection::Limb joined_limbs(const selection::Limb& a, const selection::Limb& b) {
-  selection::Limb j;
+inline Limb joined_limbs(const Limb& a, const Limb& b) {
+  Limb j;
   j.name = a.name + "+" + b.name;
   for (std::size_t i = a.axis.size(); i-- > 0;) {
     j.axis.push_back(a.axis[i]);

@@ -29,11 +29,9 @@ namespace {
 
 using namespace sketchbone;
 using Eigen::Vector3d;
-using selection::Limb;
-using selection::Shape;
 
-selection::Camera look_at(const Vector3d& target, const Vector3d& from, double distance) {
-  selection::Camera c;
+Camera look_at(const Vector3d& target, const Vector3d& from, double distance) {
+  Camera c;
   c.target = target;
   c.eye = target + distance * from.normalized();
   c.up = Vector3d::UnitY();
@@ -42,9 +40,8 @@ selection::Camera look_at(const Vector3d& target, const Vector3d& from, double d
 
 // The shape turned about the origin, its limbs with it.
 Shape turned(Shape s, const Eigen::Matrix3d& r) {
-  for (auto v : s.mesh.vertices())
-    s.mesh.set_point(v, selection::to_point(r * selection::position(s.mesh, v)));
-  selection::update_normals(s.mesh);
+  for (auto v : s.mesh.vertices()) s.mesh.set_point(v, to_point(r * position(s.mesh, v)));
+  update_normals(s.mesh);
   for (auto& limb : s.limbs)
     for (auto& p : limb.axis) p = r * p;
   return s;
@@ -84,7 +81,7 @@ double line_angle_deg(const Vector3d& a, const Vector3d& b) {
          std::numbers::pi;
 }
 
-Row measure(const Shape& shape, const selection::MeshIndex& index, const std::vector<Limb>& limbs,
+Row measure(const Shape& shape, const MeshIndex& index, const std::vector<Limb>& limbs,
             const std::vector<Limb>& between, const selection::Selection& sel) {
   Row row;
   row.ok = true;
@@ -122,7 +119,7 @@ Row measure(const Shape& shape, const selection::MeshIndex& index, const std::ve
   const double band = 1.5 * index.mean_edge;
   std::size_t in_roi = 0, in_roi_true = 0, truth = 0, truth_found = 0;
   for (auto v : shape.mesh.vertices()) {
-    const Vector3d p = selection::position(shape.mesh, v);
+    const Vector3d p = position(shape.mesh, v);
     bool on = false, inside = false;
     for (std::size_t l = 0; l < limbs.size(); ++l) {
       double s = 0;
@@ -173,21 +170,21 @@ int main(int argc, char** argv) {
   app.add_option("--only", only, "run only the cases whose name contains this");
   CLI11_PARSE(app, argc, argv);
 
-  auto faces = [&](int n) { return selection::ShapeOptions{std::max(500, int(n * scale))}; };
+  auto faces = [&](int n) { return ShapeOptions{std::max(500, int(n * scale))}; };
   std::map<std::string, std::function<Shape()>> makers = {
-      {"cylinder", [&] { return selection::make_cylinder(0.25, 2, faces(20000)); }},
+      {"cylinder", [&] { return make_cylinder(0.25, 2, faces(20000)); }},
       {"tilted_cylinder",
        [&] {
          const Eigen::Matrix3d r =
              (Eigen::AngleAxisd(0.6, Vector3d::UnitX()) * Eigen::AngleAxisd(0.4, Vector3d::UnitZ()))
                  .toRotationMatrix();
-         return turned(selection::make_cylinder(0.25, 2, faces(20000)), r);
+         return turned(make_cylinder(0.25, 2, faces(20000)), r);
        }},
-      {"cone", [&] { return selection::make_cone(0.5, 1.5, faces(30000)); }},
-      {"bump_cylinder", [&] { return selection::make_bump_cylinder(0.25, 2, 0.12, faces(30000)); }},
-      {"bent_tube", [&] { return selection::make_bent_tube(0.2, 0.8, 90, 0.6, faces(30000)); }},
-      {"star", [&] { return selection::make_star(faces(40000)); }},
-      {"creature", [&] { return selection::make_creature(faces(40000)); }},
+      {"cone", [&] { return make_cone(0.5, 1.5, faces(30000)); }},
+      {"bump_cylinder", [&] { return make_bump_cylinder(0.25, 2, 0.12, faces(30000)); }},
+      {"bent_tube", [&] { return make_bent_tube(0.2, 0.8, 90, 0.6, faces(30000)); }},
+      {"star", [&] { return make_star(faces(40000)); }},
+      {"creature", [&] { return make_creature(faces(40000)); }},
   };
   auto along = [](double from, double to, double past = 0, unsigned seed = 1) {
     testing::AlongStroke s;
@@ -270,13 +267,13 @@ int main(int argc, char** argv) {
       "| shape | method | skeleton median / max (× r) | normal median / max (°) | "
       "ROI precision / recall | interp. | ms |\n|---|---|---|---|---|---|---|\n");
   std::map<std::string, Shape> shapes;
-  std::map<std::string, selection::MeshIndex> indices;
+  std::map<std::string, MeshIndex> indices;
   int failures = 0;
   for (const Case& c : cases) {
     if (!only.empty() && c.name.find(only) == std::string::npos) continue;
     if (!shapes.count(c.shape)) {
       shapes.emplace(c.shape, makers.at(c.shape)());
-      auto index = selection::index_mesh(shapes.at(c.shape).mesh);
+      auto index = index_mesh(shapes.at(c.shape).mesh);
       if (!index.ok()) {
         std::fprintf(stderr, "%s: %s\n", c.shape.c_str(), index.error().message.c_str());
         return 2;
@@ -284,14 +281,14 @@ int main(int argc, char** argv) {
       indices.emplace(c.shape, std::move(index).value());
     }
     const Shape& shape = shapes.at(c.shape);
-    const selection::MeshIndex& index = indices.at(c.shape);
+    const MeshIndex& index = indices.at(c.shape);
     std::vector<Limb> limbs, between;
     for (const auto& name : c.limbs)
       limbs.push_back(c.tip ? testing::to_tip(*shape.limb(name)) : *shape.limb(name));
     for (const auto& name : c.also_between) between.push_back(*shape.limb(name));
     const Limb drawn = limbs.size() == 2 ? testing::joined_limbs(limbs[0], limbs[1]) : limbs[0];
     const double mid = 0.5 * (c.stroke.from + c.stroke.to);
-    const selection::Camera cam = look_at(drawn.point_at(mid), c.view_from, c.distance);
+    const Camera cam = look_at(drawn.point_at(mid), c.view_from, c.distance);
     const auto stroke = testing::along_stroke(cam, drawn, c.stroke);
     for (const Method& m : methods) {
       selection::OneStrokeOptions options;

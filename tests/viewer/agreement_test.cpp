@@ -38,7 +38,7 @@ Outcome outcome_of(const session::Session& s) {
   }
   o.interpretation = s.state().interpretation;
   const auto mesh = s.current_mesh();
-  for (auto v : mesh.vertices()) o.points.push_back(selection::position(mesh, v));
+  for (auto v : mesh.vertices()) o.points.push_back(position(mesh, v));
   return o;
 }
 

@@ -94,13 +94,13 @@ TEST(ViewerApp, ReplayFilesThatCannotBeUsedAreRefused) {
 
 TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   TempDir tmp;
-  const auto shape = selection::make_creature({8000});
+  const auto shape = make_creature({8000});
   auto opened = App::open({"", "creature", 8000}, 1024, 768);
   ASSERT_TRUE(opened.ok());
   App& app = **opened;
   app.out_dir = tmp.path().string();
   const Camera cam = app.view().camera();
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& leg = *shape.limb("front_left_leg");
   // A stroke off the mesh: a message, nothing selected.
   drag(app, {{5, 5}, {40, 8}});
@@ -117,7 +117,7 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   key(app, viewer::keys::kTab);
   const auto& rig = *app.session().state().rig;
   ScreenStroke target;
-  const Vector2d root = *selection::project_to_pixel(cam, rig.joints.front());
+  const Vector2d root = *project_to_pixel(cam, rig.joints.front());
   for (int k = 0; k <= 20; ++k) target.push_back(root + Vector2d(2.0 * k, 3.0 * k));
   drag(app, target);
   ASSERT_TRUE(app.session().state().deform.has_value()) << app.error();
@@ -132,7 +132,7 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   const auto again = (*replayed)->session().current_mesh();
   double worst = 0;
   for (auto v : mesh.vertices())
-    worst = std::max(worst, (selection::position(mesh, v) - selection::position(again, v)).norm());
+    worst = std::max(worst, (position(mesh, v) - position(again, v)).norm());
   EXPECT_LT(worst, 1e-9);
   // Escape in the middle of a drag drops the stroke; the drag goes on without a crash.
   InputEvent down;
@@ -161,17 +161,17 @@ TEST(ViewerApp, MeshesAndSessionsOpenByPathOrDrop) {
   app.out_dir = tmp.path().string();
   const std::size_t creature = app.session().mesh().n_vertices();
   key(app, 'M', viewer::keys::kControl);  // mesh.obj
-  const auto shape = selection::make_creature({8000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({8000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& leg = *shape.limb("front_left_leg");
   drag(app, cross_stroke(index, app.view().camera(), leg, 0.42));
   drag(app, cross_stroke(index, app.view().camera(), leg, 0.74));
   ASSERT_TRUE(app.session().state().selection) << app.error();
   const std::size_t roi = app.session().state().selection->roi.vertices.size();
   key(app, 'S', viewer::keys::kControl);  // session.json
-  const auto cylinder = selection::make_cylinder(0.25, 2, {2000});
+  const auto cylinder = make_cylinder(0.25, 2, {2000});
   const std::string other = (tmp.path() / "cylinder.off").string();
-  ASSERT_TRUE(selection::save_mesh(cylinder.mesh, other).ok());
+  ASSERT_TRUE(save_mesh(cylinder.mesh, other).ok());
 
   app.open_file(other);
   EXPECT_TRUE(app.error().empty()) << app.error();
@@ -202,8 +202,8 @@ TEST(ViewerApp, MeshesAndSessionsOpenByPathOrDrop) {
 // A quick stroke across the silhouette, or the turn switched off (T), turns nothing.
 TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
   TempDir tmp;
-  const auto shape = selection::make_creature({20000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({20000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   auto opened = App::open({"", "creature", 20000}, 1024, 768);
   ASSERT_TRUE(opened.ok());
   App& app = **opened;
@@ -272,8 +272,8 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
 // square enough), the turn stops at once and says so, and the view stays; the stroke is
 // kept and the selection made from it.
 TEST(ViewerApp, ATurnThatLosesThePenStopsAndSaysSo) {
-  const auto shape = selection::make_creature({20000});
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  const auto shape = make_creature({20000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
   auto opened = App::open({"", "creature", 20000}, 1024, 768);
   ASSERT_TRUE(opened.ok());
   App& app = **opened;

@@ -84,23 +84,21 @@ TEST_F(Render, TheSelectionIsDrawnWhereItProjects) {
   const auto& sel = *session->state().selection;
   // Every joint is a blue dot where it projects (the skeleton is drawn over the mesh).
   for (const auto& j : session->state().joints->positions)
-    EXPECT_TRUE(
-        colour_within(*image, *selection::project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
+    EXPECT_TRUE(colour_within(*image, *project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
   // The cuts: green on the side facing the camera, near most of their visible points.
   int near = 0, seen = 0;
   for (const auto& c : sel.cuts)
     for (std::size_t i = 0; i < c.polygon.size(); ++i) {
       if (c.point_normals[i].dot(cam.eye - c.polygon[i]) <= 0) continue;  // the far side
       ++seen;
-      near += colour_within(*image, *selection::project_to_pixel(cam, c.polygon[i]),
-                            viewer::colours::kCut, 2);
+      near += colour_within(*image, *project_to_pixel(cam, c.polygon[i]), viewer::colours::kCut, 2);
     }
   ASSERT_GT(seen, 100);
   EXPECT_GT(near, seen * 8 / 10);
   // Nothing green or blue far from the leg.
   Eigen::AlignedBox2d leg;
   for (const auto& c : sel.cuts)
-    for (const auto& p : c.polygon) leg.extend(*selection::project_to_pixel(cam, p));
+    for (const auto& p : c.polygon) leg.extend(*project_to_pixel(cam, p));
   leg.extend(leg.min() - Vector2d(8, 8));
   leg.extend(leg.max() + Vector2d(8, 8));
   int stray = 0;
@@ -118,13 +116,13 @@ TEST_F(Render, ADeformedLimbShowsItsTargetAndPosedSkeleton) {
   auto session = demo(cam);
   const auto& rig = *session->state().rig;
   // A target: the rest skeleton turned 40° about the root's pixel.
-  const auto root = *selection::project_to_pixel(cam, rig.joints.front());
+  const auto root = *project_to_pixel(cam, rig.joints.front());
   const Eigen::Rotation2Dd turn(40 * std::numbers::pi / 180);
   ScreenStroke target;
   for (int b = 0; b < rig.bones(); ++b)
     for (int k = 0; k < 10; ++k)
       target.push_back(
-          root + turn * (*selection::project_to_pixel(
+          root + turn * (*project_to_pixel(
                              cam, rig.joints[b] + k / 10.0 * (rig.joints[b + 1] - rig.joints[b])) -
                          root));
   ASSERT_TRUE(session->deform(target).ok());
@@ -132,8 +130,7 @@ TEST_F(Render, ADeformedLimbShowsItsTargetAndPosedSkeleton) {
   ASSERT_TRUE(image.ok());
   const auto joints = deform::posed_joints(rig, session->state().pose);
   for (const auto& j : joints)
-    EXPECT_TRUE(
-        colour_within(*image, *selection::project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
+    EXPECT_TRUE(colour_within(*image, *project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
   EXPECT_GT(count_colour(*image, viewer::colours::kStroke, 40), 50);  // the target, in red
 }
 

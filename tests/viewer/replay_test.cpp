@@ -53,13 +53,13 @@ void key(std::vector<InputEvent>& events, int k, int mods, int frame) {
 
 // The rest skeleton's pixels turned by `deg` about the root's pixel: a target stroke.
 ScreenStroke turned(const skeleton::Rig& rig, const Camera& cam, double deg) {
-  const Vector2d root = *selection::project_to_pixel(cam, rig.joints.front());
+  const Vector2d root = *project_to_pixel(cam, rig.joints.front());
   const Eigen::Rotation2Dd r(deg * std::numbers::pi / 180);
   ScreenStroke s;
   for (int b = 0; b < rig.bones(); ++b)
     for (int k = 0; k <= 10; ++k)
       s.push_back(root +
-                  r * (*selection::project_to_pixel(
+                  r * (*project_to_pixel(
                            cam, rig.joints[b] + k / 10.0 * (rig.joints[b + 1] - rig.joints[b])) -
                        root));
   return s;
@@ -100,9 +100,9 @@ void run_viewer(const std::string& replay, const std::string& out, int faces, in
 }
 
 // The viewer's first view of a shape.
-viewer::OrbitCamera first_view(const selection::Shape& shape, int w, int h) {
+viewer::OrbitCamera first_view(const Shape& shape, int w, int h) {
   Eigen::AlignedBox3d box;
-  for (auto v : shape.mesh.vertices()) box.extend(selection::position(shape.mesh, v));
+  for (auto v : shape.mesh.vertices()) box.extend(position(shape.mesh, v));
   return viewer::OrbitCamera::framing(box, w, h);
 }
 
@@ -115,10 +115,10 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
   TempDir tmp;
   const int w = 1024, h = 768, faces = 20000;
   // The viewer's first view of the creature, and the front leg's strokes seen through it.
-  const auto shape = selection::make_creature({faces});
+  const auto shape = make_creature({faces});
   viewer::OrbitCamera view = first_view(shape, w, h);
   const Camera first = view.camera();
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& leg = *shape.limb("front_left_leg");
   const ScreenStroke a = cross_stroke(index, first, leg, 0.42);
   const ScreenStroke b = cross_stroke(index, first, leg, 0.74);
@@ -211,10 +211,8 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
   // And it was deformed: the leg moved.
   double moved = 0;
   for (std::size_t i = 0; i < viewed.size(); ++i)
-    moved = std::max(
-        moved,
-        (viewed[i] - selection::position(shape.mesh, selection::VertexHandle(static_cast<int>(i))))
-            .norm());
+    moved = std::max(moved,
+                     (viewed[i] - position(shape.mesh, VertexHandle(static_cast<int>(i)))).norm());
   EXPECT_GT(moved, 0.05);
 }
 
@@ -225,9 +223,9 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
 TEST(Viewer, AStrokeHeldAtTheSilhouetteGoesRoundUnderXvfb) {
   TempDir tmp;
   const int w = 1024, h = 768, faces = 20000;
-  const auto shape = selection::make_creature({faces});
+  const auto shape = make_creature({faces});
   const Camera first = first_view(shape, w, h).camera();
-  auto index = std::move(selection::index_mesh(shape.mesh)).value();
+  auto index = std::move(index_mesh(shape.mesh)).value();
   const auto& tail = *shape.limb("tail");
   // Across the tail's front, a sample a frame, to where its surface is 80° from the eye.
   const ScreenStroke across = cross_stroke_to_silhouette(index, first, tail, 0.4);
@@ -308,9 +306,9 @@ TEST(Viewer, AStrokeHeldAtTheSilhouetteGoesRoundUnderXvfb) {
 // a cylinder then replaces it.
 TEST(Viewer, ADroppedMeshOpensWhileTheWindowGoesOn) {
   TempDir tmp;
-  const auto cylinder = selection::make_cylinder(0.25, 2, {60000});
+  const auto cylinder = make_cylinder(0.25, 2, {60000});
   const std::string mesh = (tmp.path() / "cylinder.off").string();
-  ASSERT_TRUE(selection::save_mesh(cylinder.mesh, mesh).ok());
+  ASSERT_TRUE(save_mesh(cylinder.mesh, mesh).ok());
   std::vector<InputEvent> events;
   InputEvent drop;
   drop.type = InputEvent::Type::kDrop;

@@ -10,9 +10,9 @@
 #include <string_view>
 #include <vector>
 
-#include "selection/result.h"
+#include "core/result.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 enum class MeshFormat { kObj, kOff, kPly, kStl };
 
@@ -47,4 +47,4 @@ struct MeshLimits {
 Result<PolygonSoup> read_polygon_soup(std::string_view bytes, MeshFormat format,
                                       const MeshLimits& limits = {});
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

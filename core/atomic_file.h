@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "selection/result.h"
+#include "core/result.h"
 
 namespace sketchbone {
 

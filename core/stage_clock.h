@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 class StageClock {
  public:
@@ -23,4 +23,4 @@ class StageClock {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -1,4 +1,4 @@
-#include "selection/mesh.h"
+#include "core/mesh.h"
 
 #include <sys/stat.h>
 
@@ -14,7 +14,6 @@ namespace sketchbone::testing {
 namespace {
 
 namespace fs = std::filesystem;
-using selection::load_mesh;
 
 class MeshFiles : public ::testing::Test {
  protected:
@@ -43,8 +42,8 @@ TEST_F(MeshFiles, ObjFaceFormsLoadWithTheFilesVertexOrder) {
     EXPECT_EQ(m->mesh.n_vertices(), 4u);
     EXPECT_EQ(m->mesh.n_faces(), 4u);
     EXPECT_EQ(m->report.boundary_edges, 0u);
-    EXPECT_EQ(selection::position(m->mesh, selection::VertexHandle(1)), Vector3d(1, 0, 0));
-    EXPECT_EQ(selection::position(m->mesh, selection::VertexHandle(3)), Vector3d(0, 0, 1));
+    EXPECT_EQ(position(m->mesh, VertexHandle(1)), Vector3d(1, 0, 0));
+    EXPECT_EQ(position(m->mesh, VertexHandle(3)), Vector3d(0, 0, 1));
   }
 }
 
@@ -103,12 +102,12 @@ TEST_F(MeshFiles, NonManifoldFacesAreDroppedAndReportedOrRefused) {
   EXPECT_EQ(dropped->report.dropped_non_manifold, 1u);
   EXPECT_FALSE(dropped->report.warnings.empty());
   EXPECT_GT(dropped->report.boundary_edges, 0u);  // an open mesh is reported as having holes
-  selection::LoadOptions strict;
+  LoadOptions strict;
   strict.drop_non_manifold_faces = false;
   EXPECT_EQ(load_mesh(write("nm2.obj", text), strict).error().code, "non_manifold_mesh");
   // Degenerate faces (a repeated or missing vertex) are dropped and counted too.
-  auto degenerate = selection::mesh_from_triangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
-                                                   {{0, 1, 2}, {0, 0, 1}, {0, 1, 7}, {1, 2}});
+  auto degenerate = mesh_from_triangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
+                                        {{0, 1, 2}, {0, 0, 1}, {0, 1, 7}, {1, 2}});
   ASSERT_TRUE(degenerate.ok());
   EXPECT_EQ(degenerate->report.dropped_degenerate, 3u);
   EXPECT_EQ(degenerate->mesh.n_faces(), 1u);
@@ -124,10 +123,10 @@ TEST_F(MeshFiles, QuadsAreSplitAndIsolatedVerticesKept) {
 }
 
 TEST_F(MeshFiles, SaveRoundTripsExactlyAndIsAtomic) {
-  const auto shape = selection::make_bump_cylinder(0.25, 2.0, 0.1, {2000});
+  const auto shape = make_bump_cylinder(0.25, 2.0, 0.1, {2000});
   for (const char* ext : {".obj", ".off", ".ply", ".stl"}) {
     const std::string path = (dir_ / (std::string("out") + ext)).string();
-    ASSERT_TRUE(selection::save_mesh(shape.mesh, path).ok()) << ext;
+    ASSERT_TRUE(save_mesh(shape.mesh, path).ok()) << ext;
     auto back = load_mesh(path);
     ASSERT_TRUE(back.ok()) << ext;
     EXPECT_EQ(back->mesh.n_faces(), shape.mesh.n_faces()) << ext;
@@ -136,21 +135,19 @@ TEST_F(MeshFiles, SaveRoundTripsExactlyAndIsAtomic) {
     // Written with 17 digits and read in double precision: every coordinate comes back
     // exactly.
     for (auto v : shape.mesh.vertices())
-      ASSERT_EQ(selection::position(back->mesh, v), selection::position(shape.mesh, v)) << ext;
+      ASSERT_EQ(position(back->mesh, v), position(shape.mesh, v)) << ext;
     // A loaded mesh saved again is read back identically.
     const std::string again = (dir_ / (std::string("again") + ext)).string();
-    ASSERT_TRUE(selection::save_mesh(back->mesh, again).ok());
+    ASSERT_TRUE(save_mesh(back->mesh, again).ok());
     auto twice = load_mesh(again);
     ASSERT_TRUE(twice.ok());
     for (auto v : back->mesh.vertices())
-      ASSERT_EQ(selection::position(back->mesh, v), selection::position(twice->mesh, v)) << ext;
+      ASSERT_EQ(position(back->mesh, v), position(twice->mesh, v)) << ext;
   }
   // A failed write leaves nothing behind.
-  EXPECT_EQ(
-      selection::save_mesh(shape.mesh, (dir_ / "no_such_dir" / "x.obj").string()).error().code,
-      "write_failed");
-  EXPECT_EQ(selection::save_mesh(shape.mesh, (dir_ / "x.abc").string()).error().code,
-            "unsupported_format");
+  EXPECT_EQ(save_mesh(shape.mesh, (dir_ / "no_such_dir" / "x.obj").string()).error().code,
+            "write_failed");
+  EXPECT_EQ(save_mesh(shape.mesh, (dir_ / "x.abc").string()).error().code, "unsupported_format");
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir_))
     files += e.path().filename().string().starts_with(".sketchbone-tmp");
@@ -208,7 +205,7 @@ TEST_F(MeshFiles, BinaryPlyAndStlLoadInFileOrder) {
     EXPECT_EQ(m->mesh.n_vertices(), 4u);
     EXPECT_EQ(m->mesh.n_faces(), 4u);
     EXPECT_EQ(m->report.boundary_edges, 0u);
-    EXPECT_EQ(selection::position(m->mesh, selection::VertexHandle(1)), Vector3d(1, 0, 0));
+    EXPECT_EQ(position(m->mesh, VertexHandle(1)), Vector3d(1, 0, 0));
   }
   auto stl = load_mesh(write("b.stl", binary_stl()));
   ASSERT_TRUE(stl.ok()) << stl.error().message;
@@ -289,7 +286,7 @@ TEST_F(MeshFiles, HostileFilesAreRefusedWithTheReason) {
     EXPECT_NE(m.error().message.find(says), std::string::npos) << m.error().message;
   }
   // A file larger than the cap is refused before it is read.
-  selection::LoadOptions small;
+  LoadOptions small;
   small.max_file_bytes = 64;
   auto big = load_mesh(write("big.obj", std::string(kTetVertices) + "f 1 3 2\nf 1 2 4\n"), small);
   ASSERT_FALSE(big.ok());

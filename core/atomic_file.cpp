@@ -1,4 +1,4 @@
-#include "selection/atomic_file.h"
+#include "core/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "selection/input_file.h"
+#include "core/input_file.h"
 
 namespace sketchbone {
 

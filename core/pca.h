@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 struct Pca {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -16,4 +16,4 @@ struct Pca {
 /// The points' principal components (not empty).
 Pca principal_components(const std::vector<Eigen::Vector3d>& points);
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -1,4 +1,4 @@
-#include "selection/mesh.h"
+#include "core/mesh.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -11,10 +11,10 @@
 #include <optional>
 #include <sstream>
 
-#include "selection/atomic_file.h"
-#include "selection/input_file.h"
+#include "core/atomic_file.h"
+#include "core/input_file.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 namespace {
 
@@ -329,4 +329,4 @@ Status save_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& co
       path, [&](const std::string& tmp) { return write_colored_ply(mesh, colors, tmp); });
 }
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

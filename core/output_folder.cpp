@@ -1,8 +1,8 @@
-#include "selection/output_folder.h"
+#include "core/output_folder.h"
 
 #include <algorithm>
 
-#include "selection/input_file.h"
+#include "core/input_file.h"
 
 namespace sketchbone {
 

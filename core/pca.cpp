@@ -1,9 +1,9 @@
-#include "selection/pca.h"
+#include "core/pca.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 Pca principal_components(const std::vector<Eigen::Vector3d>& points) {
   Pca pca;
@@ -20,4 +20,4 @@ Pca principal_components(const std::vector<Eigen::Vector3d>& points) {
   return pca;
 }
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "selection/mesh_readers.h"
-#include "selection/result.h"
+#include "core/mesh_readers.h"
+#include "core/result.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 struct MeshTraits : public OpenMesh::DefaultTraits {
   using Point = OpenMesh::Vec3d;
@@ -115,4 +115,4 @@ bool write_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& col
 Status save_colored_ply(const Mesh& mesh, const std::vector<Eigen::Vector3f>& colors,
                         const std::string& path);
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

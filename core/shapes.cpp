@@ -1,4 +1,4 @@
-#include "selection/shapes.h"
+#include "core/shapes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <numeric>
 #include <unordered_map>
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 namespace {
 
@@ -662,4 +662,4 @@ Result<Shape> make_builtin(const std::string& name, const ShapeOptions& options)
                     "no bundled shape is called '" + name + "': use one of " + names);
 }
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

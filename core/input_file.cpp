@@ -1,4 +1,4 @@
-#include "selection/input_file.h"
+#include "core/input_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -5,10 +5,10 @@
 #include <array>
 #include <vector>
 
-#include "selection/mesh.h"
-#include "selection/ray_caster.h"
+#include "core/mesh.h"
+#include "core/ray_caster.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 struct MeshIndex {
   const Mesh* mesh = nullptr;  // not owned; must outlive the index
@@ -44,4 +44,4 @@ Eigen::Vector3d interpolated_normal(const Mesh& mesh, FaceHandle f, const Eigen:
 /// A surface point at p in face f.
 SurfacePoint surface_point(const Mesh& mesh, FaceHandle f, const Eigen::Vector3d& p);
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -6,9 +6,9 @@
 #include <Eigen/Geometry>
 #include <optional>
 
-#include "selection/result.h"
+#include "core/result.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 /// The widest and tallest view a camera may have, in pixels.
 inline constexpr int kMaxImageSide = 32768;
@@ -66,4 +66,4 @@ double view_depth(const Camera& camera, const Eigen::Vector3d& world);
 /// eye (orthographic), pointing into the scene; with a near clip, from where it crosses it.
 Ray pixel_ray(const Camera& camera, const Eigen::Vector2d& pixel);
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -1,4 +1,4 @@
-#include "selection/mesh_readers.h"
+#include "core/mesh_readers.h"
 
 #include <algorithm>
 #include <array>
@@ -12,7 +12,7 @@
 #include <limits>
 #include <unordered_map>
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 namespace {
 
@@ -764,4 +764,4 @@ Result<PolygonSoup> read_polygon_soup(std::string_view bytes, MeshFormat format,
   return unreadable("unknown format");
 }
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -6,9 +6,9 @@
 
 #include <fstream>
 
-#include "selection/atomic_file.h"
-#include "selection/input_file.h"
-#include "selection/output_folder.h"
+#include "core/atomic_file.h"
+#include "core/input_file.h"
+#include "core/output_folder.h"
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {

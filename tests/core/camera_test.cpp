@@ -1,12 +1,9 @@
-#include "selection/camera.h"
+#include "core/camera.h"
 
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
 namespace {
-
-using selection::pixel_ray;
-using selection::project_to_pixel;
 
 TEST(Camera, ProjectionFollowsTheSessionFormat) {
   Camera c;
@@ -74,7 +71,7 @@ TEST(Camera, InvalidCamerasAreRefused) {
   auto code = [](auto change) {
     Camera c;
     change(c);
-    auto s = selection::validate_camera(c);
+    auto s = validate_camera(c);
     return s.ok() ? std::string("ok") : s.error().code;
   };
   EXPECT_EQ(code([](Camera&) {}), "ok");
@@ -89,7 +86,7 @@ TEST(Camera, InvalidCamerasAreRefused) {
   EXPECT_EQ(code([](Camera& c) { c.near_clip = 2; }), "ok");
   // Numbers in range: no wrapped sizes, no field of view that sees nothing or everything,
   // no eye beyond where a ray can start.
-  EXPECT_EQ(code([](Camera& c) { c.width = selection::kMaxImageSide + 1; }), "invalid_camera");
+  EXPECT_EQ(code([](Camera& c) { c.width = kMaxImageSide + 1; }), "invalid_camera");
   EXPECT_EQ(code([](Camera& c) { c.fov_y_deg = 1e-300; }), "invalid_camera");
   EXPECT_EQ(code([](Camera& c) { c.fov_y_deg = 179.5; }), "invalid_camera");
   EXPECT_EQ(code([](Camera& c) { c.eye.z() = 1e300; }), "invalid_camera");
@@ -111,7 +108,7 @@ TEST(Camera, CamerasAreCheckedAgainstTheModelsSize) {
     Camera c;
     c.target = centre;
     change(c);
-    auto s = selection::validate_camera_for(c, centre, size);
+    auto s = validate_camera_for(c, centre, size);
     return s.ok() ? std::string("ok") : s.error().code;
   };
   EXPECT_EQ(code([](Camera&) {}), "ok");
@@ -133,7 +130,7 @@ TEST(Camera, ANearClipStartsPixelRaysAtItsDepth) {
     clipped.near_clip = 2.5;
     for (const Eigen::Vector2d& px : {Eigen::Vector2d(320, 240), Eigen::Vector2d(30, 460)}) {
       const auto open = pixel_ray(c, px), ray = pixel_ray(clipped, px);
-      EXPECT_NEAR(selection::view_depth(c, ray.origin), 2.5, 1e-9) << ortho;
+      EXPECT_NEAR(view_depth(c, ray.origin), 2.5, 1e-9) << ortho;
       EXPECT_NEAR((ray.direction - open.direction).norm(), 0, 1e-12) << ortho;
       const Vector3d off = ray.origin - open.origin;
       EXPECT_NEAR((off - off.dot(open.direction) * open.direction).norm(), 0, 1e-9) << ortho;

@@ -1,6 +1,6 @@
-#include "selection/mesh_index.h"
+#include "core/mesh_index.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 using Eigen::Vector3d;
 
@@ -79,4 +79,4 @@ SurfacePoint surface_point(const Mesh& mesh, FaceHandle f, const Vector3d& p) {
   return s;
 }
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -1,11 +1,11 @@
-#include "selection/camera.h"
+#include "core/camera.h"
 
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <string>
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
@@ -112,4 +112,4 @@ Ray pixel_ray(const Camera& c, const Vector2d& pixel) {
   return {c.eye + (c.near_clip / dir.dot(fr.forward)) * dir, dir};
 }
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "selection/mesh.h"
+#include "core/mesh.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 /// A limb's true axis: a polyline from where it joins the rest of the shape (or its
 /// start) to its tip, with the true radius at each axis point.
@@ -68,4 +68,4 @@ std::vector<std::string> builtin_shape_names();
 /// A shape by name. @return the shape, or Error{unknown_builtin}
 Result<Shape> make_builtin(const std::string& name, const ShapeOptions& options = {});
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

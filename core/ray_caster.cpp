@@ -1,11 +1,11 @@
-#include "selection/ray_caster.h"
+#include "core/ray_caster.h"
 
 #include <embree3/rtcore.h>
 
 #include <cmath>
 #include <limits>
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 std::string ray_caster_version() { return std::string("Embree ") + RTC_VERSION_STRING; }
 
@@ -125,4 +125,4 @@ std::optional<RayHit> RayCaster::intersect(const Ray& ray, double t_min) const {
   return hit;
 }
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

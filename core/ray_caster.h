@@ -5,10 +5,10 @@
 #include <optional>
 #include <string>
 
-#include "selection/camera.h"
-#include "selection/mesh.h"
+#include "core/camera.h"
+#include "core/mesh.h"
 
-namespace sketchbone::selection {
+namespace sketchbone {
 
 struct RayHit {
   FaceHandle face;
@@ -43,4 +43,4 @@ class RayCaster {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace sketchbone::selection
+}  // namespace sketchbone

@@ -1,0 +1,23 @@
+# The floor every library stands on: the mesh and its files, the mesh index and its ray
+# caster (Embree), the camera, PCA, Result, atomic files and the output folder,
+# parallel_for, the stage clock, and the bundled procedural shapes.
+add_library(sketchbone_core
+  atomic_file.cpp
+  camera.cpp
+  input_file.cpp
+  mesh.cpp
+  mesh_index.cpp
+  mesh_readers.cpp
+  output_folder.cpp
+  pca.cpp
+  ray_caster.cpp
+  shapes.cpp
+)
+add_library(sketchbone::core ALIAS sketchbone_core)
+target_include_directories(sketchbone_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(sketchbone_core PRIVATE ${SKETCHBONE_WARNINGS})
+target_compile_definitions(sketchbone_core PUBLIC _USE_MATH_DEFINES)
+# Embree stays private: no public header includes it.
+target_link_libraries(sketchbone_core
+  PUBLIC OpenMeshCore Eigen3::Eigen
+  PRIVATE embree)
