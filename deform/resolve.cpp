@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 
+#include "core/stage_clock.h"
 #include "deform/intersections.h"
 
 namespace sketchbone::deform {
@@ -14,10 +15,6 @@ namespace sketchbone::deform {
 using Eigen::Vector3d;
 
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // The unit direction from segment ab's nearest point to p (any perpendicular when p is on it).
 Vector3d radial(const Vector3d& a, const Vector3d& b, const Vector3d& p) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <thread>
 
+#include "core/parallel.h"
+
 namespace sketchbone::deform {
 
 using Eigen::Quaterniond;
@@ -74,25 +76,6 @@ Vector3d dual_quaternion_skin(const std::vector<DualQuat>& duals, const skeleton
   return apply_blended(b, x);
 }
 
-template <typename Body>
-void parallel_for(std::size_t n, unsigned threads, const Body& body) {
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  if (n < 4096) threads = 1;
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, n > 0 ? n : 1));
-  if (threads <= 1) {
-    body(std::size_t{0}, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const std::size_t chunk = (n + threads - 1) / threads;
-  for (unsigned t = 1; t < threads; ++t) {
-    const std::size_t lo = std::min(n, t * chunk), hi = std::min(n, lo + chunk);
-    pool.emplace_back([&body, lo, hi] { body(lo, hi); });
-  }
-  body(0, std::min(n, chunk));
-  for (auto& th : pool) th.join();
-}
-
 }  // namespace
 
 void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d>& rest,
@@ -103,25 +86,28 @@ void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d
   for (const auto& m : motions) duals.push_back(to_dual(m));
   const RigidMotion fixed;
   const bool dqs = options.method == Skinning::kDualQuaternion;
-  parallel_for(rig.vertices.size(), options.threads, [&](std::size_t lo, std::size_t hi) {
-    for (std::size_t k = lo; k < hi; ++k) {
-      const int v = rig.vertices[k];
-      const skeleton::Influences& inf = rig.influences[k];
-      const Vector3d& x = rest[v];
-      if (inf.count == 1) {
-        positions[v] = inf.bone[0] < 0 ? x : motions[inf.bone[0]].apply(x);
-        continue;
-      }
-      if (dqs) {
-        positions[v] = dual_quaternion_skin(duals, inf, x);
-      } else {
-        Vector3d p = Vector3d::Zero();
-        for (int i = 0; i < inf.count; ++i)
-          p += inf.weight[i] * (inf.bone[i] < 0 ? fixed : motions[inf.bone[i]]).apply(x);
-        positions[v] = p;
-      }
-    }
-  });
+  parallel_for_ranges(
+      rig.vertices.size(),
+      [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t k = lo; k < hi; ++k) {
+          const int v = rig.vertices[k];
+          const skeleton::Influences& inf = rig.influences[k];
+          const Vector3d& x = rest[v];
+          if (inf.count == 1) {
+            positions[v] = inf.bone[0] < 0 ? x : motions[inf.bone[0]].apply(x);
+            continue;
+          }
+          if (dqs) {
+            positions[v] = dual_quaternion_skin(duals, inf, x);
+          } else {
+            Vector3d p = Vector3d::Zero();
+            for (int i = 0; i < inf.count; ++i)
+              p += inf.weight[i] * (inf.bone[i] < 0 ? fixed : motions[inf.bone[i]]).apply(x);
+            positions[v] = p;
+          }
+        }
+      },
+      options.threads);
 }
 
 std::vector<Vector3d> skin_points(const skeleton::Rig& rig, const Pose& pose,

@@ -16,7 +16,6 @@ using Eigen::Vector3d;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180;
 
 double wrap_angle(double a) {
   while (a > std::numbers::pi) a -= 2 * std::numbers::pi;

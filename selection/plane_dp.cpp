@@ -6,13 +6,13 @@
 #include <limits>
 #include <numbers>
 
+#include "core/stage_clock.h"
+
 namespace sketchbone::selection {
 
 using Eigen::Vector3d;
 
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180;
 
 double relative_difference(double a, double b) {
   const double m = std::max(std::abs(a), std::abs(b));

@@ -9,6 +9,7 @@
 #include "core/atomic_file.h"
 #include "core/input_file.h"
 #include "core/output_folder.h"
+#include "core/stage_clock.h"
 #include "session/report.h"
 #include "session/selection_export.h"
 
@@ -134,10 +135,6 @@ struct Runner {
     return ok_status();
   }
 };
-
-double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
 
 std::string dump(const json& report) {
   // Every string in a report is UTF-8 already (paths pass through printable()); should

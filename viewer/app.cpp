@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/input_file.h"
 #include "core/pca.h"
+#include "core/stage_clock.h"
 #include "session/run.h"
 
 namespace sketchbone::viewer {
@@ -23,8 +24,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180;
 
 const std::vector<std::pair<InputEvent::Type, std::string>> kTypeNames = {
     {InputEvent::Type::kMouseDown, "mouse_down"},

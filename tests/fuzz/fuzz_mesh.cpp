@@ -9,7 +9,7 @@
 #include "core/mesh.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  using namespace sketchbone::selection;
+  using namespace sketchbone;
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   auto loaded = load_mesh_from_bytes(bytes, MeshFormat::SKETCHBONE_FUZZ_FORMAT);
   if (!loaded.ok()) {
