@@ -17,7 +17,6 @@ namespace sketchbone::session {
 
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 // Runs the steps of a session on it, each adding its fields to its report. Without an

@@ -31,7 +31,8 @@ struct RunHooks {
   // Asked between steps; true stops the run there (a signal: the report is still written).
   std::function<bool()> interrupted;
   std::string final_render;  // a PNG of the last state, after every step succeeded
-  // Given the session as the run leaves it (after its last step, or the one that failed).
+  // Given the session as the run leaves it (after its last step, or the one that failed),
+  // once the report is written; it must not throw.
   std::function<void(const Session&)> finished;
 };
 
