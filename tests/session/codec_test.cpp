@@ -17,20 +17,13 @@ using session::read_session_text;
 using session::SessionSpec;
 using session::write_session;
 
-std::vector<fs::path> example_sessions() {
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(SKETCHBONE_EXAMPLES_DIR))
-    if (e.path().extension() == ".json") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 // Written and read again, every example is the same session: writing it once more gives
 // the same text, and its steps are the same kinds in the same order.
 TEST(Codec, EveryExampleRoundTrips) {
-  const auto files = example_sessions();
-  ASSERT_GE(files.size(), 10u);
-  for (const auto& file : files) {
+  const auto names = session_names(SKETCHBONE_EXAMPLES_DIR);
+  ASSERT_GE(names.size(), 10u);
+  for (const auto& name : names) {
+    const fs::path file = fs::path(SKETCHBONE_EXAMPLES_DIR) / (name + ".json");
     auto spec = read_session_file(file.string());
     ASSERT_TRUE(spec.ok()) << file << ": " << spec.error().message;
     const std::string text = write_session(*spec);

@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "core/camera.h"
 #include "core/mesh_index.h"
@@ -64,6 +66,15 @@ class TempDir {
 };
 
 /// The folder of the shared test meshes, or "" when it is absent (tests then skip).
+/// The names of the session files in a folder (NAME.json), sorted.
+inline std::vector<std::string> session_names(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".json") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 inline std::string shared_data_dir() {
   const char* env = std::getenv("SKETCHBONE_SHARED_DATA");
   const std::string dir = env ? env : SKETCHBONE_SHARED_DATA_DEFAULT;

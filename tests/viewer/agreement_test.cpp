@@ -82,15 +82,8 @@ TEST_P(Agreement, TheViewerAndRunReplayAnExampleAlike) {
   expect_agreement(file, tmp.path() / "out");
 }
 
-std::vector<std::string> example_names() {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(SKETCHBONE_EXAMPLES_DIR))
-    if (e.path().extension() == ".json") names.push_back(e.path().stem().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-INSTANTIATE_TEST_SUITE_P(Examples, Agreement, ::testing::ValuesIn(example_names()),
+INSTANTIATE_TEST_SUITE_P(Examples, Agreement,
+                         ::testing::ValuesIn(session_names(SKETCHBONE_EXAMPLES_DIR)),
                          [](const ::testing::TestParamInfo<std::string>& param_info) {
                            return param_info.param;
                          });
