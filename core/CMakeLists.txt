@@ -1,8 +1,9 @@
 # The floor every library stands on: the mesh and its files, the mesh index and its ray
-# caster (Embree), the camera, PCA, Result, atomic files and the output folder,
+# caster and box trees (Embree), closest points on segments, the camera, PCA, Result, atomic files and the output folder,
 # parallel_for, the stage clock, and the bundled procedural shapes.
 add_library(sketchbone_core
   atomic_file.cpp
+  bvh.cpp
   camera.cpp
   input_file.cpp
   mesh.cpp

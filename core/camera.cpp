@@ -5,6 +5,8 @@
 #include <numbers>
 #include <string>
 
+#include "core/numeric.h"
+
 namespace sketchbone {
 
 using Eigen::Vector2d;
@@ -90,7 +92,7 @@ std::optional<Vector2d> project_to_pixel(const Camera& c, const Vector3d& world)
     y = cs.y() / half_h;
   } else {
     if (cs.z() >= 0) return std::nullopt;
-    const double f = 1.0 / std::tan(0.5 * c.fov_y_deg * std::numbers::pi / 180);
+    const double f = 1.0 / std::tan(0.5 * c.fov_y_deg * kDeg);
     x = (f / c.aspect()) * cs.x() / -cs.z();
     y = f * cs.y() / -cs.z();
   }
@@ -106,10 +108,19 @@ Ray pixel_ray(const Camera& c, const Vector2d& pixel) {
     const Vector3d origin = c.eye + x * half_h * c.aspect() * fr.right + y * half_h * fr.up;
     return {origin + c.near_clip * fr.forward, fr.forward};
   }
-  const double f = 1.0 / std::tan(0.5 * c.fov_y_deg * std::numbers::pi / 180);
+  const double f = 1.0 / std::tan(0.5 * c.fov_y_deg * kDeg);
   const Vector3d dir =
       (fr.forward + (x * c.aspect() / f) * fr.right + (y / f) * fr.up).normalized();
   return {c.eye + (c.near_clip / dir.dot(fr.forward)) * dir, dir};
+}
+
+Camera turned_about(const Camera& camera, const Eigen::Vector3d& pivot,
+                    const Eigen::Quaterniond& turn) {
+  Camera c = camera;
+  c.target = pivot + turn * (camera.target - pivot);
+  c.eye = pivot + turn * (camera.eye - pivot);
+  c.up = turn * camera.up;
+  return c;
 }
 
 }  // namespace sketchbone

@@ -62,6 +62,10 @@ std::optional<Eigen::Vector2d> project_to_pixel(const Camera& camera, const Eige
 /// Depth along the view direction (positive in front of the camera).
 double view_depth(const Camera& camera, const Eigen::Vector3d& world);
 
+/// The camera turned by `turn` about `pivot` (eye, target and up go round with it).
+Camera turned_about(const Camera& camera, const Eigen::Vector3d& pivot,
+                    const Eigen::Quaterniond& turn);
+
 /// The ray through a pixel: from the eye (perspective) or from the view plane through the
 /// eye (orthographic), pointing into the scene; with a near clip, from where it crosses it.
 Ray pixel_ray(const Camera& camera, const Eigen::Vector2d& pixel);

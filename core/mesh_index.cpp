@@ -9,9 +9,12 @@ int MeshIndex::face_component(FaceHandle f) const {
 }
 
 Result<MeshIndex> index_mesh(const Mesh& mesh) {
-  auto caster = RayCaster::build(mesh);
+  auto device = BvhDevice::create();
+  if (!device.ok()) return device.error();
+  auto caster = RayCaster::build(mesh, device.value());
   if (!caster.ok()) return caster.error();
-  MeshIndex index{&mesh, std::move(caster).value(), {}, 0, 0, 0, true};
+  MeshIndex index{&mesh, std::move(device).value(), std::move(caster).value(), {}, 0, 0, 0, true,
+                  false};
   index.component.assign(mesh.n_vertices(), -1);
   std::vector<VertexHandle> stack;
   for (auto seed : mesh.vertices()) {
@@ -39,6 +42,14 @@ Result<MeshIndex> index_mesh(const Mesh& mesh) {
       index.closed = false;
       break;
     }
+  }
+  if (index.closed) {  // outward when its signed volume is positive
+    double volume = 0;
+    for (auto f : mesh.faces()) {
+      const auto c = face_corners(mesh, f);
+      volume += c[0].dot(c[1].cross(c[2]));
+    }
+    index.outward = volume > 0;
   }
   return index;
 }

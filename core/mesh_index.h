@@ -12,12 +12,14 @@ namespace sketchbone {
 
 struct MeshIndex {
   const Mesh* mesh = nullptr;  // not owned; must outlive the index
+  BvhDevice device;            // the caster's, for any other BVH over this mesh
   RayCaster caster;
   std::vector<int> component;  // per vertex; -1 for isolated vertices
   int components = 0;
   double mean_edge = 0;
   double diagonal = 0;
   bool closed = true;                                // no boundary edges
+  bool outward = false;  // closed, and its faces turn outward (a positive signed volume)
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // of the bounding box
 
   int face_component(FaceHandle f) const;

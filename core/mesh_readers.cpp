@@ -143,6 +143,18 @@ Error non_finite(const std::string& where) {
                     where + "a coordinate is NaN or infinite: repair the file and load it again");
 }
 
+// A vertex's x, y and z, the next three tokens of a text line (`at` names the line).
+Result<Vector3d> read_point(Tokens& tokens, const std::string& at) {
+  Vector3d p;
+  std::string_view token;
+  for (int k = 0; k < 3; ++k) {
+    if (!tokens.next(token)) return unreadable(at + "a vertex needs x, y and z");
+    if (!parse_double(token, p[k])) return unreadable(at + quoted(token) + " is not a number");
+  }
+  if (!p.allFinite()) return non_finite(at);
+  return p;
+}
+
 // ---------------------------------------------------------------------------------------
 // OBJ: `v x y z [...]` and `f i[/t][/n] ...` (1-based, negative counts back); every other
 // statement is ignored.
@@ -168,14 +180,9 @@ Result<PolygonSoup> read_obj(std::string_view bytes, const MeshLimits& limits) {
     std::string_view keyword, token;
     const bool has_keyword = tokens.next(keyword);
     if (has_keyword && keyword == "v") {
-      Vector3d p;
-      for (int k = 0; k < 3; ++k) {
-        if (!tokens.next(token)) return unreadable(lines.at() + "a vertex needs x, y and z");
-        if (!parse_double(token, p[k]))
-          return unreadable(lines.at() + quoted(token) + " is not a number");
-      }
-      if (!p.allFinite()) return non_finite(lines.at());
-      soup.points.push_back(p);
+      auto p = read_point(tokens, lines.at());
+      if (!p.ok()) return p.error();
+      soup.points.push_back(*p);
       if (soup.points.size() > limits.max_vertices) return *over_limits(soup, limits);
     } else if (has_keyword && (keyword == "f" || keyword == "fo")) {
       polygon.clear();
@@ -288,14 +295,9 @@ Result<PolygonSoup> read_off(std::string_view bytes, const MeshLimits& limits) {
   for (long long i = 0; i < nv; ++i) {
     if (!next_content(line)) return ended("vertices", i, nv);
     Tokens tokens(line);
-    Vector3d p;
-    for (int k = 0; k < 3; ++k) {
-      if (!tokens.next(token)) return unreadable(lines.at() + "a vertex needs x, y and z");
-      if (!parse_double(token, p[k]))
-        return unreadable(lines.at() + quoted(token) + " is not a number");
-    }
-    if (!p.allFinite()) return non_finite(lines.at());
-    soup.points.push_back(p);
+    auto p = read_point(tokens, lines.at());
+    if (!p.ok()) return p.error();
+    soup.points.push_back(*p);
   }
   std::vector<int> polygon;
   for (long long f = 0; f < nf; ++f) {

@@ -5,13 +5,15 @@
 #include <cmath>
 #include <limits>
 
+#include "core/embree_device.h"
+
 namespace sketchbone {
 
 std::string ray_caster_version() { return std::string("Embree ") + RTC_VERSION_STRING; }
 
 struct RayCaster::Impl {
   const Mesh* mesh = nullptr;
-  RTCDevice device = nullptr;
+  BvhDevice device;  // kept alive while the scene is
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;
   std::vector<VertexHandle> corners;  // 3 per face, in fv_range order
@@ -19,10 +21,12 @@ struct RayCaster::Impl {
   // mesh's centre, so a mesh far from the origin keeps its detail.
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 
+  explicit Impl(BvhDevice d) : device(std::move(d)) {}
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (geometry) rtcReleaseGeometry(geometry);
-    if (device) rtcReleaseDevice(device);
   }
 
   bool upload_positions() {
@@ -35,7 +39,7 @@ struct RayCaster::Impl {
     rtcUpdateGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0);
     rtcCommitGeometry(geometry);
     rtcCommitScene(scene);
-    return rtcGetDeviceError(device) == RTC_ERROR_NONE;
+    return rtcGetDeviceError(device.impl().device) == RTC_ERROR_NONE;
   }
 };
 
@@ -44,20 +48,19 @@ RayCaster::RayCaster(RayCaster&&) noexcept = default;
 RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
 RayCaster::~RayCaster() = default;
 
-Result<RayCaster> RayCaster::build(const Mesh& mesh) {
-  auto impl = std::make_unique<Impl>();
+Result<RayCaster> RayCaster::build(const Mesh& mesh, const BvhDevice& device) {
+  auto impl = std::make_unique<Impl>(device);
   impl->mesh = &mesh;
   if (mesh.n_vertices() > 0) impl->origin = bounding_box(mesh).center();
-  impl->device = rtcNewDevice(nullptr);
   auto fail = [](const char* what) {
     return make_error("ray_caster_failed",
                       std::string("building the ray-casting structure failed: ") + what);
   };
-  if (!impl->device) return fail("no Embree device");
-  impl->scene = rtcNewScene(impl->device);
+  RTCDevice d = device.impl().device;
+  impl->scene = rtcNewScene(d);
   // Watertight: a ray through an edge or a vertex never slips between its faces.
   rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_ROBUST);
-  impl->geometry = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  impl->geometry = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree reads up to 16 bytes past the last vertex; one spare vertex keeps it in bounds.
   float* vertices = static_cast<float*>(
       rtcSetNewGeometryBuffer(impl->geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,

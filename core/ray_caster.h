@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "core/bvh.h"
 #include "core/camera.h"
 #include "core/mesh.h"
 
@@ -22,9 +23,9 @@ std::string ray_caster_version();
 
 class RayCaster {
  public:
-  /// Builds the acceleration structure over the mesh's current positions. The mesh must
-  /// outlive the caster. @return the caster, or Error{ray_caster_failed}
-  static Result<RayCaster> build(const Mesh& mesh);
+  /// Builds the acceleration structure over the mesh's current positions on `device`. The
+  /// mesh must outlive the caster. @return the caster, or Error{ray_caster_failed}
+  static Result<RayCaster> build(const Mesh& mesh, const BvhDevice& device);
 
   RayCaster(RayCaster&&) noexcept;
   RayCaster& operator=(RayCaster&&) noexcept;

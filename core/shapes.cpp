@@ -7,6 +7,8 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "core/geometry.h"
+
 namespace sketchbone {
 
 namespace {
@@ -177,9 +179,8 @@ struct ImplicitShape {
   double operator()(const Vector3d& p) const {
     double d = std::numeric_limits<double>::infinity();
     for (const auto& c : capsules) {
-      const Vector3d ab = c.b - c.a;
-      const double t = std::clamp((p - c.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-      const double di = (p - (c.a + t * ab)).norm() - (c.ra + t * (c.rb - c.ra));
+      const double t = segment_parameter(p, c.a, c.b);
+      const double di = (p - (c.a + t * (c.b - c.a))).norm() - (c.ra + t * (c.rb - c.ra));
       d = std::isinf(d) ? di : smooth_min(d, di, blend);
     }
     return d;
@@ -448,15 +449,14 @@ double Limb::radius_at(double s) const {
 double Limb::distance_to_axis(const Eigen::Vector3d& p, double* s_closest) const {
   double best = std::numeric_limits<double>::infinity(), best_s = 0, s0 = 0;
   for (std::size_t i = 1; i < axis.size(); ++i) {
-    const Vector3d ab = axis[i] - axis[i - 1];
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - axis[i - 1]).dot(ab) / len2, 0.0, 1.0) : 0;
-    const double d = (p - (axis[i - 1] + t * ab)).norm();
+    const double t = segment_parameter(p, axis[i - 1], axis[i]);
+    const double d = (p - (axis[i - 1] + t * (axis[i] - axis[i - 1]))).norm();
+    const double len = (axis[i] - axis[i - 1]).norm();
     if (d < best) {
       best = d;
-      best_s = s0 + t * std::sqrt(len2);
+      best_s = s0 + t * len;
     }
-    s0 += std::sqrt(len2);
+    s0 += len;
   }
   if (s_closest) *s_closest = best_s;
   return best;

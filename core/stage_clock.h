@@ -1,16 +1,12 @@
 #pragma once
-// Wall time per pipeline stage, for the report's timings_ms; and angles' unit.
+// Wall time per pipeline stage, for the report's timings_ms.
 
 #include <chrono>
-#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace sketchbone {
-
-/// One degree in radians.
-inline constexpr double kDeg = std::numbers::pi / 180;
 
 /// Milliseconds since t.
 inline double ms_since(std::chrono::steady_clock::time_point t) {

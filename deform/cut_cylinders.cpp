@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/geometry.h"
+
 namespace sketchbone::deform {
 
 using Eigen::Vector3d;
@@ -31,35 +33,7 @@ void set_bounds(CutCylinder& c) {
   }
 }
 
-double segment_distance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0,
-                        const Vector3d& q1) {
-  const auto [s, t] = closest_segment_parameters(p0, p1, q0, q1);
-  return (p0 + s * (p1 - p0) - (q0 + t * (q1 - q0))).norm();
-}
-
 }  // namespace
-
-std::pair<double, double> closest_segment_parameters(const Vector3d& p0, const Vector3d& p1,
-                                                     const Vector3d& q0, const Vector3d& q1) {
-  const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0, t = 0;
-  if (a <= 1e-300 && e <= 1e-300) return {0, 0};
-  if (a <= 1e-300) return {0, std::clamp(f / e, 0.0, 1.0)};
-  const double c = d1.dot(r);
-  if (e <= 1e-300) return {std::clamp(-c / a, 0.0, 1.0), 0};
-  const double b = d1.dot(d2), den = a * e - b * b;
-  s = den > 1e-300 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
-  t = (b * s + f) / e;
-  if (t < 0) {
-    t = 0;
-    s = std::clamp(-c / a, 0.0, 1.0);
-  } else if (t > 1) {
-    t = 1;
-    s = std::clamp((b - c) / a, 0.0, 1.0);
-  }
-  return {s, t};
-}
 
 CutCylinder rest_cylinder(const selection::Selection& sel) {
   CutCylinder c;
@@ -129,7 +103,7 @@ Detection detect(const CutCylinder& posed, const std::vector<Vector3d>& position
       const CutRing &b0 = posed.rings[j], &b1 = posed.rings[j + 1];
       const double reach = 0.5 * (a0.radius + a1.radius) + 0.5 * (b0.radius + b1.radius);
       if (b0.arc - a1.arc < 3 * reach || !posed.bounds[i].intersects(posed.bounds[j])) continue;
-      if (segment_distance(a0.centre, a1.centre, b0.centre, b1.centre) < reach)
+      if (segments_distance(a0.centre, a1.centre, b0.centre, b1.centre) < reach)
         out.folds.emplace_back(static_cast<int>(i), static_cast<int>(j));
     }
   }

@@ -29,12 +29,6 @@ struct CutCylinder {
   std::vector<Eigen::AlignedBox3d> bounds;  // per segment (rings i, i + 1)
 };
 
-/// The closest points of segments p0p1 and q0q1: their parameters (s on p, t on q, 0..1).
-std::pair<double, double> closest_segment_parameters(const Eigen::Vector3d& p0,
-                                                     const Eigen::Vector3d& p1,
-                                                     const Eigen::Vector3d& q0,
-                                                     const Eigen::Vector3d& q1);
-
 /// The selection's cuts as rings, root first.
 CutCylinder rest_cylinder(const selection::Selection& selection);
 

@@ -1,13 +1,16 @@
 #include "deform/intersections.h"
 
-#include <embree3/rtcore.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <iterator>
 #include <memory>
 #include <mutex>
+#include <new>
+#include <optional>
+#include <span>
+
+#include "core/bvh.h"
 
 namespace sketchbone::deform {
 
@@ -113,94 +116,64 @@ bool triangles_intersect(const Vector3d& a0, const Vector3d& a1, const Vector3d&
 
 namespace {
 
-// One device for the program: creating one starts Embree's threads.
-RTCDevice device() {
-  static RTCDevice d = rtcNewDevice(nullptr);
-  return d;
-}
-
-// A BVH over some faces of a mesh (primitive i is faces[i]) at given vertex positions.
+// A BVH over some faces of a mesh (box i is faces[i]'s) at given vertex positions.
 struct FaceSet {
-  const std::vector<std::array<int, 3>>* corners = nullptr;
-  const std::vector<Vector3d>* positions = nullptr;
   std::vector<int> faces;
-  RTCScene scene = nullptr;
+  BoxTree tree;
 };
 
-void face_bounds(const RTCBoundsFunctionArguments* args) {
-  const auto* set = static_cast<const FaceSet*>(args->geometryUserPtr);
-  const auto& c = (*set->corners)[set->faces[args->primID]];
-  const auto& p = *set->positions;
-  Vector3d lo = p[c[0]], hi = lo;
-  for (int k = 1; k < 3; ++k) {
-    lo = lo.cwiseMin(p[c[k]]);
-    hi = hi.cwiseMax(p[c[k]]);
+FaceSet face_set(const BvhDevice& device, const std::vector<std::array<int, 3>>& corners,
+                 const std::vector<Vector3d>& p, std::vector<int> faces) {
+  std::vector<Eigen::AlignedBox3d> boxes;
+  boxes.reserve(faces.size());
+  for (int f : faces) {
+    const auto& c = corners[f];
+    Vector3d lo = p[c[0]], hi = lo;
+    for (int k = 1; k < 3; ++k) {
+      lo = lo.cwiseMin(p[c[k]]);
+      hi = hi.cwiseMax(p[c[k]]);
+    }
+    // Widened by a relative hair, so that touching faces stay candidates.
+    const double pad =
+        1e-6 * ((hi - lo).norm() + std::max(hi.cwiseAbs().maxCoeff(), lo.cwiseAbs().maxCoeff()));
+    lo.array() -= pad;
+    hi.array() += pad;
+    boxes.emplace_back(lo, hi);
   }
-  // Float bounds widened by a relative hair, so that touching faces stay candidates.
-  const double pad =
-      1e-6 * ((hi - lo).norm() + std::max(hi.cwiseAbs().maxCoeff(), lo.cwiseAbs().maxCoeff()));
-  lo.array() -= pad;
-  hi.array() += pad;
-  args->bounds_o->lower_x = static_cast<float>(lo.x());
-  args->bounds_o->lower_y = static_cast<float>(lo.y());
-  args->bounds_o->lower_z = static_cast<float>(lo.z());
-  args->bounds_o->upper_x = static_cast<float>(hi.x());
-  args->bounds_o->upper_y = static_cast<float>(hi.y());
-  args->bounds_o->upper_z = static_cast<float>(hi.z());
-}
-
-void build(FaceSet& set) {
-  set.scene = rtcNewScene(device());
-  rtcSetSceneBuildQuality(set.scene, RTC_BUILD_QUALITY_LOW);
-  RTCGeometry geom = rtcNewGeometry(device(), RTC_GEOMETRY_TYPE_USER);
-  rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned int>(set.faces.size()));
-  rtcSetGeometryUserData(geom, &set);
-  rtcSetGeometryBoundsFunction(geom, face_bounds, &set);
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(set.scene, geom);
-  rtcReleaseGeometry(geom);
-  rtcCommitScene(set.scene);
+  auto tree = BoxTree::build(device, boxes);
+  // With a device in hand, Embree's only failure is memory.
+  if (!tree.ok()) throw std::bad_alloc();
+  return {std::move(faces), std::move(tree).value()};
 }
 
 // Collides two face sets (or one with itself) and keeps the pairs whose triangles meet.
-struct Collision {
-  const FaceSet* a;
-  const FaceSet* b;
-  const std::vector<Vector3d>* positions;  // of every vertex, for the exact test
+std::vector<std::pair<int, int>> collide_sets(const FaceSet& a, const FaceSet& b,
+                                              const std::vector<std::array<int, 3>>& corners,
+                                              const std::vector<Vector3d>& p) {
   std::mutex lock;
   std::vector<std::pair<int, int>> hits;
-};
-
-void collide(void* user, RTCCollision* collisions, unsigned int count) {
-  auto* c = static_cast<Collision*>(user);
-  const auto& corners = *c->a->corners;
-  const auto& p = *c->positions;
-  std::vector<std::pair<int, int>> found;
-  for (unsigned int i = 0; i < count; ++i) {
-    int f = c->a->faces[collisions[i].primID0], g = c->b->faces[collisions[i].primID1];
-    // A set with itself reports most pairs in both orders, but not all: each order is
-    // tested, and the hits are made unique.
-    if (f == g) continue;
-    const auto &x = corners[f], &y = corners[g];
-    bool shared = false;
-    for (int u : x)
-      for (int v : y) shared |= u == v;
-    if (shared) continue;
-    if (triangles_intersect(p[x[0]], p[x[1]], p[x[2]], p[y[0]], p[y[1]], p[y[2]]))
-      found.emplace_back(std::min(f, g), std::max(f, g));
-  }
-  if (found.empty()) return;
-  std::lock_guard<std::mutex> guard(c->lock);
-  c->hits.insert(c->hits.end(), found.begin(), found.end());
-}
-
-std::vector<std::pair<int, int>> collide_sets(const FaceSet& a, const FaceSet& b,
-                                              const std::vector<Vector3d>& positions) {
-  Collision c{&a, &b, &positions, {}, {}};
-  if (!a.faces.empty() && !b.faces.empty()) rtcCollide(a.scene, b.scene, collide, &c);
-  std::sort(c.hits.begin(), c.hits.end());
-  c.hits.erase(std::unique(c.hits.begin(), c.hits.end()), c.hits.end());
-  return c.hits;
+  overlapping_boxes(a.tree, b.tree, [&](std::span<const std::pair<int, int>> candidates) {
+    std::vector<std::pair<int, int>> found;
+    for (const auto& [i, j] : candidates) {
+      const int f = a.faces[i], g = b.faces[j];
+      // A set with itself reports most pairs in both orders, but not all: each order is
+      // tested, and the hits are made unique.
+      if (f == g) continue;
+      const auto &x = corners[f], &y = corners[g];
+      bool shared = false;
+      for (int u : x)
+        for (int v : y) shared |= u == v;
+      if (shared) continue;
+      if (triangles_intersect(p[x[0]], p[x[1]], p[x[2]], p[y[0]], p[y[1]], p[y[2]]))
+        found.emplace_back(std::min(f, g), std::max(f, g));
+    }
+    if (found.empty()) return;
+    std::lock_guard<std::mutex> guard(lock);
+    hits.insert(hits.end(), found.begin(), found.end());
+  });
+  std::sort(hits.begin(), hits.end());
+  hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
+  return hits;
 }
 
 std::vector<std::array<int, 3>> face_corners(const Mesh& mesh) {
@@ -224,43 +197,39 @@ std::vector<Vector3d> points_of(const Mesh& mesh) {
 
 }  // namespace
 
-std::vector<std::pair<int, int>> intersecting_face_pairs(const Mesh& mesh,
+std::vector<std::pair<int, int>> intersecting_face_pairs(const BvhDevice& device,
+                                                         const Mesh& mesh,
                                                          const std::vector<Vector3d>& positions) {
   const std::vector<Vector3d> own = positions.empty() ? points_of(mesh) : std::vector<Vector3d>{};
   const auto& p = positions.empty() ? own : positions;
   const auto corners = face_corners(mesh);
-  FaceSet all{&corners, &p, {}, nullptr};
-  for (std::size_t f = 0; f < corners.size(); ++f) all.faces.push_back(static_cast<int>(f));
-  if (all.faces.size() < 2) return {};
-  build(all);
-  auto pairs = collide_sets(all, all, p);
-  rtcReleaseScene(all.scene);
-  return pairs;
+  if (corners.size() < 2) return {};
+  std::vector<int> faces(corners.size());
+  for (std::size_t f = 0; f < faces.size(); ++f) faces[f] = static_cast<int>(f);
+  const FaceSet all = face_set(device, corners, p, std::move(faces));
+  return collide_sets(all, all, corners, p);
 }
 
 struct SelfIntersections::Impl {
+  BvhDevice device;
   std::vector<std::array<int, 3>> corners;
   std::vector<Vector3d> rest;
-  FaceSet still;                                 // the faces that never move, at rest
-  std::vector<int> moving;                       // the faces that may
+  std::vector<int> moving;                       // the faces that may move
+  std::optional<FaceSet> still;                  // the faces that never do, at rest
   std::vector<std::pair<int, int>> input_pairs;  // the input's own, involving a moving face
-  ~Impl() {
-    if (still.scene) rtcReleaseScene(still.scene);
-  }
 };
 
-SelfIntersections::SelfIntersections(const Mesh& mesh, std::vector<int> moving_faces)
-    : impl_(std::make_unique<Impl>()) {
-  impl_->corners = face_corners(mesh);
-  impl_->rest = points_of(mesh);
+SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
+                                     std::vector<int> moving_faces)
+    : impl_(std::make_unique<Impl>(Impl{device, face_corners(mesh), points_of(mesh), {}, {}, {}})) {
   std::sort(moving_faces.begin(), moving_faces.end());
   impl_->moving = std::move(moving_faces);
   std::vector<char> moves(impl_->corners.size(), 0);
   for (int f : impl_->moving) moves[f] = 1;
-  impl_->still = {&impl_->corners, &impl_->rest, {}, nullptr};
+  std::vector<int> still;
   for (std::size_t f = 0; f < moves.size(); ++f)
-    if (!moves[f]) impl_->still.faces.push_back(static_cast<int>(f));
-  build(impl_->still);
+    if (!moves[f]) still.push_back(static_cast<int>(f));
+  impl_->still = face_set(device, impl_->corners, impl_->rest, std::move(still));
   impl_->input_pairs = pairs(impl_->rest);
 }
 
@@ -268,12 +237,10 @@ SelfIntersections::~SelfIntersections() = default;
 
 std::vector<std::pair<int, int>> SelfIntersections::pairs(
     const std::vector<Vector3d>& positions) const {
-  FaceSet moved{&impl_->corners, &positions, impl_->moving, nullptr};
-  if (moved.faces.empty()) return {};
-  build(moved);
-  auto out = collide_sets(moved, impl_->still, positions);
-  const auto self = collide_sets(moved, moved, positions);
-  rtcReleaseScene(moved.scene);
+  if (impl_->moving.empty()) return {};
+  const FaceSet moved = face_set(impl_->device, impl_->corners, positions, impl_->moving);
+  auto out = collide_sets(moved, *impl_->still, impl_->corners, positions);
+  const auto self = collide_sets(moved, moved, impl_->corners, positions);
   out.insert(out.end(), self.begin(), self.end());
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());

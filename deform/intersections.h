@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/bvh.h"
 #include "core/mesh.h"
 
 namespace sketchbone::deform {
@@ -19,14 +20,17 @@ bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
 
 /// Every pair of faces (f < g, sharing no vertex) whose triangles intersect, with the
 /// vertices at `positions` (indexed by vertex; the mesh's own points when empty), sorted.
+/// The BVHs are built on `device` (the mesh index's). Throws std::bad_alloc when Embree
+/// runs out of memory.
 std::vector<std::pair<int, int>> intersecting_face_pairs(
-    const Mesh& mesh, const std::vector<Eigen::Vector3d>& positions = {});
+    const BvhDevice& device, const Mesh& mesh,
+    const std::vector<Eigen::Vector3d>& positions = {});
 
 /// The test after each pose of a rig: only faces with a moving corner can make new pairs,
 /// so the BVH of the others is built once, at rest, with the input's own pairs.
 class SelfIntersections {
  public:
-  SelfIntersections(const Mesh& mesh, std::vector<int> moving_faces);
+  SelfIntersections(const BvhDevice& device, const Mesh& mesh, std::vector<int> moving_faces);
   ~SelfIntersections();
   SelfIntersections(const SelfIntersections&) = delete;
   SelfIntersections& operator=(const SelfIntersections&) = delete;

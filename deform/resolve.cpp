@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 
+#include "core/geometry.h"
 #include "core/stage_clock.h"
 #include "deform/intersections.h"
 
@@ -15,16 +16,6 @@ namespace sketchbone::deform {
 using Eigen::Vector3d;
 
 namespace {
-
-// The unit direction from segment ab's nearest point to p (any perpendicular when p is on it).
-Vector3d radial(const Vector3d& a, const Vector3d& b, const Vector3d& p) {
-  const Vector3d e = b - a;
-  const double len2 = e.squaredNorm();
-  const double t = len2 > 1e-300 ? std::clamp((p - a).dot(e) / len2, 0.0, 1.0) : 0.0;
-  const Vector3d d = p - (a + t * e);
-  const double n = d.norm();
-  return n > 1e-12 ? Vector3d(d / n) : Vector3d(e.unitOrthogonal());
-}
 
 Pose blend(const Pose& from, const Pose& to, double t) {
   Pose p;
@@ -36,6 +27,7 @@ Pose blend(const Pose& from, const Pose& to, double t) {
 }  // namespace
 
 struct Resolver::Impl {
+  BvhDevice device;
   const Mesh& mesh;
   const skeleton::Rig& rig;
   CutCylinder rest;
@@ -49,8 +41,9 @@ struct Resolver::Impl {
   std::vector<char> entered_at_rest;            // still vertices inside the rest cylinder
   std::unique_ptr<SelfIntersections> rig_test;  // moving: the rig's faces
 
-  Impl(const Mesh& m, const selection::Selection& sel, const skeleton::Rig& r)
-      : mesh(m), rig(r), rest(rest_cylinder(sel)) {
+  Impl(const BvhDevice& d, const Mesh& m, const selection::Selection& sel,
+       const skeleton::Rig& r)
+      : device(d), mesh(m), rig(r), rest(rest_cylinder(sel)) {
     for (std::size_t i = 0; i < rest.rings.size(); ++i)
       ring_influences.push_back(skeleton::influences_at(rig, ring_arc(static_cast<int>(i))));
     rest_points.resize(mesh.n_vertices());
@@ -83,7 +76,7 @@ struct Resolver::Impl {
     entered_at_rest.assign(mesh.n_vertices(), 0);
     for (const auto& p : detect(rest, rest_points, still).penetrating)
       entered_at_rest[p.vertex] = 1;
-    rig_test = std::make_unique<SelfIntersections>(mesh, rig.faces);
+    rig_test = std::make_unique<SelfIntersections>(device, mesh, rig.faces);
   }
 
   double ring_arc(int i) const {
@@ -150,11 +143,16 @@ struct Resolver::Impl {
   }
 };
 
-Resolver::Resolver(const Mesh& mesh, const selection::Selection& selection,
-                   const skeleton::Rig& rig)
-    : impl_(std::make_unique<Impl>(mesh, selection, rig)) {}
+Resolver::Resolver(const BvhDevice& device, const Mesh& mesh,
+                   const selection::Selection& selection, const skeleton::Rig& rig)
+    : impl_(std::make_unique<Impl>(device, mesh, selection, rig)) {}
 
 Resolver::~Resolver() = default;
+
+std::vector<std::pair<int, int>> Resolver::new_face_pairs(
+    const std::vector<Vector3d>& positions) const {
+  return impl_->rig_test->new_pairs(positions);
+}
 
 ContactMeasure Resolver::measure(const Pose& pose, const std::vector<Vector3d>& positions) const {
   return impl_->measure(impl_->detection(pose, positions),
@@ -262,7 +260,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
         zone_faces.push_back(static_cast<int>(f));
         break;
       }
-  const SelfIntersections zone_test(m.mesh, zone_faces);
+  const SelfIntersections zone_test(m.device, m.mesh, zone_faces);
   auto pairs = zone_test.new_pairs(positions);
   report.timings_ms.emplace_back("surface_index", ms_since(t2));
 
@@ -481,9 +479,9 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
           const int own = m.limb_segment[v];
           Vector3d dir;
           if (os >= 0) {  // a fold: off the other part's axis
-            dir = radial(posed.rings[os].centre, posed.rings[os + 1].centre, positions[v]);
+            dir = segment_radial(positions[v], posed.rings[os].centre, posed.rings[os + 1].centre);
           } else {  // against the rest of the mesh: toward its own axis
-            dir = -radial(posed.rings[own].centre, posed.rings[own + 1].centre, positions[v]);
+            dir = -segment_radial(positions[v], posed.rings[own].centre, posed.rings[own + 1].centre);
           }
           nudge[v] += options.step * r * dir;
         }

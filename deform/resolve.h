@@ -72,14 +72,21 @@ struct ResolveReport {
 /// What a rig's pose does to the mesh, for measuring and resolving it: built once per rig.
 class Resolver {
  public:
-  /// `selection` is the one the rig was bound to; `mesh` the rest mesh.
-  Resolver(const Mesh& mesh, const selection::Selection& selection, const skeleton::Rig& rig);
+  /// `selection` is the one the rig was bound to; `mesh` the rest mesh; its BVHs are built
+  /// on `device` (the mesh index's).
+  Resolver(const BvhDevice& device, const Mesh& mesh, const selection::Selection& selection,
+           const skeleton::Rig& rig);
   ~Resolver();
   Resolver(const Resolver&) = delete;
   Resolver& operator=(const Resolver&) = delete;
 
   /// Detection at `positions` (every vertex; the pose is what made them).
   ContactMeasure measure(const Pose& pose, const std::vector<Eigen::Vector3d>& positions) const;
+
+  /// The intersecting face pairs at `positions` that the rest mesh lacks, where only the
+  /// rig's vertices moved (sorted; the BVH of the rest was built with the resolver).
+  std::vector<std::pair<int, int>> new_face_pairs(
+      const std::vector<Eigen::Vector3d>& positions) const;
 
   /// Resolves the intersections of `pose` (fitted to `targets`) and `positions` (its skinned
   /// mesh, every vertex): both are updated.

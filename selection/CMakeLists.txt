@@ -6,6 +6,7 @@ add_library(sketchbone_selection
   plane_cut.cpp
   plane_dp.cpp
   region.cpp
+  section_turn.cpp
   surface_stroke.cpp
   two_stroke.cpp
 )

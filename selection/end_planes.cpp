@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/numeric.h"
 #include "core/pca.h"
 
 namespace sketchbone::selection {
@@ -70,7 +71,7 @@ bool is_view_plane(const Plane& plane, const Camera& camera, double sine) {
 // natural turn equals the tilt, so this reaches the cross-section in a step or two.
 void refine_naturally(const Mesh& mesh, const SurfaceStroke& stroke, const EndPlaneOptions& options,
                       const Vector3d& stroke_axis, EndPlane& e) {
-  const double max_tilt = options.max_axis_tilt_deg * std::numbers::pi / 180;
+  const double max_tilt = options.max_axis_tilt_deg * kDeg;
   for (int it = 0; it < options.refine_iterations; ++it) {
     Vector3d u = stroke_axis - stroke_axis.dot(e.plane.normal) * e.plane.normal;
     if (u.norm() < 1e-9) return;
@@ -134,7 +135,7 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
     double natural;  // the natural rotation about the axis
   };
   std::vector<Try> tries;
-  const double deg = std::numbers::pi / 180;
+  const double deg = kDeg;
   for (double a = -options.axis_range_deg; a <= options.axis_range_deg + 1e-9;
        a += options.axis_step_deg) {
     const Plane plane{pca.centroid, (std::cos(a * deg) * e3 + std::sin(a * deg) * e2).normalized()};

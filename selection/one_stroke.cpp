@@ -443,8 +443,7 @@ Result<Selection> select_one_stroke(const MeshIndex& index, const Camera& camera
   auto surface = project_stroke(index, camera, stroke, options.stroke);
   if (!surface.ok()) return surface.error();
   if (auto ok = check_stroke_shape(stroke); !ok.ok()) return ok.error();
-  const double projection_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double projection_ms = ms_since(t0);
   auto sel = select_one_stroke(index, *surface, options);
   if (!sel.ok()) return sel;
   sel->timings_ms.insert(sel->timings_ms.begin(), {"projection", projection_ms});

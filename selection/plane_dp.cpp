@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "core/numeric.h"
 #include "core/stage_clock.h"
 
 namespace sketchbone::selection {

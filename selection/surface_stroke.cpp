@@ -6,6 +6,8 @@
 #include <functional>
 #include <numbers>
 
+#include "core/numeric.h"
+
 namespace sketchbone::selection {
 
 using Eigen::Vector2d;
@@ -74,7 +76,7 @@ ScreenStroke smooth(const ScreenStroke& in, double sigma_samples) {
 double pixel_footprint(const Camera& camera, const Vector3d& p) {
   if (camera.orthographic()) return camera.ortho_height / camera.height;
   const double depth = std::max(1e-9, view_depth(camera, p));
-  return 2 * depth * std::tan(0.5 * camera.fov_y_deg * std::numbers::pi / 180) / camera.height;
+  return 2 * depth * std::tan(0.5 * camera.fov_y_deg * kDeg) / camera.height;
 }
 
 struct Sample {

@@ -84,8 +84,7 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const std::vector<S
   if (!a.ok()) return make_error(a.error().code, "first stroke: " + a.error().message);
   auto b = project_stroke(index, last, options.stroke);
   if (!b.ok()) return make_error(b.error().code, "second stroke: " + b.error().message);
-  const double projection_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double projection_ms = ms_since(t0);
   // A stroke seen through one camera can be just its viewing plane; one drawn while the
   // view turned cannot.
   auto camera_of = [](const std::vector<StrokeView>& views) {

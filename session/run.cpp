@@ -98,6 +98,9 @@ struct Runner {
     report["views"] = views;
     report["timings_ms"] = timings_json(st.deform->timings_ms);
     report["skinning"] = st.skinning == Skinning::kLinear ? "linear" : "dual_quaternion";
+    // Faces of self-intersections the pose (and the resolution, when it ran) left that the
+    // input mesh did not have.
+    report["intersecting_faces"] = st.intersecting_faces ? st.intersecting_faces->size() : 0;
     if (st.resolve) report["intersections"] = resolve_json(*st.resolve);
     return ok_status();
   }

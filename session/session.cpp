@@ -1,11 +1,14 @@
 #include "session/session.h"
 
-#include "deform/gltf_export.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
+
+#include "core/numeric.h"
+#include "core/stage_clock.h"
+#include "deform/gltf_export.h"
+#include "deform/intersections.h"
 
 namespace sketchbone::session {
 
@@ -130,42 +133,77 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   const Eigen::Vector3d forward = camera_frame(camera_).forward;
   std::erase_if(next.targets, [&](const Target& t) {
     const double c = std::clamp(camera_frame(t.camera).forward.dot(forward), -1.0, 1.0);
-    return std::acos(c) * 180 / std::numbers::pi < same_view_deg;
+    return std::acos(c) / kDeg < same_view_deg;
   });
   next.targets.push_back({camera_, target});
   auto fit = deform::fit_pose(*next.rig, next.targets, next.pose);
   if (!fit.ok()) return fit.error();
-  const auto t1 = std::chrono::steady_clock::now();
+  const double fit_ms = ms_since(t0);
   auto positions = std::make_shared<std::vector<Eigen::Vector3d>>();
   deform::SkinOptions skin_options;
   skin_options.method = skinning;
   deform::skin(*next.rig, next.pose, rest_, *positions, skin_options);
   next.skinning = skinning;
-  const auto t2 = std::chrono::steady_clock::now();
+  const double skin_ms = ms_since(t0) - fit_ms;
   next.positions = std::move(positions);
-  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  next.deform =
-      DeformReport{*fit, {{"fit", ms(t0, t1)}, {"skin", ms(t1, t2)}, {"total", ms(t0, t2)}}};
+  if (!auto_resolve_) find_intersections(next);  // (resolving finds them after it)
+  const double total_ms = ms_since(t0);
+  next.deform = DeformReport{*fit,
+                             {{"fit", fit_ms},
+                              {"skin", skin_ms},
+                              {"intersections", total_ms - fit_ms - skin_ms},
+                              {"total", total_ms}}};
   if (auto_resolve_) {
     resolve_state(next, *auto_resolve_);
     next.deform->timings_ms.insert(next.deform->timings_ms.end() - 1,
                                    {"resolve", next.resolve->timings_ms.back().second});
-    next.deform->timings_ms.back().second = ms(t0, std::chrono::steady_clock::now());
+    next.deform->timings_ms.back().second = ms_since(t0);
   }
   push(std::move(next));
   return ok_status();
 }
 
-void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
+const deform::Resolver& Session::resolver_for(const SessionState& state) {
   if (resolver_rig_ != state.rig) {
-    resolver_ = std::make_unique<deform::Resolver>(*mesh_, *state.selection, *state.rig);
+    resolver_ =
+        std::make_unique<deform::Resolver>(index_->device, *mesh_, *state.selection, *state.rig);
     resolver_rig_ = state.rig;
   }
+  return *resolver_;
+}
+
+void Session::find_intersections(SessionState& state) {
+  state.intersecting_faces.reset();
+  if (!state.positions || !state.rig) return;
+  const auto& positions = *state.positions;
+  std::vector<std::pair<int, int>> pairs;
+  if (!state.resolve || state.resolve->moved_vertices == 0) {
+    pairs = resolver_for(state).new_face_pairs(positions);  // only the rig moved
+  } else {  // the surface stage moved vertices of the rest of the mesh too
+    std::vector<int> faces;
+    for (auto f : mesh_->faces())
+      for (auto v : mesh_->fv_range(f))
+        if (positions[v.idx()] != rest_[v.idx()]) {
+          faces.push_back(f.idx());
+          break;
+        }
+    pairs = deform::SelfIntersections(index_->device, *mesh_, faces).new_pairs(positions);
+  }
+  std::vector<int> faces;
+  for (const auto& [f, g] : pairs) faces.insert(faces.end(), {f, g});
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  state.intersecting_faces = std::make_shared<const std::vector<int>>(std::move(faces));
+}
+
+void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
+  const deform::Resolver& resolver = resolver_for(state);
   auto positions = state.positions ? *state.positions : rest_;
   ResolveOptions o = options;
   o.skin.method = state.skinning;
-  state.resolve = resolver_->resolve(state.targets, state.pose, positions, o);
+  state.resolve = resolver.resolve(state.targets, state.pose, positions, o);
   state.positions = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(positions));
+  find_intersections(state);
 }
 
 Status Session::resolve_intersections(const ResolveOptions& options) {

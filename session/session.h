@@ -45,7 +45,7 @@ struct MeshSource {
 /// What the last deformation measured.
 struct DeformReport {
   deform::FitReport fit;
-  std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, normals, total
+  std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, intersections, total
 };
 
 /// One state of the history. A selection binds a rig; each deformation adds a pose, the
@@ -62,6 +62,9 @@ struct SessionState {
   std::shared_ptr<const std::vector<Eigen::Vector3d>> positions;  // null: the rest mesh
   std::optional<DeformReport> deform;
   std::optional<ResolveReport> resolve;           // the intersections resolved in this state
+  // The faces of the self-intersections `positions` make that the rest mesh lacks (sorted;
+  // null at rest).
+  std::shared_ptr<const std::vector<int>> intersecting_faces;
   Skinning skinning = Skinning::kDualQuaternion;  // how the positions were skinned
 };
 
@@ -138,6 +141,10 @@ class Session {
   Status push_selection(Result<selection::Selection> sel, int interpretation = 0, int bones = 0);
   /// Resolves `state` in place. The resolver is made once per rig.
   void resolve_state(SessionState& state, const ResolveOptions& options);
+  /// The resolver of the state's rig, made the first time it is asked for.
+  const deform::Resolver& resolver_for(const SessionState& state);
+  /// Sets state.intersecting_faces from its positions.
+  void find_intersections(SessionState& state);
 
   MeshSource source_;
   std::unique_ptr<Mesh> mesh_;

@@ -1,9 +1,10 @@
 #include "skeleton/joints.h"
-#include "core/numeric.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "core/numeric.h"
 
 namespace sketchbone::skeleton {
 
@@ -69,7 +70,7 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
         // No narrowing: the sharpest bend within the window, if it bends enough. The turn
         // at i is measured between points about a limb radius before and after it.
         const double reach = std::max(0.5 * radius, 1e-12);
-        double sharpest = options.min_bend_deg * std::numbers::pi / 180;
+        double sharpest = options.min_bend_deg * kDeg;
         for (std::size_t i = 1; i + 1 < n; ++i) {
           if (arc[i] < lo || arc[i] > hi) continue;
           std::size_t a = i, b = i;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "core/geometry.h"
+
 namespace sketchbone::skeleton {
 
 using Eigen::Matrix3d;
@@ -19,13 +21,6 @@ double smoothstep(double t) {
 }
 
 // Distance from p to the segment ab.
-double segment_distance(const Vector3d& p, const Vector3d& a, const Vector3d& b) {
-  const Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
-}
-
 // The skeleton of the selection, root first, with its cut planes turned to face the tip.
 struct Chain {
   std::vector<Vector3d> points;
@@ -53,10 +48,8 @@ struct Chain {
     }
     if (std::isfinite(best)) return best_arc;
     for (std::size_t i = 0; i + 1 < m; ++i) {
-      const Vector3d ab = points[i + 1] - points[i];
-      const double len2 = ab.squaredNorm();
-      const double t = len2 > 0 ? std::clamp((p - points[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-      const double d = (p - (points[i] + t * ab)).norm();
+      const double t = segment_parameter(p, points[i], points[i + 1]);
+      const double d = (p - (points[i] + t * (points[i + 1] - points[i]))).norm();
       if (d < best) {
         best = d;
         best_arc = arc[i] + t * (arc[i + 1] - arc[i]);

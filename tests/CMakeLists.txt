@@ -8,7 +8,9 @@ target_compile_definitions(sketchbone_test_support INTERFACE
 target_link_libraries(sketchbone_test_support INTERFACE GTest::gtest_main)
 
 add_executable(core_tests
+  core/bvh_test.cpp
   core/camera_test.cpp
+  core/geometry_test.cpp
   core/files_test.cpp
   core/mesh_test.cpp
   core/shapes_test.cpp
@@ -23,6 +25,7 @@ add_executable(selection_tests
   selection/one_stroke_test.cpp
   selection/plane_cut_test.cpp
   selection/plane_dp_test.cpp
+  selection/section_turn_test.cpp
   selection/surface_stroke_test.cpp
   selection/two_stroke_test.cpp
 )
@@ -46,7 +49,7 @@ if(SKETCHBONE_BUILD_BENCHMARKS)
   target_compile_options(bench_viewer PRIVATE ${SKETCHBONE_WARNINGS})
   target_include_directories(bench_viewer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(bench_viewer PRIVATE SKETCHBONE_SHARED_DATA_DEFAULT="${SKETCHBONE_SHARED_DATA}")
-  target_link_libraries(bench_viewer PRIVATE sketchbone::render GTest::gtest benchmark::benchmark_main)
+  target_link_libraries(bench_viewer PRIVATE sketchbone::app GTest::gtest benchmark::benchmark_main)
 endif()
 
 add_executable(skeleton_tests skeleton/joints_test.cpp)
@@ -110,7 +113,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 add_executable(viewer_tests viewer/agreement_test.cpp viewer/render_test.cpp viewer/app_test.cpp)
 target_compile_options(viewer_tests PRIVATE ${SKETCHBONE_WARNINGS})
-target_link_libraries(viewer_tests PRIVATE sketchbone::render nlohmann_json::nlohmann_json
+target_link_libraries(viewer_tests PRIVATE sketchbone::app
   PkgConfig::STB sketchbone_test_support)
 target_compile_definitions(viewer_tests PRIVATE SKETCHBONE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 gtest_discover_tests(viewer_tests DISCOVERY_TIMEOUT 60)
@@ -119,7 +122,7 @@ gtest_discover_tests(viewer_tests DISCOVERY_TIMEOUT 60)
 add_executable(viewer_replay_tests viewer/replay_test.cpp)
 target_compile_options(viewer_replay_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_compile_definitions(viewer_replay_tests PRIVATE SKETCHBONE_BINARY="$<TARGET_FILE:sketchbone>")
-target_link_libraries(viewer_replay_tests PRIVATE sketchbone::render nlohmann_json::nlohmann_json
+target_link_libraries(viewer_replay_tests PRIVATE sketchbone::app
   PkgConfig::STB sketchbone_test_support)
 add_dependencies(viewer_replay_tests sketchbone)
 gtest_discover_tests(viewer_replay_tests DISCOVERY_TIMEOUT 60)

@@ -12,7 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/input_file.h"
-#include "core/pca.h"
+#include "core/numeric.h"
 #include "core/stage_clock.h"
 #include "session/run.h"
 
@@ -40,17 +40,6 @@ bool same_resolve(const std::optional<session::ResolveOptions>& a,
   if (a.has_value() != b.has_value()) return false;
   return !a || (a->pose == b->pose && a->surface == b->surface &&
                 a->max_fit_loss_px == b->max_fit_loss_px && a->max_passes == b->max_passes);
-}
-
-// The plane a stroke drawn round a limb lies in, by its normal (the limb's axis), or
-// nothing while it is too short or too straight to say.
-std::optional<Vector3d> arc_plane_normal(const std::vector<Vector3d>& points, double mean_edge) {
-  if (points.size() < 6) return std::nullopt;
-  const Pca pca = principal_components(points);
-  // An arc bends out of its chord: with none (a straight stroke), no plane.
-  if (pca.values[1] < 1e-4 * pca.values[0] || std::sqrt(pca.values[0]) < 0.25 * mean_edge)
-    return std::nullopt;
-  return pca.axes[2];
 }
 
 }  // namespace
@@ -196,9 +185,7 @@ void OrbitCamera::standard_view(int which) {
 }
 
 void OrbitCamera::turn_about(const Vector3d& pivot, const Eigen::Quaterniond& turn) {
-  target = pivot + turn * (target - pivot);
-  eye = pivot + turn * (eye - pivot);
-  up = turn * up;
+  *this = of(turned_about(camera(), pivot, turn));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -495,132 +482,6 @@ void App::set_auto_turn(bool on) {
                : "the mesh stays still while a stroke is drawn";
 }
 
-std::optional<Vector2d> App::outline_near(const Camera& camera, const Vector2d& from,
-                                          const Vector2d& dir, int reach_px) const {
-  const auto& index = session_->index();
-  auto hit_at = [&](const Vector2d& p) { return index.caster.intersect(pixel_ray(camera, p)); };
-  const auto start = hit_at(from);
-  if (!start) {  // off the mesh: back along the way to the first pixel on it
-    for (int k = 1; k <= reach_px; ++k)
-      if (hit_at(from - k * dir)) return from - k * dir;
-    return std::nullopt;
-  }
-  // On it: on along the way until the surface ends, or jumps to another part behind.
-  const double footprint = (start->point - camera.eye).norm() * 2 *
-                           std::tan(0.5 * camera.fov_y_deg * kDeg) / camera.height;
-  Vector2d last = from;
-  Vector3d last_point = start->point;
-  for (int k = 1; k <= reach_px; ++k) {
-    const Vector2d p = from + k * dir;
-    const auto h = hit_at(p);
-    if (!h || (h->point - last_point).norm() > 4 * footprint + 2 * index.mean_edge) return last;
-    last = p;
-    last_point = h->point;
-  }
-  return last;
-}
-
-bool App::start_turn(const Ray& ray, const RayHit& hit) {
-  const auto& index = session_->index();
-  // The cross-section the stroke runs round: the plane its arc lies in, whose normal is the
-  // limb's axis, and the limb's cut by that plane through the pen, whose centroid is the
-  // pivot. Both stay fixed while it turns: a turn about the plane's normal keeps the plane,
-  // so the section under the pen comes round with it.
-  const auto normal = arc_plane_normal(drawing_surface_, index.mean_edge);
-  if (!normal) return false;  // too little drawn yet to say
-  Turn turn;
-  turn.axis = *normal;
-  selection::CutOptions limits;
-  limits.max_circumference = 200 * index.mean_edge;
-  const auto cut =
-      selection::cut_mesh(session_->mesh(), {hit.point, turn.axis}, hit.face, hit.point, limits);
-  if (!cut.ok() || !cut->closed || cut->polygon.size() < 8) {
-    status_ = "no turn: the limb's section under the pen does not close round it";
-    return false;
-  }
-  // Followed by the middles of its segments, each inside a face: a ray to a crossing on an
-  // edge can slip between the faces. A middle is seen where the ray to it meets its face.
-  const auto& mesh = session_->mesh();
-  const int n = static_cast<int>(cut->polygon.size());
-  for (int i = 0; i < n; ++i) {
-    const auto a = cut->crossed[i], b = cut->crossed[(i + 1) % n];
-    auto face = mesh.face_handle(a);
-    if (face != mesh.face_handle(b) && face != mesh.opposite_face_handle(b))
-      face = mesh.opposite_face_handle(a);
-    turn.loop.push_back(0.5 * (cut->polygon[i] + cut->polygon[(i + 1) % n]));
-    turn.faces.push_back(face);
-  }
-  turn.pivot = cut->centroid;
-  double radius = 0;
-  for (const auto& p : turn.loop) radius = std::max(radius, (p - turn.pivot).norm());
-  turn.reach = radius + index.mean_edge;
-  turn.clearance = std::max(0.3 * radius, 2 * index.mean_edge);
-  auto nearest = [&](const Vector3d& p) {
-    int best = 0;
-    for (int i = 1; i < n; ++i)
-      if ((turn.loop[i] - p).squaredNorm() < (turn.loop[best] - p).squaredNorm()) best = i;
-    return best;
-  };
-  // The way on round the loop is the way the pen went: from a point drawn a little before.
-  turn.at = nearest(hit.point);
-  std::size_t back = drawing_surface_.size() - 1;
-  while (back > 0 && (drawing_surface_[back] - hit.point).norm() < 0.5 * radius) --back;
-  const int from = nearest(drawing_surface_[back]);
-  const int ahead = (turn.at - from + n) % n;
-  if (ahead == 0) return false;
-  turn.step = ahead <= n / 2 ? 1 : -1;
-  // Turned so that the loop ahead of the pen comes round towards it: seen from the camera,
-  // the mesh turns about the axis, and its point at the pen moves back along the way drawn.
-  const Vector3d on = turn.loop[(turn.at + turn.step + n) % n] - turn.loop[turn.at];
-  const Vector3d moves = turn.axis.cross(turn.loop[turn.at] - turn.pivot);
-  if (moves.norm() < 1e-12 || on.norm() < 1e-12) return false;
-  if (std::abs(turn.axis.dot(ray.direction)) > 0.98) {
-    status_ = "no turn: the limb points at the eye";
-    return false;
-  }
-  if (moves.dot(on) > 0) turn.axis = -turn.axis;
-  // The point nearest the pen may lie just past the silhouette: from the last one before
-  // it that the view shows.
-  const Camera camera = view_.camera();
-  for (int k = 0; k < n / 4 && !shown(turn, camera, turn.at); ++k)
-    turn.at = (turn.at - turn.step + n) % n;
-  turn.pen = last_;
-  turn_ = std::move(turn);
-  return true;
-}
-
-std::optional<Vector2d> App::shown(const Turn& turn, const Camera& camera, int i) const {
-  // Its own face is the first thing the ray through its pixel meets, and not seen edge-on
-  // (where rays graze).
-  const auto px = project_to_pixel(camera, turn.loop[i]);
-  if (!px) return std::nullopt;
-  const Ray ray = pixel_ray(camera, *px);
-  const auto hit = session_->index().caster.intersect(ray);
-  if (!hit || hit->face != turn.faces[i] ||
-      std::abs(to_eigen(session_->mesh().normal(hit->face)).dot(ray.direction)) < turn_grazing)
-    return std::nullopt;
-  return px;
-}
-
-std::optional<std::pair<int, Vector2d>> App::follow_section(const Turn& turn,
-                                                            const Camera& camera) const {
-  const int n = static_cast<int>(turn.loop.size());
-  // On as far as it is seen. (Not over a hidden point to one seen beyond it: the stroke
-  // would be bridged across whatever hides it.)
-  int at = turn.at, moved = 0;
-  std::optional<Vector2d> px;
-  for (; moved < n; ++moved) {
-    const int next = (at + turn.step + n) % n;
-    const auto next_px = shown(turn, camera, next);
-    if (!next_px) break;
-    at = next;
-    px = next_px;
-  }
-  if (moved == 0) px = shown(turn, camera, at);
-  if (!px) return std::nullopt;  // the pen's own point lost, and none on from it seen
-  return std::pair(at, *px);
-}
-
 void App::stop_turning() {
   dwell_s_ = 0;
   turn_.reset();
@@ -628,81 +489,47 @@ void App::stop_turning() {
 }
 
 bool App::tick(double dt) {
-  constexpr double kTurnTiltKept = 15;
   if (!auto_turn_ || mode_ != Mode::kSelect || one_stroke_ || dragging_ != 0 || drawing_.empty() ||
       !(dt > 0) || stroke_px_ < 10 || pen_dir_.squaredNorm() == 0) {
     stop_turning();  // (a stroke not yet drawn has no way round)
     return false;
   }
+  const auto& index = session_->index();
   const Camera camera = view_.camera();
   if (!turn_) {
-    // Held near the silhouette: the surface under the pen nearly edge-on, or the outline
-    // (or another part in front) a few pixels on along the way the pen went (on a coarse
-    // mesh the last facet before it can still face the eye by 60°).
-    const auto& index = session_->index();
-    const Ray ray = pixel_ray(camera, last_);
-    const auto hit = index.caster.intersect(ray);
+    const auto hit = selection::near_silhouette(index, camera, last_, pen_dir_, turn_options);
     if (!hit) {
-      stop_turning();
-      return false;
-    }
-    Vector3d n = interpolated_normal(session_->mesh(), hit->face, hit->barycentric);
-    if (n.dot(ray.direction) > 0) n = -n;  // a back face (through a hole): its other side
-    if (-n.dot(ray.direction) > turn_facing &&
-        (*outline_near(camera, last_, pen_dir_, turn_outline_px + 1) - last_).norm() >
-            turn_outline_px) {
       stop_turning();
       return false;
     }
     dwell_s_ += dt;
     if (dwell_s_ < turn_dwell_s) return true;
-    if (!start_turn(ray, *hit)) {
+    auto turn =
+        selection::start_section_turn(index, camera, last_, *hit, drawing_surface_, turn_options);
+    if (!turn.ok()) {
+      if (turn.error().code == "no_section") status_ = turn.error().message;
       turn_refused_ = true;
       return false;
     }
+    turn_ = std::move(turn).value();
   }
   // The view turns; the pen goes on round the section as far as the new view shows it.
   // The part drawn through the old view ends where the pen was, a new part starts there.
-  const double step_deg = turn_speed_deg_s * dt;
-  OrbitCamera turned = view_;
-  turned.turn_about(turn_->pivot,
-                    Eigen::Quaterniond(Eigen::AngleAxisd(-step_deg * kDeg, turn_->axis)));
-  // Seen along the section's plane: then the plane is seen edge-on, and the stroke's points
-  // between the pen's (where the stroke is bridged from view to view) stay in it. The view
-  // tilts to it at the speed it turns.
-  const Vector3d forward = (turned.target - turned.eye).normalized();
-  const double out_of_plane = std::asin(std::clamp(forward.dot(turn_->axis), -1.0, 1.0));
-  const double tilt =
-      std::copysign(std::max(0.0, std::abs(out_of_plane) - kTurnTiltKept * kDeg), out_of_plane);
-  if (const Vector3d across = forward.cross(turn_->axis); across.norm() > 1e-9)
-    turned.turn_about(
-        turn_->pivot,
-        Eigen::Quaterniond(Eigen::AngleAxisd(
-            -std::copysign(std::min(std::abs(tilt), step_deg * kDeg), tilt), across.normalized())));
-  // What lies in front of the section (another leg, the body) is cut away; where something
-  // nearer still hides the pen (a trunk hanging by the leg), all that lies in front of it.
-  Turn& turn = *turn_;
-  const std::pair<Vector3d, double> clips[] = {{turn.pivot, turn.reach},
-                                               {turn.loop[turn.at], turn.clearance}};
-  std::optional<std::pair<int, Vector2d>> next;
-  for (const auto& [from, clear_of] : clips) {
-    turned.near_clip = std::max(0.0, view_depth(turned.camera(), from) - clear_of);
-    if ((next = follow_section(turn, turned.camera()))) break;
-  }
-  turn.stalled_deg = next && next->first == turn.at ? turn.stalled_deg + step_deg : 0;
-  if (!next || turn.stalled_deg > turn_stall_deg) {
+  const auto next = selection::step_section_turn(index, *turn_, camera, dt, turn_options);
+  if (!next) {
     // Hidden by another part, or turned away: the stroke goes on from here, in this view.
     status_ = "the turn stopped: the section goes on out of sight (draw on, or lift the pen)";
     stop_turning();
     turn_refused_ = true;
     return false;
   }
-  if (turn.pen != drawing_.back()) drawing_.push_back(turn.pen);
+  if (turn_->pen != drawing_.back()) drawing_.push_back(turn_->pen);
   drawn_parts_.push_back({camera, std::move(drawing_)});
-  view_ = turned;
-  std::tie(turn.at, turn.pen) = *next;
-  drawing_.assign(1, turn.pen);
-  add_surface_point(turn.pen);
+  view_ = OrbitCamera::of(next->camera);
+  turn_->at = next->at;
+  turn_->pen = next->pen;
+  drawing_.assign(1, turn_->pen);
+  add_surface_point(turn_->pen);
   overlay_dirty_ = true;
   return true;
 }
@@ -798,14 +625,13 @@ const Scene& App::scene(bool* geometry, bool* overlays) {
   dirty_ = false;
   if (overlay_dirty_) {
     overlay_dirty_ = false;
-    std::erase_if(scene_.screen_lines,
-                  [](const ScreenLine& l) { return l.colour == colours::kDrawing; });
-    std::erase_if(scene_.lines, [](const Polyline& l) { return l.colour == colours::kDrawing; });
+    std::erase_if(scene_.screen_lines, [](const ScreenLine& l) { return l.layer == Layer::kDrawing; });
+    std::erase_if(scene_.lines, [](const Polyline& l) { return l.layer == Layer::kDrawing; });
     // Strokes as drawn (the part through this view) and where they lie on the surface.
-    for (const auto& s : pending_surface_) scene_.lines.push_back({s, colours::kDrawing, 3});
+    for (const auto& s : pending_surface_) scene_.lines.push_back({Layer::kDrawing, s, 3});
     if (drawing_surface_.size() > 1)
-      scene_.lines.push_back({drawing_surface_, colours::kDrawing, 3});
-    if (drawing_.size() > 1) scene_.screen_lines.push_back({drawing_, colours::kDrawing, 2});
+      scene_.lines.push_back({Layer::kDrawing, drawing_surface_, 3});
+    if (drawing_.size() > 1) scene_.screen_lines.push_back({Layer::kDrawing, drawing_, 2});
   }
   return scene_;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "session/codec.h"
+#include "selection/section_turn.h"
 #include "session/session.h"
 #include "viewer/scene.h"
 
@@ -105,13 +106,8 @@ class App {
   bool tick(double dt);
   void set_auto_turn(bool on);
   bool auto_turn() const { return auto_turn_; }
-  double turn_facing = 0.3;      // |cos| of the pen's surface normal to the view: below, near
-  int turn_outline_px = 5;       // or the outline is this close ahead of the pen
-  double turn_dwell_s = 0.25;    // the pen stays near the silhouette this long before it turns
-  double turn_speed_deg_s = 90;  // how fast it turns
-  double turn_grazing = 0.05;    // the pen follows the section where its faces are seen no
-                                 // more edge-on than this (|cos|)
-  double turn_stall_deg = 120;   // the turn stops when the pen has not gone on for this long
+  selection::SectionTurnOptions turn_options;  // (selection/section_turn.h)
+  double turn_dwell_s = 0.25;  // the pen stays near the silhouette this long before it turns
 
   // What the panel's buttons do (and the keys).
   void set_mode(Mode mode);
@@ -176,20 +172,6 @@ class App {
   int bones_ = 0;
   void clear_strokes();
   void add_surface_point(const Eigen::Vector2d& pixel);
-  /// The outline of the surface under `from` along `dir` (unit, pixels): on from it while
-  /// the surface goes on (no farther than `reach_px`), or back to it when `from` is off.
-  std::optional<Eigen::Vector2d> outline_near(const Camera& camera, const Eigen::Vector2d& from,
-                                              const Eigen::Vector2d& dir, int reach_px) const;
-  /// The turn about the limb's section under the pen (`hit`, seen along `ray`): its plane is
-  /// the one the drawn arc lies in. @return false (and says why) where there is no way round
-  bool start_turn(const Ray& ray, const RayHit& hit);
-  struct Turn;
-  /// How far on round the section the view shows it from the pen's point. @return that
-  /// point and where it is seen, or nothing when the pen's own point is lost from view
-  std::optional<std::pair<int, Eigen::Vector2d>> follow_section(const Turn& turn,
-                                                                const Camera& camera) const;
-  /// Where the view shows the section's point i, or nothing where it does not.
-  std::optional<Eigen::Vector2d> shown(const Turn& turn, const Camera& camera, int i) const;
   void stop_turning();
 
   // Two strokes: the first, waiting, part by part through the views it was drawn in.
@@ -201,18 +183,7 @@ class App {
   double dwell_s_ = 0;             // how long the pen has been held near the silhouette
   Eigen::Vector2d hold_at_{0, 0};  // where the pen was last held (a move away resets)
   double stroke_px_ = 0;           // how far the pen has moved in this stroke
-  // While the view turns: about the axis through the pivot, the pen going round the section.
-  struct Turn {
-    Eigen::Vector3d axis, pivot;
-    double reach = 0;      // the view is clipped this far in front of the pivot,
-    double clearance = 0;  // or, where something nearer hides the pen, this far in front of it
-    std::vector<Eigen::Vector3d> loop;  // the section (the cut), as its segments' middles
-    std::vector<FaceHandle> faces;      // the face each lies in
-    int at = 0, step = 1;               // the loop's point at the pen, the way on
-    Eigen::Vector2d pen{0, 0};          // where that point is seen
-    double stalled_deg = 0;             // turned since the pen last went on
-  };
-  std::optional<Turn> turn_;
+  std::optional<selection::SectionTurn> turn_;  // while the view turns round a limb
   bool turn_refused_ = false;  // no turn here until the pen moves (no section, or lost)
   Eigen::Vector2d pen_from_{0, 0}, pen_dir_{0, 0};  // the way the pen went (unit, or 0)
   int dragging_ = -1;                               // the button held, -1 none

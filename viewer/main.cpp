@@ -103,7 +103,10 @@ int main(int argc, char** argv) {
     }
   }
   sketchbone::session::RunHooks hooks;
-  hooks.render = sketchbone::viewer::render_png;
+  sketchbone::viewer::SessionPictures pictures;
+  hooks.render = [&pictures](const sketchbone::session::Session& s, const std::string& png) {
+    return pictures.render(s, png);
+  };
   hooks.final_render = render_png;
   // A first SIGINT or SIGTERM stops the run between steps, the report written whole; a
   // second one ends it at once.

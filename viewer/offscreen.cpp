@@ -4,7 +4,6 @@
 #include <epoxy/gl.h>
 #include <stb_image_write.h>
 
-#include <mutex>
 
 #include "core/atomic_file.h"
 
@@ -161,16 +160,13 @@ Result<Image> Offscreen::draw(const Scene& scene, const Camera& camera,
   return image;
 }
 
-Status render_png(const session::Session& session, const std::string& path) {
-  static std::mutex mutex;
-  static std::unique_ptr<Offscreen> context;
-  const std::lock_guard lock(mutex);
-  if (!context) {
+Status SessionPictures::render(const session::Session& session, const std::string& path) {
+  if (!context_) {
     auto made = Offscreen::create();
     if (!made.ok()) return made.error();
-    context = std::move(made).value();
+    context_ = std::move(made).value();
   }
-  auto image = context->draw(build_scene(session), session.camera());
+  auto image = context_->draw(build_scene(session), session.camera());
   if (!image.ok()) return image.error();
   return write_png(*image, path);
 }

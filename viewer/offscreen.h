@@ -45,9 +45,16 @@ class Offscreen {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The session's current view — mesh, strokes, cuts, skeleton, ROI, intersections — as a
-/// PNG file (the `render` step). The context is made once and kept.
-/// @return ok, or Error{no_opengl | write_failed}
-Status render_png(const session::Session& session, const std::string& path);
+/// Pictures of a session's current view — mesh, strokes, cuts, skeleton, ROI,
+/// intersections — as PNG files (the `render` step). The offscreen context is made for the
+/// first and kept; one per thread that draws.
+class SessionPictures {
+ public:
+  /// @return ok, or Error{no_opengl | write_failed}
+  Status render(const session::Session& session, const std::string& path);
+
+ private:
+  std::unique_ptr<Offscreen> context_;
+};
 
 }  // namespace sketchbone::viewer

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/numeric.h"
+
 namespace sketchbone::viewer {
 
 using Eigen::Matrix4f;
@@ -55,7 +57,7 @@ Matrix4f projection_matrix(const Camera& camera, const Eigen::AlignedBox3d& boun
     p(2, 3) = -(f + n) / (f - n);
     p(3, 3) = 1;
   } else {
-    const double focal = 1 / std::tan(0.5 * camera.fov_y_deg * std::numbers::pi / 180);
+    const double focal = 1 / std::tan(0.5 * camera.fov_y_deg * kDeg);
     p(0, 0) = static_cast<float>(focal / aspect);
     p(1, 1) = static_cast<float>(focal);
     p(2, 2) = (f + n) / (n - f);
@@ -279,7 +281,7 @@ void Renderer::upload_overlays(const Scene& scene) {
   for (const auto& line : scene.lines) {
     Batch b;
     b.first = static_cast<GLint>(m.line_points.size());
-    b.colour = line.colour;
+    b.colour = colour_of(line.layer);
     b.width = line.width_px;
     b.on_top = line.on_top;
     const std::size_t n = line.points.size();
@@ -309,7 +311,7 @@ void Renderer::upload_overlays(const Scene& scene) {
     }
     m.screen_ranges.emplace_back(first, m.screen_points.size() - first);
     Batch b;
-    b.colour = s.colour;
+    b.colour = colour_of(s.layer);
     b.width = s.width_px;
     b.on_top = true;
     b.screen = true;

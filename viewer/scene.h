@@ -14,17 +14,23 @@ namespace sketchbone::viewer {
 
 using Rgb = std::array<float, 3>;
 
+/// What an overlay line is: its colour follows (strokes red, cuts green, skeleton blue, a
+/// stroke being drawn orange), and the app replaces its own layer without touching the rest.
+enum class Layer { kStroke, kCut, kSkeleton, kDrawing };
+
+Rgb colour_of(Layer layer);
+
 struct Polyline {
+  Layer layer = Layer::kStroke;
   std::vector<Eigen::Vector3d> points;
-  Rgb colour{1, 1, 1};
   float width_px = 2;
   bool closed = false;
   bool on_top = false;  // drawn over the mesh (the skeleton lies inside it)
 };
 
 struct ScreenLine {  // in pixels of the camera the scene is drawn with
+  Layer layer = Layer::kStroke;
   std::vector<Eigen::Vector2d> points;
-  Rgb colour{1, 0, 0};
   float width_px = 3;
 };
 

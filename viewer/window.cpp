@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <optional>
 #include <thread>
 
+#include "core/stage_clock.h"
 #include "selection/one_stroke.h"
 #include "viewer/app.h"
 #include "viewer/offscreen.h"
@@ -142,7 +144,12 @@ class Loader {
   std::chrono::steady_clock::time_point started_;
 };
 
-void panel(App& app, double frame_ms) {
+// What the panel keeps between frames (ImGui's text field writes into a buffer).
+struct PanelState {
+  std::array<char, 1024> path{};  // the path typed to open
+};
+
+void panel(App& app, PanelState& state, double frame_ms) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("sketchbone", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
@@ -189,10 +196,10 @@ void panel(App& app, double frame_ms) {
   if (ImGui::Button("redo")) app.redo();
   ImGui::Separator();
   // Open a mesh or a session by its path (or drop it on the window).
-  static char path[1024] = "";
+  char* path = state.path.data();
   ImGui::SetNextItemWidth(200);
   const bool entered =
-      ImGui::InputText("##path", path, sizeof path, ImGuiInputTextFlags_EnterReturnsTrue);
+      ImGui::InputText("##path", path, state.path.size(), ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   if ((ImGui::Button("open") || entered) && path[0] != 0) app.open_file(path);
   const std::string dir = app.out_dir + "/";
@@ -305,6 +312,7 @@ int run_view(const ViewOptions& options) {
       std::size_t next_event = 0;
       std::deque<InputEvent> replayed;  // replay events due, not yet handled
       double frame_ms = 0;
+      PanelState panel_state;
       std::vector<double> frame_times;
       while (!glfwWindowShouldClose(window) && !current->quit) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -356,7 +364,7 @@ int run_view(const ViewOptions& options) {
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
-        panel(app, frame_ms);
+        panel(app, panel_state, frame_ms);
         if (loader.busy()) loader.indicator(fw, fh);
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -366,8 +374,7 @@ int run_view(const ViewOptions& options) {
           screenshot_path.clear();
         }
         glfwSwapBuffers(window);
-        frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                       .count();
+        frame_ms = ms_since(t0);
         frame_times.push_back(frame_ms);
         if (!loader.busy()) ++frame;
         if (replaying && next_event >= replay.size() && replayed.empty() && !loader.busy() &&

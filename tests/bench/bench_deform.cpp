@@ -151,8 +151,9 @@ void BM_IntersectingFaces(benchmark::State& state) {
   const int faces = static_cast<int>(state.range(0));
   if (!shapes.count(faces)) shapes.emplace(faces, make_creature({faces}));
   const auto& mesh = shapes.at(faces).mesh;
+  const BvhDevice device = BvhDevice::create().value();
   std::size_t pairs = 0;
-  for (auto _ : state) pairs = deform::intersecting_face_pairs(mesh).size();
+  for (auto _ : state) pairs = deform::intersecting_face_pairs(device, mesh).size();
   state.counters["faces"] = static_cast<double>(mesh.n_faces());
   state.counters["pairs"] = static_cast<double>(pairs);
 }
@@ -182,7 +183,7 @@ void BM_NewFacePairs(benchmark::State& state) {
         faces.push_back(f.idx());
         break;
       }
-  const deform::SelfIntersections tester(shape.mesh, faces);
+  const deform::SelfIntersections tester(BvhDevice::create().value(), shape.mesh, faces);
   std::size_t fresh = 0;
   for (auto _ : state) fresh = tester.new_pairs(posed).size();
   state.counters["faces"] = static_cast<double>(shape.mesh.n_faces());
@@ -261,7 +262,7 @@ void BM_Resolve(benchmark::State& state) {
           *project_to_pixel(s.cam, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])));
   std::vector<Vector3d> skinned;
   deform::skin(*s.rig, s.pose, s.rest, skinned);
-  const deform::Resolver resolver(s.shape.mesh, *s.sel, *s.rig);
+  const deform::Resolver resolver(BvhDevice::create().value(), s.shape.mesh, *s.sel, *s.rig);
   deform::ResolveReport report;
   for (auto _ : state) {
     deform::Pose p = s.pose;

@@ -45,7 +45,7 @@ App& turning_app(int faces) {
 
 void BM_TurnFrame(benchmark::State& state) {
   App& app = turning_app(static_cast<int>(state.range(0)));
-  app.turn_stall_deg = 1e9;  // (it turns on however long the benchmark runs)
+  app.turn_options.stall_deg = 1e9;  // (it turns on however long the benchmark runs)
   const Vector3d eye = app.view().eye;
   if (!app.tick(1.0 / 30) || app.view().eye == eye) {
     state.SkipWithError("the view does not turn");

@@ -44,20 +44,22 @@ void add_box(Mesh& mesh, const Vector3d& lo, const Vector3d& hi) {
 }
 
 TEST(IntersectingFaces, ACleanMeshHasNone) {
+  const BvhDevice device = test_device();
   const auto sphere = make_sphere(1.0, 4);
-  EXPECT_TRUE(deform::intersecting_face_pairs(sphere.mesh).empty());
+  EXPECT_TRUE(deform::intersecting_face_pairs(device, sphere.mesh).empty());
   const auto creature = make_creature({20000});
-  EXPECT_TRUE(deform::intersecting_face_pairs(creature.mesh).empty());
+  EXPECT_TRUE(deform::intersecting_face_pairs(device, creature.mesh).empty());
 }
 
 TEST(IntersectingFaces, TwoCrossingBoxes) {
+  const BvhDevice device = test_device();
   Mesh apart, crossing;
   add_box(apart, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
   add_box(apart, Vector3d(2, 0, 0), Vector3d(3, 1, 1));
-  EXPECT_TRUE(deform::intersecting_face_pairs(apart).empty());
+  EXPECT_TRUE(deform::intersecting_face_pairs(device, apart).empty());
   add_box(crossing, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
   add_box(crossing, Vector3d(0.5, 0.25, 0.25), Vector3d(1.5, 0.75, 0.75));
-  const auto pairs = deform::intersecting_face_pairs(crossing);
+  const auto pairs = deform::intersecting_face_pairs(device, crossing);
   // The second box pierces the first one's +x side (2 triangles) with its 4 long sides
   // (8 triangles), and its -x end lies inside: every pair is one face of each box.
   ASSERT_FALSE(pairs.empty());
@@ -75,8 +77,9 @@ TEST(IntersectingFaces, TwoCrossingBoxes) {
 }
 
 TEST(IntersectingFaces, AVertexPushedThroughTheOtherSide) {
+  const BvhDevice device = test_device();
   auto sphere = make_sphere(1.0, 4);
-  const auto before = deform::intersecting_face_pairs(sphere.mesh);
+  const auto before = deform::intersecting_face_pairs(device, sphere.mesh);
   ASSERT_TRUE(before.empty());
   // The vertex nearest +z pushed down to z = -1.3: its fan of faces now crosses the far side.
   VertexHandle top;
@@ -88,7 +91,7 @@ TEST(IntersectingFaces, AVertexPushedThroughTheOtherSide) {
   std::vector<Vector3d> moved;
   for (auto v : sphere.mesh.vertices()) moved.push_back(position(sphere.mesh, v));
   moved[top.idx()] = Vector3d(0, 0, -1.3);
-  const auto after = deform::intersecting_face_pairs(sphere.mesh, moved);
+  const auto after = deform::intersecting_face_pairs(device, sphere.mesh, moved);
   const auto fresh = deform::new_pairs(before, after);
   EXPECT_FALSE(fresh.empty());
   // Every new pair has a face of the pushed vertex's fan.
@@ -96,21 +99,22 @@ TEST(IntersectingFaces, AVertexPushedThroughTheOtherSide) {
   for (auto f : sphere.mesh.vf_range(top)) fan.insert(f.idx());
   for (const auto& [f, g] : fresh) EXPECT_TRUE(fan.count(f) || fan.count(g)) << f << " " << g;
   // The same from the tester that knows which faces may move.
-  const deform::SelfIntersections tester(sphere.mesh, {fan.begin(), fan.end()});
+  const deform::SelfIntersections tester(device, sphere.mesh, {fan.begin(), fan.end()});
   EXPECT_TRUE(tester.input_pairs().empty());
   EXPECT_EQ(tester.new_pairs(moved), fresh);
 }
 
 // A pair the input already has is not new; one the pose makes is.
 TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
+  const BvhDevice device = test_device();
   Mesh mesh;
   add_box(mesh, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
   add_box(mesh, Vector3d(0.5, 0.25, 0.25), Vector3d(1.5, 0.75, 0.75));  // already crossing
   add_box(mesh, Vector3d(3, 0, 0), Vector3d(4, 1, 1));                  // the one that moves
-  const auto input = deform::intersecting_face_pairs(mesh);
+  const auto input = deform::intersecting_face_pairs(device, mesh);
   std::vector<int> third;
   for (int f = 24; f < 36; ++f) third.push_back(f);
-  const deform::SelfIntersections tester(mesh, third);
+  const deform::SelfIntersections tester(device, mesh, third);
   EXPECT_TRUE(tester.input_pairs().empty());  // none of the input's pairs has a moving face
   std::vector<Vector3d> posed;
   for (auto v : mesh.vertices()) posed.push_back(position(mesh, v));
@@ -119,7 +123,7 @@ TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
   const auto fresh = tester.new_pairs(posed);
   ASSERT_FALSE(fresh.empty());
   for (const auto& [f, g] : fresh) EXPECT_GE(g, 24);
-  const auto all = deform::intersecting_face_pairs(mesh, posed);
+  const auto all = deform::intersecting_face_pairs(device, mesh, posed);
   EXPECT_EQ(deform::new_pairs(input, all), fresh);
 }
 

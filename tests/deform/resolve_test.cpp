@@ -296,8 +296,9 @@ TEST(IntersectionResolution, AutomaticallyAfterEveryDeform) {
   EXPECT_TRUE(st.resolve->resolved);
   const auto mesh = session->current_mesh();
   for (auto v : mesh.vertices()) ASSERT_EQ(position(mesh, v), (*st.positions)[v.idx()]) << v.idx();
-  EXPECT_TRUE(deform::intersecting_face_pairs(mesh).size() <=
-              deform::intersecting_face_pairs(session->mesh()).size());
+  const BvhDevice& device = session->index().device;
+  EXPECT_TRUE(deform::intersecting_face_pairs(device, mesh).size() <=
+              deform::intersecting_face_pairs(device, session->mesh()).size());
 }
 
 }  // namespace

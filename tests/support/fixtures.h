@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,13 @@ inline std::vector<std::string> session_names(const std::filesystem::path& dir) 
     if (e.path().extension() == ".json") names.push_back(e.path().stem().string());
   std::sort(names.begin(), names.end());
   return names;
+}
+
+/// A device for the tests' BVHs (each test that needs one makes its own).
+inline BvhDevice test_device() {
+  auto d = BvhDevice::create();
+  if (!d.ok()) throw std::runtime_error(d.error().message);
+  return std::move(d).value();
 }
 
 inline std::string shared_data_dir() {

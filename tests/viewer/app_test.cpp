@@ -278,7 +278,7 @@ TEST(ViewerApp, ATurnThatLosesThePenStopsAndSaysSo) {
   ASSERT_TRUE(opened.ok());
   App& app = **opened;
   const auto& tail = *shape.limb("tail");
-  app.turn_grazing = 1.01;  // no face is ever seen well enough to follow
+  app.turn_options.grazing = 1.01;  // no face is ever seen well enough to follow
   for (double s : {0.4, 0.8}) {
     app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(s), Vector3d(0.1, 0.5, 1), 3.5));
     const Camera before = app.view().camera();

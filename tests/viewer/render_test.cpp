@@ -193,7 +193,10 @@ TEST_F(Render, TheRenderStepWritesAPngOrNothing) {
                       {"steps", {{{"render", "view.png"}}}}};
   const auto path = tmp.write("s.json", s.dump());
   session::RunHooks hooks;
-  hooks.render = viewer::render_png;
+  viewer::SessionPictures pictures;
+  hooks.render = [&pictures](const session::Session& at, const std::string& png) {
+    return pictures.render(at, png);
+  };
   hooks.final_render = "last.png";
   const auto out = (tmp.path() / "out").string();
   auto outcome = session::run_session_file(path, out, hooks);
