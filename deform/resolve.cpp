@@ -448,8 +448,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
           held = true;
         }
         if (held) continue;
-        if ((os >= 0 && m.limb_arc[m.corners[limb_face][0]] < m.ring_arc(os + 1) + gap) ||
-            at_joint_face(other)) {
+        // (At the joint: the limb's own faces there, not its tip come round onto the body.)
+        const double limb_face_arc = m.limb_arc[m.corners[limb_face][0]];
+        if ((os >= 0 && limb_face_arc < m.ring_arc(os + 1) + gap) ||
+            (at_joint_face(other) && limb_face_arc < gap)) {
           // A crease of the limb (the inside of a sharp bend folding over, at a joint or
           // where the limb meets the body): both faces smoothed, each corner and its
           // neighbours toward the mean of theirs.
