@@ -11,4 +11,4 @@ target_compile_options(sketchbone_deform PRIVATE ${SKETCHBONE_WARNINGS})
 # Ceres and tinygltf stay private to deform: no public header includes them.
 target_link_libraries(sketchbone_deform
   PUBLIC sketchbone::skeleton
-  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres TinyGLTF::TinyGLTF embree)
+  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres TinyGLTF::TinyGLTF)

@@ -58,11 +58,12 @@ target_link_libraries(skeleton_tests PRIVATE sketchbone::skeleton sketchbone_tes
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(deform_tests deform/cut_cylinders_test.cpp deform/intersections_test.cpp
-  deform/pose_test.cpp deform/resolve_test.cpp)
+  deform/pose_costs_test.cpp deform/pose_test.cpp deform/resolve_test.cpp)
 target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
-# resolve_test drives its scenes through a Session.
+# resolve_test drives its scenes through a Session; pose_costs_test checks deform's private
+# residuals with Ceres's gradient checker.
 target_link_libraries(deform_tests PRIVATE sketchbone::session nlohmann_json::nlohmann_json
-  TinyGLTF::TinyGLTF sketchbone_test_support)
+  TinyGLTF::TinyGLTF Ceres::ceres sketchbone_test_support)
 gtest_discover_tests(deform_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(session_tests session/codec_test.cpp session/run_test.cpp)
