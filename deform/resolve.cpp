@@ -79,6 +79,15 @@ struct Resolver::Impl {
     rig_test = std::make_unique<SelfIntersections>(device, mesh, rig.faces);
   }
 
+  // Stage 1: the fit solved again with contacts, blended back within the fit budget
+  // (`pose` and `positions` updated).
+  void pose_stage(const std::vector<Target>& targets, const Detection& first,
+                  const ResolveOptions& options, Pose& pose, std::vector<Vector3d>& positions,
+                  ResolveReport& report) const;
+  // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
+  std::size_t surface_stage(const Pose& pose, const ResolveOptions& options,
+                            std::vector<Vector3d>& positions, ResolveReport& report) const;
+
   double ring_arc(int i) const {
     return i < static_cast<int>(rig.cut_arc.size()) ? rig.cut_arc[i] : rig.joint_arc.back();
   }
@@ -159,21 +168,10 @@ ContactMeasure Resolver::measure(const Pose& pose, const std::vector<Vector3d>& 
                         impl_->rig_test->new_pairs(positions).size());
 }
 
-ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
-                                std::vector<Vector3d>& positions,
-                                const ResolveOptions& options) const {
-  const Impl& m = *impl_;
-  const auto t0 = std::chrono::steady_clock::now();
-  ResolveReport report;
-  const Pose input_pose = pose;
-  const std::vector<Vector3d> input_positions = positions;
-  for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
-  const Detection first = m.detection(pose, positions);
-  report.before = m.measure(first, m.rig_test->new_pairs(positions).size());
-  report.timings_ms.emplace_back("detect", ms_since(t0));
-
-  // Stage 1: the pose, kept within the fit budget.
-  const auto t1 = std::chrono::steady_clock::now();
+void Resolver::Impl::pose_stage(const std::vector<Target>& targets, const Detection& first,
+                                const ResolveOptions& options, Pose& pose,
+                                std::vector<Vector3d>& positions, ResolveReport& report) const {
+  const Impl& m = *this;
   const bool contact = report.before.penetrating_vertices > 0 || report.before.folds > 0 ||
                        report.before.intersecting_face_pairs > 0;
   if (options.pose && contact && !targets.empty()) {
@@ -218,10 +216,14 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       skin(m.rig, pose, m.rest_points, positions, options.skin);
     }
   }
-  report.timings_ms.emplace_back("pose", ms_since(t1));
+}
 
-  // Stage 2: the surface. The faces that may move: the rig's, and those of the rest of the
-  // mesh near the posed limb (a step's spread never leaves them).
+std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions& options,
+                                          std::vector<Vector3d>& positions,
+                                          ResolveReport& report) const {
+  const Impl& m = *this;
+  // The faces that may move: the rig's, and those of the rest of the mesh near the posed
+  // limb (a step's spread never leaves them).
   const auto t2 = std::chrono::steady_clock::now();
   const double r = m.rig.radius;
   const double reach = options.falloff * r;
@@ -503,8 +505,31 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
   }
   report.timings_ms.emplace_back("surface", ms_since(t3));
+  return pairs.size();
+}
 
-  report.after = m.measure(m.detection(pose, positions), pairs.size());
+ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
+                                std::vector<Vector3d>& positions,
+                                const ResolveOptions& options) const {
+  const Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  ResolveReport report;
+  const Pose input_pose = pose;
+  const std::vector<Vector3d> input_positions = positions;
+  for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
+  const Detection first = m.detection(pose, positions);
+  report.before = m.measure(first, m.rig_test->new_pairs(positions).size());
+  report.timings_ms.emplace_back("detect", ms_since(t0));
+
+  // Stage 1: the pose, kept within the fit budget.
+  const auto t1 = std::chrono::steady_clock::now();
+  m.pose_stage(targets, first, options, pose, positions, report);
+  report.timings_ms.emplace_back("pose", ms_since(t1));
+
+  // Stage 2: the surface.
+  const std::size_t pairs = m.surface_stage(pose, options, positions, report);
+
+  report.after = m.measure(m.detection(pose, positions), pairs);
   // Judged by the same test as `before`: the rig's faces against the whole mesh.
   if (m.rig_test->new_pairs(positions).size() >
       static_cast<std::size_t>(report.before.intersecting_face_pairs)) {

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <numbers>
+#include <set>
 
 #include "deform/intersections.h"
 #include "session/session.h"
@@ -150,6 +151,33 @@ TEST(IntersectionResolution, TheCreaturesLegBentIntoItsBody) {
   EXPECT_GT(r.before.intersecting_face_pairs, 0);
   EXPECT_GT(r.before.penetrating_vertices, 0);
   EXPECT_GT(r.pose_blend, 0);  // the pose gave way
+}
+
+// The faces the state keeps as intersecting (what the viewer paints red and the report
+// counts) are those of the new pairs the exact test finds over the whole posed mesh, after
+// the deform and again after the resolution.
+TEST(IntersectionResolution, TheStateKeepsTheFacesOfItsNewPairs) {
+  auto session = creature_leg(kCreatureView);
+  const auto& rig = *session->state().rig;
+  ASSERT_TRUE(
+      session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), kCreatureView))
+          .ok());
+  const BvhDevice& device = session->index().device;
+  const auto input = deform::intersecting_face_pairs(device, session->mesh());
+  auto expected_faces = [&] {
+    const auto posed = deform::intersecting_face_pairs(device, session->mesh(),
+                                                       *session->state().positions);
+    std::set<int> faces;
+    for (const auto& [f, g] : deform::new_pairs(input, posed)) faces.insert({f, g});
+    return std::vector<int>(faces.begin(), faces.end());
+  };
+  ASSERT_TRUE(session->state().intersecting_faces);
+  EXPECT_FALSE(session->state().intersecting_faces->empty());
+  EXPECT_EQ(*session->state().intersecting_faces, expected_faces());
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  ASSERT_TRUE(session->state().intersecting_faces);
+  EXPECT_EQ(*session->state().intersecting_faces, expected_faces());
+  EXPECT_TRUE(session->state().intersecting_faces->empty());  // resolved
 }
 
 TEST(IntersectionResolution, APoseWithNoContact) {
