@@ -12,8 +12,6 @@
 #include <memory>
 #include <numbers>
 
-#include "core/geometry.h"
-#include "core/numeric.h"
 #include "deform/pose_costs.h"
 
 namespace sketchbone::deform {

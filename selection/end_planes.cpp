@@ -1,7 +1,6 @@
 #include "selection/end_planes.h"
 
 #include <cmath>
-#include <numbers>
 
 #include "core/numeric.h"
 #include "core/pca.h"

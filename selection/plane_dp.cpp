@@ -7,7 +7,6 @@
 #include <numbers>
 
 #include "core/numeric.h"
-#include "core/stage_clock.h"
 
 namespace sketchbone::selection {
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 
 #include "core/numeric.h"
 #include "core/stage_clock.h"
@@ -146,19 +145,18 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   next.skinning = skinning;
   const double skin_ms = ms_since(t0) - fit_ms;
   next.positions = std::move(positions);
-  if (!auto_resolve_) find_intersections(next);  // (resolving finds them after it)
-  const double total_ms = ms_since(t0);
-  next.deform = DeformReport{*fit,
-                             {{"fit", fit_ms},
-                              {"skin", skin_ms},
-                              {"intersections", total_ms - fit_ms - skin_ms},
-                              {"total", total_ms}}};
+  double resolve_ms = 0;
   if (auto_resolve_) {
     resolve_state(next, *auto_resolve_);
-    next.deform->timings_ms.insert(next.deform->timings_ms.end() - 1,
-                                   {"resolve", next.resolve->timings_ms.back().second});
-    next.deform->timings_ms.back().second = ms_since(t0);
+    resolve_ms = next.resolve->timings_ms.back().second;
   }
+  const double before_intersections_ms = ms_since(t0);
+  find_intersections(next);
+  const double total_ms = ms_since(t0);
+  next.deform = DeformReport{*fit, {{"fit", fit_ms}, {"skin", skin_ms}}};
+  if (auto_resolve_) next.deform->timings_ms.emplace_back("resolve", resolve_ms);
+  next.deform->timings_ms.emplace_back("intersections", total_ms - before_intersections_ms);
+  next.deform->timings_ms.emplace_back("total", total_ms);
   push(std::move(next));
   return ok_status();
 }
@@ -176,10 +174,18 @@ void Session::find_intersections(SessionState& state) {
   state.intersecting_faces.reset();
   if (!state.positions || !state.rig) return;
   const auto& positions = *state.positions;
+  // Where only the rig's vertices moved, the resolver's test of the rig's faces against the
+  // rest (its BVH built once) is the whole answer; where a resolution's surface stage moved
+  // others too (in this state or one it came from), the faces with a moved corner are tested.
+  std::vector<char> in_rig(positions.size(), 0);
+  for (int v : state.rig->vertices) in_rig[v] = 1;
+  bool rig_only = true;
+  for (std::size_t v = 0; v < positions.size() && rig_only; ++v)
+    rig_only = in_rig[v] || positions[v] == rest_[v];
   std::vector<std::pair<int, int>> pairs;
-  if (!state.resolve || state.resolve->moved_vertices == 0) {
-    pairs = resolver_for(state).new_face_pairs(positions);  // only the rig moved
-  } else {  // the surface stage moved vertices of the rest of the mesh too
+  if (rig_only) {
+    pairs = resolver_for(state).new_face_pairs(positions);
+  } else {
     std::vector<int> faces;
     for (auto f : mesh_->faces())
       for (auto v : mesh_->fv_range(f))
@@ -203,7 +209,6 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
   o.skin.method = state.skinning;
   state.resolve = resolver.resolve(state.targets, state.pose, positions, o);
   state.positions = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(positions));
-  find_intersections(state);
 }
 
 Status Session::resolve_intersections(const ResolveOptions& options) {
@@ -212,6 +217,7 @@ Status Session::resolve_intersections(const ResolveOptions& options) {
     return make_error("no_selection", "there is nothing deformed to resolve: select first");
   SessionState next = cur;
   resolve_state(next, options);
+  find_intersections(next);
   push(std::move(next));
   return ok_status();
 }

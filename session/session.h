@@ -45,7 +45,7 @@ struct MeshSource {
 /// What the last deformation measured.
 struct DeformReport {
   deform::FitReport fit;
-  std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, intersections, total
+  std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, [resolve], intersections, total
 };
 
 /// One state of the history. A selection binds a rig; each deformation adds a pose, the
@@ -143,7 +143,7 @@ class Session {
   void resolve_state(SessionState& state, const ResolveOptions& options);
   /// The resolver of the state's rig, made the first time it is asked for.
   const deform::Resolver& resolver_for(const SessionState& state);
-  /// Sets state.intersecting_faces from its positions.
+  /// Sets state.intersecting_faces from its positions (after every change of them).
   void find_intersections(SessionState& state);
 
   MeshSource source_;

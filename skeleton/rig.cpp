@@ -20,7 +20,6 @@ double smoothstep(double t) {
   return t * t * (3 - 2 * t);
 }
 
-// Distance from p to the segment ab.
 // The skeleton of the selection, root first, with its cut planes turned to face the tip.
 struct Chain {
   std::vector<Vector3d> points;

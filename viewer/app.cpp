@@ -6,14 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <numbers>
 #include <sstream>
-#include <tuple>
 
 #include "core/atomic_file.h"
 #include "core/input_file.h"
 #include "core/numeric.h"
-#include "core/stage_clock.h"
 #include "session/run.h"
 
 namespace sketchbone::viewer {

@@ -4,7 +4,6 @@
 #include <epoxy/gl.h>
 #include <stb_image_write.h>
 
-
 #include "core/atomic_file.h"
 
 namespace sketchbone::viewer {

@@ -5,7 +5,6 @@
 #include "deform/resolve.h"
 
 #include <array>
-#include <numbers>
 #include <set>
 
 #include "deform/intersections.h"
@@ -13,34 +12,13 @@
 #include "support/demo.h"
 #include "support/fixtures.h"
 #include "support/gltf_playback.h"
+#include "support/poses.h"
 
 namespace sketchbone::testing {
 namespace {
 
 using deform::Pose;
 using session::Session;
-
-// The stroke a person would draw for a pose: the posed skeleton through the camera.
-ScreenStroke target_of(const skeleton::Rig& rig, const Pose& pose, const Camera& camera) {
-  const auto joints = deform::posed_joints(rig, pose);
-  ScreenStroke s;
-  for (int b = 0; b < rig.bones(); ++b)
-    for (int k = b == 0 ? 0 : 1; k <= 20; ++k)
-      if (auto p = project_to_pixel(camera, joints[b] + k / 20.0 * (joints[b + 1] - joints[b])))
-        s.push_back(*p);
-  return s;
-}
-
-// Each bone turned by its own angle about `axis` on top of the one before it.
-Pose bend(const std::vector<double>& degrees, const Vector3d& axis) {
-  Pose p;
-  double total = 0;
-  for (double d : degrees) {
-    total += d;
-    p.rotations.emplace_back(Eigen::AngleAxisd(total * std::numbers::pi / 180, axis.normalized()));
-  }
-  return p;
-}
 
 std::unique_ptr<Session> open(const session::MeshSource& src, const Camera& cam,
                               const std::vector<ScreenStroke>& strokes, int bones) {
@@ -221,6 +199,25 @@ TEST(IntersectionResolution, ABentTubeFoldedUntilItTouchesItself) {
 
 // The same, skinned linearly: its glTF plays back the resolved mesh exactly, the surface
 // stage's moves a morph target that is in at the resolved keyframe only.
+// A resolution resolved again: the second finds nothing to do (it moves no vertex) and
+// keeps the first one's surface moves; the faces its state keeps as intersecting are
+// those of the whole posed mesh's new pairs.
+TEST(IntersectionResolution, ResolvingAgainKeepsTheIntersectingFacesTrue) {
+  auto session = bent_tube_curled(deform::Skinning::kDualQuaternion);
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  const auto& st = session->state();
+  ASSERT_TRUE(st.resolve && st.intersecting_faces && st.positions);
+  EXPECT_EQ(st.resolve->moved_vertices, 0);
+  const BvhDevice& device = session->index().device;
+  const auto fresh =
+      deform::new_pairs(deform::intersecting_face_pairs(device, session->mesh()),
+                        deform::intersecting_face_pairs(device, session->mesh(), *st.positions));
+  std::set<int> faces;
+  for (const auto& [f, g] : fresh) faces.insert({f, g});
+  EXPECT_EQ(*st.intersecting_faces, std::vector<int>(faces.begin(), faces.end()));
+}
+
 TEST(IntersectionResolution, TheSurfaceMovesAreInTheGltf) {
   auto session = bent_tube_curled(deform::Skinning::kLinear);
   ASSERT_TRUE(session->resolve_intersections().ok());

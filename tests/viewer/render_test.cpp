@@ -13,6 +13,7 @@
 #include "session/run.h"
 #include "support/demo.h"
 #include "support/fixtures.h"
+#include "support/poses.h"
 #include "viewer/offscreen.h"
 
 namespace sketchbone::testing {
@@ -155,6 +156,49 @@ std::string cube_obj(bool inward, bool hole) {
 // Back faces are skipped only where none can be seen: a closed mesh facing outward. A mesh
 // turned inside out, or with a hole, is drawn whole: through the hole, facing the camera,
 // its inside shows (culled, the background would).
+// The faces of the self-intersections a pose made are drawn red: those the session's state
+// keeps, none after the resolution. Seen where
+// the leg presses into it, along their mean normal (strokes are red too: not drawn).
+TEST_F(Render, TheFacesOfNewSelfIntersectionsAreRed) {
+  Camera cam;
+  auto session = demo(cam);
+  const auto& rig = *session->state().rig;
+  ASSERT_TRUE(session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), cam)).ok());
+  // Looking at the faces the state keeps, along their mean normal.
+  ASSERT_TRUE(session->state().intersecting_faces && session->state().positions);
+  Vector3d centre = Vector3d::Zero(), normal = Vector3d::Zero();
+  for (int f : *session->state().intersecting_faces) {
+    std::array<Vector3d, 3> c;
+    int k = 0;
+    for (auto v : session->mesh().fv_range(FaceHandle(f))) c[k++] = (*session->state().positions)[v.idx()];
+    centre += (c[0] + c[1] + c[2]) / 3;
+    normal += (c[1] - c[0]).cross(c[2] - c[0]).normalized();
+  }
+  centre /= static_cast<double>(session->state().intersecting_faces->size());
+  const Camera below = look_at(centre, normal.normalized(), 0.8);
+  auto red = [&] {
+    viewer::SceneOptions no_strokes;
+    no_strokes.strokes = false;
+    const auto scene = viewer::build_scene(*session, no_strokes);
+    const auto image = offscreen_->draw(scene, below);
+    EXPECT_TRUE(image.ok());
+    int pixels = 0;  // red, however lit: red well above green and blue
+    for (std::size_t i = 0; image.ok() && i < image->rgb.size(); i += 3)
+      pixels += image->rgb[i] > 90 && image->rgb[i] > 3 * std::max(image->rgb[i + 1], image->rgb[i + 2]);
+    return std::pair(scene.intersecting_faces, pixels);
+  };
+  const auto [faces, pixels] = red();
+  ASSERT_TRUE(session->state().intersecting_faces);
+  EXPECT_EQ(faces, static_cast<int>(session->state().intersecting_faces->size()));
+  EXPECT_GT(faces, 0);
+  EXPECT_GT(pixels, 20);
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  ASSERT_TRUE(session->state().resolve->resolved);
+  EXPECT_EQ(red(), std::pair(0, 0));
+  ASSERT_TRUE(session->undo().ok());  // the unresolved pose again
+  EXPECT_EQ(red(), std::pair(faces, pixels));
+}
+
 TEST_F(Render, OnlyClosedOutwardMeshesSkipTheirBackFaces) {
   TempDir tmp;
   Camera cam = look_at(Vector3d(0.5, 0.5, 0.5), Vector3d(0.6, 0.5, 1), 3.5);
