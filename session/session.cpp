@@ -258,14 +258,12 @@ Mesh Session::current_mesh() const {
   Mesh mesh = *mesh_;
   const SessionState& cur = state();
   if (!cur.positions || !cur.rig) return mesh;
-  if (!cur.resolve) {
-    deform::apply_positions(*cur.rig, *cur.positions, mesh);
-  } else {  // resolving may have moved vertices of the rest of the mesh too
-    std::vector<int> moved;
-    for (std::size_t v = 0; v < rest_.size(); ++v)
-      if ((*cur.positions)[v] != rest_[v]) moved.push_back(static_cast<int>(v));
-    deform::apply_positions(moved, *cur.positions, mesh);
-  }
+  // The vertices that moved (resolving may move some of the rest of the mesh too), their
+  // normals and their neighbours' made again: as the viewer's scene does.
+  std::vector<int> moved;
+  for (std::size_t v = 0; v < rest_.size(); ++v)
+    if ((*cur.positions)[v] != rest_[v]) moved.push_back(static_cast<int>(v));
+  deform::apply_positions(moved, *cur.positions, mesh);
   return mesh;
 }
 
