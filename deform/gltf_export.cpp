@@ -198,12 +198,13 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
   model.scenes.push_back(scene);
   model.defaultScene = 0;
 
-  // The animation: a keyframe per pose, one second apart; each bone's local rotation.
+  // The animation: a keyframe per pose at its time; each bone's local rotation.
   if (!keyframes.empty() && bones > 0) {
     std::vector<float> times;
-    for (std::size_t k = 0; k < keyframes.size(); ++k) times.push_back(static_cast<float>(k));
+    for (const Keyframe& key : keyframes) times.push_back(static_cast<float>(key.time));
     const int input = build.add(times, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR,
-                                times.size(), 0, {0.0}, {static_cast<double>(times.back())});
+                                times.size(), 0, {static_cast<double>(times.front())},
+                                {static_cast<double>(times.back())});
     tinygltf::Animation anim;
     anim.name = "session";
     // A node's property, keyed linearly at every keyframe by the accessor's values.

@@ -21,11 +21,12 @@
 
 namespace sketchbone::deform {
 
-/// A pose to play, and the moves that the surface stage of resolving made after skinning
-/// it (posed positions minus skinned ones, per vertex; empty: none).
+/// A pose to play at a time, and the moves that the surface stage of resolving made after
+/// skinning it (posed positions minus skinned ones, per vertex; empty: none).
 struct Keyframe {
   Pose pose;
   std::vector<Eigen::Vector3d> surface_moves;
+  double time = 0;  // seconds; increasing from keyframe to keyframe
 };
 
 /// Writes `path` (.glb binary, .gltf text with the buffer embedded), whole or not at all.

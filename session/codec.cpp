@@ -391,7 +391,13 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
     if (lower_extension(r.path) != ".png") fail(where, "a render step writes a .png file");
     return r;
   }
-  if (kind == "chain" || kind == "key") return UnavailableStep{kind, v.dump()};
+  if (kind == "key") {
+    if (!v.is_object() || !v.contains("time")) fail(where, "a key step is {\"time\": SECONDS}");
+    const double t = parse_number(v["time"], at(where, "time"));
+    if (!(t >= 0 && t <= 1e9)) fail(at(where, "time"), "a key's time is 0 to 1e9 seconds");
+    return KeyStep{t};
+  }
+  if (kind == "chain") return UnavailableStep{kind, v.dump()};
   fail(where, "unknown step \"" + kind + "\"");
 }
 
@@ -557,6 +563,7 @@ struct StepWriter {
   json operator()(const ResolveStep& s) const { return resolve_json(s.options); }
   json operator()(const ExportGltfStep& s) const { return s.path; }
   json operator()(const RenderStep& s) const { return s.path; }
+  json operator()(const KeyStep& s) const { return {{"time", s.time}}; }
   json operator()(const UnavailableStep& s) const {
     return s.value_json.empty() ? json::object() : json::parse(s.value_json);
   }
@@ -574,6 +581,7 @@ struct StepKind {
   std::string operator()(const ResolveStep&) const { return "resolve_intersections"; }
   std::string operator()(const ExportGltfStep&) const { return "export_gltf"; }
   std::string operator()(const RenderStep&) const { return "render"; }
+  std::string operator()(const KeyStep&) const { return "key"; }
   std::string operator()(const UnavailableStep& s) const { return s.kind; }
 };
 

@@ -53,8 +53,12 @@ struct ExportGltfStep {
 struct RenderStep {
   std::string path;
 };
-/// A step of the format this version does not run yet (`chain`, `key`): read so that the
-/// run can say so at its turn.
+/// `{"key": {"time": t}}`: the current pose is a keyframe at t seconds.
+struct KeyStep {
+  double time = 0;
+};
+/// A step of the format this version does not run yet (`chain`): read so that the run can
+/// say so at its turn.
 struct UnavailableStep {
   std::string kind;
   std::string value_json;  // its value as it was read, written back as it was
@@ -62,7 +66,7 @@ struct UnavailableStep {
 
 using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
                           SaveMeshStep, SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep,
-                          RenderStep, UnavailableStep>;
+                          RenderStep, KeyStep, UnavailableStep>;
 
 /// The step's key in the file: "camera", "select", ..., "resolve_intersections".
 std::string step_kind(const Step& step);

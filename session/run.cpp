@@ -122,6 +122,12 @@ struct Runner {
     report["keyframes"] = session.keyframes().size();
     return ok_status();
   }
+  Status run_one(const KeyStep& s, json& report) {
+    if (auto ok = session.key(s.time); !ok.ok()) return ok;
+    report["time"] = s.time;
+    report["keyframes"] = session.keyframes().size();
+    return ok_status();
+  }
   Status run_one(const UnavailableStep& s, json&) {
     return make_error("unsupported_step", "the \"" + s.kind +
                                               "\" step (SESSION_FORMAT.md, Chains) is not in "

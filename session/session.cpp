@@ -128,6 +128,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   if (auto ok = selection::validate_stroke(camera_, target); !ok.ok()) return ok;
   SessionState next = cur;
   next.resolve.reset();  // a resolution belongs to the state it resolved, not to this one
+  next.key_time.reset();  // and a key to the state it marked
   // A target from nearly the same view replaces the earlier one.
   const Eigen::Vector3d forward = camera_frame(camera_).forward;
   std::erase_if(next.targets, [&](const Target& t) {
@@ -216,6 +217,7 @@ Status Session::resolve_intersections(const ResolveOptions& options) {
   if (!cur.selection || !cur.rig)
     return make_error("no_selection", "there is nothing deformed to resolve: select first");
   SessionState next = cur;
+  next.key_time.reset();  // a key marks the state it was given, not this one
   resolve_state(next, options);
   find_intersections(next);
   push(std::move(next));
@@ -228,11 +230,10 @@ std::vector<Keyframe> Session::keyframes() const {
   if (!cur.rig) return keys;
   std::size_t first = cursor_;
   while (first > 0 && history_[first - 1].rig == cur.rig) --first;
-  keys.push_back({Pose::rest(*cur.rig), {}});
-  for (std::size_t i = first; i <= cursor_; ++i) {
-    const SessionState& s = history_[i];
-    if (!s.deform) continue;
-    Keyframe key{s.pose, {}};
+  bool keyed = false;
+  for (std::size_t i = first; i <= cursor_; ++i) keyed |= history_[i].key_time.has_value();
+  auto keyframe = [&](const SessionState& s, double time) {
+    Keyframe key{s.pose, {}, time};
     if (s.resolve && s.resolve->moved_vertices > 0 && s.positions) {
       // What the surface stage moved: the state's positions less its pose's skinning.
       std::vector<Eigen::Vector3d> skinned = rest_;
@@ -243,9 +244,36 @@ std::vector<Keyframe> Session::keyframes() const {
       for (std::size_t v = 0; v < rest_.size(); ++v)
         if ((*s.positions)[v] != skinned[v]) key.surface_moves[v] = (*s.positions)[v] - skinned[v];
     }
-    keys.push_back(std::move(key));
+    return key;
+  };
+  if (keyed) {
+    for (std::size_t i = first; i <= cursor_; ++i)
+      if (history_[i].key_time) keys.push_back(keyframe(history_[i], *history_[i].key_time));
+    return keys;
   }
+  keys.push_back({Pose::rest(*cur.rig), {}, 0});
+  for (std::size_t i = first; i <= cursor_; ++i)
+    if (history_[i].deform) keys.push_back(keyframe(history_[i], static_cast<double>(keys.size())));
   return keys;
+}
+
+Status Session::key(double time_s) {
+  const SessionState& cur = state();
+  if (!cur.rig) return make_error("no_selection", "there is no pose to key: select first");
+  if (!std::isfinite(time_s) || time_s < 0)
+    return make_error("invalid_key_time", "a key's time is a number of seconds, 0 or more");
+  for (std::size_t i = cursor_ + 1; i-- > 0 && history_[i].rig == cur.rig;)
+    if (history_[i].key_time) {
+      if (!(time_s > *history_[i].key_time))
+        return make_error("invalid_key_time",
+                          "a key's time must come after the last key's (" +
+                              std::to_string(*history_[i].key_time) + " s)");
+      break;
+    }
+  SessionState next = cur;
+  next.key_time = time_s;
+  push(std::move(next));
+  return ok_status();
 }
 
 Status Session::export_gltf(const std::string& path) const {

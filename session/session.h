@@ -65,6 +65,8 @@ struct SessionState {
   // The faces of the self-intersections `positions` make that the rest mesh lacks (sorted;
   // null at rest).
   std::shared_ptr<const std::vector<int>> intersecting_faces;
+  // Set by a key step: this state is a keyframe of the animation at this time (seconds).
+  std::optional<double> key_time;
   Skinning skinning = Skinning::kDualQuaternion;  // how the positions were skinned
 };
 
@@ -126,10 +128,15 @@ class Session {
   Status redo();
   /// The mesh as it is now: the rest mesh with the current deformation applied.
   Mesh current_mesh() const;
-  /// The poses of the current selection so far, the rest pose first, then one per
-  /// deformation up to the current state (what undo left out is not among them), each with
-  /// the moves resolving's surface stage made in it.
+  /// The poses of the current selection so far, each with the moves resolving's surface
+  /// stage made in it: without key steps, the rest pose at 0 s, then one per deformation a
+  /// second apart; with them, the keyed states at their times (what undo left out is not
+  /// among them).
   std::vector<Keyframe> keyframes() const;
+  /// Marks the current pose as a keyframe at `time_s` seconds (the key step): once the rig
+  /// has one, its animation is its keys alone. @return ok, or Error{no_selection |
+  /// invalid_key_time (not finite, below 0, or not after the rig's last key)}
+  Status key(double time_s);
   /// Writes the rest mesh, the current rig and its keyframes as glTF 2.0.
   /// @return ok, or Error{no_selection | unsupported_format | write_failed}
   Status export_gltf(const std::string& path) const;

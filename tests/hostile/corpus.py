@@ -876,8 +876,16 @@ case("found/grid_of_1024_anchors", 2, "invalid_step", says="use at most")(
                                             "alpha": "grid"}}])))
 case("found/chain_step_not_yet", 2, "unsupported_step")(
     session_case(session(steps=[SELECT, {"chain": 0}])))
-case("found/key_step_not_yet", 2, "unsupported_step")(
-    session_case(session(steps=[SELECT, DEFORM, {"key": {"time": 1}}])))
+case("found/key_before_any_selection", 2, "no_selection")(
+    session_case(session(steps=[{"key": {"time": 1}}])))
+case("found/key_time_going_back", 2, "invalid_key_time")(
+    session_case(session(steps=[SELECT, DEFORM, {"key": {"time": 2}}, {"key": {"time": 1}}])))
+case("found/key_time_repeated", 2, "invalid_key_time")(
+    session_case(session(steps=[SELECT, {"key": {"time": 0}}, DEFORM, {"key": {"time": 0}}])))
+case("found/key_time_negative", 1, "malformed_session")(
+    session_case(session(steps=[SELECT, {"key": {"time": -1}}])))
+case("found/key_time_a_string", 1, "malformed_session")(
+    session_case(session(steps=[SELECT, {"key": {"time": "1"}}])))
 case("found/render_names_a_mesh", 1, report=False, says="NAME.png")(
     lambda w: w.run(w.session(session(steps=[SELECT, {"save_mesh": "m.obj"}])), "--render",
                     "m.obj"))

@@ -88,6 +88,7 @@ SessionSpec every_option() {
   spec.steps.push_back(session::SaveSelectionStep{"sel.obj"});
   spec.steps.push_back(session::ExportGltfStep{"all.glb"});
   spec.steps.push_back(session::RenderStep{"view.png"});
+  spec.steps.push_back(session::KeyStep{1.25});
   return spec;
 }
 
@@ -142,8 +143,9 @@ TEST(Codec, EveryOptionRoundTrips) {
   EXPECT_EQ(std::get<session::SaveSelectionStep>(r.steps[10]).path, "sel.obj");
   EXPECT_EQ(std::get<session::ExportGltfStep>(r.steps[11]).path, "all.glb");
   EXPECT_EQ(std::get<session::RenderStep>(r.steps[12]).path, "view.png");
+  EXPECT_EQ(std::get<session::KeyStep>(r.steps[13]).time, 1.25);
   for (std::size_t i = 0; i < r.steps.size(); ++i)
-    EXPECT_EQ(session::writes_file(r.steps[i]), i >= 9) << i;
+    EXPECT_EQ(session::writes_file(r.steps[i]), i >= 9 && i <= 12) << i;
 }
 
 // A name that is not among an option's choices is refused where it is, with its own code.

@@ -546,6 +546,66 @@ TEST_P(GltfExport, PlaysTheSessionBack) {
 
 INSTANTIATE_TEST_SUITE_P(Skinning, GltfExport, ::testing::Values("dual_quaternion", "linear"));
 
+// Key steps make the animation: the poses they mark, at their times, and nothing else; an
+// undone key is not among them. Each keyframe plays back as the mesh saved when it was
+// marked (linear skinning, exactly as any player blends).
+TEST_F(SessionFile, KeyStepsMakeTheAnimation) {
+  json s = demo_session();
+  auto [code, report] = run(s);
+  ASSERT_EQ(code, 0);
+  const auto joints = points_of(report["steps"][0]["selection"]["joints"]);
+  const Camera cam = camera_of(s["camera"]), cam2 = side_camera(cam);
+  auto deform = [&](const Camera& c, double deg) {
+    return json{{"deform", {{"target", turned_target(joints, c, deg)}, {"skinning", "linear"}}}};
+  };
+  s["steps"] = {s["steps"][0],
+                deform(cam, 25),
+                {{"key", {{"time", 0.5}}}},
+                {{"save_mesh", "posed1.obj"}},
+                {{"camera", camera_json(cam2)}},
+                deform(cam2, -15),
+                {{"key", {{"time", 1.25}}}},
+                deform(cam2, 10),
+                {{"key", {{"time", 3}}}},
+                {{"undo", json::object()}},
+                {{"key", {{"time", 2}}}},
+                {{"save_mesh", "posed2.obj"}},
+                {{"export_gltf", "rig.glb"}}};
+  std::tie(code, report) = run(s);
+  ASSERT_EQ(code, 0) << report.dump(2).substr(0, 3000);
+  EXPECT_EQ(report["steps"][2]["keyframes"], 1);
+  EXPECT_EQ(report["steps"][6]["keyframes"], 2);
+  EXPECT_EQ(report["steps"][8]["keyframes"], 3);
+  EXPECT_EQ(report["steps"][10]["keyframes"], 3);  // the undone key is gone; this one at 2 s
+  EXPECT_EQ(report["steps"][12]["keyframes"], 3);
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, (dir_ / "out" / "rig.glb").string()))
+      << err;
+  const GltfPlayback play(model);
+  EXPECT_EQ(play.times(), (std::vector<float>{0.5f, 1.25f, 2.0f}));
+  const std::size_t n = play.vertices();
+  // Keyframe 0 is the first deform's pose; keyframe 2, at 2 s, the one the undo went back to
+  // (the second deform's).
+  for (const auto& [k, file] : {std::pair(0, "posed1.obj"), std::pair(2, "posed2.obj")}) {
+    const auto played = play.at(k, true);
+    auto m = load_mesh((dir_ / "out" / file).string());
+    ASSERT_TRUE(m.ok());
+    ASSERT_EQ(m->mesh.n_vertices(), n);
+    double worst = 0;
+    for (auto v : m->mesh.vertices())
+      worst = std::max(worst, (played[v.idx()] - position(m->mesh, v)).norm());
+    EXPECT_LT(worst, 1e-5) << "keyframe " << k;
+  }
+  // A key must come after the last one: refused, with its own code.
+  s["steps"] = {s["steps"][0], deform(cam, 25), {{"key", {{"time", 1}}}}, {{"key", {{"time", 1}}}}};
+  std::tie(code, report) = run(s);
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(report["error"]["code"], "invalid_key_time");
+  EXPECT_EQ(report["error"]["step"], 3);
+}
+
 TEST_F(SessionFile, IntersectionsAreResolvedByAStepOrAfterEveryDeform) {
   json s = demo_session();
   auto [code, report] = run(s);

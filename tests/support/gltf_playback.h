@@ -32,6 +32,11 @@ class GltfPlayback {
   }
 
   std::size_t vertices() const { return rest_.size() / 3; }
+  /// The animation's keyframe times, seconds (its first sampler's input).
+  std::vector<float> times() const {
+    if (model_.animations.empty()) return {};
+    return floats(model_.animations[0].samplers.at(0).input);
+  }
   std::size_t morph_targets() const { return morphs_.size(); }
   Eigen::Vector3d rest(std::size_t v) const {
     return {rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]};
