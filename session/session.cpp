@@ -257,19 +257,21 @@ std::vector<Keyframe> Session::keyframes() const {
   return keys;
 }
 
+std::optional<double> Session::last_key_time() const {
+  const SessionState& cur = state();
+  for (std::size_t i = cursor_ + 1; i-- > 0 && history_[i].rig == cur.rig;)
+    if (history_[i].key_time) return history_[i].key_time;
+  return std::nullopt;
+}
+
 Status Session::key(double time_s) {
   const SessionState& cur = state();
   if (!cur.rig) return make_error("no_selection", "there is no pose to key: select first");
   if (!std::isfinite(time_s) || time_s < 0)
     return make_error("invalid_key_time", "a key's time is a number of seconds, 0 or more");
-  for (std::size_t i = cursor_ + 1; i-- > 0 && history_[i].rig == cur.rig;)
-    if (history_[i].key_time) {
-      if (!(time_s > *history_[i].key_time))
-        return make_error("invalid_key_time",
-                          "a key's time must come after the last key's (" +
-                              std::to_string(*history_[i].key_time) + " s)");
-      break;
-    }
+  if (const auto last = last_key_time(); last && !(time_s > *last))
+    return make_error("invalid_key_time", "a key's time must come after the last key's (" +
+                                              std::to_string(*last) + " s)");
   SessionState next = cur;
   next.key_time = time_s;
   push(std::move(next));

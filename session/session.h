@@ -137,6 +137,8 @@ class Session {
   /// has one, its animation is its keys alone. @return ok, or Error{no_selection |
   /// invalid_key_time (not finite, below 0, or not after the rig's last key)}
   Status key(double time_s);
+  /// The time of the current rig's last key up to the current state, if it has one.
+  std::optional<double> last_key_time() const;
   /// Writes the rest mesh, the current rig and its keyframes as glTF 2.0.
   /// @return ok, or Error{no_selection | unsupported_format | write_failed}
   Status export_gltf(const std::string& path) const;

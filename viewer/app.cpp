@@ -3,6 +3,7 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -364,6 +365,8 @@ void App::handle(const InputEvent& e) {
         interpretation(-1);
       } else if (e.key == 'R') {
         resolve();
+      } else if (e.key == 'K') {
+        key();
       } else if (e.key == 'A') {
         set_auto_resolve(!auto_resolve_);
       } else if (e.key == 'W') {
@@ -557,6 +560,18 @@ void App::choose_interpretation(int k) {
   if (!s.ok()) return;
   record(session::InterpretationStep{k});
   dirty_ = true;
+}
+
+void App::key() {
+  const auto last = session_->last_key_time();
+  const double time = last ? *last + 1 : 0;
+  const Status s = session_->key(time);
+  report(s, "");
+  if (!s.ok()) return;
+  record(session::KeyStep{time});
+  char text[64];
+  std::snprintf(text, sizeof text, "keyframe %zu at %g s", session_->keyframes().size(), time);
+  status_ = text;
 }
 
 void App::resolve() {

@@ -91,7 +91,8 @@ class App {
   /// One input event: strokes with the left button (select or deform, by mode), orbit
   /// with the right, pan with the middle, zoom with the wheel; keys: Tab mode, O one or
   /// two strokes, N / P next / previous interpretation, R resolve intersections, A resolve
-  /// after every deform, T turn the mesh as the pen nears its silhouette, W wireframe, F frame all,
+  /// after every deform, K mark the pose as a keyframe, T turn the mesh as the pen nears its
+  /// silhouette, W wireframe, F frame all,
   /// 0 1 3 7 9 standard views, Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save the session, Ctrl+M save
   /// the mesh, Ctrl+E export glTF, F12 a screenshot, Escape drop the strokes being drawn.
   void handle(const InputEvent& event);
@@ -115,6 +116,9 @@ class App {
   void interpretation(int delta);
   void choose_interpretation(int k);
   void resolve();
+  /// Marks the pose as a keyframe of the animation, a second after the last key (the
+  /// first at 0 s).
+  void key();
   void set_auto_resolve(bool on);
   void undo();
   void redo();

@@ -189,6 +189,8 @@ void panel(App& app, PanelState& state, double frame_ms) {
   }
   ImGui::Separator();
   if (ImGui::Button("resolve intersections")) app.resolve();
+  ImGui::SameLine();
+  if (ImGui::Button("key")) app.key();
   bool autoresolve = app.auto_resolve();
   if (ImGui::Checkbox("after every deform", &autoresolve)) app.set_auto_resolve(autoresolve);
   if (ImGui::Button("undo")) app.undo();

@@ -124,6 +124,16 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   key(app, '3');  // another view, another target, then undone
   drag(app, target);
   key(app, 'Z', viewer::keys::kControl);
+  // K marks the pose as a keyframe: the first at 0 s, the next a second later.
+  key(app, 'K');
+  key(app, 'K');
+  ASSERT_TRUE(app.error().empty()) << app.error();
+  auto times = [](const session::Session& s) {
+    std::vector<double> t;
+    for (const auto& k : s.keyframes()) t.push_back(k.time);
+    return t;
+  };
+  EXPECT_EQ(times(app.session()), (std::vector<double>{0, 1}));
   const auto mesh = app.session().current_mesh();
   key(app, 'S', viewer::keys::kControl);
   ASSERT_TRUE(app.error().empty()) << app.error();
@@ -134,6 +144,7 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   for (auto v : mesh.vertices())
     worst = std::max(worst, (position(mesh, v) - position(again, v)).norm());
   EXPECT_LT(worst, 1e-9);
+  EXPECT_EQ(times((*replayed)->session()), (std::vector<double>{0, 1}));  // the keys were saved
   // Escape in the middle of a drag drops the stroke; the drag goes on without a crash.
   InputEvent down;
   down.type = InputEvent::Type::kMouseDown;
@@ -146,7 +157,7 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   app.handle(move);
   app.handle(up);
   // Undo past the start is a message too.
-  for (int i = 0; i < 6; ++i) key(app, 'Z', viewer::keys::kControl);
+  for (int i = 0; i < 8; ++i) key(app, 'Z', viewer::keys::kControl);
   EXPECT_NE(app.error().find("nothing_to_undo"), std::string::npos);
 }
 
