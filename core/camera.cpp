@@ -122,4 +122,12 @@ Camera turned_about(const Camera& camera, const Eigen::Vector3d& pivot,
   return c;
 }
 
+Camera moved_by(const Camera& camera, const RigidMotion& m) {
+  Camera c = camera;
+  c.eye = m.apply(camera.eye);
+  c.target = m.apply(camera.target);
+  c.up = m.turn(camera.up);
+  return c;
+}
+
 }  // namespace sketchbone

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "core/result.h"
+#include "core/rigid_motion.h"
 
 namespace sketchbone {
 
@@ -65,6 +66,11 @@ double view_depth(const Camera& camera, const Eigen::Vector3d& world);
 /// The camera turned by `turn` about `pivot` (eye, target and up go round with it).
 Camera turned_about(const Camera& camera, const Eigen::Vector3d& pivot,
                     const Eigen::Quaterniond& turn);
+
+/// The camera moved by a rigid motion (eye, target and up with it): it sees m(x) where
+/// `camera` sees x. A nested chain is fitted in its parent bone's rest frame through
+/// moved_by(camera, inverse(parent's motion)).
+Camera moved_by(const Camera& camera, const RigidMotion& m);
 
 /// The ray through a pixel: from the eye (perspective) or from the view plane through the
 /// eye (orthographic), pointing into the scene; with a near clip, from where it crosses it.

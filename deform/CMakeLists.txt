@@ -4,6 +4,7 @@ add_library(sketchbone_deform
   intersections.cpp
   pose_fit.cpp
   resolve.cpp
+  skeleton_tree.cpp
   skinning.cpp
 )
 add_library(sketchbone::deform ALIAS sketchbone_deform)

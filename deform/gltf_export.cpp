@@ -3,6 +3,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <filesystem>
 
@@ -52,9 +53,42 @@ class Builder {
 
 std::vector<double> as_vector(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+
+// A vertex's joints (0 the fixed root, 1 + g bone g) and weights, up to eight.
+struct Binding {
+  std::array<std::uint16_t, 8> joint{};
+  std::array<float, 8> weight{};
+  int count = 0;
+};
+
+Binding binding_of(const SkeletonTree& tree, int v) {
+  Binding b;
+  std::vector<Share> shares(tree.begin(v), tree.end(v));
+  if (shares.empty()) shares.push_back({-1, 1.0});
+  std::stable_sort(shares.begin(), shares.end(),
+                   [](const Share& x, const Share& y) { return x.weight > y.weight; });
+  if (shares.size() > 8) shares.resize(8);
+  double sum = 0;
+  for (const Share& s : shares) sum += s.weight;
+  b.count = static_cast<int>(shares.size());
+  for (int i = 0; i < b.count; ++i) {
+    b.joint[i] = static_cast<std::uint16_t>(shares[i].bone + 1);
+    b.weight[i] = static_cast<float>(shares[i].weight / sum);
+  }
+  return b;
+}
+
+// The world transform of a joint's node: the bone's motion, then to its rest start joint.
+Eigen::Isometry3d node_world(const RigidMotion& motion, const Vector3d& start) {
+  Eigen::Isometry3d w = Eigen::Isometry3d::Identity();
+  w.linear() = motion.rotation.toRotationMatrix();
+  w.translation() = motion.apply(start);
+  return w;
+}
+
 }  // namespace
 
-Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
+Status export_gltf(const Mesh& rest, const SkeletonTree& tree,
                    const std::vector<Keyframe>& keyframes, Skinning skinning,
                    const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -62,7 +96,18 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
   if (ext != ".glb" && ext != ".gltf")
     return make_error("unsupported_format",
                       "glTF files end in .glb or .gltf, not '" + printable(ext) + "'");
-  const int bones = rig.bones();
+  const int bones = tree.bones();
+  // Per bone: its chain's rest start joint and its parent joint (0 the fixed root).
+  std::vector<Vector3d> start(static_cast<std::size_t>(bones));
+  std::vector<int> parent_joint(static_cast<std::size_t>(bones));
+  for (std::size_t c = 0; c < tree.chains.size(); ++c) {
+    const auto& rig = *tree.chains[c].rig;
+    for (int b = 0; b < rig.bones(); ++b) {
+      const int g = tree.first_bone[c] + b;
+      start[g] = rig.joints[b];
+      parent_joint[g] = b > 0 ? g : tree.global_bone(tree.chains[c].parent) + 1;
+    }
+  }
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "sketchbone";
@@ -70,8 +115,19 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
 
   // The mesh: positions, normals, indices; every vertex bound (the fixed joint is 0).
   const std::size_t n = rest.n_vertices();
-  std::vector<float> positions, normals, weights(4 * n, 0.0f);
-  std::vector<std::uint16_t> joints(4 * n, 0);
+  std::vector<Binding> bindings(n);
+  bool eight = false;
+  for (std::size_t v = 0; v < n; ++v) {
+    bindings[v] = binding_of(tree, static_cast<int>(v));
+    eight |= bindings[v].count > 4;
+  }
+  std::vector<float> positions, normals;
+  std::array<std::vector<float>, 2> weights;
+  std::array<std::vector<std::uint16_t>, 2> joints;
+  for (int set = 0; set < 2; ++set) {
+    weights[set].assign(4 * n, 0.0f);
+    joints[set].assign(4 * n, 0);
+  }
   Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
   for (auto v : rest.vertices()) {
     const Vector3d p = position(rest, v);
@@ -82,14 +138,10 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
       positions.push_back(static_cast<float>(p[k]));
       normals.push_back(static_cast<float>(nn[k]));
     }
-    weights[4 * v.idx()] = 1;
-  }
-  for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
-    const int v = rig.vertices[k];
-    const auto& inf = rig.influences[k];
-    for (int i = 0; i < 4; ++i) {
-      joints[4 * v + i] = static_cast<std::uint16_t>(i < inf.count ? inf.bone[i] + 1 : 0);
-      weights[4 * v + i] = i < inf.count ? static_cast<float>(inf.weight[i]) : 0.0f;
+    const Binding& b = bindings[v.idx()];
+    for (int i = 0; i < b.count; ++i) {
+      joints[i / 4][4 * v.idx() + i % 4] = b.joint[i];
+      weights[i / 4][4 * v.idx() + i % 4] = b.weight[i];
     }
   }
   std::vector<std::uint32_t> indices;
@@ -103,12 +155,19 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
                 TINYGLTF_TARGET_ARRAY_BUFFER, as_vector(lo), as_vector(hi));
   prim.attributes["NORMAL"] = build.add(normals, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3,
                                         n, TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["JOINTS_0"] = build.add(joints, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                          TINYGLTF_TYPE_VEC4, n, TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["WEIGHTS_0"] = build.add(weights, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                           TINYGLTF_TYPE_VEC4, n, TINYGLTF_TARGET_ARRAY_BUFFER);
+  for (int set = 0; set < (eight ? 2 : 1); ++set) {
+    prim.attributes["JOINTS_" + std::to_string(set)] =
+        build.add(joints[set], TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, n,
+                  TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim.attributes["WEIGHTS_" + std::to_string(set)] = build.add(
+        weights[set], TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n, TINYGLTF_TARGET_ARRAY_BUFFER);
+  }
   prim.indices = build.add(indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
                            indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+
+  // Each keyframe's bone motions.
+  std::vector<std::vector<RigidMotion>> motions;
+  for (const Keyframe& key : keyframes) motions.push_back(tree_motions(tree, key.poses));
 
   // Morph targets: a keyframe's surface moves, in the rest mesh's frame. A player skins a
   // morphed vertex x + d by sum_i w_i M_i, which moves it by (sum_i w_i R_i) d.
@@ -121,14 +180,14 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
           }))
         continue;
       std::vector<Eigen::Matrix3d> rotation{Eigen::Matrix3d::Identity()};  // per joint
-      for (int b = 0; b < bones; ++b)
-        rotation.push_back(keyframes[k].pose.rotations[b].normalized().toRotationMatrix());
+      for (const RigidMotion& m : motions[k]) rotation.push_back(m.rotation.toRotationMatrix());
       std::vector<float> d(3 * n, 0.0f);
       Vector3d dlo = Vector3d::Zero(), dhi = Vector3d::Zero();
       for (std::size_t v = 0; v < n; ++v) {
         if (moves[v] == Vector3d::Zero()) continue;
         Eigen::Matrix3d blend = Eigen::Matrix3d::Zero();
-        for (int i = 0; i < 4; ++i) blend += weights[4 * v + i] * rotation[joints[4 * v + i]];
+        for (int i = 0; i < bindings[v].count; ++i)
+          blend += bindings[v].weight[i] * rotation[bindings[v].joint[i]];
         const Vector3d back = blend.fullPivLu().solve(moves[v]);
         for (int c = 0; c < 3; ++c) d[3 * v + c] = static_cast<float>(back[c]);
         const Vector3d stored = back.cast<float>().cast<double>();
@@ -147,7 +206,8 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
   mesh.weights.assign(morphed.size(), 0.0);
   model.meshes.push_back(mesh);
 
-  // Nodes: 0 the mesh, 1 the fixed joint, 2 + b bone b (a chain from the root).
+  // Nodes: 0 the mesh, 1 the fixed root joint, 2 + g bone g, each a child of its parent
+  // joint's node.
   tinygltf::Node mesh_node;
   mesh_node.name = "mesh";
   mesh_node.mesh = 0;
@@ -156,37 +216,25 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
   tinygltf::Node fixed;
   fixed.name = "fixed";
   model.nodes.push_back(fixed);
-  for (int b = 0; b < bones; ++b) {
+  for (int g = 0; g < bones; ++g) {
     tinygltf::Node node;
-    node.name = "bone" + std::to_string(b);
-    const Vector3d t = b == 0 ? rig.joints[0] : Vector3d(rig.joints[b] - rig.joints[b - 1]);
-    node.translation = as_vector(t);
-    if (b + 1 < bones) node.children.push_back(3 + b);
+    const BoneRef ref = tree.bone_ref(g);
+    node.name = "chain" + std::to_string(ref.chain) + "_bone" + std::to_string(ref.bone);
+    const int p = parent_joint[g];
+    node.translation = as_vector(start[g] - (p == 0 ? Vector3d::Zero() : start[p - 1]));
     model.nodes.push_back(node);
+    model.nodes[1 + p].children.push_back(2 + g);
   }
   tinygltf::Skin skin;
-  skin.name = "limb";
+  skin.name = "character";
+  skin.skeleton = 1;
   skin.joints.push_back(1);
-  for (int b = 0; b < bones; ++b) skin.joints.push_back(2 + b);
+  for (int g = 0; g < bones; ++g) skin.joints.push_back(2 + g);
   std::vector<float> ibm;
   for (int j = 0; j <= bones; ++j) {
-    const Vector3d t = j == 0 ? Vector3d::Zero() : Vector3d(-rig.joints[j - 1]);
-    const float m[16] = {1,
-                         0,
-                         0,
-                         0,
-                         0,
-                         1,
-                         0,
-                         0,
-                         0,
-                         0,
-                         1,
-                         0,
-                         static_cast<float>(t.x()),
-                         static_cast<float>(t.y()),
-                         static_cast<float>(t.z()),
-                         1};
+    const Vector3d t = j == 0 ? Vector3d::Zero() : Vector3d(-start[j - 1]);
+    const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, static_cast<float>(t.x()),
+                         static_cast<float>(t.y()), static_cast<float>(t.z()), 1};
     ibm.insert(ibm.end(), m, m + 16);
   }
   skin.inverseBindMatrices = build.add(ibm, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4,
@@ -194,11 +242,11 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
   model.skins.push_back(skin);
   tinygltf::Scene scene;
   scene.nodes = {0, 1};
-  if (bones > 0) scene.nodes.push_back(2);
   model.scenes.push_back(scene);
   model.defaultScene = 0;
 
-  // The animation: a keyframe per pose at its time; each bone's local rotation.
+  // The animation: a keyframe per pose at its time; each bone's local rotation and
+  // translation.
   if (!keyframes.empty() && bones > 0) {
     std::vector<float> times;
     for (const Keyframe& key : keyframes) times.push_back(static_cast<float>(key.time));
@@ -220,19 +268,26 @@ Status export_gltf(const Mesh& rest, const skeleton::Rig& rig,
       channel.target_path = property;
       anim.channels.push_back(channel);
     };
-    for (int b = 0; b < bones; ++b) {
-      std::vector<float> rot;
-      for (const Keyframe& key : keyframes) {
-        const Pose& p = key.pose;
-        const Quaterniond q = b == 0
-                                  ? p.rotations[0].normalized()
-                                  : (p.rotations[b - 1].conjugate() * p.rotations[b]).normalized();
+    for (int g = 0; g < bones; ++g) {
+      std::vector<float> rot, move;
+      const int p = parent_joint[g];
+      for (std::size_t k = 0; k < keyframes.size(); ++k) {
+        const Eigen::Isometry3d parent =
+            p == 0 ? Eigen::Isometry3d::Identity() : node_world(motions[k][p - 1], start[p - 1]);
+        const Eigen::Isometry3d local = parent.inverse() * node_world(motions[k][g], start[g]);
+        const Quaterniond q = Quaterniond(local.linear()).normalized();
         rot.insert(rot.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()),
                                static_cast<float>(q.z()), static_cast<float>(q.w())});
+        const Vector3d t = local.translation();
+        move.insert(move.end(),
+                    {static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z())});
       }
       animate(
-          2 + b, "rotation",
+          2 + g, "rotation",
           build.add(rot, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, keyframes.size(), 0));
+      animate(
+          2 + g, "translation",
+          build.add(move, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, keyframes.size(), 0));
     }
     if (!morphed.empty()) {  // each target in at its keyframe, out at the others
       std::vector<float> w;

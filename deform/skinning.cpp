@@ -4,12 +4,12 @@
 #include <thread>
 
 #include "core/parallel.h"
+#include "deform/dual_quat.h"
 
 namespace sketchbone::deform {
 
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
-using Eigen::Vector4d;
 
 Pose Pose::rest(const skeleton::Rig& rig) {
   Pose p;
@@ -36,54 +36,12 @@ std::vector<RigidMotion> bone_motions(const skeleton::Rig& rig, const Pose& pose
   return m;
 }
 
-namespace {
-
-// A unit dual quaternion (real, dual) as two 4-vectors (x, y, z, w), for blending.
-struct DualQuat {
-  Vector4d real, dual;
-};
-
-DualQuat to_dual(const RigidMotion& m) {
-  const Quaterniond& q = m.rotation;
-  const Quaterniond t(0, m.translation.x(), m.translation.y(), m.translation.z());
-  const Quaterniond d = t * q;
-  return {q.coeffs(), 0.5 * d.coeffs()};
-}
-
-// The blended dual quaternion, normalised, applied to x: with r = (rw, rv) and d = (dw, dv)
-// divided by |r|, x' = x + 2 rv x (rv x x + rw x) + 2 (rw dv - dw rv + rv x dv).
-Vector3d apply_blended(const DualQuat& b, const Vector3d& x) {
-  const double inv = 1.0 / b.real.norm();
-  const Vector3d rv = inv * b.real.head<3>(), dv = inv * b.dual.head<3>();
-  const double rw = inv * b.real.w(), dw = inv * b.dual.w();
-  const Vector3d t = 2 * (rw * dv - dw * rv + rv.cross(dv));
-  return x + 2 * rv.cross(rv.cross(x) + rw * x) + t;
-}
-
-// Blends the influences' dual quaternions (sign-aligned to the first; the fixed mesh is
-// the identity) and applies the result to x.
-Vector3d dual_quaternion_skin(const std::vector<DualQuat>& duals, const skeleton::Influences& inf,
-                              const Vector3d& x) {
-  static const DualQuat identity{Vector4d(0, 0, 0, 1), Vector4d::Zero()};
-  DualQuat b{Vector4d::Zero(), Vector4d::Zero()};
-  const Vector4d& pivot = inf.bone[0] < 0 ? identity.real : duals[inf.bone[0]].real;
-  for (int i = 0; i < inf.count; ++i) {
-    const DualQuat& d = inf.bone[i] < 0 ? identity : duals[inf.bone[i]];
-    const double w = d.real.dot(pivot) < 0 ? -inf.weight[i] : inf.weight[i];
-    b.real += w * d.real;
-    b.dual += w * d.dual;
-  }
-  return apply_blended(b, x);
-}
-
-}  // namespace
 
 void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d>& rest,
           std::vector<Vector3d>& positions, const SkinOptions& options) {
   if (positions.size() != rest.size()) positions = rest;
   const auto motions = bone_motions(rig, pose);
-  std::vector<DualQuat> duals;
-  for (const auto& m : motions) duals.push_back(to_dual(m));
+  const auto duals = dq::to_duals(motions);
   const RigidMotion fixed;
   const bool dqs = options.method == Skinning::kDualQuaternion;
   parallel_for_ranges(
@@ -98,7 +56,7 @@ void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d
             continue;
           }
           if (dqs) {
-            positions[v] = dual_quaternion_skin(duals, inf, x);
+            positions[v] = dq::skin_influences(duals, inf, x);
           } else {
             Vector3d p = Vector3d::Zero();
             for (int i = 0; i < inf.count; ++i)
@@ -113,11 +71,10 @@ void skin(const skeleton::Rig& rig, const Pose& pose, const std::vector<Vector3d
 std::vector<Vector3d> skin_points(const skeleton::Rig& rig, const Pose& pose,
                                   const skeleton::Influences& influences,
                                   const std::vector<Vector3d>& points) {
-  std::vector<DualQuat> duals;
-  for (const auto& m : bone_motions(rig, pose)) duals.push_back(to_dual(m));
+  const auto duals = dq::to_duals(bone_motions(rig, pose));
   std::vector<Vector3d> out;
   out.reserve(points.size());
-  for (const auto& p : points) out.push_back(dual_quaternion_skin(duals, influences, p));
+  for (const auto& p : points) out.push_back(dq::skin_influences(duals, influences, p));
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/rigid_motion.h"
 #include "skeleton/rig.h"
 
 namespace sketchbone::deform {
@@ -22,12 +23,7 @@ struct Pose {
 /// the bone's rotated rest direction.
 std::vector<Eigen::Vector3d> posed_joints(const skeleton::Rig& rig, const Pose& pose);
 
-/// A rigid motion x -> rotation * x + translation.
-struct RigidMotion {
-  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return rotation * x + translation; }
-};
+using ::sketchbone::RigidMotion;
 
 /// Each bone's motion from rest to pose (about its rest start joint).
 std::vector<RigidMotion> bone_motions(const skeleton::Rig& rig, const Pose& pose);

@@ -7,6 +7,7 @@ add_library(sketchbone_selection
   plane_dp.cpp
   region.cpp
   section_turn.cpp
+  selection.cpp
   surface_stroke.cpp
   two_stroke.cpp
 )

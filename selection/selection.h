@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/rigid_motion.h"
 #include "selection/end_planes.h"
 #include "selection/geodesic.h"
 #include "selection/plane_cut.h"
@@ -53,5 +54,10 @@ struct Selection {
   std::vector<std::string> warnings;                       // e.g. a fallback taken
   std::vector<std::pair<std::string, double>> timings_ms;  // per stage, in order
 };
+
+/// The selection moved rigidly (its points, planes, cuts, skeleton and strokes; the mesh
+/// elements and measures it names are the same): a nested chain's selection, made on the
+/// posed mesh, taken back into the rest frame of the bone it hangs from.
+Selection moved_by(const Selection& selection, const RigidMotion& m);
 
 }  // namespace sketchbone::selection

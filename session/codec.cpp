@@ -397,7 +397,9 @@ Step parse_step(const std::string& kind, const json& v, const std::string& where
     if (!(t >= 0 && t <= 1e9)) fail(at(where, "time"), "a key's time is 0 to 1e9 seconds");
     return KeyStep{t};
   }
-  if (kind == "chain") return UnavailableStep{kind, v.dump()};
+  if (kind == "chain")
+    return ChainStep{static_cast<int>(
+        parse_integer(v, where, 0, std::numeric_limits<int>::max(), "a whole number >= 0"))};
   fail(where, "unknown step \"" + kind + "\"");
 }
 
@@ -564,9 +566,7 @@ struct StepWriter {
   json operator()(const ExportGltfStep& s) const { return s.path; }
   json operator()(const RenderStep& s) const { return s.path; }
   json operator()(const KeyStep& s) const { return {{"time", s.time}}; }
-  json operator()(const UnavailableStep& s) const {
-    return s.value_json.empty() ? json::object() : json::parse(s.value_json);
-  }
+  json operator()(const ChainStep& s) const { return s.k; }
 };
 
 struct StepKind {
@@ -582,7 +582,7 @@ struct StepKind {
   std::string operator()(const ExportGltfStep&) const { return "export_gltf"; }
   std::string operator()(const RenderStep&) const { return "render"; }
   std::string operator()(const KeyStep&) const { return "key"; }
-  std::string operator()(const UnavailableStep& s) const { return s.kind; }
+  std::string operator()(const ChainStep&) const { return "chain"; }
 };
 
 }  // namespace

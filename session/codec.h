@@ -57,16 +57,14 @@ struct RenderStep {
 struct KeyStep {
   double time = 0;
 };
-/// A step of the format this version does not run yet (`chain`): read so that the run can
-/// say so at its turn.
-struct UnavailableStep {
-  std::string kind;
-  std::string value_json;  // its value as it was read, written back as it was
+/// `{"chain": k}`: chain k becomes the current one.
+struct ChainStep {
+  int k = 0;
 };
 
 using Step = std::variant<CameraStep, SelectStep, InterpretationStep, UndoStep, RedoStep,
                           SaveMeshStep, SaveSelectionStep, DeformStep, ResolveStep, ExportGltfStep,
-                          RenderStep, KeyStep, UnavailableStep>;
+                          RenderStep, KeyStep, ChainStep>;
 
 /// The step's key in the file: "camera", "select", ..., "resolve_intersections".
 std::string step_kind(const Step& step);

@@ -65,6 +65,11 @@ json selection_json(const selection::Selection& sel, const skeleton::Joints& joi
   return j;
 }
 
+json parent_json(const deform::BoneRef& parent) {
+  if (parent.chain < 0) return nullptr;
+  return {{"chain", parent.chain}, {"bone", parent.bone}};
+}
+
 json contact_json(const deform::ContactMeasure& m) {
   return {{"intersecting_face_pairs", m.intersecting_face_pairs},
           {"penetrating_vertices", m.penetrating_vertices},

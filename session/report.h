@@ -10,6 +10,7 @@
 
 #include "core/result.h"
 #include "deform/resolve.h"
+#include "deform/skeleton_tree.h"
 #include "selection/selection.h"
 #include "skeleton/joints.h"
 
@@ -21,6 +22,8 @@ nlohmann::json to_json(const std::vector<Eigen::Vector3d>& points);
 nlohmann::json timings_json(const std::vector<std::pair<std::string, double>>& timings);
 nlohmann::json selection_json(const selection::Selection& selection,
                               const skeleton::Joints& joints);
+/// {"chain", "bone"}, or null for the rest of the mesh.
+nlohmann::json parent_json(const deform::BoneRef& parent);
 nlohmann::json contact_json(const deform::ContactMeasure& measure);
 nlohmann::json resolve_json(const deform::ResolveReport& report);
 /// {"code", "message"}, the message printable (bytes that are not UTF-8 escaped).

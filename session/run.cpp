@@ -34,15 +34,29 @@ struct Runner {
     return std::visit([&](const auto& s) { return run_one(s, report); }, step);
   }
   Status run_one(const CameraStep& s, json&) { return session.set_camera(s.camera); }
+  // The current chain's selection, which chain it is and what it hangs from.
+  json chain_selection_json() const {
+    const SessionState& st = session.state();
+    const Chain& c = *st.chain();
+    json j = selection_json(*c.selection, c.joints);
+    j["chain"] = st.current;
+    j["parent"] = parent_json(c.parent);
+    return j;
+  }
   Status run_one(const SelectStep& s, json& report) {
     if (auto ok = session.select(s.request); !ok.ok()) return ok;
-    report["selection"] = selection_json(*session.state().selection, *session.state().joints);
+    report["selection"] = chain_selection_json();
     return ok_status();
   }
   Status run_one(const InterpretationStep& s, json& report) {
     if (auto ok = session.choose_interpretation(s.k); !ok.ok()) return ok;
     report["interpretation"] = s.k;
-    report["selection"] = selection_json(*session.state().selection, *session.state().joints);
+    report["selection"] = chain_selection_json();
+    return ok_status();
+  }
+  Status run_one(const ChainStep& s, json& report) {
+    if (auto ok = session.choose_chain(s.k); !ok.ok()) return ok;
+    report["chain"] = s.k;
     return ok_status();
   }
   Status run_one(const UndoStep&, json&) { return session.undo(); }
@@ -68,13 +82,13 @@ struct Runner {
     return ok_status();
   }
   Status run_one(const SaveSelectionStep& s, json& report) {
-    if (!session.state().selection)
+    if (!session.state().chain())
       return make_error("no_selection", "there is no selection to save: select first");
     auto path = out->resolve(s.path);
     if (!path.ok()) return path.error();
     auto ply = place(selection_ply_path(s.path), {*path});
     if (!ply.ok()) return ply.error();
-    if (auto ok = save_selection(session.mesh(), *session.state().selection, *path, *ply); !ok.ok())
+    if (auto ok = save_selection(session.mesh(), *session.state().chain()->selection, *path, *ply); !ok.ok())
       return ok;
     report["files"] = {s.path, selection_ply_path(s.path)};
     return ok_status();
@@ -91,7 +105,8 @@ struct Runner {
                      {"max_px", fit.max_px},
                      {"iterations", fit.iterations},
                      {"converged", fit.converged}};
-    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
+    report["chain"] = st.deform->chain;
+    report["joints"] = to_json(session.chain_joints(st, st.current));
     report["bone_length_change"] = fit.bone_length_change;
     json views = json::array();
     for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
@@ -109,11 +124,12 @@ struct Runner {
     const SessionState& st = session.state();
     const json r = resolve_json(*st.resolve);
     for (const auto& [key, value] : r.items()) report[key] = value;
-    report["joints"] = to_json(posed_joints(*st.rig, st.pose));
+    report["chain"] = st.current;
+    report["joints"] = to_json(session.chain_joints(st, st.current));
     return ok_status();
   }
   Status run_one(const ExportGltfStep& s, json& report) {
-    if (!session.state().rig)
+    if (!session.state().chain())
       return make_error("no_selection", "there is no rig to export: select first");
     auto path = place(s.path);
     if (!path.ok()) return path.error();
@@ -128,11 +144,6 @@ struct Runner {
     report["keyframes"] = session.keyframes().size();
     return ok_status();
   }
-  Status run_one(const UnavailableStep& s, json&) {
-    return make_error("unsupported_step", "the \"" + s.kind +
-                                              "\" step (SESSION_FORMAT.md, Chains) is not in "
-                                              "this version of sketchbone yet");
-  }
   Status run_one(const RenderStep& s, json& report) {
     if (!hooks || !hooks->render)
       return make_error("unsupported_step", "this program draws no pictures (no renderer)");
@@ -143,6 +154,16 @@ struct Runner {
     return ok_status();
   }
 };
+
+// The chains of the session's current state: their bones, parents and ROI sizes.
+json chains_json(const Session& session) {
+  json chains = json::array();
+  for (const Chain& c : session.state().chains)
+    chains.push_back({{"bones", c.rig->bones()},
+                      {"parent", parent_json(c.parent)},
+                      {"roi_vertices", c.selection->roi.vertices.size()}});
+  return chains;
+}
 
 std::string dump(const json& report) {
   // Every string in a report is UTF-8 already (paths pass through printable()); should
@@ -191,7 +212,9 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     return outcome;
   }
   out.reserve("report.json");
+  const Session* opened_session = nullptr;
   auto finish = [&]() {
+    if (opened_session) report["chains"] = chains_json(*opened_session);
     outcome.report_json = dump(report);
     const auto written = write_text_atomically(report_path, outcome.report_json);
     if (!written.ok()) {
@@ -224,6 +247,7 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     return finish();
   }
   Session& session = **opened;
+  opened_session = &session;
   report["mesh"] = {{"vertices", session.mesh().n_vertices()}, {"faces", session.mesh().n_faces()}};
   if (!session.load_report().warnings.empty())
     report["mesh"]["warnings"] = session.load_report().warnings;

@@ -54,6 +54,9 @@ void Session::push(SessionState state) {
 
 Status Session::select(const SelectRequest& request) {
   if (auto ok = validate_camera(camera_); !ok.ok()) return ok;
+  auto posed = index_at(state().positions);  // strokes meet the mesh as it is now posed
+  if (!posed.ok()) return posed.error();
+  const MeshIndex& index = **posed;
   auto turning = [&](std::size_t i) {
     return i < request.turning.size() && !request.turning[i].empty();
   };
@@ -73,9 +76,8 @@ Status Session::select(const SelectRequest& request) {
     if (request.prune) options.prune = *request.prune;
     options.anchors = request.anchors;
     for (const auto& [name, w] : request.weights) options.weights[name] = w;
-    return push_selection(
-        selection::select_one_stroke(*index_, camera_, request.strokes[0], options), 0,
-        request.bones);
+    return push_selection(selection::select_one_stroke(index, camera_, request.strokes[0], options),
+                          *index.mesh, 0, request.bones);
   }
   if (request.strokes.size() != 2)
     return make_error("invalid_step", "a selection takes one or two strokes");
@@ -97,24 +99,145 @@ Status Session::select(const SelectRequest& request) {
     return turning(i) ? request.turning[i]
                       : std::vector<selection::StrokeView>{{camera_, request.strokes[i]}};
   };
-  return push_selection(selection::select_two_strokes(*index_, views(0), views(1), options), 0,
-                        request.bones);
+  return push_selection(selection::select_two_strokes(index, views(0), views(1), options),
+                        *index.mesh, 0, request.bones);
 }
 
-Status Session::push_selection(Result<selection::Selection> sel, int interpretation, int bones) {
+std::vector<Pose> SessionState::poses() const {
+  std::vector<Pose> p;
+  p.reserve(chains.size());
+  for (const Chain& c : chains) p.push_back(c.pose);
+  return p;
+}
+
+Result<const MeshIndex*> Session::index_at(
+    const std::shared_ptr<const std::vector<Eigen::Vector3d>>& positions) {
+  if (!positions) return index_.get();
+  if (posed_for_ != positions) {
+    posed_index_.reset();
+    auto mesh = std::make_unique<Mesh>(*mesh_);
+    std::vector<int> moved;
+    for (std::size_t v = 0; v < rest_.size(); ++v)
+      if ((*positions)[v] != rest_[v]) moved.push_back(static_cast<int>(v));
+    deform::apply_positions(moved, *positions, *mesh);
+    auto index = index_mesh(*mesh);
+    if (!index.ok()) return index.error();
+    posed_mesh_ = std::move(mesh);
+    posed_index_ = std::make_unique<MeshIndex>(std::move(index).value());
+    posed_index_->mesh = posed_mesh_.get();
+    posed_for_ = positions;
+  }
+  return posed_index_.get();
+}
+
+Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
+                               int interpretation, int bones, std::optional<int> replace) {
   if (!sel.ok()) return sel.error();
-  SessionState state;
-  state.interpretation = interpretation;
-  state.bones_requested = bones;
+  const SessionState& cur = state();
+  Chain chain;
+  chain.interpretation = interpretation;
+  chain.bones_requested = bones;
   skeleton::JointOptions joint_options;
   joint_options.bones = bones;
-  state.joints = skeleton::place_joints(*sel, joint_options);
-  auto rig = skeleton::bind(*mesh_, *sel, *state.joints);
+  chain.joints = skeleton::place_joints(*sel, joint_options);
+  auto rig = skeleton::bind(on, *sel, chain.joints);
   if (!rig.ok()) return rig.error();
-  state.rig = std::make_shared<const skeleton::Rig>(std::move(rig).value());
-  state.pose = Pose::rest(*state.rig);
-  state.selection = std::make_shared<const selection::Selection>(std::move(sel).value());
-  push(std::move(state));
+  const deform::SkeletonTree none = deform::empty_tree(rest_.size());
+  const deform::SkeletonTree& tree = cur.tree ? *cur.tree : none;
+  if (replace) {
+    const Chain& old = cur.chains[*replace];
+    chain.parent = old.parent;
+    chain.made_on = old.made_on;
+    chain.made_in = old.made_in;
+  } else {
+    chain.parent = deform::hanging_bone(tree, *rig);
+    chain.made_on = cur.positions;
+    chain.made_in =
+        deform::motion_of(tree, deform::tree_motions(tree, cur.poses()), chain.parent);
+  }
+  // Into the rest frame of the bone it hangs from.
+  chain.selection = std::make_shared<const selection::Selection>(std::move(sel).value());
+  const RigidMotion back = inverse(chain.made_in);
+  if (chain.made_in.identity()) {
+    chain.bound = chain.selection;
+    chain.rig = std::make_shared<const skeleton::Rig>(std::move(rig).value());
+  } else {
+    chain.bound = std::make_shared<const selection::Selection>(moved_by(*chain.selection, back));
+    chain.rig = std::make_shared<const skeleton::Rig>(moved_by(*rig, back));
+  }
+  chain.pose = Pose::rest(*chain.rig);
+
+  SessionState next = cur;
+  next.deform.reset();
+  next.resolve.reset();
+  next.key_time.reset();
+  if (replace) {
+    // The tree again from the start, with the new rig in place of the old one.
+    next.chains[*replace] = std::move(chain);
+    deform::SkeletonTree t = none;
+    for (const Chain& c : next.chains) t = deform::add_chain(t, c.rig, c.parent, *mesh_);
+    next.tree = std::make_shared<const deform::SkeletonTree>(std::move(t));
+    next.current = *replace;
+    pose_positions(next, *replace);
+    find_intersections(next);
+  } else {
+    // A chain made at rest moves nothing: the positions stay as they are.
+    next.tree = std::make_shared<const deform::SkeletonTree>(
+        deform::add_chain(tree, chain.rig, chain.parent, *mesh_));
+    next.chains.push_back(std::move(chain));
+    next.current = static_cast<int>(next.chains.size()) - 1;
+  }
+  push(std::move(next));
+  return ok_status();
+}
+
+void Session::pose_positions(SessionState& state, int c) const {
+  const deform::SkeletonTree& tree = *state.tree;
+  // The bones that move with chain c, and the vertices they carry.
+  std::vector<char> moves_with(static_cast<std::size_t>(tree.bones()), 0);
+  for (std::size_t d = 0; d < tree.chains.size(); ++d)
+    if (tree.descends_from(static_cast<int>(d), c))
+      std::fill_n(moves_with.begin() + tree.first_bone[d], tree.chains[d].rig->bones(), 1);
+  std::vector<int> affected;
+  for (int v : tree.moved)
+    for (const deform::Share* s = tree.begin(v); s != tree.end(v); ++s)
+      if (s->bone >= 0 && moves_with[s->bone]) {
+        affected.push_back(v);
+        break;
+      }
+  std::shared_ptr<std::vector<Eigen::Vector3d>> moves;
+  if (state.surface_moves) {
+    moves = std::make_shared<std::vector<Eigen::Vector3d>>(*state.surface_moves);
+    for (int v : affected) (*moves)[v] = Eigen::Vector3d::Zero();
+    if (std::all_of(moves->begin(), moves->end(),
+                    [](const Eigen::Vector3d& d) { return d == Eigen::Vector3d::Zero(); }))
+      moves.reset();
+  }
+  state.surface_moves = moves;
+  deform::SkinOptions options;
+  options.method = state.skinning;
+  auto positions = std::make_shared<std::vector<Eigen::Vector3d>>();
+  deform::skin_tree(tree, deform::tree_motions(tree, state.poses()), rest_, *positions, options);
+  if (moves)
+    for (std::size_t v = 0; v < rest_.size(); ++v) (*positions)[v] += (*moves)[v];
+  const bool at_rest = !moves && std::equal(positions->begin(), positions->end(), rest_.begin());
+  state.positions = at_rest ? nullptr : std::move(positions);
+}
+
+Status Session::choose_chain(int k) {
+  const SessionState& cur = state();
+  if (cur.chains.empty())
+    return make_error("no_selection", "there is no chain to choose: select first");
+  if (k < 0 || k >= static_cast<int>(cur.chains.size()))
+    return make_error("no_such_chain", "there is no chain " + std::to_string(k) + " (chains 0 to " +
+                                           std::to_string(cur.chains.size() - 1) + ")");
+  if (k == cur.current) return ok_status();
+  SessionState next = cur;
+  next.current = k;
+  next.deform.reset();
+  next.resolve.reset();
+  next.key_time.reset();
+  push(std::move(next));
   return ok_status();
 }
 
@@ -122,30 +245,29 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
                        double same_view_deg) {
   const auto t0 = std::chrono::steady_clock::now();
   const SessionState& cur = state();
-  if (!cur.selection || !cur.rig)
+  if (!cur.chain())
     return make_error("no_selection", "there is no selection to deform: select first");
   if (auto ok = validate_camera(camera_); !ok.ok()) return ok;
   if (auto ok = selection::validate_stroke(camera_, target); !ok.ok()) return ok;
   SessionState next = cur;
-  next.resolve.reset();  // a resolution belongs to the state it resolved, not to this one
+  next.resolve.reset();   // a resolution belongs to the state it resolved, not to this one
   next.key_time.reset();  // and a key to the state it marked
+  Chain& chain = next.chains[next.current];
+  // The chain is fitted in its rest frame: the camera goes there with it.
+  const Camera camera = moved_by(camera_, inverse(chain_frame(next, next.current)));
   // A target from nearly the same view replaces the earlier one.
-  const Eigen::Vector3d forward = camera_frame(camera_).forward;
-  std::erase_if(next.targets, [&](const Target& t) {
+  const Eigen::Vector3d forward = camera_frame(camera).forward;
+  std::erase_if(chain.targets, [&](const Target& t) {
     const double c = std::clamp(camera_frame(t.camera).forward.dot(forward), -1.0, 1.0);
     return std::acos(c) / kDeg < same_view_deg;
   });
-  next.targets.push_back({camera_, target});
-  auto fit = deform::fit_pose(*next.rig, next.targets, next.pose);
+  chain.targets.push_back({camera, target});
+  auto fit = deform::fit_pose(*chain.rig, chain.targets, chain.pose);
   if (!fit.ok()) return fit.error();
   const double fit_ms = ms_since(t0);
-  auto positions = std::make_shared<std::vector<Eigen::Vector3d>>();
-  deform::SkinOptions skin_options;
-  skin_options.method = skinning;
-  deform::skin(*next.rig, next.pose, rest_, *positions, skin_options);
   next.skinning = skinning;
+  pose_positions(next, next.current);
   const double skin_ms = ms_since(t0) - fit_ms;
-  next.positions = std::move(positions);
   double resolve_ms = 0;
   if (auto_resolve_) {
     resolve_state(next, *auto_resolve_);
@@ -154,7 +276,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   const double before_intersections_ms = ms_since(t0);
   find_intersections(next);
   const double total_ms = ms_since(t0);
-  next.deform = DeformReport{*fit, {{"fit", fit_ms}, {"skin", skin_ms}}};
+  next.deform = DeformReport{next.current, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}};
   if (auto_resolve_) next.deform->timings_ms.emplace_back("resolve", resolve_ms);
   next.deform->timings_ms.emplace_back("intersections", total_ms - before_intersections_ms);
   next.deform->timings_ms.emplace_back("total", total_ms);
@@ -162,30 +284,48 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   return ok_status();
 }
 
-const deform::Resolver& Session::resolver_for(const SessionState& state) {
-  if (resolver_rig_ != state.rig) {
-    resolver_ =
-        std::make_unique<deform::Resolver>(index_->device, *mesh_, *state.selection, *state.rig);
-    resolver_rig_ = state.rig;
+RigidMotion Session::chain_frame(const SessionState& state, int c) const {
+  const Chain& chain = state.chains[c];
+  if (chain.parent.chain < 0) return {};
+  // The parent's bones' motions, from the root of the tree down to it.
+  const deform::SkeletonTree& tree = *state.tree;
+  return deform::motion_of(tree, deform::tree_motions(tree, state.poses()), chain.parent);
+}
+
+std::vector<Eigen::Vector3d> Session::chain_joints(const SessionState& state, int c) const {
+  const RigidMotion frame = chain_frame(state, c);
+  auto joints = deform::posed_joints(*state.chains[c].rig, state.chains[c].pose);
+  for (auto& j : joints) j = frame.apply(j);
+  return joints;
+}
+
+const deform::Resolver& Session::resolver_for(const std::shared_ptr<const skeleton::Rig>& rig,
+                                              const selection::Selection& bound) {
+  if (resolver_rig_ != rig) {
+    resolver_ = std::make_unique<deform::Resolver>(index_->device, *mesh_, bound, *rig);
+    resolver_rig_ = rig;
   }
   return *resolver_;
 }
 
 void Session::find_intersections(SessionState& state) {
   state.intersecting_faces.reset();
-  if (!state.positions || !state.rig) return;
+  if (!state.positions || !state.tree) return;
   const auto& positions = *state.positions;
-  // Where only the rig's vertices moved, the resolver's test of the rig's faces against the
-  // rest (its BVH built once) is the whole answer; where a resolution's surface stage moved
-  // others too (in this state or one it came from), the faces with a moved corner are tested.
-  std::vector<char> in_rig(positions.size(), 0);
-  for (int v : state.rig->vertices) in_rig[v] = 1;
-  bool rig_only = true;
-  for (std::size_t v = 0; v < positions.size() && rig_only; ++v)
-    rig_only = in_rig[v] || positions[v] == rest_[v];
+  // Where one chain hangs from the rest and only its vertices moved, the resolver's test
+  // of its faces against the rest (its BVH built once) is the whole answer; otherwise
+  // (several chains, or a resolution's surface stage moved others too) the faces with a
+  // moved corner are tested against the whole mesh.
+  bool rig_only = state.chains.size() == 1;
+  if (rig_only) {
+    std::vector<char> in_rig(positions.size(), 0);
+    for (int v : state.chains[0].rig->vertices) in_rig[v] = 1;
+    for (std::size_t v = 0; v < positions.size() && rig_only; ++v)
+      rig_only = in_rig[v] || positions[v] == rest_[v];
+  }
   std::vector<std::pair<int, int>> pairs;
   if (rig_only) {
-    pairs = resolver_for(state).new_face_pairs(positions);
+    pairs = resolver_for(state.chains[0].rig, *state.chains[0].bound).new_face_pairs(positions);
   } else {
     std::vector<int> faces;
     for (auto f : mesh_->faces())
@@ -204,17 +344,56 @@ void Session::find_intersections(SessionState& state) {
 }
 
 void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
-  const deform::Resolver& resolver = resolver_for(state);
-  auto positions = state.positions ? *state.positions : rest_;
+  Chain& chain = state.chains[state.current];
+  const deform::SkeletonTree& tree = *state.tree;
+  const RigidMotion frame = chain_frame(state, state.current), back = inverse(frame);
+  const std::vector<Eigen::Vector3d>& now = state.positions ? *state.positions : rest_;
+  // The mesh as posed with this chain at rest (its surface moves and its children's
+  // dropped), in the chain's rest frame: what the chain's limb moves against.
+  SessionState at_rest = state;
+  at_rest.chains[state.current].pose = Pose::rest(*chain.rig);
+  pose_positions(at_rest, state.current);
+  std::vector<Eigen::Vector3d> base = at_rest.positions ? *at_rest.positions : rest_;
+  std::vector<Eigen::Vector3d> positions = now;
+  if (!frame.identity()) {
+    for (auto& p : base) p = back.apply(p);
+    for (auto& p : positions) p = back.apply(p);
+  }
+  const std::vector<Eigen::Vector3d> input = positions;
   ResolveOptions o = options;
   o.skin.method = state.skinning;
-  state.resolve = resolver.resolve(state.targets, state.pose, positions, o);
-  state.positions = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(positions));
+  if (base == rest_) {
+    state.resolve = resolver_for(chain.rig, *chain.bound).resolve(chain.targets, chain.pose,
+                                                                 positions, o);
+  } else {
+    Mesh around = *mesh_;
+    for (auto v : around.vertices()) around.set_point(v, to_point(base[v.idx()]));
+    const deform::Resolver resolver(index_->device, around, *chain.bound, *chain.rig);
+    state.resolve = resolver.resolve(chain.targets, chain.pose, positions, o);
+  }
+  // What the resolver made, back where the chain is drawn (what it left alone as it was),
+  // and the moves beyond the skin of the new pose kept as the state's surface moves.
+  auto resolved = std::make_shared<std::vector<Eigen::Vector3d>>(now);
+  for (std::size_t v = 0; v < positions.size(); ++v)
+    if (positions[v] != input[v]) (*resolved)[v] = frame.apply(positions[v]);
+  deform::SkinOptions skin_options;
+  skin_options.method = state.skinning;
+  std::vector<Eigen::Vector3d> skinned;
+  deform::skin_tree(tree, deform::tree_motions(tree, state.poses()), rest_, skinned, skin_options);
+  auto moves = std::make_shared<std::vector<Eigen::Vector3d>>(rest_.size(), Eigen::Vector3d::Zero());
+  bool any = false;
+  for (std::size_t v = 0; v < rest_.size(); ++v)
+    if ((*resolved)[v] != skinned[v]) {
+      (*moves)[v] = (*resolved)[v] - skinned[v];
+      any = true;
+    }
+  state.surface_moves = any ? std::move(moves) : nullptr;
+  state.positions = std::move(resolved);
 }
 
 Status Session::resolve_intersections(const ResolveOptions& options) {
   const SessionState& cur = state();
-  if (!cur.selection || !cur.rig)
+  if (!cur.chain())
     return make_error("no_selection", "there is nothing deformed to resolve: select first");
   SessionState next = cur;
   next.key_time.reset();  // a key marks the state it was given, not this one
@@ -224,26 +403,32 @@ Status Session::resolve_intersections(const ResolveOptions& options) {
   return ok_status();
 }
 
+std::size_t Session::animation_start() const {
+  const SessionState& cur = state();
+  auto same_chains = [&](const SessionState& s) {
+    if (s.chains.size() > cur.chains.size()) return false;
+    for (std::size_t k = 0; k < s.chains.size(); ++k)
+      if (s.chains[k].rig != cur.chains[k].rig) return false;
+    return true;
+  };
+  std::size_t first = cursor_;
+  while (first > 0 && same_chains(history_[first - 1])) --first;
+  return first;
+}
+
 std::vector<Keyframe> Session::keyframes() const {
   const SessionState& cur = state();
   std::vector<Keyframe> keys;
-  if (!cur.rig) return keys;
-  std::size_t first = cursor_;
-  while (first > 0 && history_[first - 1].rig == cur.rig) --first;
+  if (!cur.tree) return keys;
+  const std::size_t first = animation_start();
   bool keyed = false;
   for (std::size_t i = first; i <= cursor_; ++i) keyed |= history_[i].key_time.has_value();
   auto keyframe = [&](const SessionState& s, double time) {
-    Keyframe key{s.pose, {}, time};
-    if (s.resolve && s.resolve->moved_vertices > 0 && s.positions) {
-      // What the surface stage moved: the state's positions less its pose's skinning.
-      std::vector<Eigen::Vector3d> skinned = rest_;
-      deform::SkinOptions o;
-      o.method = s.skinning;
-      deform::skin(*s.rig, s.pose, rest_, skinned, o);
-      key.surface_moves.resize(rest_.size(), Eigen::Vector3d::Zero());
-      for (std::size_t v = 0; v < rest_.size(); ++v)
-        if ((*s.positions)[v] != skinned[v]) key.surface_moves[v] = (*s.positions)[v] - skinned[v];
-    }
+    Keyframe key;
+    key.time = time;
+    for (std::size_t k = 0; k < cur.chains.size(); ++k)
+      key.poses.push_back(k < s.chains.size() ? s.chains[k].pose : Pose::rest(*cur.chains[k].rig));
+    if (s.surface_moves) key.surface_moves = *s.surface_moves;
     return key;
   };
   if (keyed) {
@@ -251,22 +436,22 @@ std::vector<Keyframe> Session::keyframes() const {
       if (history_[i].key_time) keys.push_back(keyframe(history_[i], *history_[i].key_time));
     return keys;
   }
-  keys.push_back({Pose::rest(*cur.rig), {}, 0});
+  keys.push_back(keyframe(SessionState{}, 0));
   for (std::size_t i = first; i <= cursor_; ++i)
     if (history_[i].deform) keys.push_back(keyframe(history_[i], static_cast<double>(keys.size())));
   return keys;
 }
 
 std::optional<double> Session::last_key_time() const {
-  const SessionState& cur = state();
-  for (std::size_t i = cursor_ + 1; i-- > 0 && history_[i].rig == cur.rig;)
+  const std::size_t first = animation_start();
+  for (std::size_t i = cursor_ + 1; i-- > first;)
     if (history_[i].key_time) return history_[i].key_time;
   return std::nullopt;
 }
 
 Status Session::key(double time_s) {
   const SessionState& cur = state();
-  if (!cur.rig) return make_error("no_selection", "there is no pose to key: select first");
+  if (!cur.chain()) return make_error("no_selection", "there is no pose to key: select first");
   if (!std::isfinite(time_s) || time_s < 0)
     return make_error("invalid_key_time", "a key's time is a number of seconds, 0 or more");
   if (const auto last = last_key_time(); last && !(time_s > *last))
@@ -280,14 +465,14 @@ Status Session::key(double time_s) {
 
 Status Session::export_gltf(const std::string& path) const {
   const SessionState& cur = state();
-  if (!cur.rig) return make_error("no_selection", "there is no rig to export: select first");
-  return deform::export_gltf(*mesh_, *cur.rig, keyframes(), cur.skinning, path);
+  if (!cur.tree) return make_error("no_selection", "there is no rig to export: select first");
+  return deform::export_gltf(*mesh_, *cur.tree, keyframes(), cur.skinning, path);
 }
 
 Mesh Session::current_mesh() const {
   Mesh mesh = *mesh_;
   const SessionState& cur = state();
-  if (!cur.positions || !cur.rig) return mesh;
+  if (!cur.positions) return mesh;
   // The vertices that moved (resolving may move some of the rest of the mesh too), their
   // normals and their neighbours' made again: as the viewer's scene does.
   std::vector<int> moved;
@@ -299,11 +484,19 @@ Mesh Session::current_mesh() const {
 
 Status Session::choose_interpretation(int k) {
   const SessionState& cur = state();
-  if (!cur.selection)
+  const Chain* chain = cur.chain();
+  if (!chain)
     return make_error("no_selection", "there is no selection to reinterpret: select first");
-  if (k == cur.interpretation && k < cur.selection->interpretations) return ok_status();
-  return push_selection(selection::interpretation_of(*index_, *cur.selection, k), k,
-                        cur.bones_requested);
+  if (k == chain->interpretation && k < chain->selection->interpretations) return ok_status();
+  for (const Chain& c : cur.chains)
+    if (c.parent.chain == cur.current)
+      return make_error("chain_has_children",
+                        "this chain has chains nested in it, bound to its bones: undo them, or "
+                        "reinterpret before nesting");
+  auto on = index_at(chain->made_on);
+  if (!on.ok()) return on.error();
+  return push_selection(selection::interpretation_of(**on, *chain->selection, k), *(*on)->mesh, k,
+                        chain->bones_requested, cur.current);
 }
 
 Status Session::undo() {

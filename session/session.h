@@ -14,6 +14,7 @@
 #include "deform/gltf_export.h"
 #include "deform/pose_fit.h"
 #include "deform/resolve.h"
+#include "deform/skeleton_tree.h"
 #include "deform/skinning.h"
 #include "selection/one_stroke.h"
 #include "selection/selection.h"
@@ -44,30 +45,57 @@ struct MeshSource {
 
 /// What the last deformation measured.
 struct DeformReport {
+  int chain = 0;  // the chain it posed
   deform::FitReport fit;
   std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, [resolve], intersections, total
 };
 
-/// One state of the history. A selection binds a rig; each deformation adds a pose, the
-/// targets still in force and the skinned positions. Selections, rigs and positions are
-/// shared between states, never modified, so a deformation copies none of them.
-struct SessionState {
-  std::shared_ptr<const selection::Selection> selection;  // shared by the states after it
-  std::optional<skeleton::Joints> joints;
+/// One limb of the character's skeleton: a selection, its rig and its pose. A chain is
+/// bound in the rest mesh's frame; one made on a posed limb (nested in another chain) is
+/// taken back into the rest frame of the bone it hangs from, and its pose and targets live
+/// in that frame, so it follows when that bone is posed again.
+struct Chain {
+  // As made: on the mesh as it was posed then, what the person saw (reports show it).
+  std::shared_ptr<const selection::Selection> selection;
+  skeleton::Joints joints;  // of `selection`
+  // The same in the rest frame: what the rig is bound to.
+  std::shared_ptr<const selection::Selection> bound;
+  std::shared_ptr<const skeleton::Rig> rig;
+  deform::BoneRef parent;  // the bone it hangs from (chain -1: the rest of the mesh)
   int interpretation = 0;
   int bones_requested = 0;  // as the select step asked (0: automatic)
-  std::shared_ptr<const skeleton::Rig> rig;
-  Pose pose;
-  std::vector<Target> targets;                                    // oldest first
+  Pose pose;                // its own, on top of its parent bone's motion
+  std::vector<Target> targets;  // oldest first; cameras moved into the rest frame
+  // The mesh it was selected on (null: the rest mesh) and the parent bone's motion then
+  // (rest frame to that mesh): what another interpretation is assembled on.
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> made_on;
+  RigidMotion made_in;
+};
+
+/// One state of the history: the character's chains and their poses, the skinned
+/// positions, and what the step that made it measured. Selections, rigs, the skeleton tree
+/// and positions are shared between states, never modified, so a step copies none of them.
+struct SessionState {
+  std::vector<Chain> chains;  // in the order made; a parent before its children
+  int current = -1;           // the chain later deform, interpretation and resolve steps act on
+  std::shared_ptr<const deform::SkeletonTree> tree;               // null: no chain yet
   std::shared_ptr<const std::vector<Eigen::Vector3d>> positions;  // null: the rest mesh
+  // What resolving moved beyond what skinning puts there, per vertex (null: nothing): kept
+  // until a deform poses a chain that moves the vertex.
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> surface_moves;
   std::optional<DeformReport> deform;
-  std::optional<ResolveReport> resolve;           // the intersections resolved in this state
+  std::optional<ResolveReport> resolve;  // the intersections resolved in this state
   // The faces of the self-intersections `positions` make that the rest mesh lacks (sorted;
   // null at rest).
   std::shared_ptr<const std::vector<int>> intersecting_faces;
   // Set by a key step: this state is a keyframe of the animation at this time (seconds).
   std::optional<double> key_time;
   Skinning skinning = Skinning::kDualQuaternion;  // how the positions were skinned
+
+  /// The current chain, or null before the first selection.
+  const Chain* chain() const { return current < 0 ? nullptr : &chains[current]; }
+  /// Every chain's pose, in chain order.
+  std::vector<Pose> poses() const;
 };
 
 struct SelectRequest {
@@ -102,21 +130,25 @@ class Session {
 
   /// @return ok, or Error{invalid_camera}
   Status set_camera(const Camera& camera);
-  /// Selects through the current camera and pushes the result onto the history.
-  /// @return ok, or the selection's Error
+  /// Selects through the current camera on the mesh as it is now posed, and pushes a
+  /// state with one more chain, the current one: it hangs from the bone of an earlier chain
+  /// that carries its root (deform/skeleton_tree.h), or from the rest of the mesh; every
+  /// earlier chain keeps its pose. @return ok, or the selection's Error
   Status select(const SelectRequest& request);
-  /// Switches the current selection to its k-th interpretation.
-  /// @return ok, or Error{no_selection | no_such_interpretation}
+  /// Makes chain k the current one. @return ok, or Error{no_selection | no_such_chain}
+  Status choose_chain(int k);
+  /// Switches the current chain's selection to its k-th interpretation (its pose back at
+  /// rest). @return ok, or Error{no_selection | no_such_interpretation | chain_has_children}
   Status choose_interpretation(int k);
-  /// Poses the selected limb so that, seen through the current camera, its skeleton
-  /// follows the target stroke; targets from other views stay, one from nearly the same
-  /// view (within `same_view_deg`) replaces the earlier one.
+  /// Poses the current chain so that, seen through the current camera, its skeleton
+  /// follows the target stroke; the chain's targets from other views stay, one from nearly
+  /// the same view (within `same_view_deg`) replaces the earlier one. Its children follow.
   /// @return ok, or Error{no_selection | invalid_stroke | invalid_camera}
   Status deform(const selection::ScreenStroke& target,
                 Skinning skinning = Skinning::kDualQuaternion, double same_view_deg = 20);
-  /// Detects the current deformation's self-intersections and moves the offending parts
-  /// apart (deform/resolve.h); pushes the resolved state, whose `resolve` says what was
-  /// found before and after.
+  /// Detects the self-intersections the current chain's pose makes with the mesh as posed
+  /// (other chains included) and moves the offending parts apart (deform/resolve.h); pushes
+  /// the resolved state, whose `resolve` says what was found before and after.
   /// @return ok, or Error{no_selection}
   Status resolve_intersections(const ResolveOptions& options = {});
   /// With options, every later deformation resolves its intersections at once (its state's
@@ -126,34 +158,52 @@ class Session {
   /// @return ok, or Error{nothing_to_undo | nothing_to_redo}
   Status undo();
   Status redo();
-  /// The mesh as it is now: the rest mesh with the current deformation applied.
+  /// The mesh as it is now: the rest mesh with every chain's pose applied.
   Mesh current_mesh() const;
-  /// The poses of the current selection so far, each with the moves resolving's surface
-  /// stage made in it: without key steps, the rest pose at 0 s, then one per deformation a
-  /// second apart; with them, the keyed states at their times (what undo left out is not
-  /// among them).
+  /// The motion of the bone chain c of `state` hangs from (the identity for the rest): it
+  /// takes the chain's rest frame to where the chain is drawn.
+  RigidMotion chain_frame(const SessionState& state, int c) const;
+  /// Chain c's posed joints in `state`, root first, where they are drawn.
+  std::vector<Eigen::Vector3d> chain_joints(const SessionState& state, int c) const;
+  /// The animation so far, each keyframe posing every chain (a chain not made yet at rest)
+  /// with the moves resolving's surface stage left in it: without key steps, the rest pose
+  /// at 0 s, then one per deformation a second apart; with them, the keyed states at their
+  /// times (what undo left out is not among them). Choosing another interpretation starts
+  /// the animation again.
   std::vector<Keyframe> keyframes() const;
-  /// Marks the current pose as a keyframe at `time_s` seconds (the key step): once the rig
-  /// has one, its animation is its keys alone. @return ok, or Error{no_selection |
-  /// invalid_key_time (not finite, below 0, or not after the rig's last key)}
+  /// Marks the whole character's current pose as a keyframe at `time_s` seconds (the key
+  /// step): once the animation has one, it is its keys alone. @return ok, or
+  /// Error{no_selection | invalid_key_time (not finite, below 0, or not after the last key)}
   Status key(double time_s);
-  /// The time of the current rig's last key up to the current state, if it has one.
+  /// The time of the animation's last key up to the current state, if it has one.
   std::optional<double> last_key_time() const;
-  /// Writes the rest mesh, the current rig and its keyframes as glTF 2.0.
+  /// Writes the rest mesh, the skeleton tree and the keyframes as glTF 2.0.
   /// @return ok, or Error{no_selection | unsupported_format | write_failed}
   Status export_gltf(const std::string& path) const;
 
  private:
   Session() = default;
   void push(SessionState state);
-  /// Pushes a new selection (with its joints) onto the history. @return ok, or its error
-  Status push_selection(Result<selection::Selection> sel, int interpretation = 0, int bones = 0);
-  /// Resolves `state` in place. The resolver is made once per rig.
+  /// The index of the mesh at `positions` (null: the rest mesh's), made when first asked
+  /// for (the last one is kept). @return it, or Error{ray_caster_failed}
+  Result<const MeshIndex*> index_at(const std::shared_ptr<const std::vector<Eigen::Vector3d>>& positions);
+  /// Pushes a state with the selection as a new chain, or in place of chain `replace`.
+  /// @return ok, or its error
+  Status push_selection(Result<selection::Selection> sel, const Mesh& on, int interpretation,
+                        int bones, std::optional<int> replace = std::nullopt);
+  /// Skins state.positions again after chain c's pose changed: the vertices its bones (and
+  /// its children's) move, with the surface moves there dropped.
+  void pose_positions(SessionState& state, int c) const;
+  /// Resolves the current chain of `state` in place.
   void resolve_state(SessionState& state, const ResolveOptions& options);
-  /// The resolver of the state's rig, made the first time it is asked for.
-  const deform::Resolver& resolver_for(const SessionState& state);
+  /// The resolver of a rig on the rest mesh, made the first time it is asked for.
+  const deform::Resolver& resolver_for(const std::shared_ptr<const skeleton::Rig>& rig,
+                                       const selection::Selection& bound);
   /// Sets state.intersecting_faces from its positions (after every change of them).
   void find_intersections(SessionState& state);
+  /// The first state of the current animation: the earliest from which every state's
+  /// chains are the current state's (the same rigs).
+  std::size_t animation_start() const;
 
   MeshSource source_;
   std::unique_ptr<Mesh> mesh_;
@@ -166,6 +216,10 @@ class Session {
   std::optional<ResolveOptions> auto_resolve_;
   std::shared_ptr<const skeleton::Rig> resolver_rig_;  // the rig the resolver was made for
   std::unique_ptr<deform::Resolver> resolver_;
+  // The index of a posed mesh (select on the mesh as posed).
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> posed_for_;
+  std::unique_ptr<Mesh> posed_mesh_;
+  std::unique_ptr<MeshIndex> posed_index_;
 };
 
 }  // namespace sketchbone::session

@@ -238,4 +238,16 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
   return rig;
 }
 
+Rig moved_by(const Rig& rig, const RigidMotion& m) {
+  Rig r = rig;
+  for (auto& j : r.joints) j = m.apply(j);
+  const Matrix3d turn = m.rotation.toRotationMatrix();
+  for (auto& f : r.frames) f = turn * f;
+  for (Plane* p : {&r.root_plane, &r.tip_plane}) {
+    p->point = m.apply(p->point);
+    p->normal = m.turn(p->normal);
+  }
+  return r;
+}
+
 }  // namespace sketchbone::skeleton

@@ -58,4 +58,7 @@ Influences influences_at(const Rig& rig, double s);
 Result<Rig> bind(const Mesh& mesh, const selection::Selection& selection, const Joints& joints,
                  const BindOptions& options = {});
 
+/// The rig moved rigidly (joints, frames, end planes; its vertices and weights the same).
+Rig moved_by(const Rig& rig, const RigidMotion& m);
+
 }  // namespace sketchbone::skeleton

@@ -367,6 +367,10 @@ void App::handle(const InputEvent& e) {
         resolve();
       } else if (e.key == 'K') {
         key();
+      } else if (e.key == 'C') {  // the next chain
+        const auto& st = session_->state();
+        if (!st.chains.empty())
+          choose_chain((st.current + 1) % static_cast<int>(st.chains.size()));
       } else if (e.key == 'A') {
         set_auto_resolve(!auto_resolve_);
       } else if (e.key == 'W') {
@@ -392,7 +396,10 @@ void App::finish_stroke() {
   overlay_dirty_ = true;
   std::size_t pixels = stroke.size();
   for (const auto& p : parts) pixels += p.pixels.size();
-  if (pixels < 2) return;
+  if (pixels < 2) {  // a click: on a bone, its chain becomes the current one
+    if (parts.empty() && !stroke.empty()) pick_chain(stroke.front());
+    return;
+  }
   sync_camera();
   if (mode_ == Mode::kDeform) {
     const Status s = session_->deform(stroke);
@@ -447,14 +454,15 @@ void App::finish_stroke() {
   report(s, "");
   if (!s.ok()) return;
   record(session::SelectStep{std::move(req)});
-  const auto& selection = *session_->state().selection;
+  const auto& selection = *session_->state().chain()->selection;
   std::ostringstream msg;
   msg.precision(3);
   double total = 0;  // the stages, one after another
   for (const auto& [stage, ms] : selection.timings_ms)
     if (stage != "total") total += ms;
   msg << "selected: " << selection.cuts.size() << " cuts, " << selection.roi.vertices.size()
-      << " ROI vertices, " << selection.interpretations << " interpretations, " << total << " ms";
+      << " ROI vertices, " << selection.interpretations << " interpretations, " << total
+      << " ms; chain " << session_->state().current;
   status_ = msg.str();
   dirty_ = true;
 }
@@ -549,9 +557,45 @@ void App::set_one_stroke(bool one) {
 
 void App::interpretation(int delta) {
   const auto& st = session_->state();
-  if (!st.selection) return report(make_error("no_selection", "select first"), "");
-  const int n = st.selection->interpretations;
-  choose_interpretation(std::clamp(st.interpretation + delta, 0, std::max(n - 1, 0)));
+  if (!st.chain()) return report(make_error("no_selection", "select first"), "");
+  const int n = st.chain()->selection->interpretations;
+  choose_interpretation(std::clamp(st.chain()->interpretation + delta, 0, std::max(n - 1, 0)));
+}
+
+void App::choose_chain(int k) {
+  const int before = session_->state().current;
+  const Status s = session_->choose_chain(k);
+  report(s, "chain " + std::to_string(k));
+  if (!s.ok() || before == k) return;
+  record(session::ChainStep{k});
+  dirty_ = true;
+}
+
+std::optional<int> App::chain_at(const Eigen::Vector2d& pixel, double within_px) const {
+  const auto& st = session_->state();
+  const Camera camera = view_.camera();
+  std::optional<int> best;
+  double nearest = within_px;
+  for (int c = 0; c < static_cast<int>(st.chains.size()); ++c) {
+    const auto joints = session_->chain_joints(st, c);
+    for (std::size_t j = 0; j + 1 < joints.size(); ++j) {
+      const auto a = project_to_pixel(camera, joints[j]), b = project_to_pixel(camera, joints[j + 1]);
+      if (!a || !b) continue;
+      const Eigen::Vector2d ab = *b - *a;
+      const double t =
+          ab.squaredNorm() > 0 ? std::clamp((pixel - *a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      const double d = (pixel - (*a + t * ab)).norm();
+      if (d < nearest) {
+        nearest = d;
+        best = c;
+      }
+    }
+  }
+  return best;
+}
+
+void App::pick_chain(const Eigen::Vector2d& pixel) {
+  if (const auto c = chain_at(pixel)) choose_chain(*c);
 }
 
 void App::choose_interpretation(int k) {

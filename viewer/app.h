@@ -91,7 +91,8 @@ class App {
   /// One input event: strokes with the left button (select or deform, by mode), orbit
   /// with the right, pan with the middle, zoom with the wheel; keys: Tab mode, O one or
   /// two strokes, N / P next / previous interpretation, R resolve intersections, A resolve
-  /// after every deform, K mark the pose as a keyframe, T turn the mesh as the pen nears its
+  /// after every deform, K mark the pose as a keyframe, C the next chain (a click on a
+  /// bone: its chain), T turn the mesh as the pen nears its
   /// silhouette, W wireframe, F frame all,
   /// 0 1 3 7 9 standard views, Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save the session, Ctrl+M save
   /// the mesh, Ctrl+E export glTF, F12 a screenshot, Escape drop the strokes being drawn.
@@ -115,6 +116,10 @@ class App {
   void set_one_stroke(bool one);
   void interpretation(int delta);
   void choose_interpretation(int k);
+  /// Makes chain k the current one (what deform, interpretation and resolve act on).
+  void choose_chain(int k);
+  /// The chain whose drawn bones pass nearest `pixel`, within `within_px`, if any.
+  std::optional<int> chain_at(const Eigen::Vector2d& pixel, double within_px = 10) const;
   void resolve();
   /// Marks the pose as a keyframe of the animation, a second after the last key (the
   /// first at 0 s).
@@ -161,6 +166,7 @@ class App {
  private:
   App() = default;
   void finish_stroke();
+  void pick_chain(const Eigen::Vector2d& pixel);  // a click: the chain whose bone it is on
   void sync_camera();  // the session's camera is the view's; recorded when it changed
   void record(session::Step step);
   void report(const Status& status, const std::string& done);

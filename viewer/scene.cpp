@@ -72,8 +72,8 @@ Scene build_scene(const session::Session& session, const SceneOptions& options) 
       scene.normals[v] = n.cast<float>();
     }
   }
-  if (options.roi && st.selection)
-    for (int v : st.selection->roi.vertices) scene.colours[v] = colours::kRoi;
+  if (options.roi && st.chain())
+    for (int v : st.chain()->selection->roi.vertices) scene.colours[v] = colours::kRoi;
   std::vector<char> hit;
   if (options.intersections && st.intersecting_faces) {
     hit.assign(rest.n_faces(), 0);
@@ -91,35 +91,49 @@ Scene build_scene(const session::Session& session, const SceneOptions& options) 
     }
   }
   scene.cull_back_faces = session.index().outward;
-  if (!st.selection) return scene;
-  const selection::Selection& sel = *st.selection;
-  const bool posed = st.deform.has_value() && st.rig;
-  if (options.strokes && !posed)
-    for (const auto& s : sel.surface_strokes)
-      scene.lines.push_back({Layer::kStroke, s, 3, false});
-  if (options.cuts) {
-    if (posed) {
-      const auto rings = deform::posed_cylinder(*st.rig, deform::rest_cylinder(sel), st.pose);
-      for (std::size_t i = 0; i < rings.rings.size(); ++i)
-        scene.lines.push_back({Layer::kCut, rings.rings[i].polygon, 2, sel.cuts[i].closed});
-    } else {
-      for (const auto& c : sel.cuts) scene.lines.push_back({Layer::kCut, c.polygon, 2, c.closed});
+  // Every chain: the current one with its strokes and joints, the others thinner.
+  for (int c = 0; c < static_cast<int>(st.chains.size()); ++c) {
+    const session::Chain& chain = st.chains[c];
+    const bool current = c == st.current;
+    const selection::Selection& sel = *chain.selection;
+    const RigidMotion frame = session.chain_frame(st, c);
+    // Posed, or carried by its parent since it was made: drawn from its rig.
+    const bool posed = !chain.targets.empty() || !(frame.translation == chain.made_in.translation &&
+                                                   frame.rotation.coeffs() ==
+                                                       chain.made_in.rotation.coeffs());
+    if (options.strokes && current && !posed)
+      for (const auto& s : sel.surface_strokes)
+        scene.lines.push_back({Layer::kStroke, s, 3, false});
+    if (options.cuts) {
+      if (posed) {
+        const auto rings =
+            deform::posed_cylinder(*chain.rig, deform::rest_cylinder(*chain.bound), chain.pose);
+        for (std::size_t i = 0; i < rings.rings.size(); ++i) {
+          auto polygon = rings.rings[i].polygon;
+          for (auto& p : polygon) p = frame.apply(p);
+          scene.lines.push_back({Layer::kCut, polygon, current ? 2.0f : 1.0f, sel.cuts[i].closed});
+        }
+      } else {
+        for (const auto& cut : sel.cuts)
+          scene.lines.push_back({Layer::kCut, cut.polygon, current ? 2.0f : 1.0f, cut.closed});
+      }
+    }
+    if (options.skeleton) {
+      const auto joints = posed ? session.chain_joints(st, c) : chain.joints.positions;
+      if (current) {
+        scene.lines.push_back(
+            {Layer::kSkeleton, posed ? joints : sel.skeleton, 4, false, true});
+        scene.points = joints;
+      } else {
+        scene.lines.push_back({Layer::kSkeleton, joints, 2, false, true});
+      }
+    }
+    if (options.strokes && current && posed) {
+      const Camera seen = moved_by(session.camera(), inverse(frame));
+      for (const auto& t : chain.targets)
+        if (t.camera == seen) scene.screen_lines.push_back({Layer::kStroke, t.stroke, 3});
     }
   }
-  if (options.skeleton) {
-    if (posed) {
-      const auto joints = deform::posed_joints(*st.rig, st.pose);
-      scene.lines.push_back({Layer::kSkeleton, joints, 4, false, true});
-      scene.points = joints;
-    } else {
-      scene.lines.push_back({Layer::kSkeleton, sel.skeleton, 4, false, true});
-      if (st.joints) scene.points = st.joints->positions;
-    }
-  }
-  if (options.strokes && posed)
-    for (const auto& t : st.targets)
-      if (t.camera == session.camera())
-        scene.screen_lines.push_back({Layer::kStroke, t.stroke, 3});
   return scene;
 }
 

@@ -173,18 +173,33 @@ void panel(App& app, PanelState& state, double frame_ms) {
   }
   ImGui::SliderInt("bones (0: auto)", &app.bones(), 0, 12);
   const auto& st = app.session().state();
-  if (st.selection) {
-    const int n = st.selection->interpretations;
-    ImGui::Text("interpretation %d of %d", st.interpretation + 1, n);
+  if (const session::Chain* chain = st.chain()) {
+    const int n = chain->selection->interpretations;
+    ImGui::Text("interpretation %d of %d", chain->interpretation + 1, n);
     if (ImGui::Button("previous")) app.interpretation(-1);
     ImGui::SameLine();
     if (ImGui::Button("next")) app.interpretation(+1);
-    int k = st.interpretation;
+    int k = chain->interpretation;
     if (n > 1 && ImGui::SliderInt("##interpretation", &k, 0, n - 1)) app.choose_interpretation(k);
     if (ImGui::TreeNode("cost by criterion")) {
-      for (const auto& [name, cost] : st.selection->cost_by_criterion)
+      for (const auto& [name, cost] : chain->selection->cost_by_criterion)
         ImGui::Text("%-14s %.4g", name.c_str(), cost);
       ImGui::TreePop();
+    }
+  }
+  if (!st.chains.empty()) {  // the skeleton's chains: click one (or its bones) to pose it
+    ImGui::Separator();
+    ImGui::TextUnformatted("chains (C: next; click a bone)");
+    for (int c = 0; c < static_cast<int>(st.chains.size()); ++c) {
+      const session::Chain& chain = st.chains[c];
+      char label[96];
+      if (chain.parent.chain < 0) {
+        std::snprintf(label, sizeof label, "chain %d: %d bones, on the mesh", c, chain.rig->bones());
+      } else {
+        std::snprintf(label, sizeof label, "chain %d: %d bones, on chain %d bone %d", c,
+                      chain.rig->bones(), chain.parent.chain, chain.parent.bone);
+      }
+      if (ImGui::Selectable(label, c == st.current)) app.choose_chain(c);
     }
   }
   ImGui::Separator();

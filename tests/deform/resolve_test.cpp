@@ -50,8 +50,8 @@ Camera camera(const Vector3d& eye, const Vector3d& target) {
 // limb radii of the contact, and nothing of the rest of the mesh farther away moved at
 // all; no triangle flipped. Returns the report.
 deform::ResolveReport check_resolution(Session& session, bool contact_expected) {
-  const auto rig = session.state().rig;
-  const Pose fitted = session.state().pose;
+  const auto rig = session.state().chain()->rig;
+  const Pose fitted = session.state().chain()->pose;
   EXPECT_TRUE(session.resolve_intersections().ok());
   const auto& st = session.state();
   EXPECT_TRUE(st.resolve.has_value());
@@ -75,7 +75,7 @@ deform::ResolveReport check_resolution(Session& session, bool contact_expected) 
   for (auto v : session.mesh().vertices()) rest.push_back(position(session.mesh(), v));
   deform::SkinOptions so;
   so.method = st.skinning;
-  deform::skin(*rig, st.pose, rest, posed, so);
+  deform::skin(*rig, st.chain()->pose, rest, posed, so);
   const auto& now = *st.positions;
   std::vector<char> limb(rest.size(), 0);
   for (int v : rig->vertices) limb[v] = 1;
@@ -94,7 +94,7 @@ deform::ResolveReport check_resolution(Session& session, bool contact_expected) 
     EXPECT_EQ(r.moved_vertices, 0);
     EXPECT_EQ(r.pose_blend, 0);
     for (std::size_t b = 0; b < fitted.rotations.size(); ++b)
-      EXPECT_TRUE(fitted.rotations[b].isApprox(st.pose.rotations[b], 0)) << b;
+      EXPECT_TRUE(fitted.rotations[b].isApprox(st.chain()->pose.rotations[b], 0)) << b;
   }
   // No flipped triangle: every face keeps its side against the unresolved pose's.
   int flipped = 0;
@@ -119,7 +119,7 @@ const Camera kCreatureView = demo_camera();
 
 TEST(IntersectionResolution, TheCreaturesLegBentIntoItsBody) {
   auto session = creature_leg(kCreatureView);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   // Swung back 75° under the belly, the lower bones curled 20° more each: the leg presses
   // into the belly.
   const Pose into_body = bend({-75, -20, -20}, Vector3d::UnitZ());
@@ -136,7 +136,7 @@ TEST(IntersectionResolution, TheCreaturesLegBentIntoItsBody) {
 // the deform and again after the resolution.
 TEST(IntersectionResolution, TheStateKeepsTheFacesOfItsNewPairs) {
   auto session = creature_leg(kCreatureView);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   ASSERT_TRUE(
       session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), kCreatureView))
           .ok());
@@ -160,7 +160,7 @@ TEST(IntersectionResolution, TheStateKeepsTheFacesOfItsNewPairs) {
 
 TEST(IntersectionResolution, APoseWithNoContact) {
   auto session = creature_leg(kCreatureView);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   const Pose forward = bend({30, 10, 10}, Vector3d::UnitZ());  // swung forward, away
   ASSERT_TRUE(session->deform(target_of(rig, forward, kCreatureView)).ok());
   const auto r = check_resolution(*session, false);
@@ -183,7 +183,7 @@ std::unique_ptr<Session> bent_tube_curled(deform::Skinning skinning) {
                  cross_stroke(index, cam, axis, axis.length() - 0.15)};
   req.bones = 6;
   EXPECT_TRUE(session->select(req).ok());
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   EXPECT_EQ(rig.bones(), 6);
   const Pose curled = bend(std::vector<double>(6, -27), Vector3d::UnitZ());
   EXPECT_TRUE(session->deform(target_of(rig, curled, cam), skinning).ok());
@@ -282,7 +282,7 @@ TEST(IntersectionResolution, AFingerOfHandClosedPushedIntoItsNeighbour) {
                         {543.4, 283.7},
                         {546.9, 285.0}}},
                       3);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   ASSERT_TRUE(session->deform(target_of(rig, bend({-30, 0, 0}, Vector3d::UnitZ()), cam)).ok());
   const auto r = check_resolution(*session, true);
   EXPECT_GT(r.before.intersecting_face_pairs, 0);
@@ -292,7 +292,7 @@ TEST(IntersectionResolution, AFingerOfHandClosedPushedIntoItsNeighbour) {
 // A contact the passes allowed cannot clear is reported, not hidden.
 TEST(IntersectionResolution, AnUnresolvedContactIsReported) {
   auto session = creature_leg(kCreatureView);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   ASSERT_TRUE(
       session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), kCreatureView))
           .ok());
@@ -311,7 +311,7 @@ TEST(IntersectionResolution, AnUnresolvedContactIsReported) {
 // mesh the session gives is its positions, the rest of the mesh's moved vertices included.
 TEST(IntersectionResolution, AutomaticallyAfterEveryDeform) {
   auto session = creature_leg(kCreatureView);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   session->set_auto_resolve(deform::ResolveOptions{});
   ASSERT_TRUE(
       session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), kCreatureView))

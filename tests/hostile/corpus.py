@@ -874,8 +874,18 @@ case("found/max_passes_10000", 1, "malformed_session")(
 case("found/grid_of_1024_anchors", 2, "invalid_step", says="use at most")(
     session_case(session(steps=[{"select": {"strokes": [ALONG], "anchors": 1024,
                                             "alpha": "grid"}}])))
-case("found/chain_step_not_yet", 2, "unsupported_step")(
-    session_case(session(steps=[SELECT, {"chain": 0}])))
+case("found/chain_before_any_selection", 2, "no_selection")(
+    session_case(session(steps=[{"chain": 0}])))
+case("found/chain_that_is_not_there", 2, "no_such_chain")(
+    session_case(session(steps=[SELECT, {"chain": 1}])))
+case("found/chain_undone", 2, "no_such_chain")(
+    session_case(session(steps=[SELECT, SELECT, {"undo": {}}, {"chain": 1}])))
+case("found/chain_negative", 1, "malformed_session")(
+    session_case(session(steps=[SELECT, {"chain": -1}])))
+case("found/chain_a_fraction", 1, "malformed_session")(
+    session_case(session(steps=[SELECT, {"chain": 0.5}])))
+case("found/chain_an_object", 1, "malformed_session")(
+    session_case(session(steps=[SELECT, {"chain": {"k": 0}}])))
 case("found/key_before_any_selection", 2, "no_selection")(
     session_case(session(steps=[{"key": {"time": 1}}])))
 case("found/key_time_going_back", 2, "invalid_key_time")(

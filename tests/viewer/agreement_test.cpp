@@ -28,15 +28,16 @@ struct Outcome {
 
 Outcome outcome_of(const session::Session& s) {
   Outcome o;
-  if (const auto& sel = s.state().selection) {
+  if (const session::Chain* chain = s.state().chain()) {
+    const auto& sel = chain->selection;
     for (const auto& p : sel->planes) {
       o.planes.push_back(p.point);
       o.planes.push_back(p.normal);
     }
     o.skeleton = sel->skeleton;
     o.roi = sel->roi.vertices;
+    o.interpretation = chain->interpretation;
   }
-  o.interpretation = s.state().interpretation;
   const auto mesh = s.current_mesh();
   for (auto v : mesh.vertices()) o.points.push_back(position(mesh, v));
   return o;

@@ -106,16 +106,16 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   drag(app, {{5, 5}, {40, 8}});
   drag(app, {{5, 60}, {40, 62}});
   EXPECT_FALSE(app.error().empty());
-  EXPECT_FALSE(app.session().state().selection);
+  EXPECT_FALSE(app.session().state().chain());
   // Two strokes across the leg: selected.
   drag(app, cross_stroke(index, cam, leg, 0.42));
-  EXPECT_FALSE(app.session().state().selection);  // waits for the second
+  EXPECT_FALSE(app.session().state().chain());  // waits for the second
   drag(app, cross_stroke(index, cam, leg, 0.74));
-  ASSERT_TRUE(app.session().state().selection) << app.error();
+  ASSERT_TRUE(app.session().state().chain()) << app.error();
   EXPECT_TRUE(app.error().empty()) << app.error();
   key(app, 'N');
   key(app, viewer::keys::kTab);
-  const auto& rig = *app.session().state().rig;
+  const auto& rig = *app.session().state().chain()->rig;
   ScreenStroke target;
   const Vector2d root = *project_to_pixel(cam, rig.joints.front());
   for (int k = 0; k <= 20; ++k) target.push_back(root + Vector2d(2.0 * k, 3.0 * k));
@@ -177,8 +177,8 @@ TEST(ViewerApp, MeshesAndSessionsOpenByPathOrDrop) {
   const auto& leg = *shape.limb("front_left_leg");
   drag(app, cross_stroke(index, app.view().camera(), leg, 0.42));
   drag(app, cross_stroke(index, app.view().camera(), leg, 0.74));
-  ASSERT_TRUE(app.session().state().selection) << app.error();
-  const std::size_t roi = app.session().state().selection->roi.vertices.size();
+  ASSERT_TRUE(app.session().state().chain()) << app.error();
+  const std::size_t roi = app.session().state().chain()->selection->roi.vertices.size();
   key(app, 'S', viewer::keys::kControl);  // session.json
   const auto cylinder = make_cylinder(0.25, 2, {2000});
   const std::string other = (tmp.path() / "cylinder.off").string();
@@ -187,20 +187,20 @@ TEST(ViewerApp, MeshesAndSessionsOpenByPathOrDrop) {
   app.open_file(other);
   EXPECT_TRUE(app.error().empty()) << app.error();
   EXPECT_EQ(app.session().mesh().n_vertices(), cylinder.mesh.n_vertices());
-  EXPECT_FALSE(app.session().state().selection);
+  EXPECT_FALSE(app.session().state().chain());
   InputEvent drop;
   drop.type = InputEvent::Type::kDrop;
   drop.path = (tmp.path() / "session.json").string();
   app.handle(drop);
   EXPECT_TRUE(app.error().empty()) << app.error();
   EXPECT_EQ(app.session().mesh().n_vertices(), creature);
-  ASSERT_TRUE(app.session().state().selection);
-  EXPECT_EQ(app.session().state().selection->roi.vertices.size(), roi);
+  ASSERT_TRUE(app.session().state().chain());
+  EXPECT_EQ(app.session().state().chain()->selection->roi.vertices.size(), roi);
   EXPECT_EQ(app.out_dir, tmp.path().string());  // kept
   drop.path = (tmp.path() / "mesh.obj").string();
   app.handle(drop);
   EXPECT_EQ(app.session().mesh().n_vertices(), creature);
-  EXPECT_FALSE(app.session().state().selection);
+  EXPECT_FALSE(app.session().state().chain());
   for (const std::string bad : {"absent.obj", "absent.json", "session.json.txt"}) {
     app.open_file((tmp.path() / bad).string());
     EXPECT_FALSE(app.error().empty()) << bad;
@@ -235,8 +235,8 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
     app.view() = viewer::OrbitCamera::of(look_at(tail.point_at(s), from, 3.5));
     draw_in_frames(app, across_to_silhouette(s), 150);  // 5 s: 450° at 90°/s
   }
-  ASSERT_TRUE(app.session().state().selection) << app.error() << app.status();
-  const auto& sel = *app.session().state().selection;
+  ASSERT_TRUE(app.session().state().chain()) << app.error() << app.status();
+  const auto& sel = *app.session().state().chain()->selection;
   EXPECT_LT(line_angle_deg(sel.planes.front().normal, tail.tangent_at(0.4)), 3);
   EXPECT_LT(line_angle_deg(sel.planes.back().normal, tail.tangent_at(0.8)), 3);
   for (std::size_t k = 0; k < 2; ++k) {  // all round: the points turn 360° about the axis
@@ -265,8 +265,8 @@ TEST(ViewerApp, HeldAtTheSilhouetteTheViewTurnsAndAStrokeGoesAllRound) {
   EXPECT_GT(select["strokes"][0]["views"].size(), 50u);
   auto replayed = App::open_session((tmp.path() / "session.json").string(), 1024, 768);
   ASSERT_TRUE(replayed.ok()) << replayed.error().message;
-  ASSERT_TRUE((*replayed)->session().state().selection);
-  const auto& again = (*replayed)->session().state().selection->skeleton;
+  ASSERT_TRUE((*replayed)->session().state().chain());
+  const auto& again = (*replayed)->session().state().chain()->selection->skeleton;
   ASSERT_EQ(again.size(), sel.skeleton.size());
   for (std::size_t i = 0; i < again.size(); ++i)
     EXPECT_LT((again[i] - sel.skeleton[i]).norm(), 1e-9);
@@ -298,8 +298,8 @@ TEST(ViewerApp, ATurnThatLosesThePenStopsAndSaysSo) {
       EXPECT_EQ(app.view().camera().eye, before.eye);  // never turned
     });
   }
-  ASSERT_TRUE(app.session().state().selection) << app.error();
-  const auto& planes = app.session().state().selection->planes;
+  ASSERT_TRUE(app.session().state().chain()) << app.error();
+  const auto& planes = app.session().state().chain()->selection->planes;
   EXPECT_LT(line_angle_deg(planes.front().normal, tail.tangent_at(0.4)), 3);
   EXPECT_LT(line_angle_deg(planes.back().normal, tail.tangent_at(0.8)), 3);
 }
@@ -317,8 +317,8 @@ TEST(ViewerApp, HeldAtTheSilhouetteOfRealLimbsTheStrokeGoesAllRound) {
       auto opened = App::open_session(path, 1024, 768);
       ASSERT_TRUE(opened.ok()) << opened.error().message;
       App& app = **opened;
-      ASSERT_TRUE(app.session().state().selection);
-      const auto plain = *app.session().state().selection;
+      ASSERT_TRUE(app.session().state().chain());
+      const auto plain = *app.session().state().chain()->selection;
       const auto& index = app.session().index();
       const Camera cam = app.view().camera();
       std::ifstream in(path);
@@ -341,8 +341,8 @@ TEST(ViewerApp, HeldAtTheSilhouetteOfRealLimbsTheStrokeGoesAllRound) {
       app.view() = viewer::OrbitCamera::of(cam);
       if (!end) drag(app, other);
       ASSERT_TRUE(app.error().empty()) << app.error();
-      ASSERT_TRUE(app.session().state().selection);
-      const auto& sel = *app.session().state().selection;
+      ASSERT_TRUE(app.session().state().chain());
+      const auto& sel = *app.session().state().chain()->selection;
       ASSERT_EQ(sel.surface_strokes.size(), 2u);
       ASSERT_GT(sel.surface_strokes[end].size(), plain.surface_strokes[end].size());  // a new one
       // How far round the example's end cut the surface stroke goes, about its centroid.

@@ -82,9 +82,9 @@ TEST_F(Render, TheSelectionIsDrawnWhereItProjects) {
   const int background = count_colour(*image, viewer::colours::kBackground, 3);
   EXPECT_GT(background, all / 3);       // not filled
   EXPECT_LT(background, all * 9 / 10);  // not blank: the creature is there
-  const auto& sel = *session->state().selection;
+  const auto& sel = *session->state().chain()->selection;
   // Every joint is a blue dot where it projects (the skeleton is drawn over the mesh).
-  for (const auto& j : session->state().joints->positions)
+  for (const auto& j : session->state().chain()->joints.positions)
     EXPECT_TRUE(colour_within(*image, *project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
   // The cuts: green on the side facing the camera, near most of their visible points.
   int near = 0, seen = 0;
@@ -115,7 +115,7 @@ TEST_F(Render, TheSelectionIsDrawnWhereItProjects) {
 TEST_F(Render, ADeformedLimbShowsItsTargetAndPosedSkeleton) {
   Camera cam;
   auto session = demo(cam);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   // A target: the rest skeleton turned 40° about the root's pixel.
   const auto root = *project_to_pixel(cam, rig.joints.front());
   const Eigen::Rotation2Dd turn(40 * std::numbers::pi / 180);
@@ -129,7 +129,7 @@ TEST_F(Render, ADeformedLimbShowsItsTargetAndPosedSkeleton) {
   ASSERT_TRUE(session->deform(target).ok());
   const auto image = offscreen_->draw(viewer::build_scene(*session), cam);
   ASSERT_TRUE(image.ok());
-  const auto joints = deform::posed_joints(rig, session->state().pose);
+  const auto joints = deform::posed_joints(rig, session->state().chain()->pose);
   for (const auto& j : joints)
     EXPECT_TRUE(colour_within(*image, *project_to_pixel(cam, j), viewer::colours::kSkeleton, 2));
   EXPECT_GT(count_colour(*image, viewer::colours::kStroke, 40), 50);  // the target, in red
@@ -162,7 +162,7 @@ std::string cube_obj(bool inward, bool hole) {
 TEST_F(Render, TheFacesOfNewSelfIntersectionsAreRed) {
   Camera cam;
   auto session = demo(cam);
-  const auto& rig = *session->state().rig;
+  const auto& rig = *session->state().chain()->rig;
   ASSERT_TRUE(session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), cam)).ok());
   // Looking at the faces the state keeps, along their mean normal.
   ASSERT_TRUE(session->state().intersecting_faces && session->state().positions);

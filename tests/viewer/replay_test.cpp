@@ -130,7 +130,7 @@ TEST(Viewer, AReplayedSketchingSessionUnderXvfb) {
   session::SelectRequest req;
   req.strokes = {a, b};
   ASSERT_TRUE(session->select(req).ok());
-  const auto rig = session->state().rig;
+  const auto rig = session->state().chain()->rig;
   view.standard_view(3);
   const Camera side = view.camera();
 
