@@ -1,5 +1,7 @@
 #include "core/ray_caster.h"
 
+#include <algorithm>
+
 #include <embree3/rtcore.h>
 
 #include <cmath>
@@ -118,13 +120,26 @@ std::optional<RayHit> RayCaster::intersect(const Ray& ray, double t_min) const {
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   RayHit hit;
   hit.face = FaceHandle(static_cast<int>(rh.hit.primID));
-  const double u = rh.hit.u, v = rh.hit.v;
-  hit.barycentric = Eigen::Vector3d(1 - u - v, u, v);
   const auto* c = &impl_->corners[3 * rh.hit.primID];
-  hit.point = hit.barycentric[0] * position(*impl_->mesh, c[0]) +
-              hit.barycentric[1] * position(*impl_->mesh, c[1]) +
-              hit.barycentric[2] * position(*impl_->mesh, c[2]);
-  hit.distance = rh.ray.tfar;
+  const Eigen::Vector3d a = position(*impl_->mesh, c[0]), b = position(*impl_->mesh, c[1]),
+                        d = position(*impl_->mesh, c[2]);
+  // Embree found the face in single precision, relative to the caster's origin; where it
+  // is hit is found again in double precision (Möller–Trumbore), so that a hit does not
+  // depend on the float rounding of the rest of the mesh (a posed limb elsewhere moves the
+  // origin). Where the ray grazes the face, Embree's barycentrics stand.
+  double u = rh.hit.u, v = rh.hit.v;
+  const Eigen::Vector3d e1 = b - a, e2 = d - a, p = ray.direction.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) > 1e-12 * e1.norm() * e2.norm() * ray.direction.norm()) {
+    const Eigen::Vector3d s = ray.origin - a, q = s.cross(e1);
+    const double du = s.dot(p) / det, dv = ray.direction.dot(q) / det;
+    // Keep it on the face (Embree's hit is; rounding may put an edge hit a hair outside).
+    u = std::clamp(du, 0.0, 1.0);
+    v = std::clamp(dv, 0.0, 1.0 - u);
+  }
+  hit.barycentric = Eigen::Vector3d(1 - u - v, u, v);
+  hit.point = hit.barycentric[0] * a + hit.barycentric[1] * b + hit.barycentric[2] * d;
+  hit.distance = rh.ray.tfar;  // Embree's: a ray cast on from just beyond it passes this face
   return hit;
 }
 

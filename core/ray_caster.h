@@ -15,7 +15,8 @@ struct RayHit {
   FaceHandle face;
   Eigen::Vector3d barycentric;  // weights of the face's vertices in fv_range order
   Eigen::Vector3d point;        // on the face, from the barycentric weights (double precision)
-  double distance = 0;          // along the ray
+  double distance = 0;          // along the ray (Embree's single-precision t: a ray cast on
+                                // from just beyond it passes this face)
 };
 
 /// The ray caster's library and version ("Embree 3.13.5").

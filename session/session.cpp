@@ -124,7 +124,11 @@ Result<const MeshIndex*> Session::index_at(
     if (!index.ok()) return index.error();
     posed_mesh_ = std::move(mesh);
     posed_index_ = std::make_unique<MeshIndex>(std::move(index).value());
-    posed_index_->mesh = posed_mesh_.get();
+    // The character's scale is its rest mesh's: what a selection measures in mean edges
+    // or in model sizes does not depend on how the other limbs are posed.
+    posed_index_->mean_edge = index_->mean_edge;
+    posed_index_->diagonal = index_->diagonal;
+    posed_index_->centre = index_->centre;
     posed_for_ = positions;
   }
   return posed_index_.get();

@@ -58,7 +58,8 @@ target_link_libraries(skeleton_tests PRIVATE sketchbone::skeleton sketchbone_tes
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(deform_tests deform/cut_cylinders_test.cpp deform/intersections_test.cpp
-  deform/pose_costs_test.cpp deform/pose_test.cpp deform/resolve_test.cpp)
+  deform/pose_costs_test.cpp deform/pose_test.cpp deform/resolve_test.cpp
+  deform/skeleton_tree_test.cpp)
 target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
 # resolve_test drives its scenes through a Session; pose_costs_test checks deform's private
 # residuals with Ceres's gradient checker.
@@ -66,7 +67,7 @@ target_link_libraries(deform_tests PRIVATE sketchbone::session nlohmann_json::nl
   TinyGLTF::TinyGLTF Ceres::ceres sketchbone_test_support)
 gtest_discover_tests(deform_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(session_tests session/codec_test.cpp session/run_test.cpp)
+add_executable(session_tests session/chains_test.cpp session/codec_test.cpp session/run_test.cpp)
 target_compile_options(session_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(session_tests PRIVATE sketchbone::session nlohmann_json::nlohmann_json
   TinyGLTF::TinyGLTF sketchbone_test_support)

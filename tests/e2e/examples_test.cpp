@@ -42,6 +42,9 @@ struct Expected {
 // plane comes from the axis method, refined about its second axis (seed 5.3).
 const std::map<std::string, std::vector<Expected>> kSeen = {
     {"creature_front_leg", {{276, 305}}},
+    // Four legs, the front left foot nested in its leg, the tail and the neck.
+    {"creature_character",
+     {{185, 205}, {94, 104}, {200, 221}, {171, 189}, {204, 226}, {128, 142}, {176, 194}}},
     {"dino_leg", {{104, 115}}},
     {"dino_leg_deform", {{104, 115}}},
     {"dino_leg_one_stroke", {{174, 192}}},
@@ -99,6 +102,9 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     const Expected& seen = kSeen.at(name)[selections++];
     EXPECT_GE(roi.size(), seen.roi_min) << name << ", selection " << selections;
     EXPECT_LE(roi.size(), seen.roi_max) << name << ", selection " << selections;
+    // A nested chain is selected on the mesh as its parent posed it, not on this one (its
+    // geometry is checked in session/chains_test.cpp).
+    if (sel.contains("parent") && !sel["parent"].is_null()) continue;
     // The skeleton is inside the mesh and inside its own cut.
     std::vector<Vector3d> skeleton;
     for (const auto& p : sel["skeleton"]) skeleton.push_back(vec(p));
@@ -139,9 +145,14 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
 
   // Deformations: every example's targets are projections of one 3D pose, so each view is
   // met within a pixel; bone lengths stay; a posed mesh moves nothing behind the root cut.
-  const json* last_selection = nullptr;
+  std::vector<const json*> selections_made;  // each chain's, in order
   for (const auto& step : report["steps"]) {
-    if (step.contains("selection")) last_selection = &step["selection"];
+    if (step.contains("selection")) {
+      const json& sel = step["selection"];
+      const std::size_t chain = sel.value("chain", 0);
+      selections_made.resize(std::max(selections_made.size(), chain + 1));
+      selections_made[chain] = &sel;
+    }
     if (!step.contains("fit")) continue;
     for (const auto& v : step["views"]) EXPECT_LT(v["rms_px"].get<double>(), 1.0) << name;
     EXPECT_LT(step["bone_length_change"].get<double>(), 1e-9) << name;
@@ -150,18 +161,24 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     if (s.contains("export_gltf")) {
       EXPECT_TRUE(fs::exists(out / s["export_gltf"].get<std::string>()));
     }
-    if (!s.contains("save_mesh") || !last_selection) continue;
+    if (!s.contains("save_mesh") || selections_made.empty()) continue;
     auto posed = load_mesh((out / s["save_mesh"].get<std::string>()).string());
     ASSERT_TRUE(posed.ok());
     ASSERT_EQ(posed->mesh.n_vertices(), mesh.n_vertices());
-    const json& sel = *last_selection;
-    const bool root_first = sel["root"] == "first";
-    const json& rp = root_first ? sel["planes"].front() : sel["planes"].back();
-    // The root plane's normal, turned to point into the ROI.
-    selection::Plane root{vec(rp["point"]), vec(rp["normal"])};
-    if (!root_first) root.normal = -root.normal;
-    std::vector<char> in_roi(mesh.n_vertices(), 0);
-    for (int v : sel["roi_vertices"]) in_roi[v] = 1;
+    // A vertex may move when some chain's selection holds it: in its ROI or beyond its root
+    // plane (the plane's normal turned to point into the ROI).
+    std::vector<char> may_move(mesh.n_vertices(), 0);
+    for (const json* made : selections_made) {
+      if (!made) continue;
+      const json& sel = *made;
+      const bool root_first = sel["root"] == "first";
+      const json& rp = root_first ? sel["planes"].front() : sel["planes"].back();
+      selection::Plane root{vec(rp["point"]), vec(rp["normal"])};
+      if (!root_first) root.normal = -root.normal;
+      for (int v : sel["roi_vertices"]) may_move[v] = 1;
+      for (auto v : mesh.vertices())
+        if (root.signed_distance(position(mesh, v)) > -1e-9) may_move[v.idx()] = 1;
+    }
     // Meshes are read back in single precision (OpenMesh's readers).
     const double tol = 1e-6 * index.diagonal;
     std::size_t moved_behind = 0, moved = 0;
@@ -169,7 +186,7 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
       const Vector3d p = position(mesh, v);
       const double d = (position(posed->mesh, v) - p).norm();
       moved += d > tol;
-      if (in_roi[v.idx()] || root.signed_distance(p) > -1e-9) continue;
+      if (may_move[v.idx()]) continue;
       moved_behind += d > tol;
     }
     EXPECT_GT(moved, 0u) << name << ": the posed mesh did not move";

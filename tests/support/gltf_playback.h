@@ -1,7 +1,7 @@
 #pragma once
 // Plays a glTF file that sketchbone exported back as a glTF player would, independently of
-// the exporter: joint matrices from the node tree and the animation's rotations, the
-// inverse bind matrices, the joints and weights of each vertex, the morph targets weighted
+// the exporter: joint matrices from the node tree and the animation's rotations and translations, the
+// inverse bind matrices, the joints and weights of each vertex (every set), the morph targets weighted
 // as the animation says; blended linearly (as players do) or by dual quaternions (as
 // sketchbone skins unless asked for linear).
 
@@ -19,11 +19,18 @@ class GltfPlayback {
   explicit GltfPlayback(const tinygltf::Model& model) : model_(model) {
     const auto& prim = model.meshes.at(0).primitives.at(0);
     rest_ = floats(prim.attributes.at("POSITION"));
-    weights_ = floats(prim.attributes.at("WEIGHTS_0"));
-    const auto& ja = model.accessors[prim.attributes.at("JOINTS_0")];
-    const auto& jv = model.bufferViews[ja.bufferView];
-    joints_ = reinterpret_cast<const std::uint16_t*>(model.buffers[jv.buffer].data.data() +
-                                                     jv.byteOffset + ja.byteOffset);
+    // Each vertex's joints and weights: four a set, JOINTS_0 and WEIGHTS_0, then _1, ...
+    influences_.resize(rest_.size() / 3);
+    for (int set = 0; prim.attributes.count("JOINTS_" + std::to_string(set)); ++set) {
+      const auto w = floats(prim.attributes.at("WEIGHTS_" + std::to_string(set)));
+      const auto& ja = model.accessors[prim.attributes.at("JOINTS_" + std::to_string(set))];
+      const auto& jv = model.bufferViews[ja.bufferView];
+      const auto* j = reinterpret_cast<const std::uint16_t*>(model.buffers[jv.buffer].data.data() +
+                                                             jv.byteOffset + ja.byteOffset);
+      for (std::size_t v = 0; v < influences_.size(); ++v)
+        for (int i = 0; i < 4; ++i)
+          if (w[4 * v + i] != 0) influences_[v].push_back({j[4 * v + i], w[4 * v + i]});
+    }
     for (const auto& target : prim.targets) morphs_.push_back(floats(target.at("POSITION")));
     for (const auto& ch : model.animations.empty() ? std::vector<tinygltf::AnimationChannel>{}
                                                    : model.animations[0].channels)
@@ -55,9 +62,7 @@ class GltfPlayback {
       for (std::size_t t = 0; morphs && t < morphs_.size(); ++t)
         x += morph_weight(k, t) *
              Eigen::Vector3d(morphs_[t][3 * v], morphs_[t][3 * v + 1], morphs_[t][3 * v + 2]);
-      const std::uint16_t* jt = joints_ + 4 * v;
-      const float* w = weights_.data() + 4 * v;
-      out.push_back(linear ? lbs(m, jt, w, x) : dqs(m, jt, w, x));
+      out.push_back(linear ? lbs(m, influences_[v], x) : dqs(m, influences_[v], x));
     }
     return out;
   }
@@ -80,10 +85,14 @@ class GltfPlayback {
         local[i].translation() = Eigen::Vector3d(nodes[i].translation[0], nodes[i].translation[1],
                                                  nodes[i].translation[2]);
     for (const auto& ch : model_.animations[0].channels) {
-      if (ch.target_path != "rotation") continue;
-      const auto rot = floats(model_.animations[0].samplers[ch.sampler].output);
-      const Eigen::Quaterniond q(rot[4 * k + 3], rot[4 * k], rot[4 * k + 1], rot[4 * k + 2]);
-      local[ch.target_node].linear() = q.normalized().toRotationMatrix();
+      const auto out = floats(model_.animations[0].samplers[ch.sampler].output);
+      if (ch.target_path == "rotation") {
+        const Eigen::Quaterniond q(out[4 * k + 3], out[4 * k], out[4 * k + 1], out[4 * k + 2]);
+        local[ch.target_node].linear() = q.normalized().toRotationMatrix();
+      } else if (ch.target_path == "translation") {
+        local[ch.target_node].translation() =
+            Eigen::Vector3d(out[3 * k], out[3 * k + 1], out[3 * k + 2]);
+      }
     }
     std::vector<Eigen::Isometry3d> global(nodes.size(), Eigen::Isometry3d::Identity());
     std::function<void(int, const Eigen::Isometry3d&)> walk = [&](int i,
@@ -104,25 +113,29 @@ class GltfPlayback {
     return m;
   }
 
-  static Eigen::Vector3d lbs(const std::vector<Eigen::Isometry3d>& m, const std::uint16_t* jt,
-                             const float* w, const Eigen::Vector3d& x) {
+  struct Influence {
+    std::uint16_t joint;
+    float weight;
+  };
+
+  static Eigen::Vector3d lbs(const std::vector<Eigen::Isometry3d>& m,
+                             const std::vector<Influence>& inf, const Eigen::Vector3d& x) {
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    for (int i = 0; i < 4; ++i) p += w[i] * (m[jt[i]] * x);
+    for (const auto& [j, w] : inf) p += w * (m[j] * x);
     return p;
   }
 
-  static Eigen::Vector3d dqs(const std::vector<Eigen::Isometry3d>& m, const std::uint16_t* jt,
-                             const float* w, const Eigen::Vector3d& x) {
-    const Eigen::Quaterniond pivot(m[jt[0]].rotation());
+  static Eigen::Vector3d dqs(const std::vector<Eigen::Isometry3d>& m,
+                             const std::vector<Influence>& inf, const Eigen::Vector3d& x) {
+    const Eigen::Quaterniond pivot(m[inf.at(0).joint].rotation());
     Eigen::Vector4d real = Eigen::Vector4d::Zero(), dual = Eigen::Vector4d::Zero();
-    for (int i = 0; i < 4; ++i) {
-      if (w[i] == 0) continue;
-      const Eigen::Quaterniond q(m[jt[i]].rotation());
-      const Eigen::Vector3d t = m[jt[i]].translation();
+    for (const auto& [j, w] : inf) {
+      const Eigen::Quaterniond q(m[j].rotation());
+      const Eigen::Vector3d t = m[j].translation();
       const Eigen::Quaterniond d = Eigen::Quaterniond(0, t.x(), t.y(), t.z()) * q;
       const double sign = q.coeffs().dot(pivot.coeffs()) < 0 ? -1 : 1;
-      real += sign * w[i] * q.coeffs();
-      dual += sign * w[i] * 0.5 * d.coeffs();
+      real += sign * w * q.coeffs();
+      dual += sign * w * 0.5 * d.coeffs();
     }
     const double norm = real.norm();
     const Eigen::Quaterniond r(Eigen::Vector4d(real / norm)), dq(Eigen::Vector4d(dual / norm));
@@ -130,8 +143,8 @@ class GltfPlayback {
   }
 
   const tinygltf::Model& model_;
-  std::vector<float> rest_, weights_;
-  const std::uint16_t* joints_ = nullptr;
+  std::vector<float> rest_;
+  std::vector<std::vector<Influence>> influences_;
   std::vector<std::vector<float>> morphs_;
   std::vector<float> morph_weights_;
 };

@@ -1,0 +1,483 @@
+// A whole character in one session: chains added on the mesh as posed, nested chains that
+// follow their parents, one skeleton tree and one animation (SESSION_FORMAT.md, "Chains").
+
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <set>
+
+#include "core/shapes.h"
+#include "deform/cut_cylinders.h"
+#include "selection/plane_cut.h"
+#include "session/run.h"
+#include "session/session.h"
+#include "support/fixtures.h"
+#include "support/gltf_playback.h"
+#include "support/poses.h"
+
+namespace sketchbone {
+namespace {
+
+using deform::Pose;
+using Eigen::Vector3d;
+using session::Chain;
+using session::Session;
+using testing::bend;
+using testing::look_at;
+
+std::unique_ptr<Session> open_creature(int faces = 20000) {
+  auto s = Session::open(session::MeshSource{"", "creature", faces});
+  if (!s.ok()) throw std::runtime_error(s.error().message);
+  return std::move(s).value();
+}
+
+std::vector<Vector3d> points_of(const Mesh& mesh) {
+  std::vector<Vector3d> p;
+  for (auto v : mesh.vertices()) p.push_back(position(mesh, v));
+  return p;
+}
+
+// Two strokes across a limb at arc lengths s0 and s1, drawn on the mesh as it is posed now
+// (or as the rest mesh shows them, when `at_rest`).
+Status select_across(Session& s, const Camera& camera, const Limb& limb, double s0, double s1,
+                     int bones, bool at_rest = false) {
+  const Mesh posed = at_rest ? s.mesh() : s.current_mesh();
+  auto index = std::move(index_mesh(posed)).value();
+  if (auto ok = s.set_camera(camera); !ok.ok()) return ok;
+  session::SelectRequest r;
+  r.strokes = {testing::cross_stroke(index, camera, limb, s0),
+               testing::cross_stroke(index, camera, limb, s1)};
+  r.bones = bones;
+  return s.select(r);
+}
+
+// Poses the current chain as `pose` (in its rest frame) would be drawn in each view: the
+// posed skeleton where it is drawn (its parent's motion applied), through each camera.
+Status pose_from(Session& s, const Pose& pose, const std::vector<Camera>& views,
+                 deform::Skinning skinning = deform::Skinning::kDualQuaternion) {
+  for (const Camera& camera : views) {
+    const auto& st = s.state();
+    const RigidMotion frame = s.chain_frame(st, st.current);
+    const auto target = testing::target_of(*st.chain()->rig, pose, moved_by(camera, inverse(frame)));
+    if (auto ok = s.set_camera(camera); !ok.ok()) return ok;
+    if (auto ok = s.deform(target, skinning); !ok.ok()) return ok;
+  }
+  return ok_status();
+}
+
+// The creature's limbs, each with the arc lengths of its two strokes, its bones, a pose and
+// the side it is seen from.
+struct LimbPlan {
+  std::string name;
+  double s0, s1;
+  Pose pose;
+  double side;  // +1: seen from +z, -1: from -z
+};
+
+std::vector<LimbPlan> creature_plan() {
+  const Vector3d z = Vector3d::UnitZ();
+  return {{"front_left_leg", 0.38, 0.62, bend({25, 20}, z), 1},
+          {"front_right_leg", 0.38, 0.62, bend({-20, -15}, z), -1},
+          {"hind_left_leg", 0.38, 0.62, bend({-25, 30}, z), 1},
+          {"hind_right_leg", 0.38, 0.62, bend({15, 20}, z), -1},
+          {"tail", 0.5, 0.75, bend({20, 15}, z), 1},
+          {"neck", 0.4, 0.62, bend({-15, -15}, z), 1}};
+}
+
+// The two views of a limb: from its side, and turned 70° about the vertical.
+std::vector<Camera> views_of(const Limb& limb, double side) {
+  const Vector3d mid = limb.point_at(0.5 * limb.length());
+  const double a = 70 * std::numbers::pi / 180;
+  return {look_at(mid, Vector3d(0, 0.15, side), 2.2),
+          look_at(mid, Vector3d(std::sin(a), 0.15, side * std::cos(a)), 2.2)};
+}
+
+// Selects and poses the plan's limbs in the given order (the strokes as drawn on the rest
+// mesh: the same whatever the order), each chain's fit within 3 px in both its views.
+void pose_character(Session& s, const Shape& shape, const std::vector<LimbPlan>& plan,
+                    const std::vector<int>& order,
+                    deform::Skinning skinning = deform::Skinning::kDualQuaternion,
+                    std::vector<std::vector<Vector3d>>* after_each_deform = nullptr) {
+  for (int i : order) {
+    const LimbPlan& p = plan[i];
+    const Limb& limb = *shape.limb(p.name);
+    const auto views = views_of(limb, p.side);
+    const Status selected = select_across(s, views[0], limb, p.s0, p.s1, 2, true);
+    ASSERT_TRUE(selected.ok()) << p.name << ": " << selected.error().message;
+    EXPECT_EQ(s.state().chain()->parent.chain, -1) << p.name << " hangs from the rest";
+    for (const Camera& camera : views) {
+      ASSERT_TRUE(pose_from(s, p.pose, {camera}, skinning).ok()) << p.name;
+      if (after_each_deform) after_each_deform->push_back(points_of(s.current_mesh()));
+    }
+    const auto& fit = s.state().deform->fit;
+    ASSERT_EQ(fit.views.size(), 2u) << p.name;
+    for (const auto& v : fit.views) EXPECT_LT(v.rms_px, 3.0) << p.name;
+  }
+}
+
+TEST(Chains, TheCreaturesLegsTailAndNeckPosedInOneSession) {
+  const Shape shape = make_creature({20000});
+  const auto plan = creature_plan();
+  auto s = open_creature();
+  pose_character(*s, shape, plan, {0, 1, 2, 3, 4, 5});
+  if (HasFatalFailure()) return;
+  const auto& st = s->state();
+  ASSERT_EQ(st.chains.size(), 6u);
+  // Every chain keeps the pose it was given: its skeleton where its targets put it.
+  for (std::size_t c = 0; c < st.chains.size(); ++c) {
+    const auto& chain = st.chains[c];
+    ASSERT_EQ(chain.targets.size(), 2u);
+    for (const auto& t : chain.targets)
+      EXPECT_LT(deform::measure_fit(*chain.rig, chain.pose, t).rms_px, 3.0) << plan[c].name;
+  }
+  // The ROIs do not overlap (what the order test below relies on), and nothing outside
+  // them moved.
+  std::vector<int> owner(s->mesh().n_vertices(), -1);
+  for (std::size_t c = 0; c < st.chains.size(); ++c)
+    for (int v : st.chains[c].rig->vertices) {
+      EXPECT_EQ(owner[v], -1) << "vertex " << v << " in chains " << owner[v] << " and " << c;
+      owner[v] = static_cast<int>(c);
+    }
+  const auto rest = points_of(s->mesh());
+  const auto posed = points_of(s->current_mesh());
+  const double diagonal = s->index().diagonal;
+  std::vector<int> moved_by_chain(st.chains.size(), 0);
+  for (std::size_t v = 0; v < rest.size(); ++v) {
+    const double d = (posed[v] - rest[v]).norm();
+    if (owner[v] < 0) {
+      EXPECT_LE(d, 1e-9 * diagonal) << "vertex " << v << " outside every ROI moved";
+    } else if (d > 1e-3 * diagonal) {
+      ++moved_by_chain[owner[v]];
+    }
+  }
+  for (std::size_t c = 0; c < st.chains.size(); ++c)
+    EXPECT_GT(moved_by_chain[c], 50) << plan[c].name << " is posed";
+
+  // The same character posed in another order: the same mesh.
+  auto again = open_creature();
+  pose_character(*again, shape, plan, {5, 3, 4, 1, 0, 2});
+  if (HasFatalFailure()) return;
+  const auto other = points_of(again->current_mesh());
+  double worst = 0;
+  for (std::size_t v = 0; v < rest.size(); ++v) worst = std::max(worst, (other[v] - posed[v]).norm());
+  EXPECT_LE(worst, 1e-9 * diagonal);
+}
+
+TEST(Chains, OneAnimationPosesEveryChainAndPlaysBackAsTheSession) {
+  const Shape shape = make_creature({20000});
+  const auto plan = creature_plan();
+  auto s = open_creature(20000);
+  std::vector<std::vector<Vector3d>> states;
+  pose_character(*s, shape, plan, {0, 1, 4}, deform::Skinning::kLinear, &states);
+  if (HasFatalFailure()) return;
+  testing::TempDir tmp;
+  const std::string path = (tmp.path() / "character.glb").string();
+  ASSERT_TRUE(s->export_gltf(path).ok());
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
+  // One skin whose joints form one tree under the fixed root joint.
+  ASSERT_EQ(model.skins.size(), 1u);
+  const auto& skin = model.skins[0];
+  EXPECT_EQ(static_cast<int>(skin.joints.size()), 1 + s->state().tree->bones());
+  std::set<int> reached;
+  std::function<void(int)> walk = [&](int n) {
+    reached.insert(n);
+    for (int c : model.nodes[n].children) walk(c);
+  };
+  walk(skin.joints[0]);
+  for (int j : skin.joints) EXPECT_TRUE(reached.count(j)) << "joint node " << j << " off the tree";
+  ASSERT_EQ(model.animations.size(), 1u);
+  // Each keyframe (the rest, then one per deform) is the session's mesh at that state.
+  const testing::GltfPlayback play(model);
+  const auto times = play.times();
+  ASSERT_EQ(times.size(), states.size() + 1);
+  const double diagonal = s->index().diagonal;
+  const auto rest = points_of(s->mesh());
+  auto worst_at = [&](int k, const std::vector<Vector3d>& expected) {
+    const auto played = play.at(k, true);
+    double worst = 0;
+    for (std::size_t v = 0; v < expected.size(); ++v)
+      worst = std::max(worst, (played[v] - expected[v]).norm());
+    return worst;
+  };
+  EXPECT_LE(worst_at(0, rest), 1e-6 * diagonal);
+  for (std::size_t k = 0; k < states.size(); ++k)
+    EXPECT_LE(worst_at(static_cast<int>(k) + 1, states[k]), 1e-6 * diagonal) << "keyframe " << k + 1;
+}
+
+// A loop on the surface across a limb: the mesh cut by the plane through `point`
+// orthogonal to `along`, walked from the face of the vertex nearest the point.
+std::vector<Vector3d> loop_across(const Mesh& mesh, const Vector3d& point, const Vector3d& along,
+                                  const std::vector<int>& near) {
+  int best = near.front();
+  for (int v : near)
+    if ((position(mesh, VertexHandle(v)) - point).norm() <
+        (position(mesh, VertexHandle(best)) - point).norm())
+      best = v;
+  const selection::Plane plane{point, along.normalized()};
+  const VertexHandle vh(best);
+  const Vector3d p = position(mesh, vh);
+  const Vector3d on = p - plane.signed_distance(p) * plane.normal;
+  for (auto f : mesh.vf_range(vh)) {
+    auto cut = selection::cut_mesh(mesh, plane, f, on);
+    if (cut.ok()) return cut->polygon;
+  }
+  return {};
+}
+
+// The cross strokes of a loop seen through a camera, on the mesh as it is.
+selection::ScreenStroke stroke_of(const MeshIndex& index, const Camera& camera,
+                                  const std::vector<Vector3d>& loop) {
+  return testing::visible_stroke(index, camera, loop, 2 * index.mean_edge);
+}
+
+TEST(Chains, HumanForearmAndFingerNestInThePosedArmAndFollowIt) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(data);
+  auto opened = Session::open(session::MeshSource{data + "/odedstein/human_man.obj", "", 0});
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  Session& s = **opened;
+  const auto rest = points_of(s.mesh());
+  const double diagonal = s.index().diagonal;
+  // The arm as the human_arm_deform example selects it (shoulder to wrist, two bones),
+  // raised from the front and from above.
+  auto spec = session::read_session_file(std::string(SKETCHBONE_EXAMPLES_DIR) +
+                                         "/human_arm_deform.json");
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  ASSERT_TRUE(s.set_camera(spec->camera).ok());
+  for (const auto& step : spec->steps) {
+    if (session::writes_file(step)) continue;
+    ASSERT_TRUE(session::apply_step(s, step).ok()) << session::step_kind(step);
+  }
+  ASSERT_EQ(s.state().chains.size(), 1u);
+  ASSERT_EQ(s.state().chain()->targets.size(), 2u);
+
+  // The forearm, on the posed arm: strokes across it where the arm's posed cuts are, at
+  // 60% and 95% of the way from shoulder to wrist.
+  const Chain& arm = s.state().chains[0];
+  const auto rings = deform::posed_cylinder(*arm.rig, deform::rest_cylinder(*arm.bound), arm.pose);
+  auto ring_at = [&](double f) { return static_cast<std::size_t>(f * (rings.rings.size() - 1)); };
+  Mesh posed = s.current_mesh();
+  auto index = std::move(index_mesh(posed)).value();
+  const Vector3d fore_mid = rings.rings[ring_at(0.78)].centre;
+  const Vector3d fore_dir = rings.rings[ring_at(0.95)].centre - rings.rings[ring_at(0.6)].centre;
+  // Seen square-on, from the side of the forearm nearest the front (+z).
+  const Vector3d d = fore_dir.normalized();
+  const Camera front =
+      look_at(fore_mid, Vector3d(Vector3d::UnitZ() - Vector3d::UnitZ().dot(d) * d), 0.9);
+  const Vector3d front_dir = (front.eye - front.target).normalized();
+  std::vector<selection::ScreenStroke> strokes;
+  for (double f : {0.6, 0.95}) {
+    const auto& ring = rings.rings[ring_at(f)];
+    const std::size_t i = ring_at(f);
+    const Vector3d along = rings.rings[std::min(i + 1, rings.rings.size() - 1)].centre -
+                           rings.rings[i > 0 ? i - 1 : 0].centre;
+    strokes.push_back(stroke_of(index, front, loop_across(posed, ring.centre, along, arm.rig->vertices)));
+    ASSERT_GE(strokes.back().size(), 3u) << "the forearm cannot be seen at " << f;
+  }
+  ASSERT_TRUE(s.set_camera(front).ok());
+  session::SelectRequest forearm;
+  forearm.strokes = strokes;
+  forearm.bones = 2;
+  ASSERT_TRUE(s.select(forearm).ok());
+  ASSERT_EQ(s.state().chains.size(), 2u);
+  EXPECT_EQ(s.state().chain()->parent.chain, 0) << "the forearm hangs from the arm";
+  // Bent at its middle, drawn from the front.
+  const Pose fore_bend = bend({0, 40}, front_dir);
+  ASSERT_TRUE(pose_from(s, fore_bend, {front}).ok());
+  EXPECT_LT(s.state().deform->fit.rms_px, 3.0);
+
+  // A finger on the posed hand: the middle finger (its tip is the vertex farthest along
+  // the rest arm, +x), across at 2 and 6 cm from its tip, seen from the back of the hand.
+  int tip = 0;
+  for (std::size_t v = 0; v < rest.size(); ++v)
+    if (rest[v].x() > rest[tip].x()) tip = static_cast<int>(v);
+  auto slab = [&](double x) {
+    std::vector<int> vs;
+    for (std::size_t v = 0; v < rest.size(); ++v)
+      if (std::abs(rest[v].x() - x) < 0.004 && std::abs(rest[v].y() - rest[tip].y()) < 0.015 &&
+          std::abs(rest[v].z() - rest[tip].z()) < 0.011)
+        vs.push_back(static_cast<int>(v));
+    return vs;
+  };
+  posed = s.current_mesh();
+  index = std::move(index_mesh(posed)).value();
+  const auto now = points_of(posed);
+  auto centre_of = [&](const std::vector<int>& vs) {
+    Vector3d c = Vector3d::Zero();
+    for (int v : vs) c += now[v];
+    return Vector3d(c / std::max<std::size_t>(vs.size(), 1));
+  };
+  const auto near_tip = slab(rest[tip].x() - 0.02), near_base = slab(rest[tip].x() - 0.06);
+  ASSERT_FALSE(near_tip.empty());
+  ASSERT_FALSE(near_base.empty());
+  const Vector3d base_c = centre_of(near_base), tip_c = centre_of(near_tip);
+  const Vector3d finger = tip_c - base_c;
+  // The back of the hand: the rest +y, turned as the hand is.
+  const auto motions = deform::tree_motions(*s.state().tree, s.state().poses());
+  const int hand_bone = s.state().tree->global_bone({1, s.state().chains[1].rig->bones() - 1});
+  const Vector3d back = motions[hand_bone].turn(Vector3d::UnitY());
+  const Camera above = look_at(0.5 * (base_c + tip_c), back, 0.3, finger.normalized());
+  // (Two strokes across a finger of this coarse mesh cover too little of it: issue 16. One
+  // stroke along it, from its base to near its tip.)
+  session::SelectRequest finger_sel;
+  finger_sel.strokes.emplace_back();
+  for (double from_tip = 0.075; from_tip >= 0.012; from_tip -= 0.004) {
+    const auto vs = slab(rest[tip].x() - from_tip);
+    if (vs.empty()) continue;
+    finger_sel.strokes[0].push_back(*project_to_pixel(above, centre_of(vs)));
+  }
+  ASSERT_GE(finger_sel.strokes[0].size(), 8u);
+  finger_sel.bones = 2;
+  ASSERT_TRUE(s.set_camera(above).ok());
+  const Status finger_ok = s.select(finger_sel);
+  ASSERT_TRUE(finger_ok.ok()) << finger_ok.error().message;
+  ASSERT_EQ(s.state().chains.size(), 3u);
+  EXPECT_EQ(s.state().chain()->parent.chain, 1) << "the finger hangs from the forearm's hand";
+  const Vector3d side = back.cross(finger).normalized();
+  ASSERT_TRUE(pose_from(s, bend({20, 30}, side), {above}).ok());
+  EXPECT_LT(s.state().deform->fit.rms_px, 3.0);
+
+  // The arm posed again: the finger comes with the hand, its shape in the hand's frame kept.
+  const auto& before = s.state();
+  const auto finger_vertices = before.chains[2].rig->vertices;
+  const RigidMotion hand_before = deform::tree_motions(*before.tree, before.poses())[hand_bone];
+  const auto finger_before = points_of(s.current_mesh());
+  const auto joints_before = s.chain_joints(before, 2);
+  ASSERT_TRUE(s.choose_chain(0).ok());
+  ASSERT_TRUE(s.set_camera(spec->camera).ok());
+  const Pose lower = bend({-10, -30}, Vector3d::UnitZ());
+  ASSERT_TRUE(pose_from(s, lower, {spec->camera}).ok());
+  const auto& after = s.state();
+  const RigidMotion hand_after = deform::tree_motions(*after.tree, after.poses())[hand_bone];
+  const auto finger_after = points_of(s.current_mesh());
+  double worst = 0;
+  for (int v : finger_vertices)
+    worst = std::max(worst, (inverse(hand_after).apply(finger_after[v]) -
+                             inverse(hand_before).apply(finger_before[v]))
+                                .norm());
+  EXPECT_LE(worst, 1e-9 * diagonal);
+  const auto joints_after = s.chain_joints(after, 2);
+  EXPECT_GT((joints_after.back() - joints_before.back()).norm(), 0.05 * diagonal)
+      << "the finger went with the arm";
+
+  // Undo back to the start: the rest mesh, exactly.
+  while (s.undo().ok()) {
+  }
+  EXPECT_TRUE(s.state().chains.empty());
+  EXPECT_EQ(points_of(s.current_mesh()), rest);
+}
+
+TEST(Chains, AChildMadeOnThePosedParentIsTheOneMadeAtRest) {
+  const Shape shape = make_creature({20000});
+  const Limb& leg = *shape.limb("front_left_leg");
+  const Camera side = look_at(leg.point_at(0.5), Vector3d(0, 0.15, 1), 2.0);
+  // The leg (one bone) from below the body to the shin; the foot (beyond its tip) is
+  // carried rigidly by it.
+  auto at_rest = open_creature(), posed = open_creature();
+  for (Session* s : {at_rest.get(), posed.get()})
+    ASSERT_TRUE(select_across(*s, side, leg, 0.36, 0.55, 1).ok());
+  ASSERT_TRUE(pose_from(*posed, bend({35}, Vector3d::UnitZ()), {side}).ok());
+  // The child: across the shin and the ankle, drawn at rest through `side`, and on the
+  // posed leg through the same view carried by the leg's bone.
+  const Mesh rest_mesh = at_rest->current_mesh();
+  auto index = std::move(index_mesh(rest_mesh)).value();
+  session::SelectRequest child;
+  child.strokes = {testing::cross_stroke(index, side, leg, 0.62),
+                   testing::cross_stroke(index, side, leg, 0.76)};
+  child.bones = 2;
+  ASSERT_TRUE(at_rest->set_camera(side).ok());
+  ASSERT_TRUE(at_rest->select(child).ok());
+  const auto& st = posed->state();
+  const RigidMotion carried = deform::tree_motions(*st.tree, st.poses())[0];
+  ASSERT_GT(carried.rotation.angularDistance(Eigen::Quaterniond::Identity()), 0.3);
+  ASSERT_TRUE(posed->set_camera(moved_by(side, carried)).ok());
+  ASSERT_TRUE(posed->select(child).ok());
+  const Chain& a = at_rest->state().chains[1];
+  const Chain& b = posed->state().chains[1];
+  EXPECT_EQ(a.parent, (deform::BoneRef{0, 0}));
+  EXPECT_EQ(b.parent, (deform::BoneRef{0, 0}));
+  ASSERT_EQ(a.rig->joints.size(), b.rig->joints.size());
+  for (std::size_t j = 0; j < a.rig->joints.size(); ++j)
+    EXPECT_LE((a.rig->joints[j] - b.rig->joints[j]).norm(), 0.01 * a.rig->radius) << "joint " << j;
+  ASSERT_EQ(a.bound->skeleton.size(), b.bound->skeleton.size());
+  for (std::size_t i = 0; i < a.bound->skeleton.size(); ++i)
+    EXPECT_LE((a.bound->skeleton[i] - b.bound->skeleton[i]).norm(), 0.01 * a.rig->radius);
+  // ... and it is carried: posing the child through its parent's moved view.
+  EXPECT_GT(b.selection->skeleton.front().y(), b.bound->skeleton.front().y() + 0.01)
+      << "made where the posed leg put it";
+}
+
+TEST(Chains, ChainStepsAndReportsInARun) {
+  testing::TempDir tmp;
+  const Shape shape = make_creature({8000});
+  const auto plan = creature_plan();
+  // Select two legs, pose the first, go back to it and pose it again, via a session file.
+  auto s = open_creature(8000);
+  nlohmann::json steps = nlohmann::json::array();
+  for (int i : {0, 1}) {
+    const Limb& limb = *shape.limb(plan[i].name);
+    const auto views = views_of(limb, plan[i].side);
+    const Mesh posed = s->current_mesh();
+    auto index = std::move(index_mesh(posed)).value();
+    ASSERT_TRUE(select_across(*s, views[0], limb, plan[i].s0, plan[i].s1, 2).ok());
+    nlohmann::json strokes = nlohmann::json::array();
+    for (const auto& stroke : {testing::cross_stroke(index, views[0], limb, plan[i].s0),
+                               testing::cross_stroke(index, views[0], limb, plan[i].s1)}) {
+      nlohmann::json st = nlohmann::json::array();
+      for (const auto& p : stroke) st.push_back({p.x(), p.y()});
+      strokes.push_back(st);
+    }
+    auto cam = [](const Camera& c) {
+      return nlohmann::json{{"eye", {c.eye.x(), c.eye.y(), c.eye.z()}},
+                            {"target", {c.target.x(), c.target.y(), c.target.z()}},
+                            {"up", {c.up.x(), c.up.y(), c.up.z()}},
+                            {"fov_y_deg", c.fov_y_deg},
+                            {"width", c.width},
+                            {"height", c.height}};
+    };
+    steps.push_back({{"camera", cam(views[0])}});
+    steps.push_back({{"select", {{"strokes", strokes}, {"bones", 2}}}});
+    if (i == 0) {
+      const auto target = testing::target_of(*s->state().chain()->rig, plan[0].pose, views[0]);
+      nlohmann::json t = nlohmann::json::array();
+      for (const auto& p : target) t.push_back({p.x(), p.y()});
+      steps.push_back({{"deform", {{"target", t}}}});
+    }
+  }
+  steps.push_back({{"chain", 0}});
+  steps.push_back(steps[2]);  // the same target again, for chain 0
+  steps.push_back({{"export_gltf", "character.glb"}});
+  const nlohmann::json file = {{"format", "sketchbone-session/1"},
+                               {"mesh", {{"builtin", "creature"}, {"faces", 8000}}},
+                               {"camera", steps[0]["camera"]},
+                               {"steps", steps}};
+  const auto session_path = tmp.path() / "session.json";
+  std::ofstream(session_path) << file.dump();
+  const auto outcome =
+      session::run_session_file(session_path.string(), (tmp.path() / "out").string());
+  ASSERT_EQ(outcome.exit_code, 0) << outcome.report_json;
+  const auto report = nlohmann::json::parse(outcome.report_json);
+  const auto& r = report["steps"];
+  EXPECT_EQ(r[1]["selection"]["chain"], 0);
+  EXPECT_TRUE(r[1]["selection"]["parent"].is_null());
+  EXPECT_EQ(r[2]["chain"], 0);
+  EXPECT_EQ(r[4]["selection"]["chain"], 1);
+  EXPECT_EQ(r[5]["chain"], 0);
+  EXPECT_EQ(r[6]["chain"], 0) << "the deform after {\"chain\": 0} posed chain 0";
+  ASSERT_EQ(report["chains"].size(), 2u);
+  for (const auto& c : report["chains"]) {
+    EXPECT_EQ(c["bones"], 2);
+    EXPECT_TRUE(c["parent"].is_null());
+    EXPECT_GT(c["roi_vertices"].get<int>(), 30);
+  }
+}
+
+}  // namespace
+}  // namespace sketchbone
