@@ -29,6 +29,25 @@ install_missing() {
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# The Khronos glTF validator (npm's gltf-validator), for the tests: node and npm from
+# Debian where the machine has none, the validator into .tools/ (not part of the project).
+install_node_tools() {
+  local want=()
+  command -v node >/dev/null || want+=(nodejs)
+  command -v npm >/dev/null || want+=(npm)
+  if [[ ${#want[@]} -gt 0 ]]; then
+    local sudo=()
+    [[ $(id -u) -eq 0 ]] || sudo=(sudo)
+    echo "run.sh: installing ${want[*]}"
+    "${sudo[@]}" apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${want[@]}"
+  fi
+  if [[ ! -d .tools/node_modules/gltf-validator ]]; then
+    echo "run.sh: installing the Khronos glTF validator (npm gltf-validator) into .tools/"
+    npm install --prefix .tools --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10
+  fi
+}
+
 build() {  # build DIR [cmake options...]
   local dir=$1
   shift
@@ -53,6 +72,7 @@ case $cmd in
     ;;
   test)
     install_missing
+    install_node_tools
     if [[ ${2:-} == --sanitize ]]; then
       # Clang's, so that the libFuzzer targets share the build (and run as tests); a
       # sanitizer build made by an earlier version with g++ is made again.

@@ -97,6 +97,18 @@ add_test(NAME hostile_input_corpus
           --binary $<TARGET_FILE:sketchbone> --jobs 2 ${SKETCHBONE_CORPUS_FLAGS})
 set_tests_properties(hostile_input_corpus PROPERTIES TIMEOUT 1200)
 
+# Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,
+# which ./run.sh test installs into .tools/): no error, no warning. Skipped without node
+# or the validator. The sanitizer build leaves it to the normal one (the same files).
+find_program(SKETCHBONE_NODE NAMES node nodejs)
+if(SKETCHBONE_NODE AND NOT SKETCHBONE_SANITIZE)
+  add_test(NAME gltf_validator
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/gltf/validate_examples.py
+            $<TARGET_FILE:sketchbone> ${SKETCHBONE_NODE} ${PROJECT_SOURCE_DIR}/.tools/node_modules
+            ${PROJECT_SOURCE_DIR}/examples ${SKETCHBONE_SHARED_DATA})
+  set_tests_properties(gltf_validator PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
+
 # The table of every one-stroke optimiser (README); on small meshes it is also a test of
 # the goals that dynamic programming with the default weights must meet.
 add_executable(method_table table/method_table.cpp)
