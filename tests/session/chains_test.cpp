@@ -481,3 +481,45 @@ TEST(Chains, ChainStepsAndReportsInARun) {
 
 }  // namespace
 }  // namespace sketchbone
+
+namespace sketchbone {
+namespace {
+
+TEST(Chains, OnePosedLegEnteringTheOtherIsFoundAndResolved) {
+  const Shape shape = make_creature({20000});
+  auto s = open_creature();
+  const Limb& left = *shape.limb("front_left_leg");
+  const Limb& right = *shape.limb("front_right_leg");
+  // Seen from the front (+x), where the legs swing toward each other.
+  const Camera front = look_at(left.point_at(0.5), Vector3d(1, 0.1, 0), 2.2);
+  ASSERT_TRUE(select_across(*s, look_at(left.point_at(0.5), Vector3d(0, 0.15, 1), 2.2), left,
+                            0.38, 0.62, 2)
+                  .ok());
+  ASSERT_TRUE(pose_from(*s, bend({10, 5}, Vector3d::UnitX()), {front}).ok());
+  EXPECT_EQ(s->state().intersecting_faces->size(), 0u) << "the left leg alone touches nothing";
+  ASSERT_TRUE(select_across(*s, look_at(right.point_at(0.5), Vector3d(0, 0.15, -1), 2.2), right,
+                            0.38, 0.62, 2)
+                  .ok());
+  ASSERT_TRUE(pose_from(*s, bend({-18, -6}, Vector3d::UnitX()), {front}).ok());
+  const auto& posed = s->state();
+  ASSERT_TRUE(posed.intersecting_faces);
+  const std::size_t before = posed.intersecting_faces->size();
+  EXPECT_GT(before, 0u) << "the legs pass through each other";
+  // The faces are the two legs' own.
+  std::set<int> legs(posed.chains[0].rig->faces.begin(), posed.chains[0].rig->faces.end());
+  legs.insert(posed.chains[1].rig->faces.begin(), posed.chains[1].rig->faces.end());
+  for (int f : *posed.intersecting_faces) EXPECT_TRUE(legs.count(f)) << "face " << f;
+  // Resolving the current chain (the right leg) against the posed left one.
+  ASSERT_TRUE(s->resolve_intersections().ok());
+  const auto& st = s->state();
+  ASSERT_TRUE(st.resolve);
+  EXPECT_GT(st.resolve->before.intersecting_face_pairs, 0);
+  EXPECT_EQ(st.resolve->after.intersecting_face_pairs, 0);
+  ASSERT_TRUE(st.intersecting_faces);
+  EXPECT_EQ(st.intersecting_faces->size(), 0u) << "the whole posed mesh has no new pair";
+  // The left leg kept its pose.
+  EXPECT_EQ(st.chains[0].pose.rotations, posed.chains[0].pose.rotations);
+}
+
+}  // namespace
+}  // namespace sketchbone
