@@ -161,6 +161,75 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   EXPECT_NE(app.error().find("nothing_to_undo"), std::string::npos);
 }
 
+// A whole character in the viewer: each selection adds a chain; a click on a bone makes
+// its chain the current one (C the next), a deform then poses that chain; the saved
+// session holds the chain steps and replays to the same mesh.
+TEST(ViewerApp, AClickOnABonePicksItsChainAndTheSessionKeepsIt) {
+  TempDir tmp;
+  auto opened = App::open({"", "creature", 8000}, 1024, 768);
+  ASSERT_TRUE(opened.ok());
+  App& app = **opened;
+  app.out_dir = tmp.path().string();
+  const Camera cam = app.view().camera();
+  const auto shape = make_creature({8000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
+  for (const char* limb : {"front_left_leg", "hind_left_leg"}) {
+    const auto& leg = *shape.limb(limb);
+    drag(app, cross_stroke(index, cam, leg, 0.42));
+    drag(app, cross_stroke(index, cam, leg, 0.74));
+    ASSERT_TRUE(app.error().empty()) << limb << ": " << app.error();
+  }
+  const auto& st = app.session().state();
+  ASSERT_EQ(st.chains.size(), 2u);
+  EXPECT_EQ(st.current, 1);
+  // A click off every bone changes nothing; one on the front leg's bone picks chain 0.
+  auto click = [&](const Vector2d& at) {
+    InputEvent e;
+    e.x = at.x();
+    e.y = at.y();
+    e.type = InputEvent::Type::kMouseDown;
+    app.handle(e);
+    e.type = InputEvent::Type::kMouseUp;
+    app.handle(e);
+  };
+  click({5, 5});
+  EXPECT_EQ(app.session().state().current, 1);
+  const auto joints = app.session().chain_joints(app.session().state(), 0);
+  const Vector2d on_bone = *project_to_pixel(cam, 0.5 * (joints[0] + joints[1]));
+  EXPECT_EQ(app.chain_at(on_bone), 0);
+  click(on_bone);
+  EXPECT_EQ(app.session().state().current, 0) << app.error();
+  // Tab: deform mode; the target poses chain 0.
+  key(app, viewer::keys::kTab);
+  const Vector2d root = *project_to_pixel(cam, joints.front());
+  ScreenStroke target;
+  for (int k = 0; k <= 20; ++k) target.push_back(root + Vector2d(2.0 * k, 3.0 * k));
+  drag(app, target);
+  ASSERT_TRUE(app.session().state().deform.has_value()) << app.error();
+  EXPECT_EQ(app.session().state().deform->chain, 0);
+  EXPECT_FALSE(app.session().state().chains[0].targets.empty());
+  EXPECT_TRUE(app.session().state().chains[1].targets.empty());
+  key(app, 'C');
+  EXPECT_EQ(app.session().state().current, 1);
+  const auto mesh = app.session().current_mesh();
+  key(app, 'S', viewer::keys::kControl);
+  ASSERT_TRUE(app.error().empty()) << app.error();
+  std::ifstream in(tmp.path() / "session.json");
+  const auto saved = nlohmann::json::parse(in);
+  std::vector<int> chains;
+  for (const auto& step : saved["steps"])
+    if (step.contains("chain")) chains.push_back(step["chain"]);
+  EXPECT_EQ(chains, (std::vector<int>{0, 1}));
+  auto replayed = App::open_session((tmp.path() / "session.json").string(), 1024, 768);
+  ASSERT_TRUE(replayed.ok()) << replayed.error().message;
+  EXPECT_EQ((*replayed)->session().state().current, 1);
+  const auto again = (*replayed)->session().current_mesh();
+  double worst = 0;
+  for (auto v : mesh.vertices())
+    worst = std::max(worst, (position(mesh, v) - position(again, v)).norm());
+  EXPECT_LT(worst, 1e-9);
+}
+
 // Files open by path (the panel's field) or by being dropped on the window: a mesh, a
 // session (replayed into the app); one that cannot be opened is a message, and what was
 // open stays.
