@@ -88,6 +88,9 @@ Result<RayCaster> RayCaster::build(const Mesh& mesh, const BvhDevice& device) {
 }
 
 Status RayCaster::refit() {
+  // The tree's boxes refitted to the new positions, not built again (Embree's refit
+  // quality): the faces' grouping stays, the hits stay exact (found again in double).
+  rtcSetGeometryBuildQuality(impl_->geometry, RTC_BUILD_QUALITY_REFIT);
   if (!impl_->upload_positions())
     return make_error("ray_caster_failed", "updating the ray-casting structure failed");
   return ok_status();

@@ -36,7 +36,9 @@ class RayCaster {
   /// ray Embree can cast: a NaN, an origin past 1e18, no direction).
   std::optional<RayHit> intersect(const Ray& ray, double t_min = 0) const;
 
-  /// Rebuilds after the mesh's positions changed (same connectivity).
+  /// Updates after the mesh's positions changed (same connectivity): the tree is refitted,
+  /// not built again (its boxes grow to the moved faces; a refitted tree over a very
+  /// different shape is slower to cast, never wrong).
   Status refit();
 
  private:

@@ -113,23 +113,30 @@ std::vector<Pose> SessionState::poses() const {
 Result<const MeshIndex*> Session::index_at(
     const std::shared_ptr<const std::vector<Eigen::Vector3d>>& positions) {
   if (!positions) return index_.get();
-  if (posed_for_ != positions) {
-    posed_index_.reset();
+  if (!posed_index_) {  // a copy of the rest mesh and its index, posed from then on
     auto mesh = std::make_unique<Mesh>(*mesh_);
-    std::vector<int> moved;
-    for (std::size_t v = 0; v < rest_.size(); ++v)
-      if ((*positions)[v] != rest_[v]) moved.push_back(static_cast<int>(v));
-    deform::apply_positions(moved, *positions, *mesh);
     auto index = index_mesh(*mesh);
     if (!index.ok()) return index.error();
     posed_mesh_ = std::move(mesh);
     posed_index_ = std::make_unique<MeshIndex>(std::move(index).value());
-    // The character's scale is its rest mesh's: what a selection measures in mean edges
-    // or in model sizes does not depend on how the other limbs are posed.
-    posed_index_->mean_edge = index_->mean_edge;
-    posed_index_->diagonal = index_->diagonal;
-    posed_index_->centre = index_->centre;
+    posed_points_ = rest_;
+  }
+  if (posed_for_ != positions) {
+    // The points that differ from what the posed mesh holds, their normals round them,
+    // and the ray-casting tree refitted (not built again). The index keeps the rest
+    // mesh's scale (mean edge, size): what a selection measures in mean edges or in model
+    // sizes does not depend on how the other limbs are posed.
+    std::vector<int> moved;
+    for (std::size_t v = 0; v < rest_.size(); ++v)
+      if ((*positions)[v] != posed_points_[v]) moved.push_back(static_cast<int>(v));
+    deform::apply_positions(moved, *positions, *posed_mesh_);
+    for (int v : moved) posed_points_[v] = (*positions)[v];
     posed_for_ = positions;
+    if (auto ok = posed_index_->caster.refit(); !ok.ok()) {
+      posed_index_.reset();  // made again from the rest the next time
+      posed_for_.reset();
+      return ok.error();
+    }
   }
   return posed_index_.get();
 }

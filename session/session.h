@@ -184,8 +184,9 @@ class Session {
  private:
   Session() = default;
   void push(SessionState state);
-  /// The index of the mesh at `positions` (null: the rest mesh's), made when first asked
-  /// for (the last one is kept). @return it, or Error{ray_caster_failed}
+  /// The index of the mesh at `positions` (null: the rest mesh's): one posed copy of the
+  /// mesh, its moved points updated and its tree refitted. @return it, or
+  /// Error{ray_caster_failed}
   Result<const MeshIndex*> index_at(const std::shared_ptr<const std::vector<Eigen::Vector3d>>& positions);
   /// Pushes a state with the selection as a new chain, or in place of chain `replace`.
   /// @return ok, or its error
@@ -216,10 +217,12 @@ class Session {
   std::optional<ResolveOptions> auto_resolve_;
   std::shared_ptr<const skeleton::Rig> resolver_rig_;  // the rig the resolver was made for
   std::unique_ptr<deform::Resolver> resolver_;
-  // The index of a posed mesh (select on the mesh as posed).
+  // The mesh as posed and its index (selections are made on it), kept and refitted as the
+  // positions change; posed_points_ are its points, posed_for_ the positions they are.
   std::shared_ptr<const std::vector<Eigen::Vector3d>> posed_for_;
   std::unique_ptr<Mesh> posed_mesh_;
   std::unique_ptr<MeshIndex> posed_index_;
+  std::vector<Eigen::Vector3d> posed_points_;
 };
 
 }  // namespace sketchbone::session
