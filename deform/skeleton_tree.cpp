@@ -148,13 +148,19 @@ void skin_tree(const SkeletonTree& tree, const std::vector<RigidMotion>& motions
                const std::vector<Vector3d>& rest, std::vector<Vector3d>& positions,
                const SkinOptions& options) {
   positions = rest;
+  skin_vertices(tree, motions, rest, tree.moved, positions, options);
+}
+
+void skin_vertices(const SkeletonTree& tree, const std::vector<RigidMotion>& motions,
+                   const std::vector<Vector3d>& rest, const std::vector<int>& vertices,
+                   std::vector<Vector3d>& positions, const SkinOptions& options) {
   const auto duals = dq::to_duals(motions);
   const bool dqs = options.method == Skinning::kDualQuaternion;
   parallel_for_ranges(
-      tree.moved.size(),
+      vertices.size(),
       [&](std::size_t lo, std::size_t hi) {
         for (std::size_t k = lo; k < hi; ++k) {
-          const int v = tree.moved[k];
+          const int v = vertices[k];
           const Share* s = tree.begin(v);
           const int n = static_cast<int>(tree.end(v) - s);
           const Vector3d& x = rest[v];

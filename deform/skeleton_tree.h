@@ -82,5 +82,9 @@ RigidMotion motion_of(const SkeletonTree& tree, const std::vector<RigidMotion>& 
 void skin_tree(const SkeletonTree& tree, const std::vector<RigidMotion>& motions,
                const std::vector<Eigen::Vector3d>& rest, std::vector<Eigen::Vector3d>& positions,
                const SkinOptions& options = {});
+/// The same for the given vertices only (`positions` holds every vertex already).
+void skin_vertices(const SkeletonTree& tree, const std::vector<RigidMotion>& motions,
+                   const std::vector<Eigen::Vector3d>& rest, const std::vector<int>& vertices,
+                   std::vector<Eigen::Vector3d>& positions, const SkinOptions& options = {});
 
 }  // namespace sketchbone::deform

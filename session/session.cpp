@@ -189,7 +189,7 @@ Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
     for (const Chain& c : next.chains) t = deform::add_chain(t, c.rig, c.parent, *mesh_);
     next.tree = std::make_shared<const deform::SkeletonTree>(std::move(t));
     next.current = *replace;
-    pose_positions(next, *replace);
+    pose_positions(next, *replace, true);
     find_intersections(next);
   } else {
     // A chain made at rest moves nothing: the positions stay as they are.
@@ -202,7 +202,7 @@ Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
   return ok_status();
 }
 
-void Session::pose_positions(SessionState& state, int c) const {
+void Session::pose_positions(SessionState& state, int c, bool all) const {
   const deform::SkeletonTree& tree = *state.tree;
   // The bones that move with chain c, and the vertices they carry.
   std::vector<char> moves_with(static_cast<std::size_t>(tree.bones()), 0);
@@ -225,12 +225,22 @@ void Session::pose_positions(SessionState& state, int c) const {
       moves.reset();
   }
   state.surface_moves = moves;
+  // Only what moves with chain c is skinned again; the rest keeps its place (and moves),
+  // unless the tree itself changed (`all`).
   deform::SkinOptions options;
   options.method = state.skinning;
-  auto positions = std::make_shared<std::vector<Eigen::Vector3d>>();
-  deform::skin_tree(tree, deform::tree_motions(tree, state.poses()), rest_, *positions, options);
-  if (moves)
-    for (std::size_t v = 0; v < rest_.size(); ++v) (*positions)[v] += (*moves)[v];
+  const auto motions = deform::tree_motions(tree, state.poses());
+  std::shared_ptr<std::vector<Eigen::Vector3d>> positions;
+  if (all) {
+    positions = std::make_shared<std::vector<Eigen::Vector3d>>();
+    deform::skin_tree(tree, motions, rest_, *positions, options);
+    if (moves)
+      for (std::size_t v = 0; v < rest_.size(); ++v) (*positions)[v] += (*moves)[v];
+  } else {
+    positions = std::make_shared<std::vector<Eigen::Vector3d>>(state.positions ? *state.positions
+                                                                               : rest_);
+    deform::skin_vertices(tree, motions, rest_, affected, *positions, options);
+  }
   const bool at_rest = !moves && std::equal(positions->begin(), positions->end(), rest_.begin());
   state.positions = at_rest ? nullptr : std::move(positions);
 }

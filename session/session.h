@@ -193,8 +193,9 @@ class Session {
   Status push_selection(Result<selection::Selection> sel, const Mesh& on, int interpretation,
                         int bones, std::optional<int> replace = std::nullopt);
   /// Skins state.positions again after chain c's pose changed: the vertices its bones (and
-  /// its children's) move, with the surface moves there dropped.
-  void pose_positions(SessionState& state, int c) const;
+  /// its children's) move, with the surface moves there dropped; with `all` (the tree
+  /// changed), every vertex.
+  void pose_positions(SessionState& state, int c, bool all = false) const;
   /// Resolves the current chain of `state` in place.
   void resolve_state(SessionState& state, const ResolveOptions& options);
   /// The resolver of a rig on the rest mesh, made the first time it is asked for.
