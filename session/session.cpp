@@ -348,14 +348,31 @@ void Session::find_intersections(SessionState& state) {
   if (rig_only) {
     pairs = resolver_for(state.chains[0].rig, *state.chains[0].bound).new_face_pairs(positions);
   } else {
-    std::vector<int> faces;
-    for (auto f : mesh_->faces())
-      for (auto v : mesh_->fv_range(f))
-        if (positions[v.idx()] != rest_[v.idx()]) {
-          faces.push_back(f.idx());
-          break;
-        }
-    pairs = deform::SelfIntersections(index_->device, *mesh_, faces).new_pairs(positions);
+    // Where only the tree's vertices moved, its faces are tested against the rest, whose
+    // BVH is built once per tree; otherwise every face with a moved corner.
+    const deform::SkeletonTree& tree = *state.tree;
+    std::vector<char> in_tree(positions.size(), 0);
+    for (int v : tree.moved) in_tree[v] = 1;
+    bool tree_only = true;
+    for (std::size_t v = 0; v < positions.size() && tree_only; ++v)
+      tree_only = in_tree[v] || positions[v] == rest_[v];
+    if (tree_only) {
+      if (intersections_tree_ != state.tree) {
+        intersections_ =
+            std::make_unique<deform::SelfIntersections>(index_->device, *mesh_, tree.faces);
+        intersections_tree_ = state.tree;
+      }
+      pairs = intersections_->new_pairs(positions);
+    } else {
+      std::vector<int> faces;
+      for (auto f : mesh_->faces())
+        for (auto v : mesh_->fv_range(f))
+          if (positions[v.idx()] != rest_[v.idx()]) {
+            faces.push_back(f.idx());
+            break;
+          }
+      pairs = deform::SelfIntersections(index_->device, *mesh_, faces).new_pairs(positions);
+    }
   }
   std::vector<int> faces;
   for (const auto& [f, g] : pairs) faces.insert(faces.end(), {f, g});

@@ -12,6 +12,7 @@
 #include "core/mesh_index.h"
 #include "core/shapes.h"
 #include "deform/gltf_export.h"
+#include "deform/intersections.h"
 #include "deform/pose_fit.h"
 #include "deform/resolve.h"
 #include "deform/skeleton_tree.h"
@@ -218,6 +219,9 @@ class Session {
   std::optional<ResolveOptions> auto_resolve_;
   std::shared_ptr<const skeleton::Rig> resolver_rig_;  // the rig the resolver was made for
   std::unique_ptr<deform::Resolver> resolver_;
+  // The self-intersection test of a tree's faces against the rest (made once per tree).
+  std::shared_ptr<const deform::SkeletonTree> intersections_tree_;
+  std::unique_ptr<deform::SelfIntersections> intersections_;
   // The mesh as posed and its index (selections are made on it), kept and refitted as the
   // positions change; posed_points_ are its points, posed_for_ the positions they are.
   std::shared_ptr<const std::vector<Eigen::Vector3d>> posed_for_;
