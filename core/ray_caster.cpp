@@ -88,8 +88,11 @@ Result<RayCaster> RayCaster::build(const Mesh& mesh, const BvhDevice& device) {
 }
 
 Status RayCaster::refit() {
-  // The tree's boxes refitted to the new positions, not built again (Embree's refit
-  // quality): the faces' grouping stays, the hits stay exact (found again in double).
+  // The tree's boxes refitted to the new positions, not built again: Embree refits a
+  // geometry of refit quality in a two-level scene (the scene's low build quality; the
+  // first refit builds that scene once). The faces' grouping stays; the hits stay exact
+  // (found again in double precision).
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_LOW);
   rtcSetGeometryBuildQuality(impl_->geometry, RTC_BUILD_QUALITY_REFIT);
   if (!impl_->upload_positions())
     return make_error("ray_caster_failed", "updating the ray-casting structure failed");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 
 #include "core/numeric.h"
 #include "core/stage_clock.h"
@@ -183,7 +184,13 @@ Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
   next.resolve.reset();
   next.key_time.reset();
   if (replace) {
-    // The tree again from the start, with the new rig in place of the old one.
+    // The tree again from the start, with the new rig in place of the old one; what
+    // resolving moved on the old one goes with it.
+    if (next.surface_moves) {
+      auto moves = std::make_shared<std::vector<Eigen::Vector3d>>(*next.surface_moves);
+      for (int v : cur.chains[*replace].rig->vertices) (*moves)[v] = Eigen::Vector3d::Zero();
+      next.surface_moves = std::move(moves);
+    }
     next.chains[*replace] = std::move(chain);
     deform::SkeletonTree t = none;
     for (const Chain& c : next.chains) t = deform::add_chain(t, c.rig, c.parent, *mesh_);
@@ -287,7 +294,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   if (!fit.ok()) return fit.error();
   const double fit_ms = ms_since(t0);
   next.skinning = skinning;
-  pose_positions(next, next.current);
+  pose_positions(next, next.current, next.skinning != cur.skinning);  // all, when the method changed
   const double skin_ms = ms_since(t0) - fit_ms;
   double resolve_ms = 0;
   if (auto_resolve_) {
@@ -382,15 +389,15 @@ void Session::find_intersections(SessionState& state) {
 }
 
 void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
-  Chain& chain = state.chains[state.current];
-  const deform::SkeletonTree& tree = *state.tree;
-  const RigidMotion frame = chain_frame(state, state.current), back = inverse(frame);
+  const int c = state.current;
+  const Chain& chain = state.chains[c];
+  const RigidMotion frame = chain_frame(state, c), back = inverse(frame);
   const std::vector<Eigen::Vector3d>& now = state.positions ? *state.positions : rest_;
   // The mesh as posed with this chain at rest (its surface moves and its children's
   // dropped), in the chain's rest frame: what the chain's limb moves against.
   SessionState at_rest = state;
-  at_rest.chains[state.current].pose = Pose::rest(*chain.rig);
-  pose_positions(at_rest, state.current);
+  at_rest.chains[c].pose = Pose::rest(*chain.rig);
+  pose_positions(at_rest, c);
   std::vector<Eigen::Vector3d> base = at_rest.positions ? *at_rest.positions : rest_;
   std::vector<Eigen::Vector3d> positions = now;
   if (!frame.identity()) {
@@ -400,32 +407,43 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
   const std::vector<Eigen::Vector3d> input = positions;
   ResolveOptions o = options;
   o.skin.method = state.skinning;
+  Pose pose = chain.pose;
   if (base == rest_) {
-    state.resolve = resolver_for(chain.rig, *chain.bound).resolve(chain.targets, chain.pose,
-                                                                 positions, o);
+    state.resolve = resolver_for(chain.rig, *chain.bound).resolve(chain.targets, pose, positions, o);
   } else {
     Mesh around = *mesh_;
-    for (auto v : around.vertices()) around.set_point(v, to_point(base[v.idx()]));
+    std::vector<int> every(rest_.size());
+    std::iota(every.begin(), every.end(), 0);
+    deform::apply_positions(every, base, around);  // its points and normals
     const deform::Resolver resolver(index_->device, around, *chain.bound, *chain.rig);
-    state.resolve = resolver.resolve(chain.targets, chain.pose, positions, o);
+    state.resolve = resolver.resolve(chain.targets, pose, positions, o);
   }
-  // What the resolver made, back where the chain is drawn (what it left alone as it was),
-  // and the moves beyond the skin of the new pose kept as the state's surface moves.
-  auto resolved = std::make_shared<std::vector<Eigen::Vector3d>>(now);
-  for (std::size_t v = 0; v < positions.size(); ++v)
-    if (positions[v] != input[v]) (*resolved)[v] = frame.apply(positions[v]);
-  deform::SkinOptions skin_options;
-  skin_options.method = state.skinning;
-  std::vector<Eigen::Vector3d> skinned;
-  deform::skin_tree(tree, deform::tree_motions(tree, state.poses()), rest_, skinned, skin_options);
-  auto moves = std::make_shared<std::vector<Eigen::Vector3d>>(rest_.size(), Eigen::Vector3d::Zero());
+  // What the surface stage moved: beyond the resolver's own skin of the pose it ended with
+  // (what it left alone keeps the moves it had). Those moves go on top of the tree's skin
+  // of the new pose, turned to where the chain is drawn.
+  std::vector<Eigen::Vector3d> skinned = base;
+  deform::skin(*chain.rig, pose, base, skinned, o.skin);
+  std::vector<Eigen::Vector3d> moves(rest_.size(), Eigen::Vector3d::Zero());
+  for (std::size_t v = 0; v < rest_.size(); ++v) {
+    if (positions[v] != input[v]) {
+      moves[v] = frame.turn(positions[v] - skinned[v]);
+    } else if (state.surface_moves) {
+      moves[v] = (*state.surface_moves)[v];
+    }
+  }
+  state.chains[c].pose = pose;
+  state.surface_moves.reset();
+  pose_positions(state, c, true);  // the tree's skin of every vertex at the new pose
+  auto resolved = std::make_shared<std::vector<Eigen::Vector3d>>(
+      state.positions ? *state.positions : rest_);
   bool any = false;
   for (std::size_t v = 0; v < rest_.size(); ++v)
-    if ((*resolved)[v] != skinned[v]) {
-      (*moves)[v] = (*resolved)[v] - skinned[v];
+    if (moves[v] != Eigen::Vector3d::Zero()) {
+      (*resolved)[v] += moves[v];
       any = true;
     }
-  state.surface_moves = any ? std::move(moves) : nullptr;
+  state.surface_moves =
+      any ? std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(moves)) : nullptr;
   state.positions = std::move(resolved);
 }
 
@@ -492,7 +510,9 @@ Status Session::key(double time_s) {
   if (!cur.chain()) return make_error("no_selection", "there is no pose to key: select first");
   if (!std::isfinite(time_s) || time_s < 0)
     return make_error("invalid_key_time", "a key's time is a number of seconds, 0 or more");
-  if (const auto last = last_key_time(); last && !(time_s > *last))
+  // (after it in single precision too: glTF stores the times as floats)
+  if (const auto last = last_key_time();
+      last && !(static_cast<float>(time_s) > static_cast<float>(*last)))
     return make_error("invalid_key_time", "a key's time must come after the last key's (" +
                                               std::to_string(*last) + " s)");
   SessionState next = cur;

@@ -113,6 +113,16 @@ if(SKETCHBONE_NODE AND NOT SKETCHBONE_SANITIZE)
             ${PROJECT_SOURCE_DIR}/examples ${SKETCHBONE_SHARED_DATA})
   set_tests_properties(gltf_validator PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+# Blender 3.4 imports a whole character's skeleton tree and plays it as sketchbone posed
+# it (tests/gltf/blender_import.py); where Blender is installed.
+find_program(SKETCHBONE_BLENDER blender)
+if(SKETCHBONE_BLENDER AND NOT SKETCHBONE_SANITIZE)
+  add_test(NAME blender_import
+    COMMAND ${SKETCHBONE_BLENDER} -b --factory-startup --python-exit-code 1
+            --python ${CMAKE_CURRENT_SOURCE_DIR}/gltf/blender_import.py --
+            $<TARGET_FILE:sketchbone> ${PROJECT_SOURCE_DIR}/examples)
+  set_tests_properties(blender_import PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
 
 # The table of every one-stroke optimiser (README); on small meshes it is also a test of
 # the goals that dynamic programming with the default weights must meet.

@@ -116,6 +116,30 @@ void BM_CharacterSelectOnPosedMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_CharacterSelectOnPosedMesh)->Arg(100'000)->Unit(benchmark::kMillisecond);
 
+// What a selection on the posed mesh needs first: the index of the mesh as posed. Arg 1:
+// the ray-casting tree of a posed copy built again (as a new index would); arg 2: refitted
+// in place (what the session does), each after the points changed.
+void BM_CharacterPosedIndex(benchmark::State& state) {
+  Character& c = character(static_cast<int>(state.range(0)));
+  Mesh posed = c.session->current_mesh();
+  const auto rest = points_of(c.session->mesh()), now = points_of(posed);
+  auto index = std::move(index_mesh(posed)).value();
+  int k = 0;
+  for (auto _ : state) {
+    const auto& p = k++ % 2 ? rest : now;
+    state.PauseTiming();
+    for (auto v : posed.vertices()) posed.set_point(v, to_point(p[v.idx()]));
+    state.ResumeTiming();
+    if (state.range(1) == 1) {
+      auto caster = RayCaster::build(posed, index.device);
+      benchmark::DoNotOptimize(caster.ok());
+    } else {
+      benchmark::DoNotOptimize(index.caster.refit().ok());
+    }
+  }
+}
+BENCHMARK(BM_CharacterPosedIndex)->Args({100'000, 1})->Args({100'000, 2})->Unit(benchmark::kMillisecond);
+
 // The skin of the whole tree (every vertex any chain moves), on 1 and 2 threads.
 void BM_CharacterSkinTree(benchmark::State& state) {
   Character& c = character(static_cast<int>(state.range(0)));

@@ -892,6 +892,8 @@ case("found/key_time_going_back", 2, "invalid_key_time")(
     session_case(session(steps=[SELECT, DEFORM, {"key": {"time": 2}}, {"key": {"time": 1}}])))
 case("found/key_time_repeated", 2, "invalid_key_time")(
     session_case(session(steps=[SELECT, {"key": {"time": 0}}, DEFORM, {"key": {"time": 0}}])))
+case("found/key_times_one_float_apart", 2, "invalid_key_time")(
+    session_case(session(steps=[SELECT, {"key": {"time": 1e8}}, {"key": {"time": 1e8 + 1}}])))
 case("found/key_time_negative", 1, "malformed_session")(
     session_case(session(steps=[SELECT, {"key": {"time": -1}}])))
 case("found/key_time_a_string", 1, "malformed_session")(

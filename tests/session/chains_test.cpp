@@ -464,3 +464,33 @@ TEST(Chains, OnePosedLegEnteringTheOtherIsFoundAndResolved) {
 
 }  // namespace
 }  // namespace sketchbone
+
+namespace sketchbone {
+namespace {
+
+// The whole character is skinned one way: a deform that asks for another method skins
+// every chain again with it (not only the chain it poses).
+TEST(Chains, ADeformInAnotherSkinningSkinsEveryChainThatWay) {
+  const Shape shape = make_creature({8000});
+  const auto plan = creature_plan();
+  auto s = open_creature(8000);
+  for (int i : {0, 1}) {
+    const Limb& limb = *shape.limb(plan[i].name);
+    const auto views = views_of(limb, plan[i].side);
+    ASSERT_TRUE(select_across(*s, views[0], limb, plan[i].s0, plan[i].s1, 2, true).ok());
+    ASSERT_TRUE(pose_from(*s, plan[i].pose, {views[0]},
+                          i == 0 ? deform::Skinning::kDualQuaternion : deform::Skinning::kLinear)
+                    .ok());
+  }
+  const auto& st = s->state();
+  EXPECT_EQ(st.skinning, deform::Skinning::kLinear);
+  std::vector<Vector3d> linear;
+  deform::SkinOptions o;
+  o.method = deform::Skinning::kLinear;
+  deform::skin_tree(*st.tree, deform::tree_motions(*st.tree, st.poses()), points_of(s->mesh()),
+                    linear, o);
+  EXPECT_EQ(*st.positions, linear);
+}
+
+}  // namespace
+}  // namespace sketchbone
