@@ -1,5 +1,7 @@
 #include "selection/end_planes.h"
 
+#include <cstdio>
+
 #include <cmath>
 
 #include "core/numeric.h"
@@ -93,8 +95,37 @@ void refine_naturally(const Mesh& mesh, const SurfaceStroke& stroke, const EndPl
 
 }  // namespace
 
+namespace {
+
+Result<EndPlane> end_plane_of(const Mesh& mesh, const SurfaceStroke& stroke,
+                              const EndPlaneOptions& options, const Camera* camera);
+
+}  // namespace
+
 Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& stroke,
                                        const EndPlaneOptions& options, const Camera* camera) {
+  auto end = end_plane_of(mesh, stroke, options, camera);
+  if (!end.ok()) return end;
+  // The stroke against the cut it marks, not against the mesh's edges: a thin limb of a
+  // coarse mesh is only a few edges round.
+  const double circumference = end->cut.circumference;
+  if (stroke.length < options.min_cut_cover * circumference) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the stroke covers %.0f%% of the cut it marks (%.4g of %.4g units; at least "
+                  "%.0f%%, %.4g units, needed): draw it across the limb, from one side of its "
+                  "outline to the other",
+                  100 * stroke.length / circumference, stroke.length, circumference,
+                  100 * options.min_cut_cover, options.min_cut_cover * circumference);
+    return make_error("stroke_too_short", text);
+  }
+  return end;
+}
+
+namespace {
+
+Result<EndPlane> end_plane_of(const Mesh& mesh, const SurfaceStroke& stroke,
+                              const EndPlaneOptions& options, const Camera* camera) {
   if (stroke.points.size() < 3)
     return make_error("stroke_too_short",
                       "an end stroke needs at least three points on the surface");
@@ -165,5 +196,7 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
   if (out.plane.normal != before.first.normal) out.unrefined = std::move(before);
   return out;
 }
+
+}  // namespace
 
 }  // namespace sketchbone::selection

@@ -34,6 +34,9 @@ struct EndPlaneOptions {
                                   // the view direction of an orthographic camera, is just
                                   // the viewing plane of a straight screen stroke: it says
                                   // nothing about depth, so the axis method is used
+  double min_cut_cover = 0.2;  // the stroke covers at least this fraction of its cut's
+                               // circumference (a stroke across a limb covers about half):
+                               // less is stroke_too_short, whatever the mesh's edges
   CutOptions cut;
 };
 

@@ -197,8 +197,10 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
   }
   // Keep runs of hits that stay on one part of the surface.
   std::vector<std::vector<Sample>> runs(1);
+  bool leading_miss = false;  // the stroke starts off the mesh
   for (const auto& sample : samples) {
     if (!sample) {
+      leading_miss |= runs.size() == 1 && runs[0].empty();
       ++result.missed_samples;
       if (!runs.back().empty()) runs.emplace_back();
       continue;
@@ -223,6 +225,7 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
   // whatever lies behind (a body behind a leg can be the longer run). When the middle
   // misses, the longest run in 3D.
   const std::vector<Sample>* best = nullptr;
+  std::size_t best_index = 0;
   double best_len = -1, best_gap = 1e300;
   std::size_t total_hits = 0;
   for (const auto& run : runs) {
@@ -242,6 +245,7 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
                         (covers == (best_gap == 0) && len > best_len);
     if (better) {
       best = &run;
+      best_index = static_cast<std::size_t>(&run - runs.data());
       best_len = len;
       best_gap = gap;
     }
@@ -251,12 +255,28 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
                       "no point of the stroke lies on the mesh: draw the stroke over the model");
   }
   result.cut_samples = static_cast<int>(total_hits - best->size());
+  // Long enough: a few mean edges of surface, or from outline to outline — a thin limb
+  // of a coarse mesh is only a few edges round. An end is at the outline where the stroke
+  // goes on off the mesh or onto another part there, or where the surface under it is
+  // within `outline_deg` of edge-on.
   const double min_len = options.min_length_edges * index.mean_edge;
-  if (best->size() < 2 || best_len < min_len) {
-    return make_error("stroke_too_short", "the stroke covers too little of the surface (" +
-                                              std::to_string(best_len) + " units, at least " +
-                                              std::to_string(min_len) +
-                                              " needed): draw a longer stroke");
+  auto at_outline = [&](const Sample& end) {
+    const Vector3d n = interpolated_normal(*index.mesh, end.hit.face, end.hit.barycentric);
+    const Vector3d d = pixel_ray(views[end.view].camera, end.pixel).direction;
+    return std::abs(n.dot(d)) < std::sin(options.outline_deg * kDeg);
+  };
+  const bool open_before = best_index > 0 || leading_miss;
+  const bool open_after = best_index + 1 < runs.size();
+  const bool across = best->size() >= 2 && (open_before || at_outline(best->front())) &&
+                      (open_after || at_outline(best->back()));
+  if (best->size() < 2 || (best_len < min_len && !across)) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%.4g units, at least %.4g (%g mean edges) needed",
+                  best_len, min_len, options.min_length_edges);
+    return make_error("stroke_too_short",
+                      std::string("the stroke covers too little of the surface (") + text +
+                          "): draw it longer, or across the limb from one side of its "
+                          "outline to the other");
   }
 
   // Resample evenly by 3D arc length, casting again through interpolated pixels so every

@@ -15,7 +15,9 @@
 namespace sketchbone::selection {
 
 struct TwoStrokeOptions {
-  StrokeOptions stroke;
+  // An end stroke's length is judged against the cut it marks (EndPlaneOptions::
+  // min_cut_cover), not against the mesh's mean edge.
+  StrokeOptions stroke{.min_length_edges = 0};
   EndPlaneOptions end_planes;
   GeodesicOptions geodesic;
   CandidateOptions candidates;

@@ -335,3 +335,88 @@ TEST(TwoStroke, StrokesOnSeparateComponentsAreRefused) {
 
 }  // namespace
 }  // namespace sketchbone::testing
+
+namespace sketchbone::testing {
+namespace {
+
+// A thin limb of a coarse mesh: a finger of human_man.obj is about four mean edges round.
+// Strokes across it, from outline to outline, select it (they are measured against the cut
+// they mark, not the mesh's mean edge); a stroke over a sliver of the cut is refused, and
+// the message says what would do.
+TEST(TwoStroke, ThinLimbsOfCoarseMeshesAreJudgedByTheirCut) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(data);
+  auto loaded = load_mesh(data + "/odedstein/human_man.obj");
+  ASSERT_TRUE(loaded.ok());
+  const Mesh& mesh = loaded->mesh;
+  auto index = std::move(index_mesh(mesh)).value();
+  // The middle finger of the left hand (T-pose, palm down): its tip is the vertex farthest
+  // along +x; its centre a little back from there, among the vertices near the tip's y, z.
+  VertexHandle tip(0);
+  for (auto v : mesh.vertices())
+    if (position(mesh, v).x() > position(mesh, tip).x()) tip = v;
+  const Vector3d t = position(mesh, tip);
+  auto centre_at = [&](double back) {
+    Vector3d c = Vector3d::Zero();
+    int n = 0;
+    for (auto v : mesh.vertices()) {
+      const Vector3d p = position(mesh, v);
+      if (std::abs(p.x() - (t.x() - back)) < 0.004 && std::abs(p.y() - t.y()) < 0.015 &&
+          std::abs(p.z() - t.z()) < 0.011) {
+        c += p;
+        ++n;
+      }
+    }
+    return Vector3d(c / std::max(n, 1));
+  };
+  const Vector3d base = centre_at(0.06), near_tip = centre_at(0.02);
+  const Camera above = look_at(0.5 * (base + near_tip), Vector3d::UnitY(), 0.3, Vector3d::UnitX());
+  auto across = [&](const Vector3d& c) {
+    // The whole visible part of the cut, from outline to outline (no overshoot).
+    return stroke_across_loop(index, above, loop_across(mesh, c, Vector3d::UnitX()), 0);
+  };
+  const auto a = across(base), b = across(near_tip);
+  ASSERT_GE(a.size(), 3u);
+  ASSERT_GE(b.size(), 3u);
+  // Against the mesh's edges they are short: the old rule (three mean edges, whatever the
+  // limb) refused them.
+  selection::StrokeOptions old;
+  old.min_length_edges = 3;
+  old.outline_deg = 0;
+  int refused_before = 0;
+  for (const auto* s : {&a, &b}) {
+    auto p = selection::project_stroke(index, above, *s, old);
+    refused_before += !p.ok() && p.error().code == "stroke_too_short";
+  }
+  EXPECT_GE(refused_before, 1);
+  auto sel = selection::select_two_strokes(index, above, a, b);
+  ASSERT_TRUE(sel.ok()) << sel.error().message;
+  // The skeleton runs along the finger, between the two centres, and the ROI is the
+  // finger's (not the hand's or a neighbour's).
+  const Vector3d dir = (near_tip - base).normalized();
+  auto off_axis = [&](const Vector3d& p) {
+    const double s = (p - base).dot(dir);
+    return (p - base - s * dir).norm();
+  };
+  double worst_skeleton = 0, worst_roi = 0;
+  for (const auto& p : sel->skeleton) worst_skeleton = std::max(worst_skeleton, off_axis(p));
+  for (int v : sel->roi.vertices)
+    worst_roi = std::max(worst_roi, off_axis(position(mesh, VertexHandle(v))));
+  // (measured: 0.0066 and 0.014, 51 vertices; the finger is about 0.009 in radius, its
+  // neighbours' axes 0.02 away)
+  EXPECT_LT(worst_skeleton, 0.008);
+  EXPECT_LT(worst_roi, 0.017);
+  EXPECT_GT(sel->roi.vertices.size(), 15u);
+  EXPECT_LT(sel->roi.vertices.size(), 120u) << "the finger, not the hand";
+  // A sliver in the middle of the second stroke: a tenth of it.
+  ScreenStroke sliver;
+  const std::size_t m = b.size() / 2, w = std::max<std::size_t>(1, b.size() / 20);
+  for (std::size_t i = m - w; i <= m + w; ++i) sliver.push_back(b[i]);
+  auto refused = selection::select_two_strokes(index, above, a, sliver);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, "stroke_too_short");
+  EXPECT_NE(refused.error().message.find("of the cut it marks"), std::string::npos)
+      << refused.error().message;
+}
+
+}  // namespace
+}  // namespace sketchbone::testing

@@ -153,32 +153,6 @@ TEST(Chains, OneAnimationPosesEveryChainAndPlaysBackAsTheSession) {
     EXPECT_LE(worst_at(static_cast<int>(k) + 1, states[k]), 1e-6 * diagonal) << "keyframe " << k + 1;
 }
 
-// A loop on the surface across a limb: the mesh cut by the plane through `point`
-// orthogonal to `along`, walked from the face of the vertex nearest the point.
-std::vector<Vector3d> loop_across(const Mesh& mesh, const Vector3d& point, const Vector3d& along,
-                                  const std::vector<int>& near) {
-  int best = near.front();
-  for (int v : near)
-    if ((position(mesh, VertexHandle(v)) - point).norm() <
-        (position(mesh, VertexHandle(best)) - point).norm())
-      best = v;
-  const selection::Plane plane{point, along.normalized()};
-  const VertexHandle vh(best);
-  const Vector3d p = position(mesh, vh);
-  const Vector3d on = p - plane.signed_distance(p) * plane.normal;
-  for (auto f : mesh.vf_range(vh)) {
-    auto cut = selection::cut_mesh(mesh, plane, f, on);
-    if (cut.ok()) return cut->polygon;
-  }
-  return {};
-}
-
-// The cross strokes of a loop seen through a camera, on the mesh as it is.
-selection::ScreenStroke stroke_of(const MeshIndex& index, const Camera& camera,
-                                  const std::vector<Vector3d>& loop) {
-  return testing::visible_stroke(index, camera, loop, 2 * index.mean_edge);
-}
-
 TEST(Chains, HumanForearmAndFingerNestInThePosedArmAndFollowIt) {
   SKETCHBONE_REQUIRE_SHARED_DATA(data);
   auto opened = Session::open(session::MeshSource{data + "/odedstein/human_man.obj", "", 0});
@@ -219,7 +193,9 @@ TEST(Chains, HumanForearmAndFingerNestInThePosedArmAndFollowIt) {
     const std::size_t i = ring_at(f);
     const Vector3d along = rings.rings[std::min(i + 1, rings.rings.size() - 1)].centre -
                            rings.rings[i > 0 ? i - 1 : 0].centre;
-    strokes.push_back(stroke_of(index, front, loop_across(posed, ring.centre, along, arm.rig->vertices)));
+    strokes.push_back(testing::visible_stroke(
+        index, front, testing::loop_across(posed, ring.centre, along, arm.rig->vertices),
+        2 * index.mean_edge));
     ASSERT_GE(strokes.back().size(), 3u) << "the forearm cannot be seen at " << f;
   }
   ASSERT_TRUE(s.set_camera(front).ok());
@@ -265,16 +241,12 @@ TEST(Chains, HumanForearmAndFingerNestInThePosedArmAndFollowIt) {
   const int hand_bone = s.state().tree->global_bone({1, s.state().chains[1].rig->bones() - 1});
   const Vector3d back = motions[hand_bone].turn(Vector3d::UnitY());
   const Camera above = look_at(0.5 * (base_c + tip_c), back, 0.3, finger.normalized());
-  // (Two strokes across a finger of this coarse mesh cover too little of it: issue 16. One
-  // stroke along it, from its base to near its tip.)
   session::SelectRequest finger_sel;
-  finger_sel.strokes.emplace_back();
-  for (double from_tip = 0.075; from_tip >= 0.012; from_tip -= 0.004) {
-    const auto vs = slab(rest[tip].x() - from_tip);
-    if (vs.empty()) continue;
-    finger_sel.strokes[0].push_back(*project_to_pixel(above, centre_of(vs)));
+  for (const auto& [c, vs] : {std::pair{base_c, near_base}, std::pair{tip_c, near_tip}}) {
+    // Across it, past its outline at both ends, as a person draws.
+    finger_sel.strokes.push_back(
+        testing::stroke_across_loop(index, above, testing::loop_across(posed, c, finger, vs)));
   }
-  ASSERT_GE(finger_sel.strokes[0].size(), 8u);
   finger_sel.bones = 2;
   ASSERT_TRUE(s.set_camera(above).ok());
   const Status finger_ok = s.select(finger_sel);

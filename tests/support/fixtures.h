@@ -18,6 +18,7 @@
 #include "core/camera.h"
 #include "core/mesh_index.h"
 #include "core/shapes.h"
+#include "selection/plane_cut.h"
 #include "selection/surface_stroke.h"
 
 // Whether this build runs under AddressSanitizer (GCC says so one way, Clang another).
@@ -162,6 +163,57 @@ inline ScreenStroke cross_stroke(const MeshIndex& index, const Camera& camera, c
                                  double s) {
   return visible_stroke(index, camera, cross_section(limb, s),
                         0.08 * limb.radius_at(s) + 2 * index.mean_edge);
+}
+
+/// The mesh's own loop across a limb: the cut of the plane through `point` orthogonal to
+/// `along`, walked from the face the plane crosses nearest the point (among the faces with
+/// a corner in `near`, when given). Empty when the plane crosses none.
+inline std::vector<Vector3d> loop_across(const Mesh& mesh, const Vector3d& point,
+                                         const Vector3d& along, const std::vector<int>& near = {}) {
+  const selection::Plane plane{point, along.normalized()};
+  std::vector<char> allowed;
+  if (!near.empty()) {
+    allowed.assign(mesh.n_vertices(), 0);
+    for (int v : near) allowed[v] = 1;
+  }
+  FaceHandle best;
+  Vector3d anchor = Vector3d::Zero();
+  double nearest = 1e300;
+  for (auto f : mesh.faces()) {
+    const auto c = face_corners(mesh, f);
+    const double d0 = plane.signed_distance(c[0]), d1 = plane.signed_distance(c[1]),
+                 d2 = plane.signed_distance(c[2]);
+    if (std::min({d0, d1, d2}) > 0 || std::max({d0, d1, d2}) < 0) continue;
+    if (!allowed.empty()) {
+      bool any = false;
+      for (auto v : mesh.fv_range(f)) any |= allowed[v.idx()] != 0;
+      if (!any) continue;
+    }
+    const Vector3d centre = (c[0] + c[1] + c[2]) / 3;
+    const Vector3d on = centre - plane.signed_distance(centre) * plane.normal;
+    const double d = (on - point).norm();
+    if (d < nearest) {
+      nearest = d;
+      best = f;
+      anchor = on;
+    }
+  }
+  if (!best.is_valid()) return {};
+  auto cut = selection::cut_mesh(mesh, plane, best, anchor);
+  return cut.ok() ? cut->polygon : std::vector<Vector3d>{};
+}
+
+/// A stroke across a limb as a person draws it over a coarse mesh: the visible part of the
+/// mesh's own loop there, carried on `overshoot_px` past the outline at both ends.
+inline ScreenStroke stroke_across_loop(const MeshIndex& index, const Camera& camera,
+                                       const std::vector<Vector3d>& loop, double overshoot_px = 24) {
+  ScreenStroke across = visible_stroke(index, camera, loop, 2 * index.mean_edge);
+  if (across.size() < 2) return across;
+  const Vector2d a = across.front(), b = across.back();
+  const Vector2d da = (a - across[1]).normalized(), db = (b - across[across.size() - 2]).normalized();
+  for (double d = 2; d <= overshoot_px; d += 2) across.insert(across.begin(), a + d * da);
+  for (double d = 2; d <= overshoot_px; d += 2) across.push_back(b + d * db);
+  return across;
 }
 
 /// A stroke across a limb, stopped just short of its silhouette: where the surface under
