@@ -23,12 +23,13 @@ int main(int argc, char** argv) {
   CLI::App app{"along_stroke: print a limb's inner polyline as a stroke seen by the camera"};
   std::string session_path, report_path;
   std::vector<double> flat;
-  int step_index = 0;
+  int step_index = -1;
   double before = 0, after = 0, spacing = 5;
   app.add_option("session", session_path, "the session file whose camera sees the stroke")
       ->required();
   app.add_option("--report", report_path, "a report whose selection's skeleton is the polyline");
-  app.add_option("--step-index", step_index, "which step of the report holds the selection");
+  app.add_option("--step-index", step_index,
+                 "which step of the report holds the selection (default: the first that does)");
   app.add_option("--points", flat, "the polyline, x y z ...");
   app.add_option("--before", before, "carry the start on by this fraction of the length");
   app.add_option("--after", after, "carry the end on by this fraction of the length");
@@ -44,9 +45,36 @@ int main(int argc, char** argv) {
   if (!report_path.empty()) {
     std::ifstream report_in(report_path);
     const json report = json::parse(report_in, nullptr, false);
-    if (report.is_discarded()) return std::fprintf(stderr, "unreadable report\n"), 1;
-    for (const auto& p : report["steps"][step_index]["selection"]["skeleton"])
-      poly.emplace_back(p[0], p[1], p[2]);
+    if (report.is_discarded() || !report.is_object())
+      return std::fprintf(stderr, "%s is not a report (JSON)\n", report_path.c_str()), 1;
+    // The selection of step K, or without --step-index the first step that holds one; a
+    // report whose select step failed has none, and says why.
+    const json* steps = report.contains("steps") && report["steps"].is_array() ? &report["steps"] : nullptr;
+    const json* selection = nullptr;
+    for (int i = 0; steps && i < static_cast<int>(steps->size()); ++i) {
+      const json& step = (*steps)[i];
+      if ((step_index < 0 || i == step_index) && step.is_object() && step.contains("selection")) {
+        selection = &step["selection"];
+        break;
+      }
+    }
+    if (!selection) {
+      std::string why;
+      if (report.contains("error") && report["error"].is_object())
+        why = " (the run failed: " + report["error"].value("code", std::string("?")) + ": " +
+              report["error"].value("message", std::string()) + ")";
+      return std::fprintf(stderr, "the report holds no selection%s%s\n",
+                          step_index >= 0 ? " at that step" : "", why.c_str()),
+             1;
+    }
+    if (!selection->contains("skeleton") || !(*selection)["skeleton"].is_array())
+      return std::fprintf(stderr, "the report's selection has no skeleton\n"), 1;
+    for (const auto& p : (*selection)["skeleton"]) {
+      if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
+          !p[2].is_number())
+        return std::fprintf(stderr, "the report's skeleton holds a point that is not [x, y, z]\n"), 1;
+      poly.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+    }
   }
   for (std::size_t i = 0; i + 2 < flat.size(); i += 3)
     poly.emplace_back(flat[i], flat[i + 1], flat[i + 2]);
