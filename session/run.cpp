@@ -108,6 +108,9 @@ struct Runner {
     report["chain"] = st.deform->chain;
     report["joints"] = to_json(session.chain_joints(st, st.current));
     report["bone_length_change"] = fit.bone_length_change;
+    // Added fields: the skin's health where the pose moved it.
+    report["turned_over_faces"] = st.deform->turned_over_faces;
+    report["max_edge_stretch"] = st.deform->max_edge_stretch;
     json views = json::array();
     for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
     report["views"] = views;

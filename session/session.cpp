@@ -1,6 +1,7 @@
 #include "session/session.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -304,12 +305,44 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   const double before_intersections_ms = ms_since(t0);
   find_intersections(next);
   const double total_ms = ms_since(t0);
-  next.deform = DeformReport{next.current, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}};
+  next.deform = DeformReport{next.current, 0, 1, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}};
+  measure_skin(next, *next.deform);
   if (auto_resolve_) next.deform->timings_ms.emplace_back("resolve", resolve_ms);
   next.deform->timings_ms.emplace_back("intersections", total_ms - before_intersections_ms);
   next.deform->timings_ms.emplace_back("total", total_ms);
   push(std::move(next));
   return ok_status();
+}
+
+void Session::measure_skin(const SessionState& state, DeformReport& report) const {
+  if (!state.positions || !state.tree) return;
+  const auto& p = *state.positions;
+  const deform::SkeletonTree& tree = *state.tree;
+  const auto motions = deform::tree_motions(tree, state.poses());
+  for (int f : tree.faces) {
+    const auto c = face_corners(*mesh_, FaceHandle(f));
+    std::array<int, 3> v{};
+    int k = 0;
+    for (auto w : mesh_->fv_range(FaceHandle(f))) v[k++] = w.idx();
+    // The way the face's heaviest bone turned it.
+    int bone = -1;
+    double most = -1;
+    for (const deform::Share* s = tree.begin(v[0]); s != tree.end(v[0]); ++s)
+      if (s->weight > most) {
+        most = s->weight;
+        bone = s->bone;
+      }
+    const Eigen::Vector3d rest_n = (c[1] - c[0]).cross(c[2] - c[0]);
+    const Eigen::Vector3d turned = bone < 0 ? rest_n : motions[bone].turn(rest_n);
+    const Eigen::Vector3d posed_n = (p[v[1]] - p[v[0]]).cross(p[v[2]] - p[v[0]]);
+    report.turned_over_faces += posed_n.dot(turned) < 0;
+    for (int i = 0; i < 3; ++i) {
+      const int a = v[i], b = v[(i + 1) % 3];
+      const double rest_len = (rest_[a] - rest_[b]).norm();
+      if (rest_len > 0)
+        report.max_edge_stretch = std::max(report.max_edge_stretch, (p[a] - p[b]).norm() / rest_len);
+    }
+  }
 }
 
 RigidMotion Session::chain_frame(const SessionState& state, int c) const {

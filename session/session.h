@@ -47,6 +47,10 @@ struct MeshSource {
 /// What the last deformation measured.
 struct DeformReport {
   int chain = 0;  // the chain it posed
+  // The skin's health where the pose moved it: faces turned over against the way their
+  // bone turned them, and the largest ratio of an edge's posed length to its rest length.
+  int turned_over_faces = 0;
+  double max_edge_stretch = 1;
   deform::FitReport fit;
   std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, [resolve], intersections, total
 };
@@ -202,6 +206,8 @@ class Session {
   /// The resolver of a rig on the rest mesh, made the first time it is asked for.
   const deform::Resolver& resolver_for(const std::shared_ptr<const skeleton::Rig>& rig,
                                        const selection::Selection& bound);
+  /// The skin's health after a deform: turned-over faces, the largest edge stretch.
+  void measure_skin(const SessionState& state, DeformReport& report) const;
   /// Sets state.intersecting_faces from its positions (after every change of them).
   void find_intersections(SessionState& state);
   /// The first state of the current animation: the earliest from which every state's

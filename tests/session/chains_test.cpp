@@ -466,3 +466,29 @@ TEST(Chains, ADeformInAnotherSkinningSkinsEveryChainThatWay) {
 
 }  // namespace
 }  // namespace sketchbone
+
+namespace sketchbone {
+namespace {
+
+// Every deform measures the skin where it moved: no face turned over and no edge stretched
+// much in a gentle pose; a leg folded back on itself at its knee turns faces over there.
+TEST(Chains, ADeformMeasuresTurnedOverFacesAndEdgeStretch) {
+  const Shape shape = make_creature({8000});
+  const auto plan = creature_plan();
+  const Limb& limb = *shape.limb(plan[0].name);
+  const auto views = views_of(limb, plan[0].side);
+  auto s = open_creature(8000);
+  ASSERT_TRUE(select_across(*s, views[0], limb, 0.3, 0.7, 2, true).ok());
+  ASSERT_TRUE(pose_from(*s, bend({10, 10}, Vector3d::UnitZ()), {views[0]}).ok());
+  const auto gentle = *s->state().deform;
+  EXPECT_EQ(gentle.turned_over_faces, 0);
+  EXPECT_GT(gentle.max_edge_stretch, 1.0);
+  EXPECT_LT(gentle.max_edge_stretch, 1.5);
+  ASSERT_TRUE(s->undo().ok());
+  ASSERT_TRUE(pose_from(*s, bend({0, 175}, Vector3d::UnitZ()), {views[0]}).ok());
+  const auto folded = *s->state().deform;
+  EXPECT_GT(folded.turned_over_faces, 0) << "stretch " << folded.max_edge_stretch;
+}
+
+}  // namespace
+}  // namespace sketchbone
