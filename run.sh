@@ -40,11 +40,13 @@ install_node_tools() {
     [[ $(id -u) -eq 0 ]] || sudo=(sudo)
     echo "run.sh: installing ${want[*]}"
     "${sudo[@]}" apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${want[@]}"
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends \
+      "${want[@]}" || echo "run.sh: could not install ${want[*]}: the glTF validator test will be skipped"
   fi
-  if [[ ! -d .tools/node_modules/gltf-validator ]]; then
+  if [[ ! -d .tools/node_modules/gltf-validator ]] && command -v npm >/dev/null; then
     echo "run.sh: installing the Khronos glTF validator (npm gltf-validator) into .tools/"
-    npm install --prefix .tools --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10
+    npm install --prefix .tools --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10 ||
+      echo "run.sh: could not install gltf-validator: the glTF validator test will be skipped"
   fi
 }
 
