@@ -260,6 +260,34 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
   }
   session.set_auto_resolve(spec.resolve_after_deform);
   Runner runner{session, &out, &hooks};
+  // run --render when a step failed: the state before it (a failed step changes nothing)
+  // with the strokes the step was given, so that a person sees what did not work.
+  auto render_failure = [&](std::size_t i, const Step& step) {
+    if (hooks.final_render.empty() || !hooks.render_failed) return;
+    std::vector<std::vector<Eigen::Vector2d>> strokes;
+    if (const auto* select = std::get_if<SelectStep>(&step)) {
+      for (const auto& s : select->request.strokes) strokes.push_back(s);
+    } else if (const auto* deform = std::get_if<DeformStep>(&step)) {
+      strokes.push_back(deform->target);
+    }
+    json render;
+    render["file"] = hooks.final_render;
+    render["failed_step"] = i;
+    Status drawn = ok_status();
+    auto path = out.resolve(hooks.final_render);
+    if (!path.ok()) {
+      drawn = path.error();
+    } else {
+      try {
+        drawn = hooks.render_failed(session, *path, strokes);
+      } catch (const std::exception& e) {
+        drawn = make_error("internal_error", "drawing the failed step: " + printable(e.what()));
+      }
+    }
+    render["ok"] = drawn.ok();
+    if (!drawn.ok()) render["error"] = error_json(drawn.error());
+    report["render"] = render;
+  };
   struct Finished {  // however the run ends from here on
     const RunHooks& hooks;
     const Session& session;
@@ -295,6 +323,7 @@ RunOutcome run_session_file(const std::string& session_path, const std::string& 
     report["steps"].push_back(step_report);
     if (!status.ok()) {
       fail_with(status.error(), static_cast<int>(i), 2);
+      render_failure(i, step);
       return finish();
     }
   }

@@ -7,6 +7,9 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "core/result.h"
 #include "session/codec.h"
@@ -30,7 +33,12 @@ struct RunHooks {
   std::function<Result<std::unique_ptr<Session>>(const MeshSource&)> open;
   // Asked between steps; true stops the run there (a signal: the report is still written).
   std::function<bool()> interrupted;
-  std::string final_render;  // a PNG of the last state, after every step succeeded
+  std::string final_render;  // a PNG of the last state, after every step succeeded; when a
+                             // step fails, of the state before it with the step's strokes
+                             // (its selection's, its target) drawn on it, by render_failed
+  std::function<Status(const Session&, const std::string& png_path,
+                       const std::vector<std::vector<Eigen::Vector2d>>& strokes)>
+      render_failed;
   // Given the session as the run leaves it (after its last step, or the one that failed),
   // once the report is written; it must not throw.
   std::function<void(const Session&)> finished;

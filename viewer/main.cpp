@@ -108,6 +108,10 @@ int main(int argc, char** argv) {
     return pictures.render(s, png);
   };
   hooks.final_render = render_png;
+  hooks.render_failed = [&pictures](const sketchbone::session::Session& s, const std::string& png,
+                                    const std::vector<std::vector<Eigen::Vector2d>>& strokes) {
+    return pictures.render(s, png, strokes);
+  };
   // A first SIGINT or SIGTERM stops the run between steps, the report written whole; a
   // second one ends it at once.
   std::signal(SIGINT, stop_between_steps);

@@ -159,13 +159,16 @@ Result<Image> Offscreen::draw(const Scene& scene, const Camera& camera,
   return image;
 }
 
-Status SessionPictures::render(const session::Session& session, const std::string& path) {
+Status SessionPictures::render(const session::Session& session, const std::string& path,
+                               const std::vector<std::vector<Eigen::Vector2d>>& strokes) {
   if (!context_) {
     auto made = Offscreen::create();
     if (!made.ok()) return made.error();
     context_ = std::move(made).value();
   }
-  auto image = context_->draw(build_scene(session), session.camera());
+  Scene scene = build_scene(session);
+  for (const auto& s : strokes) scene.screen_lines.push_back({Layer::kStroke, s, 3});
+  auto image = context_->draw(scene, session.camera());
   if (!image.ok()) return image.error();
   return write_png(*image, path);
 }

@@ -50,8 +50,10 @@ class Offscreen {
 /// first and kept; one per thread that draws.
 class SessionPictures {
  public:
-  /// @return ok, or Error{no_opengl | write_failed}
-  Status render(const session::Session& session, const std::string& path);
+  /// `strokes` (pixels of the session's camera) are drawn over it too, in the strokes'
+  /// colour. @return ok, or Error{no_opengl | write_failed}
+  Status render(const session::Session& session, const std::string& path,
+                const std::vector<std::vector<Eigen::Vector2d>>& strokes = {});
 
  private:
   std::unique_ptr<Offscreen> context_;

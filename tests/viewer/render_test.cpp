@@ -267,5 +267,56 @@ TEST_F(Render, TheRenderStepWritesAPngOrNothing) {
   EXPECT_FALSE(std::filesystem::exists(tmp.path() / "out" / "again.png"));
 }
 
+// run --render when a step fails: the state before it with the failing step's strokes on
+// it (here a selection whose second stroke lies off the mesh), and the report says so.
+TEST_F(Render, AFailedRunDrawsTheStateBeforeTheStepWithItsStrokes) {
+  TempDir tmp;
+  const nlohmann::json off_mesh = {{5, 5}, {60, 8}, {120, 10}};
+  const nlohmann::json across = {{150, 120}, {160, 122}, {170, 121}};
+  nlohmann::json s = {{"format", "sketchbone-session/1"},
+                      {"mesh", {{"builtin", "creature"}, {"faces", 2000}}},
+                      {"camera",
+                       {{"eye", {2.0, 1.3, 4.2}},
+                        {"target", {0.3, 0.9, 0}},
+                        {"up", {0, 1, 0}},
+                        {"fov_y_deg", 40},
+                        {"width", 320},
+                        {"height", 240}}},
+                      {"steps", {{{"select", {{"strokes", {across, off_mesh}}}}}}}};
+  session::RunHooks hooks;
+  viewer::SessionPictures pictures;
+  hooks.render = [&pictures](const session::Session& at, const std::string& png) {
+    return pictures.render(at, png);
+  };
+  hooks.render_failed = [&pictures](const session::Session& at, const std::string& png,
+                                    const std::vector<std::vector<Vector2d>>& strokes) {
+    return pictures.render(at, png, strokes);
+  };
+  hooks.final_render = "last.png";
+  const auto outcome =
+      session::run_session_file(tmp.write("s.json", s.dump()), (tmp.path() / "out").string(), hooks);
+  ASSERT_EQ(outcome.exit_code, 2) << outcome.report_json.substr(0, 600);
+  const auto report = nlohmann::json::parse(outcome.report_json);
+  EXPECT_EQ(report["render"]["failed_step"], 0);
+  EXPECT_EQ(report["render"]["ok"], true);
+  int w = 0, h = 0, c = 0;
+  unsigned char* px = stbi_load((tmp.path() / "out" / "last.png").c_str(), &w, &h, &c, 3);
+  ASSERT_NE(px, nullptr);
+  // The stroke off the mesh is drawn in the strokes' colour where it lies.
+  const Rgb red = viewer::colours::kStroke;
+  auto is_red = [&](int x, int y) {
+    if (x < 0 || y < 0 || x >= w || y >= h) return false;
+    const unsigned char* q = px + 3 * (y * w + x);
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(q[k] - static_cast<int>(red[k] * 255)) > 60) return false;
+    return true;
+  };
+  int found = 0;
+  for (int x = 20; x <= 100; x += 10)
+    for (int dy = -3; dy <= 3; ++dy) found += is_red(x, 6 + dy + (x - 5) * 5 / 115) ? 1 : 0;
+  stbi_image_free(px);
+  EXPECT_GT(found, 5);
+}
+
 }  // namespace
 }  // namespace sketchbone::testing
