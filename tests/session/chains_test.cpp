@@ -392,11 +392,6 @@ TEST(Chains, ChainStepsAndReportsInARun) {
   }
 }
 
-}  // namespace
-}  // namespace sketchbone
-
-namespace sketchbone {
-namespace {
 
 TEST(Chains, OnePosedLegEnteringTheOtherIsFoundAndResolved) {
   const Shape shape = make_creature({20000});
@@ -434,11 +429,6 @@ TEST(Chains, OnePosedLegEnteringTheOtherIsFoundAndResolved) {
   EXPECT_EQ(st.chains[0].pose.rotations, posed.chains[0].pose.rotations);
 }
 
-}  // namespace
-}  // namespace sketchbone
-
-namespace sketchbone {
-namespace {
 
 // The whole character is skinned one way: a deform that asks for another method skins
 // every chain again with it (not only the chain it poses).
@@ -464,11 +454,6 @@ TEST(Chains, ADeformInAnotherSkinningSkinsEveryChainThatWay) {
   EXPECT_EQ(*st.positions, linear);
 }
 
-}  // namespace
-}  // namespace sketchbone
-
-namespace sketchbone {
-namespace {
 
 // Every deform measures the skin where it moved: no face turned over and no edge stretched
 // much in a gentle pose; a leg folded back on itself at its knee turns faces over there.

@@ -221,26 +221,37 @@ TEST_F(Render, OnlyClosedOutwardMeshesSkipTheirBackFaces) {
   EXPECT_NEAR(covered["open"], covered["outward"], covered["outward"] / 50);
 }
 
+// A session file on a small creature seen at 320 x 240, with these steps.
+nlohmann::json small_session(int faces, nlohmann::json steps) {
+  return {{"format", "sketchbone-session/1"},
+          {"mesh", {{"builtin", "creature"}, {"faces", faces}}},
+          {"camera",
+           {{"eye", {2.0, 1.3, 4.2}},
+            {"target", {0.3, 0.9, 0}},
+            {"up", {0, 1, 0}},
+            {"fov_y_deg", 40},
+            {"width", 320},
+            {"height", 240}}},
+          {"steps", std::move(steps)}};
+}
+
+// `run`'s hooks drawing pictures as the program does.
+session::RunHooks picture_hooks(viewer::SessionPictures& pictures) {
+  session::RunHooks hooks;
+  hooks.render = [&pictures](const session::Session& at, const std::string& png) {
+    return pictures.render(at, png);
+  };
+  return hooks;
+}
+
 TEST_F(Render, TheRenderStepWritesAPngOrNothing) {
   TempDir tmp;
   Camera cam;
   auto session = demo(cam);
-  nlohmann::json s = {{"format", "sketchbone-session/1"},
-                      {"mesh", {{"builtin", "creature"}, {"faces", 8000}}},
-                      {"camera",
-                       {{"eye", {2.0, 1.3, 4.2}},
-                        {"target", {0.3, 0.9, 0}},
-                        {"up", {0, 1, 0}},
-                        {"fov_y_deg", 40},
-                        {"width", 320},
-                        {"height", 240}}},
-                      {"steps", {{{"render", "view.png"}}}}};
+  nlohmann::json s = small_session(8000, {{{"render", "view.png"}}});
   const auto path = tmp.write("s.json", s.dump());
-  session::RunHooks hooks;
   viewer::SessionPictures pictures;
-  hooks.render = [&pictures](const session::Session& at, const std::string& png) {
-    return pictures.render(at, png);
-  };
+  session::RunHooks hooks = picture_hooks(pictures);
   hooks.final_render = "last.png";
   const auto out = (tmp.path() / "out").string();
   auto outcome = session::run_session_file(path, out, hooks);
@@ -273,21 +284,10 @@ TEST_F(Render, AFailedRunDrawsTheStateBeforeTheStepWithItsStrokes) {
   TempDir tmp;
   const nlohmann::json off_mesh = {{5, 5}, {60, 8}, {120, 10}};
   const nlohmann::json across = {{150, 120}, {160, 122}, {170, 121}};
-  nlohmann::json s = {{"format", "sketchbone-session/1"},
-                      {"mesh", {{"builtin", "creature"}, {"faces", 2000}}},
-                      {"camera",
-                       {{"eye", {2.0, 1.3, 4.2}},
-                        {"target", {0.3, 0.9, 0}},
-                        {"up", {0, 1, 0}},
-                        {"fov_y_deg", 40},
-                        {"width", 320},
-                        {"height", 240}}},
-                      {"steps", {{{"select", {{"strokes", {across, off_mesh}}}}}}}};
-  session::RunHooks hooks;
+  const nlohmann::json s =
+      small_session(2000, {{{"select", {{"strokes", {across, off_mesh}}}}}});
   viewer::SessionPictures pictures;
-  hooks.render = [&pictures](const session::Session& at, const std::string& png) {
-    return pictures.render(at, png);
-  };
+  session::RunHooks hooks = picture_hooks(pictures);
   hooks.render_failed = [&pictures](const session::Session& at, const std::string& png,
                                     const std::vector<std::vector<Vector2d>>& strokes) {
     return pictures.render(at, png, strokes);
