@@ -2,9 +2,11 @@ add_library(sketchbone_selection
   anchors.cpp
   end_planes.cpp
   geodesic.cpp
+  limb_section.cpp
   one_stroke.cpp
   plane_cut.cpp
   plane_dp.cpp
+  quality.cpp
   region.cpp
   section_turn.cpp
   selection.cpp

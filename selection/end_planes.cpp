@@ -6,6 +6,7 @@
 
 #include "core/numeric.h"
 #include "core/pca.h"
+#include "selection/limb_section.h"
 
 namespace sketchbone::selection {
 
@@ -106,6 +107,7 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
                                        const EndPlaneOptions& options, const Camera* camera) {
   auto end = end_plane_of(mesh, stroke, options, camera);
   if (!end.ok()) return end;
+  end->obliqueness = cut_obliqueness(end->plane, end->cut);
   // The stroke against the cut it marks, not against the mesh's edges: a thin limb of a
   // coarse mesh is only a few edges round.
   const double circumference = end->cut.circumference;
@@ -124,6 +126,30 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
 
 namespace {
 
+// No plane through the stroke crosses the limb: the limb's own cross-section through the
+// stroke's middle point (selection/limb_section.h), when there is one.
+Result<EndPlane> across_the_limb(const Mesh& mesh, const SurfaceStroke& stroke,
+                                 const EndPlaneOptions& options) {
+  const SurfacePoint& middle = stroke.points[stroke.points.size() / 2];
+  LimbSectionOptions section_options;
+  section_options.max_obliqueness = options.max_obliqueness;
+  auto section = limb_section_at(mesh, middle, section_options);
+  if (!section.ok())
+    return make_error("end_cut_not_across",
+                      "no plane through the stroke closes around the limb and crosses it (each "
+                      "grazes the surface): draw the stroke across the limb, from one side of "
+                      "its outline to the other");
+  EndPlane out;
+  out.plane = section->plane;
+  out.anchor = middle;
+  out.cut = std::move(section->cut);
+  out.grazed = true;
+  out.notes.push_back(
+      "every plane through an end stroke grazed the limb instead of crossing it; the limb's "
+      "cross-section through the stroke's middle was used");
+  return out;
+}
+
 Result<EndPlane> end_plane_of(const Mesh& mesh, const SurfaceStroke& stroke,
                               const EndPlaneOptions& options, const Camera* camera) {
   if (stroke.points.size() < 3)
@@ -141,8 +167,24 @@ Result<EndPlane> end_plane_of(const Mesh& mesh, const SurfaceStroke& stroke,
     if (!cut.ok())
       return make_error("no_cut", "the plane of the stroke does not cut the mesh at the stroke: " +
                                       cut.error().message);
-    out.cut = std::move(cut).value();
-    return out;
+    const double obliqueness = cut_obliqueness(out.plane, *cut);
+    if (obliqueness <= options.max_obliqueness) {
+      out.cut = std::move(cut).value();
+      return out;
+    }
+    // The stroke's plane grazes the limb (a stroke bent along the surface rather than
+    // round it): the rotations about its main direction are tried instead.
+    char text[240];
+    std::snprintf(text, sizeof text,
+                  "the stroke's regression plane grazed the limb (its cut ran along the "
+                  "surface, obliqueness %.2f > %.2f), so its plane was found as a rotation "
+                  "about the stroke (axis method)",
+                  obliqueness, options.max_obliqueness);
+    out.notes.push_back(text);
+  } else if (options.method == EndPlaneMethod::kRegression) {
+    out.notes.push_back(
+        "an end stroke's regression plane said nothing about depth (a straight stroke), so "
+        "its plane was found as a rotation about the stroke (axis method)");
   }
   out.fell_back = options.method == EndPlaneMethod::kRegression;
   // Axis method (§5.3): the plane contains the first principal component through the
@@ -172,11 +214,13 @@ Result<EndPlane> end_plane_of(const Mesh& mesh, const SurfaceStroke& stroke,
     const SurfacePoint& anchor = anchor_for(stroke, plane);
     auto cut = cut_mesh(mesh, plane, anchor.face, anchor.point, options.cut);
     if (!cut.ok() || !cut->closed) continue;
+    // A rotation far from the surface normal cuts a small cap off the surface: short, but
+    // not across the limb.
+    if (cut_obliqueness(plane, *cut) > options.max_obliqueness) continue;
     const double natural = natural_rotation(plane, *cut, axis);
     tries.push_back({plane, anchor, std::move(cut).value(), natural});
   }
-  if (tries.empty())
-    return make_error("no_cut", "no plane through the stroke's main direction cuts the mesh there");
+  if (tries.empty()) return across_the_limb(mesh, stroke, options);
   double min_c = std::numeric_limits<double>::infinity();
   for (const auto& t : tries) min_c = std::min(min_c, t.cut.circumference);
   std::size_t best = 0;

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/camera.h"
 #include "selection/plane_dp.h"
@@ -37,6 +38,10 @@ struct EndPlaneOptions {
   double min_cut_cover = 0.2;  // the stroke covers at least this fraction of its cut's
                                // circumference (a stroke across a limb covers about half):
                                // less is stroke_too_short, whatever the mesh's edges
+  double max_obliqueness = 0.6;  // an end cut must cross the limb: a plane whose cut is more
+                                 // oblique than this (cut_obliqueness: the surface normals
+                                 // along it lean into the plane's normal) grazes the surface
+                                 // and cuts a cap off it, and is not taken
   CutOptions cut;
 };
 
@@ -48,11 +53,15 @@ struct EndPlane {
                                                    // natural refinement, if that moved it
   bool fell_back = false;  // regression was uninformative (a straight stroke in 3D, or a
                            // straight screen stroke): the axis method was used
+  bool grazed = false;     // the stroke's own plane (regression, or every rotation the axis
+                           // method tried) grazed the limb: a plane across it was used
+  double obliqueness = 0;  // of the cut taken (cut_obliqueness)
+  std::vector<std::string> notes;  // a sentence per fallback taken, for the warnings
 };
 
 /// The end plane of one stroke and its cut through the stroke; the camera it was drawn
 /// through, when given, lets a viewing plane be recognised.
-/// @return the plane, or Error{stroke_too_short | no_cut}
+/// @return the plane, or Error{stroke_too_short | no_cut | end_cut_not_across}
 Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& stroke,
                                        const EndPlaneOptions& options = {},
                                        const Camera* camera = nullptr);

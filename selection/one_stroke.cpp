@@ -8,6 +8,7 @@
 #include "core/numeric.h"
 #include "core/parallel.h"
 #include "core/stage_clock.h"
+#include "selection/quality.h"
 
 namespace sketchbone::selection {
 
@@ -452,8 +453,22 @@ Result<Selection> select_one_stroke(const MeshIndex& index, const Camera& camera
   return sel;
 }
 
+namespace {
+Result<Selection> select_along(const MeshIndex& index, const SurfaceStroke& stroke,
+                               const OneStrokeOptions& options);
+}  // namespace
+
 Result<Selection> select_one_stroke(const MeshIndex& index, const SurfaceStroke& stroke,
                                     const OneStrokeOptions& options) {
+  auto sel = select_along(index, stroke, options);
+  if (sel.ok()) sel->quality = measure_quality(index, *sel);
+  return sel;
+}
+
+namespace {
+
+Result<Selection> select_along(const MeshIndex& index, const SurfaceStroke& stroke,
+                               const OneStrokeOptions& options) {
   const Mesh& mesh = *index.mesh;
   if (auto w = validate_weights(options.weights); !w.ok()) return w.error();
   Selection sel;
@@ -668,6 +683,8 @@ Result<Selection> select_one_stroke(const MeshIndex& index, const SurfaceStroke&
   return sel;
 }
 
+}  // namespace
+
 Result<Selection> interpretation_of(const MeshIndex& index, const Selection& selection, int k) {
   const int available = selection.alternatives ? static_cast<int>(selection.alternatives->size())
                                                : selection.interpretations;
@@ -690,6 +707,7 @@ Result<Selection> interpretation_of(const MeshIndex& index, const Selection& sel
       !ok.ok())
     return ok.error();
   clock.lap("assembly");
+  sel.quality = measure_quality(index, sel);
   return sel;
 }
 

@@ -194,6 +194,16 @@ Vector3d inner_centre(const Plane& plane, const Cut& cut) {
 
 }  // namespace
 
+double cut_obliqueness(const Plane& plane, const Cut& cut) {
+  double sum = 0, length = 0;
+  const std::size_t segs = std::min(cut.segment_normals.size(), cut.segment_lengths.size());
+  for (std::size_t i = 0; i < segs; ++i) {
+    sum += cut.segment_lengths[i] * std::abs(cut.segment_normals[i].dot(plane.normal));
+    length += cut.segment_lengths[i];
+  }
+  return length > 0 ? sum / length : 0;
+}
+
 double describe_cut(const Plane& plane, Cut& cut) {
   const auto& poly = cut.polygon;
   const std::size_t n = poly.size();

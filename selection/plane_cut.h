@@ -56,6 +56,12 @@ Result<Cut> cut_mesh(const Mesh& mesh, const Plane& plane, FaceHandle anchor_fac
 /// @return the signed area: positive when the polygon runs counter-clockwise about the normal
 double describe_cut(const Plane& plane, Cut& cut);
 
+/// How far the cut runs along the surface rather than across it: the length-weighted mean
+/// of |surface normal . plane normal| over its segments. About 0 for a limb's cross-section
+/// (the surface normals lie in the plane; a taper of t degrees gives sin t), near 1 for a
+/// plane that grazes the surface and cuts a small cap off it.
+double cut_obliqueness(const Plane& plane, const Cut& cut);
+
 /// Turns the plane's normal around and the cut with it (order, crossed half-edges).
 void flip_cut(const Mesh& mesh, Plane& plane, Cut& cut);
 

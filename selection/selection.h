@@ -2,6 +2,7 @@
 // The result of a selection: cutting planes and their cuts in order, the 3D skeleton
 // through the cut centres, the region of interest and how it was found.
 
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -32,6 +33,20 @@ struct Interpretation {
   std::map<std::string, double> cost_by_criterion;
 };
 
+/// A selection's measures of itself (selection/quality.h).
+struct Quality {
+  int far_vertices = 0;        // ROI vertices farther from the skeleton than far_radii local
+                               // radii (the cut radius where they are nearest the skeleton)
+  double far_fraction = 0;     // of the ROI's vertices
+  double roi_area_ratio = 0;   // the ROI's area over the lateral area of its cuts' generalised
+                               // cylinder (about 1 to 1.5 for one limb)
+  int skeleton_outside = -1;   // skeleton segments whose middle lies outside the mesh (-1:
+                               // the mesh is not closed, so inside is not defined)
+  double max_cut_ratio = 0;    // the longest cut over the longer end cut
+  double max_turn_deg = 0;     // the skeleton's sharpest turn between consecutive segments
+  std::array<double, 2> end_obliqueness{0, 0};  // cut_obliqueness of the first and last cut
+};
+
 struct Selection {
   SelectionMode mode = SelectionMode::kOneStroke;
   OneStrokeMethod method = OneStrokeMethod::kDp;  // what oriented the (inner) planes
@@ -51,6 +66,7 @@ struct Selection {
   CutOptions alternative_cuts;
   double cost = 0;  // optimiser's total cost
   std::map<std::string, double> cost_by_criterion;
+  Quality quality;                                         // measured once it is made
   std::vector<std::string> warnings;                       // e.g. a fallback taken
   std::vector<std::pair<std::string, double>> timings_ms;  // per stage, in order
 };

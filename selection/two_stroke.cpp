@@ -3,6 +3,7 @@
 #include "core/numeric.h"
 #include "core/parallel.h"
 #include "core/stage_clock.h"
+#include "selection/quality.h"
 
 #include <algorithm>
 #include <chrono>
@@ -131,11 +132,7 @@ Result<Selection> select_between(const MeshIndex& index, const SurfaceStroke& fi
   auto end_b = end_plane_from_stroke(mesh, last, options.end_planes, last_camera);
   if (!end_b.ok()) return make_error(end_b.error().code, "second stroke: " + end_b.error().message);
   for (const auto* e : {&*end_a, &*end_b})
-    if (e->fell_back)
-      sel.warnings.push_back(
-          "an end stroke's regression plane said nothing about depth (a "
-          "straight stroke), so its plane was found as a rotation about the "
-          "stroke (axis method)");
+    for (const auto& note : e->notes) sel.warnings.push_back((e == &*end_a ? "first stroke: " : "second stroke: ") + note);
   clock.lap("end_planes");
   const double overlap_scale = 0.05 * std::min(end_a->cut.circumference, end_b->cut.circumference);
   if (cuts_cross(end_a->plane, end_a->cut, end_b->plane, end_b->cut) ||
@@ -227,6 +224,9 @@ Result<Selection> select_between(const MeshIndex& index, const SurfaceStroke& fi
   sel.roi = std::move(roi).value();
   sel.root_at_first = sel.roi.first_side_larger;
   clock.lap("assembly");
+  sel.quality = measure_quality(index, sel);
+  if (auto one_limb = refuse_if_not_one_limb(sel); !one_limb.ok()) return one_limb.error();
+  clock.lap("quality");
   return sel;
 }
 

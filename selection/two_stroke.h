@@ -31,8 +31,8 @@ struct TwoStrokeOptions {
 
 /// Selects between two screen strokes seen through the camera.
 /// @return the selection, or Error{invalid_stroke | stroke_misses_mesh | stroke_too_short |
-///         strokes_on_separate_components | no_cut | overlapping_ends |
-///         region_not_separated | no_path}
+///         strokes_on_separate_components | no_cut | end_cut_not_across | overlapping_ends |
+///         region_not_separated | no_path | strokes_on_different_limbs}
 Result<Selection> select_two_strokes(const MeshIndex& index, const Camera& camera,
                                      const ScreenStroke& first, const ScreenStroke& last,
                                      const TwoStrokeOptions& options = {});

@@ -2,6 +2,7 @@
 # selection export: what `sketchbone run`, the viewer and the examples share.
 add_library(sketchbone_session
   codec.cpp
+  pick.cpp
   report.cpp
   run.cpp
   selection_export.cpp

@@ -2,6 +2,7 @@
 
 #include "core/input_file.h"
 #include "selection/one_stroke.h"
+#include "selection/quality.h"
 
 namespace sketchbone::session {
 
@@ -60,7 +61,15 @@ json selection_json(const selection::Selection& sel, const skeleton::Joints& joi
   j["interpretation"] = sel.interpretation;
   j["cost"] = sel.cost;
   j["cost_by_criterion"] = sel.cost_by_criterion;
-  j["warnings"] = sel.warnings;
+  const auto& q = sel.quality;
+  j["quality"] = {{"far_vertices", q.far_vertices},
+                  {"far_fraction", q.far_fraction},
+                  {"roi_area_ratio", q.roi_area_ratio},
+                  {"skeleton_outside", q.skeleton_outside},
+                  {"max_cut_ratio", q.max_cut_ratio},
+                  {"max_turn_deg", q.max_turn_deg},
+                  {"end_obliqueness", {q.end_obliqueness[0], q.end_obliqueness[1]}}};
+  j["warnings"] = selection::all_warnings(sel);
   j["timings_ms"] = timings_json(sel.timings_ms);
   return j;
 }

@@ -15,6 +15,7 @@
 #include "core/input_file.h"
 #include "core/ray_caster.h"
 #include "deform/pose_fit.h"
+#include "session/pick.h"
 #include "session/run.h"
 #include "viewer/offscreen.h"
 #include "viewer/window.h"
@@ -73,10 +74,24 @@ int main(int argc, char** argv) {
                    "folder for the saved session, mesh, glTF and screenshots");
   view->add_option("--size", size, "window size in pixels (W H)")->expected(2);
   view->add_flag("--hidden", view_options.hidden, "an invisible window (replays)");
-  if (argc > 1 && argv[1][0] != '-' && !run->check_name(argv[1]) && !view->check_name(argv[1])) {
+  std::string pick_session;
+  std::vector<double> pick_pixel;
+  double pick_step = 6;
+  CLI::App* pick = app.add_subcommand(
+      "pick", "what lies under a pixel of a session's camera: the surface point, the limb's "
+              "cross-section and a stroke across it (JSON on stdout)");
+  pick->add_option("session", pick_session, "the session file: its mesh (at rest) and camera")
+      ->required();
+  pick->add_option("--pixel", pick_pixel, "the pixel (u v, from the top left)")
+      ->expected(2)
+      ->required();
+  pick->add_option("--step", pick_step, "pixels between the stroke's points");
+  if (argc > 1 && argv[1][0] != '-' && !run->check_name(argv[1]) && !view->check_name(argv[1]) &&
+      !pick->check_name(argv[1])) {
     std::fprintf(stderr,
                  "sketchbone: there is no command '%s': use 'sketchbone run SESSION.json --out "
-                 "DIR' or 'sketchbone view [MESH]' (sketchbone --help)\n",
+                 "DIR', 'sketchbone view [MESH]' or 'sketchbone pick SESSION.json --pixel U V' "
+                 "(sketchbone --help)\n",
                  sketchbone::printable(argv[1]).c_str());
     return 1;
   }
@@ -84,6 +99,12 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;
+  }
+  if (pick->parsed()) {
+    const auto outcome = sketchbone::session::pick_in_session(
+        pick_session, Eigen::Vector2d(pick_pixel[0], pick_pixel[1]), pick_step);
+    std::fputs(outcome.report_json.c_str(), stdout);
+    return outcome.exit_code;
   }
   if (view->parsed()) {
     view_options.mesh = view_input;
