@@ -28,8 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("mesh", mesh_arg, "a mesh file, or builtin:NAME")->required();
   app.add_option("--eye", eye)->expected(3)->required();
   app.add_option("--target", target)->expected(3)->required();
-  auto* point_opt =
-      app.add_option("--point", point, "a point on or near the surface")->expected(3);
+  auto* point_opt = app.add_option("--point", point, "a point on or near the surface")->expected(3);
   app.add_option("--pixel", pixel, "or the pixel of the surface point the stroke crosses")
       ->expected(2)
       ->excludes(point_opt);
@@ -96,8 +95,10 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < stroke.size(); ++k)
     std::printf("%s[%.1f, %.1f]", k ? ", " : "", stroke[k].x(), stroke[k].y());
   std::printf("]\n");
-  std::fprintf(stderr, "cut: %zu points, circumference %.4f, centroid %.4f %.4f %.4f, normal %.3f %.3f %.3f\n",
-               cut.polygon.size(), cut.circumference, cut.centroid.x(), cut.centroid.y(),
-               cut.centroid.z(), plane.normal.x(), plane.normal.y(), plane.normal.z());
+  std::fprintf(
+      stderr,
+      "cut: %zu points, circumference %.4f, centroid %.4f %.4f %.4f, normal %.3f %.3f %.3f\n",
+      cut.polygon.size(), cut.circumference, cut.centroid.x(), cut.centroid.y(), cut.centroid.z(),
+      plane.normal.x(), plane.normal.y(), plane.normal.z());
   return 0;
 }

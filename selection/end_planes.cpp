@@ -112,13 +112,19 @@ Result<EndPlane> end_plane_from_stroke(const Mesh& mesh, const SurfaceStroke& st
   // coarse mesh is only a few edges round.
   const double circumference = end->cut.circumference;
   if (stroke.length < options.min_cut_cover * circumference) {
-    char text[200];
-    std::snprintf(text, sizeof text,
-                  "the stroke covers %.0f%% of the cut it marks (%.4g of %.4g units; at least "
-                  "%.0f%%, %.4g units, needed): draw it across the limb, from one side of its "
-                  "outline to the other",
-                  100 * stroke.length / circumference, stroke.length, circumference,
-                  100 * options.min_cut_cover, options.min_cut_cover * circumference);
+    char text[400];
+    const int n = std::snprintf(
+        text, sizeof text,
+        "the stroke covers %.0f%% of the cut it marks (%.4g of %.4g units; at least %.0f%%, "
+        "%.4g units, needed): draw it across the limb, from one side of its outline to the "
+        "other",
+        100 * stroke.length / circumference, stroke.length, circumference,
+        100 * options.min_cut_cover, options.min_cut_cover * circumference);
+    if (stroke.length < 0.05 * circumference && n > 0 && n < static_cast<int>(sizeof text))
+      std::snprintf(text + n, sizeof text - n,
+                    " (a loop %.0f times as long as the stroke: if the limb is thinner than "
+                    "that, the stroke's plane missed it and cut a larger part)",
+                    circumference / std::max(stroke.length, 1e-300));
     return make_error("stroke_too_short", text);
   }
   return end;
@@ -132,7 +138,7 @@ Result<EndPlane> across_the_limb(const Mesh& mesh, const SurfaceStroke& stroke,
                                  const EndPlaneOptions& options) {
   const SurfacePoint& middle = stroke.points[stroke.points.size() / 2];
   LimbSectionOptions section_options;
-  section_options.max_obliqueness = options.max_obliqueness;
+  section_options.natural_max_obliqueness = options.max_obliqueness;
   auto section = limb_section_at(mesh, middle, section_options);
   if (!section.ok())
     return make_error("end_cut_not_across",
@@ -144,7 +150,7 @@ Result<EndPlane> across_the_limb(const Mesh& mesh, const SurfaceStroke& stroke,
   out.anchor = middle;
   out.cut = std::move(section->cut);
   out.grazed = true;
-  out.notes.push_back(
+  out.warnings.push_back(
       "every plane through an end stroke grazed the limb instead of crossing it; the limb's "
       "cross-section through the stroke's middle was used");
   return out;

@@ -35,13 +35,13 @@ struct EndPlaneOptions {
                                   // the view direction of an orthographic camera, is just
                                   // the viewing plane of a straight screen stroke: it says
                                   // nothing about depth, so the axis method is used
-  double min_cut_cover = 0.2;  // the stroke covers at least this fraction of its cut's
-                               // circumference (a stroke across a limb covers about half):
-                               // less is stroke_too_short, whatever the mesh's edges
-  double max_obliqueness = 0.6;  // an end cut must cross the limb: a plane whose cut is more
-                                 // oblique than this (cut_obliqueness: the surface normals
-                                 // along it lean into the plane's normal) grazes the surface
-                                 // and cuts a cap off it, and is not taken
+  double min_cut_cover = 0.2;     // the stroke covers at least this fraction of its cut's
+                                  // circumference (a stroke across a limb covers about half):
+                                  // less is stroke_too_short, whatever the mesh's edges
+  double max_obliqueness = 0.6;   // an end cut must cross the limb: a plane whose cut is more
+                                  // oblique than this (cut_obliqueness: the surface normals
+                                  // along it lean into the plane's normal) grazes the surface
+                                  // and cuts a cap off it, and is not taken
   CutOptions cut;
 };
 
@@ -51,12 +51,13 @@ struct EndPlane {
   Cut cut;
   std::optional<std::pair<Plane, Cut>> unrefined;  // the axis method's plane before the
                                                    // natural refinement, if that moved it
-  bool fell_back = false;  // regression was uninformative (a straight stroke in 3D, or a
-                           // straight screen stroke): the axis method was used
-  bool grazed = false;     // the stroke's own plane (regression, or every rotation the axis
-                           // method tried) grazed the limb: a plane across it was used
-  double obliqueness = 0;  // of the cut taken (cut_obliqueness)
-  std::vector<std::string> notes;  // a sentence per fallback taken, for the warnings
+  bool fell_back = false;          // regression was uninformative (a straight stroke in 3D, or a
+                                   // straight screen stroke): the axis method was used
+  bool grazed = false;             // the stroke's own plane (regression, or every rotation the axis
+                                   // method tried) grazed the limb: a plane across it was used
+  double obliqueness = 0;          // of the cut taken (cut_obliqueness)
+  std::vector<std::string> notes;  // a sentence per fallback that leaves nothing in doubt
+  std::vector<std::string> warnings;  // a sentence per fallback a person should look at
 };
 
 /// The end plane of one stroke and its cut through the stroke; the camera it was drawn

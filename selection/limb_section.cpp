@@ -1,5 +1,7 @@
 #include "selection/limb_section.h"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -60,19 +62,26 @@ Result<LimbSection> limb_section_at(const Mesh& mesh, const SurfacePoint& p,
     return make_error("no_cut",
                       "no plane through the point closes around a limb there (the surface is "
                       "flat or open about it)");
-  // Local search: turn the best normal about two axes orthogonal to it, halving the step.
-  double step = options.refine_start_deg * kDeg;
-  for (int s = 0; s < options.refine_steps; ++s, step /= 2) {
-    bool moved = true;
-    for (int round = 0; moved && round < 16; ++round) {
-      moved = false;
-      const Vector3d n = best->normal;
-      const Vector3d a = n.unitOrthogonal(), b = n.cross(a);
-      const double before = best->cut.circumference;
-      for (const Vector3d& axis : {a, b, Vector3d(-a), Vector3d(-b)})
-        consider(std::cos(step) * n + std::sin(step) * axis);
-      moved = best->cut.circumference < before * (1 - 1e-9);
-    }
+  // The sweep found which loop around which limb; its orientation is found naturally. On
+  // a tube or a cone, the limb's axis is the direction the surface normals along its
+  // cross-section least lean into (a cone's all lean by its half-angle; those of a tilted
+  // cut, more on one side): the eigenvector of least weight of the normals' second moment
+  // along the cut. The plane turns to it and is cut again until it stops turning (the
+  // shortest cut alone would tilt toward a cone's narrow end).
+  for (int it = 0; it < options.natural_steps; ++it) {
+    Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
+    const Cut& c = best->cut;
+    for (std::size_t i = 0; i < c.segment_normals.size() && i < c.segment_lengths.size(); ++i)
+      moment += c.segment_lengths[i] * c.segment_normals[i] * c.segment_normals[i].transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(moment);
+    Vector3d axis = eig.eigenvectors().col(0);
+    if (axis.dot(best->normal) < 0) axis = -axis;
+    const double turn = std::acos(std::clamp(axis.dot(best->normal), -1.0, 1.0));
+    auto next = try_normal(mesh, p, axis, cut_options,
+                           std::max(options.max_obliqueness, options.natural_max_obliqueness));
+    if (!next) break;
+    best = std::move(next);
+    if (turn < 0.02 * kDeg) break;
   }
   LimbSection out;
   out.plane = Plane{p.point, best->normal};
@@ -92,12 +101,23 @@ std::vector<Eigen::Vector2d> visible_stroke(const MeshIndex& index, const Camera
   const int n = static_cast<int>(poly.size());
   std::vector<char> seen(n, 0);
   std::vector<Eigen::Vector2d> pixels(n, Eigen::Vector2d::Zero());
+  // Seen: the surface faces the camera there and the pixel's ray reaches it first. On a
+  // thin limb the far side lies within a few edges of the near one, so the tolerance is a
+  // fraction of the cut's own radius as well.
+  const double radius = cut.circumference / (2 * std::numbers::pi);
+  const double tol = std::min(2 * index.mean_edge, 0.2 * radius);
   for (int i = 0; i < n; ++i) {
     auto q = project_to_pixel(camera, poly[i]);
     if (!q) continue;
     pixels[i] = *q;
+    const Eigen::Vector3d to_eye = camera.orthographic()
+                                       ? Eigen::Vector3d(-camera_frame(camera).forward)
+                                       : Eigen::Vector3d(camera.eye - poly[i]);
+    const bool facing =
+        i >= static_cast<int>(cut.point_normals.size()) || cut.point_normals[i].dot(to_eye) > 0;
+    if (!facing) continue;
     auto hit = index.caster.intersect(pixel_ray(camera, *q));
-    seen[i] = hit && (hit->point - poly[i]).norm() < 2 * index.mean_edge;
+    seen[i] = hit && (hit->point - poly[i]).norm() < tol;
   }
   // The longest run of seen points (cyclic when the cut is closed).
   int best = -1, best_length = 0;
@@ -122,8 +142,7 @@ Result<PixelPick> pick_pixel(const MeshIndex& index, const Camera& camera,
                              const Eigen::Vector2d& pixel, const LimbSectionOptions& options,
                              double step_px) {
   auto hit = index.caster.intersect(pixel_ray(camera, pixel));
-  if (!hit)
-    return make_error("pixel_misses_mesh", "the pixel's ray misses the mesh");
+  if (!hit) return make_error("pixel_misses_mesh", "the pixel's ray misses the mesh");
   PixelPick out;
   out.surface = surface_point(*index.mesh, hit->face, hit->point);
   out.distance = hit->distance;

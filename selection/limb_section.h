@@ -2,7 +2,9 @@
 // The limb's cross-section at a surface point, with no stroke to say which way the limb
 // runs: of the planes through the point whose cuts close around the limb and cross it
 // (the surface normals along the cut lie nearly in the plane), the one with the shortest
-// cut. Its normal is the limb's local axis there. The `pick` command reports it, and an
+// cut says which limb; its plane is then turned until it contains the surface normals
+// along its cut as well as it can (seed §4's natural criterion). Its normal is the limb's
+// local axis there. The `pick` command reports it, and an
 // end stroke whose plane grazes the limb instead of crossing it falls back on it.
 
 #include <optional>
@@ -21,8 +23,9 @@ struct LimbSectionOptions {
                                  // surface rather than cross the limb, and are no candidates
   double max_circumference = 0;  // > 0: longer cuts are not walked; 0: the mesh's diagonal
                                  // times pi
-  int refine_steps = 5;          // halvings of the local search around the best direction
-  double refine_start_deg = 8;   // its first angular step
+  int natural_steps = 12;        // turns of the plane toward the normals' axis (see .cpp)
+  double natural_max_obliqueness = 0.6;  // and how oblique a turned cut may be (a cone's
+                                         // cross-section is as oblique as its half-angle's sine)
 };
 
 struct LimbSection {
@@ -51,9 +54,9 @@ std::vector<Eigen::Vector2d> visible_stroke(const MeshIndex& index, const Camera
 /// cross-section through it with the stroke across it that the camera would show.
 struct PixelPick {
   SurfacePoint surface;
-  double distance = 0;                // along the pixel's ray
-  std::optional<LimbSection> section;  // unset where no cut closes around a limb there
-  std::string section_error;           // why not, then
+  double distance = 0;                  // along the pixel's ray
+  std::optional<LimbSection> section;   // unset where no cut closes around a limb there
+  std::string section_error;            // why not, then
   std::vector<Eigen::Vector2d> stroke;  // visible_stroke of the section's cut
 };
 

@@ -17,7 +17,6 @@ using Eigen::Vector3d;
 
 namespace {
 
-
 double wrap_angle(double a) {
   while (a > std::numbers::pi) a -= 2 * std::numbers::pi;
   while (a <= -std::numbers::pi) a += 2 * std::numbers::pi;

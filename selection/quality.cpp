@@ -98,14 +98,14 @@ Quality measure_quality(const MeshIndex& index, const Selection& sel, const Qual
   for (const auto& c : sel.cuts)
     if (end_c > 0) q.max_cut_ratio = std::max(q.max_cut_ratio, c.circumference / end_c);
   for (std::size_t i = 1; i + 1 < n; ++i)
-    q.max_turn_deg = std::max(q.max_turn_deg, angle_deg(skel[i] - skel[i - 1], skel[i + 1] - skel[i]));
+    q.max_turn_deg =
+        std::max(q.max_turn_deg, angle_deg(skel[i] - skel[i - 1], skel[i + 1] - skel[i]));
   q.end_obliqueness = {cut_obliqueness(sel.planes.front(), sel.cuts.front()),
                        cut_obliqueness(sel.planes.back(), sel.cuts.back())};
   return q;
 }
 
-std::vector<std::string> quality_warnings(const Selection& selection,
-                                          const QualityLimits& limits) {
+std::vector<std::string> quality_warnings(const Selection& selection, const QualityLimits& limits) {
   const Quality& q = selection.quality;
   std::vector<std::string> out;
   char text[300];
@@ -141,15 +141,6 @@ std::vector<std::string> quality_warnings(const Selection& selection,
                   q.max_turn_deg);
     out.push_back(text);
   }
-  for (int e = 0; e < 2 && selection.mode == SelectionMode::kTwoStrokes; ++e) {
-    if (q.end_obliqueness[e] > limits.warn_obliqueness) {
-      std::snprintf(text, sizeof text,
-                    "the %s end cut runs along the surface more than across it (obliqueness "
-                    "%.2f)",
-                    e == 0 ? "first" : "last", q.end_obliqueness[e]);
-      out.push_back(text);
-    }
-  }
   return out;
 }
 
@@ -163,12 +154,13 @@ Status refuse_if_not_one_limb(const Selection& selection, const QualityLimits& l
   const Quality& q = selection.quality;
   if (selection.mode != SelectionMode::kTwoStrokes || q.far_fraction <= limits.refuse_far_fraction)
     return ok_status();
-  char text[400];
+  char text[500];
   std::snprintf(text, sizeof text,
-                "the strokes seem to lie on different limbs: %.0f%% of the region between "
-                "their cuts (%zu vertices) lies farther than %.0f cut radii from the skeleton, "
-                "and its area is %.1f times that of the cylinder its cuts describe; draw both "
-                "strokes across the same limb, with no branch between them",
+                "the region between the strokes' cuts is not one limb: %.0f%% of it (%zu "
+                "vertices) lies farther than %.0f cut radii from the skeleton, and its area is "
+                "%.1f times that of the cylinder its cuts describe; the strokes may lie on "
+                "different limbs, or an end cut may not cross its limb: draw both strokes "
+                "across the same limb, with no branch between them",
                 100 * q.far_fraction, selection.roi.vertices.size(), limits.far_radii,
                 q.roi_area_ratio);
   return make_error("strokes_on_different_limbs", text);

@@ -11,16 +11,16 @@ namespace sketchbone::selection {
 struct QualityLimits {
   double far_radii = 2;
   // Refused as strokes_on_different_limbs (two strokes): this much of the ROI lies far from
-  // the skeleton (one limb selected between two strokes has none; strokes on two limbs of
-  // human_man, 46% to 91%).
-  double refuse_far_fraction = 0.3;
+  // the skeleton (one limb between two strokes: 0 to 3% on 15 limbs of 7 real meshes;
+  // strokes on two limbs: 23% to 98%).
+  double refuse_far_fraction = 0.15;
   // Warned for (either mode).
   double warn_far_fraction = 0.05;
-  double warn_area_ratio = 1.6;
+  double warn_area_ratio = 1.2;  // one limb: 0.5 to 1.0 on the same 15 limbs
   double warn_cut_ratio = 2.5;
-  double warn_turn_deg = 100;
-  double warn_obliqueness = 0.5;  // two strokes' end cuts (a one-stroke selection's last cut
-                                 // lies over the limb's rounded tip, oblique by nature)
+  double warn_turn_deg = 60;  // one limb: at most 32 degrees on the same 15 limbs
+  // (End cuts more oblique than EndPlaneOptions::max_obliqueness are not taken at all; a
+  // one-stroke selection's last cut lies over the limb's rounded tip, oblique by nature.)
 };
 
 /// The measures of a selection made on the indexed mesh.

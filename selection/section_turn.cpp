@@ -82,7 +82,8 @@ Result<SectionTurn> start_section_turn(const MeshIndex& index, const Camera& cam
   const Mesh& mesh = *index.mesh;
   const auto cut = cut_mesh(mesh, {hit.point, turn.axis}, hit.face, hit.point, limits);
   if (!cut.ok() || !cut->closed || cut->polygon.size() < 8)
-    return make_error("no_section", "no turn: the limb's section under the pen does not close round it");
+    return make_error("no_section",
+                      "no turn: the limb's section under the pen does not close round it");
   // Followed by the middles of its segments, each inside a face: a ray to a crossing on an
   // edge can slip between the faces. A middle is seen where the ray to it meets its face.
   const int n = static_cast<int>(cut->polygon.size());
@@ -175,8 +176,8 @@ std::optional<SectionTurnStep> step_section_turn(const MeshIndex& index, Section
                                                  const Camera& camera, double dt,
                                                  const SectionTurnOptions& options) {
   const double step_deg = options.speed_deg_s * dt;
-  Camera turned =
-      turned_about(camera, turn.pivot, Eigen::Quaterniond(Eigen::AngleAxisd(-step_deg * kDeg, turn.axis)));
+  Camera turned = turned_about(camera, turn.pivot,
+                               Eigen::Quaterniond(Eigen::AngleAxisd(-step_deg * kDeg, turn.axis)));
   // Seen along the section's plane: then the plane is seen edge-on, and the stroke's points
   // between the pen's (where the stroke is bridged from view to view) stay in it. The view
   // tilts to it at the speed it turns.
@@ -185,10 +186,10 @@ std::optional<SectionTurnStep> step_section_turn(const MeshIndex& index, Section
   const double tilt = std::copysign(
       std::max(0.0, std::abs(out_of_plane) - options.tilt_kept_deg * kDeg), out_of_plane);
   if (const Vector3d across = forward.cross(turn.axis); across.norm() > 1e-9)
-    turned = turned_about(turned, turn.pivot,
-                          Eigen::Quaterniond(Eigen::AngleAxisd(
-                              -std::copysign(std::min(std::abs(tilt), step_deg * kDeg), tilt),
-                              across.normalized())));
+    turned = turned_about(
+        turned, turn.pivot,
+        Eigen::Quaterniond(Eigen::AngleAxisd(
+            -std::copysign(std::min(std::abs(tilt), step_deg * kDeg), tilt), across.normalized())));
   // What lies in front of the section (another leg, the body) is cut away; where something
   // nearer still hides the pen (a trunk hanging by the leg), all that lies in front of it.
   const std::pair<Vector3d, double> clips[] = {{turn.pivot, turn.reach},

@@ -19,12 +19,12 @@
 namespace sketchbone::selection {
 
 struct SectionTurnOptions {
-  double facing = 0.3;       // |cos| of the pen's surface normal to the view: below, near
-  int outline_px = 5;        // or the outline is this close ahead of the pen
-  double speed_deg_s = 90;   // how fast it turns
-  double grazing = 0.05;     // a section point is seen where its face is no more edge-on (|cos|)
-  double stall_deg = 120;    // the turn stops when the pen has not gone on for this long
-  double tilt_kept_deg = 15; // the view tilts toward the section's plane down to this angle
+  double facing = 0.3;        // |cos| of the pen's surface normal to the view: below, near
+  int outline_px = 5;         // or the outline is this close ahead of the pen
+  double speed_deg_s = 90;    // how fast it turns
+  double grazing = 0.05;      // a section point is seen where its face is no more edge-on (|cos|)
+  double stall_deg = 120;     // the turn stops when the pen has not gone on for this long
+  double tilt_kept_deg = 15;  // the view tilts toward the section's plane down to this angle
 };
 
 /// A turn under way: about `axis` through `pivot`, the pen at the section's point `at`.
@@ -47,8 +47,8 @@ std::optional<Eigen::Vector3d> arc_plane_normal(const std::vector<Eigen::Vector3
 /// The outline of the surface under `from` along `dir` (unit, pixels): on from it while
 /// the surface goes on (no farther than `reach_px`), or back to it when `from` is off.
 std::optional<Eigen::Vector2d> outline_near(const MeshIndex& index, const Camera& camera,
-                                            const Eigen::Vector2d& from,
-                                            const Eigen::Vector2d& dir, int reach_px);
+                                            const Eigen::Vector2d& from, const Eigen::Vector2d& dir,
+                                            int reach_px);
 
 /// Whether the pen at `pen` (going along `pen_dir`, unit) is near the silhouette: the
 /// surface under it nearly edge-on, or the outline (or another part in front) a few pixels

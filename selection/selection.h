@@ -35,15 +35,15 @@ struct Interpretation {
 
 /// A selection's measures of itself (selection/quality.h).
 struct Quality {
-  int far_vertices = 0;        // ROI vertices farther from the skeleton than far_radii local
-                               // radii (the cut radius where they are nearest the skeleton)
-  double far_fraction = 0;     // of the ROI's vertices
-  double roi_area_ratio = 0;   // the ROI's area over the lateral area of its cuts' generalised
-                               // cylinder (about 1 to 1.5 for one limb)
-  int skeleton_outside = -1;   // skeleton segments whose middle lies outside the mesh (-1:
-                               // the mesh is not closed, so inside is not defined)
-  double max_cut_ratio = 0;    // the longest cut over the longer end cut
-  double max_turn_deg = 0;     // the skeleton's sharpest turn between consecutive segments
+  int far_vertices = 0;       // ROI vertices farther from the skeleton than far_radii local
+                              // radii (the cut radius where they are nearest the skeleton)
+  double far_fraction = 0;    // of the ROI's vertices
+  double roi_area_ratio = 0;  // the ROI's area over the lateral area of its cuts' generalised
+                              // cylinder (about 1 to 1.5 for one limb)
+  int skeleton_outside = -1;  // skeleton segments whose middle lies outside the mesh (-1:
+                              // the mesh is not closed, so inside is not defined)
+  double max_cut_ratio = 0;   // the longest cut over the longer end cut
+  double max_turn_deg = 0;    // the skeleton's sharpest turn between consecutive segments
   std::array<double, 2> end_obliqueness{0, 0};  // cut_obliqueness of the first and last cut
 };
 
@@ -66,8 +66,10 @@ struct Selection {
   CutOptions alternative_cuts;
   double cost = 0;  // optimiser's total cost
   std::map<std::string, double> cost_by_criterion;
-  Quality quality;                                         // measured once it is made
-  std::vector<std::string> warnings;                       // e.g. a fallback taken
+  Quality quality;                    // measured once it is made
+  std::vector<std::string> warnings;  // what a person should look at (a doubtful fallback)
+  std::vector<std::string> notes;     // how it was made, for information (a fallback that
+                                      // leaves nothing in doubt)
   std::vector<std::pair<std::string, double>> timings_ms;  // per stage, in order
 };
 

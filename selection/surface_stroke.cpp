@@ -269,10 +269,16 @@ Result<SurfaceStroke> project_stroke(const MeshIndex& index, const std::vector<S
   const bool open_after = best_index + 1 < runs.size();
   const bool across = best->size() >= 2 && (open_before || at_outline(best->front())) &&
                       (open_after || at_outline(best->back()));
-  if (best->size() < 2 || (best_len < min_len && !across)) {
+  if (best->size() < 2 || best_len <= 0) {
+    return make_error("stroke_too_short",
+                      "the stroke has no length on the surface (its points land on one spot, "
+                      "or only one of them on the mesh): draw it across the limb, from one side "
+                      "of its outline to the other");
+  }
+  if (best_len < min_len && !across) {
     char text[160];
-    std::snprintf(text, sizeof text, "%.4g units, at least %.4g (%g mean edges) needed",
-                  best_len, min_len, options.min_length_edges);
+    std::snprintf(text, sizeof text, "%.4g units, at least %.4g (%g mean edges) needed", best_len,
+                  min_len, options.min_length_edges);
     return make_error("stroke_too_short",
                       std::string("the stroke covers too little of the surface (") + text +
                           "): draw it longer, or across the limb from one side of its "

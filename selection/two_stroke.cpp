@@ -131,8 +131,11 @@ Result<Selection> select_between(const MeshIndex& index, const SurfaceStroke& fi
   if (!end_a.ok()) return make_error(end_a.error().code, "first stroke: " + end_a.error().message);
   auto end_b = end_plane_from_stroke(mesh, last, options.end_planes, last_camera);
   if (!end_b.ok()) return make_error(end_b.error().code, "second stroke: " + end_b.error().message);
-  for (const auto* e : {&*end_a, &*end_b})
-    for (const auto& note : e->notes) sel.warnings.push_back((e == &*end_a ? "first stroke: " : "second stroke: ") + note);
+  for (const auto* e : {&*end_a, &*end_b}) {
+    const std::string which = e == &*end_a ? "first stroke: " : "second stroke: ";
+    for (const auto& note : e->notes) sel.notes.push_back(which + note);
+    for (const auto& warning : e->warnings) sel.warnings.push_back(which + warning);
+  }
   clock.lap("end_planes");
   const double overlap_scale = 0.05 * std::min(end_a->cut.circumference, end_b->cut.circumference);
   if (cuts_cross(end_a->plane, end_a->cut, end_b->plane, end_b->cut) ||

@@ -70,6 +70,7 @@ json selection_json(const selection::Selection& sel, const skeleton::Joints& joi
                   {"max_turn_deg", q.max_turn_deg},
                   {"end_obliqueness", {q.end_obliqueness[0], q.end_obliqueness[1]}}};
   j["warnings"] = selection::all_warnings(sel);
+  j["notes"] = sel.notes;
   j["timings_ms"] = timings_json(sel.timings_ms);
   return j;
 }

@@ -25,6 +25,7 @@ add_executable(selection_tests
   selection/one_stroke_test.cpp
   selection/plane_cut_test.cpp
   selection/plane_dp_test.cpp
+  selection/quality_test.cpp
   selection/section_turn_test.cpp
   selection/surface_stroke_test.cpp
   selection/two_stroke_test.cpp

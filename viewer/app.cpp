@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/input_file.h"
 #include "core/numeric.h"
+#include "selection/quality.h"
 #include "session/run.h"
 
 namespace sketchbone::viewer {
@@ -369,8 +370,7 @@ void App::handle(const InputEvent& e) {
         key();
       } else if (e.key == 'C') {  // the next chain
         const auto& st = session_->state();
-        if (!st.chains.empty())
-          choose_chain((st.current + 1) % static_cast<int>(st.chains.size()));
+        if (!st.chains.empty()) choose_chain((st.current + 1) % static_cast<int>(st.chains.size()));
       } else if (e.key == 'A') {
         set_auto_resolve(!auto_resolve_);
       } else if (e.key == 'W') {
@@ -465,6 +465,13 @@ void App::finish_stroke() {
       << " ms; chain " << session_->state().current;
   status_ = msg.str();
   dirty_ = true;
+}
+
+std::vector<std::string> App::warnings() const {
+  if (!session_) return {};
+  const auto* chain = session_->state().chain();
+  if (!chain || !chain->selection) return {};
+  return selection::all_warnings(*chain->selection);
 }
 
 void App::clear_strokes() {
@@ -579,11 +586,13 @@ std::optional<int> App::chain_at(const Eigen::Vector2d& pixel, double within_px)
   for (int c = 0; c < static_cast<int>(st.chains.size()); ++c) {
     const auto joints = session_->chain_joints(st, c);
     for (std::size_t j = 0; j + 1 < joints.size(); ++j) {
-      const auto a = project_to_pixel(camera, joints[j]), b = project_to_pixel(camera, joints[j + 1]);
+      const auto a = project_to_pixel(camera, joints[j]),
+                 b = project_to_pixel(camera, joints[j + 1]);
       if (!a || !b) continue;
       const Eigen::Vector2d ab = *b - *a;
-      const double t =
-          ab.squaredNorm() > 0 ? std::clamp((pixel - *a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      const double t = ab.squaredNorm() > 0
+                           ? std::clamp((pixel - *a).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
+                           : 0.0;
       const double d = (pixel - (*a + t * ab)).norm();
       if (d < nearest) {
         nearest = d;
@@ -681,12 +690,12 @@ const Scene& App::scene(bool* geometry, bool* overlays) {
   dirty_ = false;
   if (overlay_dirty_) {
     overlay_dirty_ = false;
-    std::erase_if(scene_.screen_lines, [](const ScreenLine& l) { return l.layer == Layer::kDrawing; });
+    std::erase_if(scene_.screen_lines,
+                  [](const ScreenLine& l) { return l.layer == Layer::kDrawing; });
     std::erase_if(scene_.lines, [](const Polyline& l) { return l.layer == Layer::kDrawing; });
     // Strokes as drawn (the part through this view) and where they lie on the surface.
     for (const auto& s : pending_surface_) scene_.lines.push_back({Layer::kDrawing, s, 3});
-    if (drawing_surface_.size() > 1)
-      scene_.lines.push_back({Layer::kDrawing, drawing_surface_, 3});
+    if (drawing_surface_.size() > 1) scene_.lines.push_back({Layer::kDrawing, drawing_surface_, 3});
     if (drawing_.size() > 1) scene_.screen_lines.push_back({Layer::kDrawing, drawing_, 2});
   }
   return scene_;

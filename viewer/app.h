@@ -151,6 +151,9 @@ class App {
 
   const std::string& status() const { return status_; }
   const std::string& error() const { return error_; }  // the last error, "" when none
+  /// What the current chain's selection doubts of itself (selection/quality.h), shown
+  /// under the status; empty when there is no selection or no doubt.
+  std::vector<std::string> warnings() const;
   /// Where files go: Ctrl+S / Ctrl+M / Ctrl+E / F12 write session.json, mesh.obj,
   /// rig.glb, screenshot-N.png here.
   std::string out_dir = ".";

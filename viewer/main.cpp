@@ -78,8 +78,9 @@ int main(int argc, char** argv) {
   std::vector<double> pick_pixel;
   double pick_step = 6;
   CLI::App* pick = app.add_subcommand(
-      "pick", "what lies under a pixel of a session's camera: the surface point, the limb's "
-              "cross-section and a stroke across it (JSON on stdout)");
+      "pick",
+      "what lies under a pixel of a session's camera: the surface point, the limb's "
+      "cross-section and a stroke across it (JSON on stdout)");
   pick->add_option("session", pick_session, "the session file: its mesh (at rest) and camera")
       ->required();
   pick->add_option("--pixel", pick_pixel, "the pixel (u v, from the top left)")

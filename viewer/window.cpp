@@ -194,7 +194,8 @@ void panel(App& app, PanelState& state, double frame_ms) {
       const session::Chain& chain = st.chains[c];
       char label[96];
       if (chain.parent.chain < 0) {
-        std::snprintf(label, sizeof label, "chain %d: %d bones, on the mesh", c, chain.rig->bones());
+        std::snprintf(label, sizeof label, "chain %d: %d bones, on the mesh", c,
+                      chain.rig->bones());
       } else {
         std::snprintf(label, sizeof label, "chain %d: %d bones, on chain %d bone %d", c,
                       chain.rig->bones(), chain.parent.chain, chain.parent.bone);
@@ -229,6 +230,11 @@ void panel(App& app, PanelState& state, double frame_ms) {
   ImGui::TextWrapped("%s", app.status().c_str());
   if (!app.error().empty())
     ImGui::TextColored(ImVec4(0.9f, 0.1f, 0.1f, 1), "%s", app.error().c_str());
+  for (const auto& warning : app.warnings()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.85f, 0.5f, 0.0f, 1));
+    ImGui::TextWrapped("warning: %s", warning.c_str());
+    ImGui::PopStyleColor();
+  }
   ImGui::Text("%.1f ms per frame (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
   ImGui::End();
 }

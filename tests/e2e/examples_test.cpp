@@ -222,5 +222,75 @@ TEST(Program, ExitCodesFollowTheFormat) {
   fs::remove_all(dir);
 }
 
+// `sketchbone pick`: the pixels in the middle of the demo's two strokes across the
+// creature's front leg. Each gives the leg's cross-section there (its radius the leg's)
+// and a stroke across it; a session of those two strokes selects the leg as the demo's
+// does. A pixel off the mesh says so, with exit code 1.
+TEST(Program, PickGivesTheLimbUnderAPixelAndAStrokeAcrossIt) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("sketchbone_pick_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string bin = SKETCHBONE_BINARY;
+  const std::string demo = std::string(SKETCHBONE_EXAMPLES_DIR) + "/creature_front_leg.json";
+  json session = json::parse(std::ifstream(demo));
+  const json strokes = session["steps"][0]["select"]["strokes"];
+  auto pick = [&](const json& pixel, int* exit_code) {
+    const std::string cmd = bin + " pick '" + demo + "' --pixel " +
+                            std::to_string(pixel[0].get<double>()) + " " +
+                            std::to_string(pixel[1].get<double>());
+    std::string text;
+    FILE* out = ::popen(cmd.c_str(), "r");
+    char buf[4096];
+    while (out && std::fgets(buf, sizeof buf, out)) text += buf;
+    *exit_code = out ? WEXITSTATUS(::pclose(out)) : -1;
+    return json::parse(text);
+  };
+  const Shape creature = make_creature({40000});
+  const Limb& leg = *creature.limb("front_left_leg");
+  json picked = json::array();
+  for (const auto& stroke : strokes) {
+    int code = -1;
+    const json p = pick(stroke[stroke.size() / 2], &code);
+    EXPECT_EQ(code, 0) << p.dump();
+    ASSERT_TRUE(p["hit"].get<bool>());
+    ASSERT_TRUE(p["section"].is_object()) << p.dump();
+    const auto c = p["section"]["centre"];
+    double s = 0;
+    const double off = leg.distance_to_axis(Vector3d(c[0], c[1], c[2]), &s);
+    EXPECT_LT(off, 0.2 * leg.radius_at(s));
+    EXPECT_NEAR(p["section"]["radius"].get<double>(), leg.radius_at(s), 0.1 * leg.radius_at(s));
+    ASSERT_GE(p["stroke"].size(), 3u);
+    picked.push_back(p["stroke"]);
+  }
+  session["steps"] = json::array({{{"select", {{"strokes", picked}}}}});
+  std::ofstream(dir / "picked.json") << session.dump();
+  ASSERT_EQ(std::system((bin + " run " + (dir / "picked.json").string() + " --out " +
+                         (dir / "o").string() + " -q")
+                            .c_str()),
+            0);
+  const json report = json::parse(std::ifstream(dir / "o" / "report.json"));
+  const auto& sel = report["steps"][0]["selection"];
+  EXPECT_EQ(sel["quality"]["far_vertices"].get<int>(), 0);
+  EXPECT_TRUE(sel["warnings"].empty()) << sel["warnings"].dump();
+  // About the demo's region (the strokes lie where the demo's do).
+  const json demo_run = [&] {
+    EXPECT_EQ(
+        std::system((bin + " run '" + demo + "' --out " + (dir / "d").string() + " -q").c_str()),
+        0);
+    return json::parse(std::ifstream(dir / "d" / "report.json"));
+  }();
+  const double ours = static_cast<double>(sel["roi_vertices"].size());
+  const double theirs =
+      static_cast<double>(demo_run["steps"][0]["selection"]["roi_vertices"].size());
+  EXPECT_NEAR(ours / theirs, 1, 0.15);
+  int code = -1;
+  const json miss = pick(json::array({2, 2}), &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_FALSE(miss["hit"].get<bool>());
+  EXPECT_EQ(miss["error"]["code"], "pixel_misses_mesh");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace sketchbone::testing

@@ -3,6 +3,7 @@
 #include <random>
 #include <tuple>
 
+#include "selection/quality.h"
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -108,6 +109,13 @@ TEST_P(TwoStrokeOnShapes, SkeletonPlanesAndRoiMatchTheTruth) {
     ASSERT_TRUE(sel->geodesic);
     EXPECT_GT(sel->geodesic->length, 0.9 * (c.s1 - c.s0) - 2 * limb.radius_at(c.s0));
     expect_roi_is_the_limb_between(shape, *index, limb, *sel, c.s0, c.s1, c.reach);
+    // A right selection has nothing to doubt of itself.
+    EXPECT_EQ(sel->quality.far_vertices, 0) << mname;
+    EXPECT_EQ(sel->quality.skeleton_outside, 0) << mname;
+    EXPECT_LT(sel->quality.roi_area_ratio, 1.3) << mname;
+    EXPECT_GT(sel->quality.roi_area_ratio, 0.7) << mname;
+    EXPECT_TRUE(selection::quality_warnings(*sel).empty())
+        << mname << ": " << selection::quality_warnings(*sel).front();
   }
 }
 
