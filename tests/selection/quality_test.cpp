@@ -190,7 +190,7 @@ TEST(LimbSection, ThePickedStrokeOnAThinLimbIsItsVisibleSide) {
   cam.target = Vector3d(-0.45, 0, 0);
   cam.width = 1024;
   cam.height = 768;
-  for (const Vector2d pixel : {Vector2d(528.7, 203.0), Vector2d(524.0, 414.8)}) {
+  for (const Vector2d& pixel : {Vector2d(528.7, 203.0), Vector2d(524.0, 414.8)}) {
     auto pick = selection::pick_pixel(index, cam, pixel);
     ASSERT_TRUE(pick.ok());
     ASSERT_TRUE(pick->section) << pick->section_error;
