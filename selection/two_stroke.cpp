@@ -8,7 +8,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <numbers>
+#include <optional>
 
 namespace sketchbone::selection {
 
@@ -197,21 +200,78 @@ Result<Selection> select_between(const MeshIndex& index, const SurfaceStroke& fi
       inner.size(), [&](std::size_t i) { inner[i] = candidates_at(mesh, anchors[i + 1], cand); },
       options.threads);
   int dropped = 0;
-  for (auto& layer : inner) {
-    if (layer.empty()) {
+  std::vector<std::size_t> layer_anchor{0};  // the anchor of each layer
+  for (std::size_t i = 0; i < inner.size(); ++i) {
+    if (inner[i].empty()) {
       ++dropped;
       continue;
     }
-    layers.push_back(std::move(layer));
+    layers.push_back(std::move(inner[i]));
+    layer_anchor.push_back(i + 1);
   }
   layers.push_back({end_candidate(*end_b, anchors.back())});
+  layer_anchor.push_back(anchors.size() - 1);
   if (dropped)
     sel.warnings.push_back(std::to_string(dropped) +
                            " anchors had no cut inside the region and were skipped");
   clock.lap("cuts");
 
-  const DpResult dp = least_cost_path(layers, options.weights);
+  DpResult dp = least_cost_path(layers, options.weights);
   clock.lap("optimisation");
+
+  // Alternating passes, as one stroke's (seed §4.6): the inner planes' turn in the tangent
+  // plane (alpha) with their tilt kept, then the tilt again with the new turn. The
+  // geodesic runs along the limb's surface, not always along its axis, so alpha = 90° to
+  // it is a guess; the ends stay fixed.
+  if (options.alpha_passes && layers.size() > 2) {
+    const double half_pi = std::numbers::pi / 2;
+    std::vector<double> alphas;
+    const int k = static_cast<int>(std::floor(options.alpha_span_deg / options.alpha_step_deg));
+    for (int i = -k; i <= k; ++i) alphas.push_back(half_pi + i * options.alpha_step_deg * kDeg);
+    const std::vector<double> betas = candidate_betas(cand);
+    // Sizes stay relative to the shortest cut found at the anchor in any pass.
+    std::vector<double> shortest(layers.size(), std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < layers.size(); ++i)
+      for (const auto& c : layers[i]) shortest[i] = std::min(shortest[i], c.cut.circumference);
+    auto pass =
+        [&](const std::function<std::pair<std::vector<double>, std::vector<double>>(std::size_t)>&
+                grid) {
+          std::vector<std::vector<Candidate>> next = layers;
+          bool complete = true;
+          parallel_for(
+              layers.size() - 2,
+              [&](std::size_t j) {
+                const std::size_t i = j + 1;
+                const auto [as, bs] = grid(i);
+                auto layer = candidates_over(mesh, anchors[layer_anchor[i]], as, bs, cand);
+                for (const auto& c : layer)
+                  shortest[i] = std::min(shortest[i], c.cut.circumference);
+                for (auto& c : layer)
+                  c.relative_size = shortest[i] > 0 ? c.cut.circumference / shortest[i] - 1 : 0;
+                next[i] = std::move(layer);
+              },
+              options.threads);
+          for (const auto& l : next) complete = complete && !l.empty();
+          return complete ? std::optional(std::move(next)) : std::nullopt;
+        };
+    auto turned = pass([&](std::size_t i) {
+      return std::make_pair(alphas, std::vector{layers[i][dp.choice[i]].beta});
+    });
+    std::optional<std::vector<std::vector<Candidate>>> tilted;
+    if (turned) {
+      const DpResult alpha_dp = least_cost_path(*turned, options.weights);
+      tilted = pass([&](std::size_t i) {
+        return std::make_pair(std::vector{(*turned)[i][alpha_dp.choice[i]].alpha}, betas);
+      });
+    }
+    if (tilted) {
+      layers = std::move(*tilted);
+      dp = least_cost_path(layers, options.weights);
+    } else {
+      sel.notes.push_back("the alpha pass left an anchor without a cut; alpha stayed at 90°");
+    }
+    clock.lap("alpha_passes");
+  }
 
   for (std::size_t i = 0; i < layers.size(); ++i) {
     const Candidate& c = layers[i][dp.choice[i]];

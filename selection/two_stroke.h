@@ -26,7 +26,11 @@ struct TwoStrokeOptions {
                               // (about three per limb radius, 8 to 96)
   double max_cut_growth = 3;  // inner cuts longer than this times the longer end cut
                               // are no candidates
-  unsigned threads = 0;       // for the candidate cuts; 0: one per core
+  bool alpha_passes = true;   // after the DP over tilts, one over the inner planes' turn
+                              // (alpha, 90° +- alpha_span_deg) and one over tilts again
+  double alpha_span_deg = 24;
+  double alpha_step_deg = 3;
+  unsigned threads = 0;  // for the candidate cuts; 0: one per core
 };
 
 /// Selects between two screen strokes seen through the camera.

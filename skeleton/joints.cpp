@@ -10,6 +10,57 @@ namespace sketchbone::skeleton {
 
 using Eigen::Vector3d;
 
+namespace {
+
+// The turn of the polyline at i, between points about `reach` before and after it.
+double turn_at(const std::vector<Vector3d>& pts, const std::vector<double>& arc, std::size_t i,
+               double reach) {
+  const std::size_t n = pts.size();
+  std::size_t a = i, b = i;
+  while (a > 0 && arc[i] - arc[a] < reach) --a;
+  while (b + 1 < n && arc[b] - arc[i] < reach) ++b;
+  const Vector3d in = pts[i] - pts[a], out = pts[b] - pts[i];
+  if (in.norm() <= 0 || out.norm() <= 0) return 0;
+  return std::acos(std::clamp(in.normalized().dot(out.normalized()), -1.0, 1.0));
+}
+
+// The automatic bone count (README, "Deformation"): one bone per two mean diameters of
+// the limb, at least two for a limb longer than two and a half diameters (one bone cannot
+// follow a curved target), and at least one more than the limb's features: narrowings
+// (a cut area a fifth below the widest within a diameter on both sides: a knee, a
+// knuckle) and bends (a turn of 25 degrees or more within a radius), a diameter apart and
+// away from the ends.
+int automatic_bones(const std::vector<Vector3d>& pts, const std::vector<double>& area,
+                    const std::vector<double>& arc, double radius, const JointOptions& options) {
+  const std::size_t n = pts.size();
+  const double diameter = std::max(2 * radius, 1e-12);
+  const double total = arc.back();
+  const double aspect = total / diameter;
+  int bones = clamped_round(aspect / options.diameters_per_bone, 1, options.max_auto_bones);
+  if (aspect > 2.5) bones = std::max(bones, 2);
+  std::vector<double> features;  // arc lengths
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    if (arc[i] < diameter || total - arc[i] < diameter) continue;
+    double before = 0, after = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (arc[k] < arc[i] && arc[i] - arc[k] <= diameter) before = std::max(before, area[k]);
+      if (arc[k] > arc[i] && arc[k] - arc[i] <= diameter) after = std::max(after, area[k]);
+    }
+    const bool narrowing =
+        area[i] <= area[i - 1] && area[i] <= area[i + 1] && area[i] < 0.8 * std::min(before, after);
+    const bool bend = turn_at(pts, arc, i, radius) >= options.feature_bend_deg * kDeg &&
+                      turn_at(pts, arc, i, radius) >= turn_at(pts, arc, i - 1, radius) &&
+                      turn_at(pts, arc, i, radius) >= turn_at(pts, arc, i + 1, radius);
+    if (!narrowing && !bend) continue;
+    if (!features.empty() && arc[i] - features.back() < diameter) continue;
+    features.push_back(arc[i]);
+  }
+  bones = std::max(bones, static_cast<int>(features.size()) + 1);
+  return std::clamp(bones, 1, options.max_auto_bones);
+}
+
+}  // namespace
+
 Joints place_joints(const selection::Selection& selection, const JointOptions& options) {
   std::vector<Vector3d> pts = selection.skeleton;
   std::vector<double> area;
@@ -34,10 +85,7 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
   for (const auto& c : selection.cuts) mean_c += c.circumference;
   mean_c /= static_cast<double>(std::max<std::size_t>(selection.cuts.size(), 1));
   const double radius = mean_c / (2 * std::numbers::pi);
-  if (bones <= 0) {
-    const double diameter = 2 * radius;
-    bones = clamped_round(total / (3 * diameter), 1, 8);
-  }
+  if (bones <= 0) bones = automatic_bones(pts, area, arc, radius, options);
   // Index (fractional) along the polyline at arc length s.
   auto param_at = [&](double s) {
     const std::size_t i =
@@ -73,13 +121,7 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
         double sharpest = options.min_bend_deg * kDeg;
         for (std::size_t i = 1; i + 1 < n; ++i) {
           if (arc[i] < lo || arc[i] > hi) continue;
-          std::size_t a = i, b = i;
-          while (a > 0 && arc[i] - arc[a] < reach) --a;
-          while (b + 1 < n && arc[b] - arc[i] < reach) ++b;
-          const Vector3d in = pts[i] - pts[a], out = pts[b] - pts[i];
-          if (in.norm() <= 0 || out.norm() <= 0) continue;
-          const double turn =
-              std::acos(std::clamp(in.normalized().dot(out.normalized()), -1.0, 1.0));
+          const double turn = turn_at(pts, arc, i, reach);
           if (turn > sharpest) {
             sharpest = turn;
             best = i;

@@ -2,7 +2,8 @@
 // Joints of the deformation skeleton along the selection's skeleton (cut centres): the
 // root at the end cut attached to the larger rest of the mesh, inner joints evenly spaced
 // and moved to nearby narrowings of the cut area (knees, knuckles) or, failing one, to a
-// nearby bend of the skeleton.
+// nearby bend of the skeleton. How many, when not asked for, follows the limb's length
+// over its thickness and its narrowings and bends.
 
 #include <vector>
 
@@ -11,8 +12,13 @@
 namespace sketchbone::skeleton {
 
 struct JointOptions {
-  int bones = 0;                  // bones between root and tip; 0: automatic (about one per
-                                  // three limb diameters, 1 to 8)
+  int bones = 0;  // bones between root and tip; 0: automatic (one per
+                  // diameters_per_bone mean diameters, at least two for a
+                  // limb longer than 2.5 diameters, and one more than its
+                  // narrowings and bends; at most max_auto_bones)
+  double diameters_per_bone = 2;
+  int max_auto_bones = 8;
+  double feature_bend_deg = 25;   // a bend the automatic count gives a joint
   double narrowing_window = 0.3;  // an inner joint may move this fraction of a bone's length
                                   // toward a local minimum of the cut area (a knee) or,
                                   // where there is none, to the sharpest bend

@@ -1,8 +1,11 @@
 #include "selection/two_stroke.h"
 
+#include <cstdio>
 #include <random>
 #include <tuple>
 
+#include "core/mesh_readers.h"
+#include "selection/limb_section.h"
 #include "selection/quality.h"
 #include "support/fixtures.h"
 
@@ -424,6 +427,100 @@ TEST(TwoStroke, ThinLimbsOfCoarseMeshesAreJudgedByTheirCut) {
   EXPECT_EQ(refused.error().code, "stroke_too_short");
   EXPECT_NE(refused.error().message.find("of the cut it marks"), std::string::npos)
       << refused.error().message;
+}
+
+}  // namespace
+}  // namespace sketchbone::testing
+
+namespace sketchbone::testing {
+namespace {
+
+// Two strokes across limbs of real meshes no example uses (each stroke the one `sketchbone
+// pick` gives at a pixel on the limb; the cameras and pixels were chosen by a person trying
+// the program). The inner planes are judged against the limb's own cross-section through a
+// point of their cut (selection/limb_section.h: the shortest loop that crosses the limb,
+// turned to the axis its surface normals least lean into). With the tilt alone (alpha =
+// 90° to the geodesic), they lay several degrees off; the alternating alpha and beta
+// passes bring them to the cross-sections.
+TEST(TwoStroke, InnerPlanesOnRealLimbsAreTheirCrossSections) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(data);
+  struct Limb {
+    const char* name;
+    const char* mesh;
+    Vector3d eye, target;
+    Vector2d first, last;
+  };
+  const Limb limbs[] = {
+      {"camel_leg", "cgal/camel.off", {2.2, 0, 0}, {0, 0, 0}, {484.5, 400.1}, {491.3, 586.9}},
+      {"camel_neck", "cgal/camel.off", {2.2, 0, 0}, {0, 0, 0}, {392.3, 294.4}, {356.8, 207.7}},
+      {"armadillo_leg",
+       "odedstein/armadillo.obj",
+       {0, -0.07, 2},
+       {0, -0.07, 0},
+       {441.5, 437.0},
+       {431.6, 590.2}},
+      {"bunny_ear", "odedstein/bunny.obj", {0, 0, 3.2}, {0, 0, 0}, {411.8, 223.6}, {499.7, 188.5}},
+      {"human_leg",
+       "odedstein/human_man.obj",
+       {0.1, 0.5, 2.2},
+       {0.1, 0.5, 0},
+       {420.5, 247.8},
+       {419.3, 557.4}},
+      {"cow_leg", "cgal/cow.off", {0, 0, 2}, {0, 0, 0}, {565.9, 471.4}, {576.3, 522.8}},
+  };
+  std::vector<double> all_before, all_after;
+  for (const Limb& limb : limbs) {
+    auto loaded = load_mesh(data + "/" + limb.mesh);
+    ASSERT_TRUE(loaded.ok()) << limb.mesh;
+    const Mesh& mesh = loaded->mesh;
+    auto index = std::move(index_mesh(mesh)).value();
+    Camera cam;
+    cam.eye = limb.eye;
+    cam.target = limb.target;
+    cam.width = 1024;
+    cam.height = 768;
+    auto across = [&](const Vector2d& pixel) {
+      auto pick = selection::pick_pixel(index, cam, pixel);
+      EXPECT_TRUE(pick.ok() && pick->section) << limb.name;
+      return pick.ok() ? pick->stroke : ScreenStroke{};
+    };
+    const ScreenStroke a = across(limb.first), b = across(limb.last);
+    auto deviations = [&](bool passes) {
+      selection::TwoStrokeOptions options;
+      options.alpha_passes = passes;
+      auto sel = selection::select_two_strokes(index, cam, a, b, options);
+      EXPECT_TRUE(sel.ok()) << limb.name << ": " << sel.error().message;
+      std::vector<double> out;
+      if (!sel.ok()) return out;
+      for (std::size_t i = 1; i + 1 < sel->cuts.size(); ++i) {
+        const auto& cut = sel->cuts[i];
+        const FaceHandle f = mesh.face_handle(cut.crossed.front());
+        auto section =
+            selection::limb_section_at(mesh, surface_point(mesh, f, cut.polygon.front()));
+        if (!section.ok()) continue;
+        out.push_back(line_angle_deg(section->plane.normal, sel->planes[i].normal));
+      }
+      return out;
+    };
+    const auto before = deviations(false), after = deviations(true);
+    ASSERT_FALSE(after.empty()) << limb.name;
+    RecordProperty(std::string(limb.name) + "_median_deg_beta_only",
+                   std::to_string(median(before)));
+    RecordProperty(std::string(limb.name) + "_median_deg", std::to_string(median(after)));
+    std::printf(
+        "%-14s inner planes off the cross-section: median %.2f deg (tilt only %.2f), max "
+        "%.2f (%.2f)\n",
+        limb.name, median(after), median(before), *std::max_element(after.begin(), after.end()),
+        *std::max_element(before.begin(), before.end()));
+    // (measured: medians 1.2 to 1.9 degrees, 1.6 to 6.8 with the tilt alone)
+    EXPECT_LT(median(after), 2.5) << limb.name;
+    all_before.insert(all_before.end(), before.begin(), before.end());
+    all_after.insert(all_after.end(), after.begin(), after.end());
+  }
+  std::printf("all: median %.2f deg (tilt only %.2f)\n", median(all_after), median(all_before));
+  // (measured: 1.26 degrees over the six limbs' inner planes, 4.75 with the tilt alone)
+  EXPECT_LT(median(all_after), 2.0);
+  EXPECT_LT(median(all_after), median(all_before));
 }
 
 }  // namespace

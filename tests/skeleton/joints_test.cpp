@@ -1,5 +1,7 @@
 #include "skeleton/joints.h"
 
+#include <Eigen/Geometry>
+
 #include "support/fixtures.h"
 
 namespace sketchbone::testing {
@@ -34,13 +36,41 @@ TEST(Joints, EvenlySpacedRootFirst) {
 }
 
 TEST(Joints, AutomaticCountFollowsTheLimbsProportions) {
-  // Diameter 1/pi: about one bone per three diameters.
+  // Diameter 1/pi: one bone per two diameters, two at least beyond 2.5 diameters.
   const double diameter = 1.0 / std::numbers::pi;
-  for (double length : {0.5, 3.0, 8.0}) {
+  for (auto [length, expected] : {std::pair{0.5, 1}, std::pair{0.7, 1}, std::pair{1.0, 2},
+                                  std::pair{3.0, 5}, std::pair{8.0, 8}}) {
     const auto j = skeleton::place_joints(straight(61, length));
-    const int bones = std::clamp(static_cast<int>(std::round(length / (3 * diameter))), 1, 8);
-    EXPECT_EQ(j.positions.size(), static_cast<std::size_t>(bones + 1)) << length;
+    EXPECT_EQ(j.positions.size(), static_cast<std::size_t>(expected + 1))
+        << length << " long, " << length / diameter << " diameters";
   }
+}
+
+// A limb of 4.7 diameters (two bones by its length) with two knees gets a bone more than
+// its knees, and the inner joints sit on them; so does one with two bends.
+TEST(Joints, AutomaticCountGivesEveryKneeAndBendAJoint) {
+  auto knees = straight(61, 1.5);
+  for (int i : {18, 38}) knees.cuts[i].area = 0.05;  // y = 0.45 and 0.95
+  const auto j = skeleton::place_joints(knees);
+  ASSERT_EQ(j.positions.size(), 4u);
+  EXPECT_NEAR(j.positions[1].y(), 0.45, 1e-9);
+  EXPECT_NEAR(j.positions[2].y(), 0.95, 1e-9);
+  // A shallow narrowing (10%) is no knee.
+  auto shallow = straight(61, 1.5);
+  for (int i : {18, 38}) shallow.cuts[i].area = 0.072;
+  EXPECT_EQ(skeleton::place_joints(shallow).positions.size(), 3u);
+  // Two bends of 40 degrees, at arc length 0.5 and 1.0 (no narrowing).
+  auto bent = straight(61, 1.5);
+  const double turn = 40 * std::numbers::pi / 180;
+  Vector3d dir(0, 1, 0), at(0, 0, 0);
+  for (int i = 1; i < 61; ++i) {
+    const double s = 1.5 * i / 60;
+    if (std::abs(s - 0.5) < 1e-9 || std::abs(s - 1.0) < 1e-9)
+      dir = Eigen::AngleAxisd(turn, Vector3d::UnitZ()) * dir;
+    at += (1.5 / 60) * dir;
+    bent.skeleton[i] = at;
+  }
+  EXPECT_EQ(skeleton::place_joints(bent).positions.size(), 4u);
 }
 
 TEST(Joints, InnerJointsMoveToANearbyNarrowing) {

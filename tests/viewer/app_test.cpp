@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "support/fixtures.h"
+#include "support/limb_strokes.h"
 
 namespace sketchbone::testing {
 namespace {
@@ -228,6 +229,38 @@ TEST(ViewerApp, AClickOnABonePicksItsChainAndTheSessionKeepsIt) {
   for (auto v : mesh.vertices())
     worst = std::max(worst, (position(mesh, v) - position(again, v)).norm());
   EXPECT_LT(worst, 1e-9);
+}
+
+// A selection that doubts itself says so under the status line: one stroke along two
+// prongs of the star holds the third prong between its end cuts (README, "What it does
+// now"), far from the skeleton. Undone, the warning goes with it.
+TEST(ViewerApp, ADoubtfulSelectionShowsItsWarnings) {
+  auto opened = App::open({"", "star", 20000}, 1024, 768);
+  ASSERT_TRUE(opened.ok());
+  App& app = **opened;
+  const Camera cam = app.view().camera();
+  const auto star = make_star({20000});
+  const auto drawn = joined_limbs(to_tip(*star.limb("prong1")), to_tip(*star.limb("prong0")));
+  AlongStroke o;
+  o.from = 0.35;
+  o.to = 2.85;
+  o.seed = 8;
+  key(app, 'O');
+  ASSERT_TRUE(app.one_stroke());
+  EXPECT_TRUE(app.warnings().empty());
+  drag(app, along_stroke(cam, drawn, o));
+  ASSERT_TRUE(app.error().empty()) << app.error();
+  ASSERT_EQ(app.session().state().chains.size(), 1u);
+  const auto& quality = app.session().state().chain()->selection->quality;
+  EXPECT_GT(quality.far_fraction, 0.05);
+  const auto warnings = app.warnings();
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_TRUE(std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
+    return w.find("farther than 2 cut radii") != std::string::npos;
+  }));
+  key(app, 'Z', viewer::keys::kControl);
+  EXPECT_TRUE(app.session().state().chains.empty());
+  EXPECT_TRUE(app.warnings().empty());
 }
 
 // Files open by path (the panel's field) or by being dropped on the window: a mesh, a
