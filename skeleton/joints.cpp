@@ -25,8 +25,8 @@ double turn_at(const std::vector<Vector3d>& pts, const std::vector<double>& arc,
 }
 
 // The automatic bone count (README, "Deformation"): one bone per two mean diameters of
-// the limb, at least two for a limb longer than two and a half diameters (one bone cannot
-// follow a curved target), and at least one more than the limb's features: narrowings
+// the limb, at least two for a limb longer than one and a half diameters (one bone cannot
+// follow a curved target: a camel's neck is about two diameters long), and at least one more than the limb's features: narrowings
 // (a cut area a fifth below the widest within a diameter on both sides: a knee, a
 // knuckle) and bends (a turn of 25 degrees or more within a radius), a diameter apart and
 // away from the ends.
@@ -37,7 +37,7 @@ int automatic_bones(const std::vector<Vector3d>& pts, const std::vector<double>&
   const double total = arc.back();
   const double aspect = total / diameter;
   int bones = clamped_round(aspect / options.diameters_per_bone, 1, options.max_auto_bones);
-  if (aspect > 2.5) bones = std::max(bones, 2);
+  if (aspect > options.two_bones_from) bones = std::max(bones, 2);
   std::vector<double> features;  // arc lengths
   for (std::size_t i = 1; i + 1 < n; ++i) {
     if (arc[i] < diameter || total - arc[i] < diameter) continue;

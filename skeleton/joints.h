@@ -17,6 +17,7 @@ struct JointOptions {
                   // limb longer than 2.5 diameters, and one more than its
                   // narrowings and bends; at most max_auto_bones)
   double diameters_per_bone = 2;
+  double two_bones_from = 1.5;  // diameters of length from which automatic gives two bones
   int max_auto_bones = 8;
   double feature_bend_deg = 25;   // a bend the automatic count gives a joint
   double narrowing_window = 0.3;  // an inner joint may move this fraction of a bone's length

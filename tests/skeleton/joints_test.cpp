@@ -36,10 +36,10 @@ TEST(Joints, EvenlySpacedRootFirst) {
 }
 
 TEST(Joints, AutomaticCountFollowsTheLimbsProportions) {
-  // Diameter 1/pi: one bone per two diameters, two at least beyond 2.5 diameters.
+  // Diameter 1/pi: one bone per two diameters, two at least beyond 1.5 diameters.
   const double diameter = 1.0 / std::numbers::pi;
-  for (auto [length, expected] : {std::pair{0.5, 1}, std::pair{0.7, 1}, std::pair{1.0, 2},
-                                  std::pair{3.0, 5}, std::pair{8.0, 8}}) {
+  for (auto [length, expected] : {std::pair{0.3, 1}, std::pair{0.45, 1}, std::pair{0.5, 2},
+                                  std::pair{1.0, 2}, std::pair{3.0, 5}, std::pair{8.0, 8}}) {
     const auto j = skeleton::place_joints(straight(61, length));
     EXPECT_EQ(j.positions.size(), static_cast<std::size_t>(expected + 1))
         << length << " long, " << length / diameter << " diameters";
