@@ -47,11 +47,7 @@ TEST(Quality, StrokesOnTwoLimbsOfARealBodyAreRefused) {
   auto loaded = load_mesh(data + "/odedstein/human_man.obj");
   ASSERT_TRUE(loaded.ok());
   auto index = std::move(index_mesh(loaded->mesh)).value();
-  Camera front;
-  front.eye = Vector3d(0, 0.9, 3.2);
-  front.target = Vector3d(0, 0.9, 0);
-  front.width = 1024;
-  front.height = 768;
+  const Camera front = camera_at(Vector3d(0, 0.9, 3.2), Vector3d(0, 0.9, 0));
   // The stroke across the limb under a pixel, as `sketchbone pick` gives it.
   auto across = [&](double u, double v) {
     auto pick = selection::pick_pixel(index, front, Vector2d(u, v));
@@ -95,11 +91,7 @@ TEST(Quality, AnEndPlaneThatGrazesTheLimbIsNotTaken) {
   ASSERT_TRUE(loaded.ok());
   const Mesh& mesh = loaded->mesh;
   auto index = std::move(index_mesh(mesh)).value();
-  Camera side;
-  side.eye = Vector3d(-1.3, 0.25, 0.3);
-  side.target = Vector3d(-0.33, 0.22, 0.05);
-  side.width = 1024;
-  side.height = 768;
+  const Camera side = camera_at(Vector3d(-1.3, 0.25, 0.3), Vector3d(-0.33, 0.22, 0.05));
   auto straight_across = [&](double u, double v) {
     auto pick = selection::pick_pixel(index, side, Vector2d(u, v));
     EXPECT_TRUE(pick.ok() && pick->stroke.size() >= 2);
@@ -185,11 +177,7 @@ TEST(LimbSection, ThePickedStrokeOnAThinLimbIsItsVisibleSide) {
   auto loaded = load_mesh(data + "/cgal/cow.off");
   ASSERT_TRUE(loaded.ok());
   auto index = std::move(index_mesh(loaded->mesh)).value();
-  Camera cam;
-  cam.eye = Vector3d(-0.45, 0, 0.8);
-  cam.target = Vector3d(-0.45, 0, 0);
-  cam.width = 1024;
-  cam.height = 768;
+  const Camera cam = camera_at(Vector3d(-0.45, 0, 0.8), Vector3d(-0.45, 0, 0));
   for (const Vector2d& pixel : {Vector2d(528.7, 203.0), Vector2d(524.0, 414.8)}) {
     auto pick = selection::pick_pixel(index, cam, pixel);
     ASSERT_TRUE(pick.ok());

@@ -474,11 +474,7 @@ TEST(TwoStroke, InnerPlanesOnRealLimbsAreTheirCrossSections) {
     ASSERT_TRUE(loaded.ok()) << limb.mesh;
     const Mesh& mesh = loaded->mesh;
     auto index = std::move(index_mesh(mesh)).value();
-    Camera cam;
-    cam.eye = limb.eye;
-    cam.target = limb.target;
-    cam.width = 1024;
-    cam.height = 768;
+    const Camera cam = camera_at(limb.eye, limb.target);
     auto across = [&](const Vector2d& pixel) {
       auto pick = selection::pick_pixel(index, cam, pixel);
       EXPECT_TRUE(pick.ok() && pick->section) << limb.name;

@@ -110,6 +110,12 @@ inline Camera look_at(const Vector3d& target, const Vector3d& from_dir, double d
   return c;
 }
 
+/// A 1024 x 768 camera, 40 degrees high, at eye looking at target, +y up (as a session
+/// file's camera written by hand).
+inline Camera camera_at(const Vector3d& eye, const Vector3d& target) {
+  return look_at(target, eye - target, (eye - target).norm());
+}
+
 /// Points of the true circular cross-section of a limb at arc length s.
 inline std::vector<Vector3d> cross_section(const Limb& limb, double s, int samples = 720) {
   const Vector3d c = limb.point_at(s), t = limb.tangent_at(s);
@@ -206,11 +212,13 @@ inline std::vector<Vector3d> loop_across(const Mesh& mesh, const Vector3d& point
 /// A stroke across a limb as a person draws it over a coarse mesh: the visible part of the
 /// mesh's own loop there, carried on `overshoot_px` past the outline at both ends.
 inline ScreenStroke stroke_across_loop(const MeshIndex& index, const Camera& camera,
-                                       const std::vector<Vector3d>& loop, double overshoot_px = 24) {
+                                       const std::vector<Vector3d>& loop,
+                                       double overshoot_px = 24) {
   ScreenStroke across = visible_stroke(index, camera, loop, 2 * index.mean_edge);
   if (across.size() < 2) return across;
   const Vector2d a = across.front(), b = across.back();
-  const Vector2d da = (a - across[1]).normalized(), db = (b - across[across.size() - 2]).normalized();
+  const Vector2d da = (a - across[1]).normalized(),
+                 db = (b - across[across.size() - 2]).normalized();
   for (double d = 2; d <= overshoot_px; d += 2) across.insert(across.begin(), a + d * da);
   for (double d = 2; d <= overshoot_px; d += 2) across.push_back(b + d * db);
   return across;
