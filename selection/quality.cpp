@@ -76,12 +76,19 @@ Quality measure_quality(const MeshIndex& index, const Selection& sel, const Qual
   if (!sel.roi.vertices.empty())
     q.far_fraction = static_cast<double>(q.far_vertices) / sel.roi.vertices.size();
 
-  // The ROI's area (faces with every corner in it) against the cut cylinder's side.
+  // The ROI's area (faces with every corner in it, each counted at its lowest corner)
+  // against the cut cylinder's side; the faces are found from the ROI's vertices, so the
+  // cost grows with the region, not with the mesh.
   double roi_area = 0;
-  for (auto f : mesh.faces()) {
-    bool all = true;
-    for (auto v : mesh.fv_range(f)) all = all && sel.roi.vertex_in[v.idx()];
-    if (all) roi_area += face_area(mesh, f);
+  for (int v : sel.roi.vertices) {
+    for (auto f : mesh.vf_range(VertexHandle(v))) {
+      bool all = true, lowest = true;
+      for (auto c : mesh.fv_range(f)) {
+        all = all && sel.roi.vertex_in[c.idx()];
+        lowest = lowest && c.idx() >= v;
+      }
+      if (all && lowest) roi_area += face_area(mesh, f);
+    }
   }
   double cylinder = 0;
   for (std::size_t i = 0; i + 1 < n; ++i)
