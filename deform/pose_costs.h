@@ -332,15 +332,15 @@ struct SmoothCost {
   }
 };
 
-// The turn about the bone's previous direction since the previous pose.
+// The turn about the bone's direction in a reference pose (the rest pose) since that pose.
 struct TwistCost {
   double weight;
-  std::array<double, 4> previous;  // w, x, y, z
-  Vector3d axis;                   // the bone's direction in the previous pose
+  std::array<double, 4> reference;  // w, x, y, z
+  Vector3d axis;                   // the bone's direction in the reference pose
 
   template <typename T>
   bool operator()(const T* q, T* residual) const {
-    const T p_inv[4] = {T(previous[0]), T(-previous[1]), T(-previous[2]), T(-previous[3])};
+    const T p_inv[4] = {T(reference[0]), T(-reference[1]), T(-reference[2]), T(-reference[3])};
     T d[4];
     ceres::QuaternionProduct(q, p_inv, d);
     const T sign = d[0] < T(0) ? T(-1) : T(1);

@@ -161,11 +161,15 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
         new ceres::AutoDiffCostFunction<SmoothCost, 3, 4, 4>(new SmoothCost{options.smoothness}),
         nullptr, q[b].data(), q[b + 1].data());
   }
+  // Twist is measured from the rest pose, not from the previous one: a stroke cannot show a
+  // turn about the bone, and turns that are each without twist from the pose before them
+  // add up to one that has it (a bone swung one way in one view, another in the next, ends
+  // turned about itself by the area of the path its direction took; on a stubby leg bent
+  // 60° from two views that was 57°, and the skin around the root turned over).
   for (int b = 0; b < bones; ++b) {
-    const Vector3d axis = (previous_joints[b + 1] - previous_joints[b]).normalized();
-    const auto& p = previous.rotations[b];
+    const Vector3d axis = (rig.joints[b + 1] - rig.joints[b]).normalized();
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TwistCost, 1, 4>(
-                                 new TwistCost{options.twist, {p.w(), p.x(), p.y(), p.z()}, axis}),
+                                 new TwistCost{options.twist, {1, 0, 0, 0}, axis}),
                              nullptr, q[b].data());
   }
   std::vector<Vector3d> rest_joints(rig.joints.begin(), rig.joints.end());

@@ -43,7 +43,7 @@ struct Contact {
 struct FitOptions {
   int samples_per_bone = 6;       // points per bone matched against the stroke
   double smoothness = 0.005;      // per radian of rotation between consecutive bones
-  double twist = 0.05;            // per radian of turn about a bone since the previous pose
+  double twist = 0.05;            // per radian of turn about a bone away from its rest pose
   double depth = 0.02;            // per limb length of joint motion along the newest view
   int max_iterations = 100;       // per solve
   int max_rounds = 8;             // solves, each with the correspondence the last one gave
