@@ -235,8 +235,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     for (const auto& b : posed.bounds)
       zones.emplace_back(b.min().array() - (reach + r), b.max().array() + (reach + r));
     Eigen::AlignedBox3d tip;
-    for (std::size_t i = m.rig.vertices.size() - m.rig.beyond_tip; i < m.rig.vertices.size(); ++i)
-      tip.extend(positions[m.rig.vertices[i]]);
+    for (int v : m.rig.tip_vertices) tip.extend(positions[v]);
     if (!tip.isEmpty()) zones.emplace_back(tip.min().array() - reach, tip.max().array() + reach);
     // The rest of the mesh around the root cut is where limb and body join: it is never
     // pushed out of the limb (that tore the joint), only smoothed with the limb where the

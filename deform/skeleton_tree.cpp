@@ -108,7 +108,7 @@ SkeletonTree add_chain(const SkeletonTree& tree, std::shared_ptr<const skeleton:
 BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig) {
   std::map<int, double> weight;  // per global bone, -1 the fixed mesh
   for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
-    if (rig.arc[k] > rig.radius) continue;
+    if (rig.arc[k] < 0 || rig.arc[k] > rig.radius) continue;  // not the band beyond the root
     const int v = rig.vertices[k];
     if (tree.offsets[v] == tree.offsets[v + 1]) {
       weight[-1] += 1;

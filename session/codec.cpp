@@ -287,6 +287,10 @@ SelectStep parse_select(const json& j, const std::string& where) {
     } else if (key == "bones") {
       s.request.bones =
           static_cast<int>(parse_integer(value, key_at, 1, 32, "a whole number from 1 to 32"));
+    } else if (key == "root_band") {
+      s.request.root_band = parse_number(value, key_at);
+      if (!(s.request.root_band >= 0 && s.request.root_band <= 8))
+        fail(key_at, "expected a number from 0 to 8 (root-cut radii)");
     } else if (key == "alpha") {
       s.request.alpha = parse_choice(selection::parse_alpha_mode(parse_name(
                                          value, key_at, "\"fixed\", \"alternate\" or \"grid\"")),
@@ -542,6 +546,7 @@ json select_json(const SelectRequest& r) {
   if (r.end_planes) j["end_planes"] = selection::end_plane_method_name(*r.end_planes);
   if (r.anchors > 0) j["anchors"] = r.anchors;
   if (r.bones > 0) j["bones"] = r.bones;
+  if (r.root_band > 0) j["root_band"] = r.root_band;
   if (r.alpha) j["alpha"] = selection::alpha_mode_name(*r.alpha);
   if (r.prune) j["prune"] = *r.prune;
   if (!r.weights.empty()) j["weights"] = r.weights;

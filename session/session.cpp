@@ -79,7 +79,7 @@ Status Session::select(const SelectRequest& request) {
     options.anchors = request.anchors;
     for (const auto& [name, w] : request.weights) options.weights[name] = w;
     return push_selection(selection::select_one_stroke(index, camera_, request.strokes[0], options),
-                          *index.mesh, 0, request.bones);
+                          *index.mesh, 0, request.bones, request.root_band);
   }
   if (request.strokes.size() != 2)
     return make_error("invalid_step", "a selection takes one or two strokes");
@@ -102,7 +102,7 @@ Status Session::select(const SelectRequest& request) {
                       : std::vector<selection::StrokeView>{{camera_, request.strokes[i]}};
   };
   return push_selection(selection::select_two_strokes(index, views(0), views(1), options),
-                        *index.mesh, 0, request.bones);
+                        *index.mesh, 0, request.bones, request.root_band);
 }
 
 std::vector<Pose> SessionState::poses() const {
@@ -144,16 +144,20 @@ Result<const MeshIndex*> Session::index_at(
 }
 
 Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
-                               int interpretation, int bones, std::optional<int> replace) {
+                               int interpretation, int bones, double root_band,
+                               std::optional<int> replace) {
   if (!sel.ok()) return sel.error();
   const SessionState& cur = state();
   Chain chain;
   chain.interpretation = interpretation;
   chain.bones_requested = bones;
+  chain.root_band = root_band;
   skeleton::JointOptions joint_options;
   joint_options.bones = bones;
   chain.joints = skeleton::place_joints(*sel, joint_options);
-  auto rig = skeleton::bind(on, *sel, chain.joints);
+  skeleton::BindOptions bind_options;
+  bind_options.root_band = root_band;
+  auto rig = skeleton::bind(on, *sel, chain.joints, bind_options);
   if (!rig.ok()) return rig.error();
   const deform::SkeletonTree none = deform::empty_tree(rest_.size());
   const deform::SkeletonTree& tree = cur.tree ? *cur.tree : none;
@@ -587,7 +591,7 @@ Status Session::choose_interpretation(int k) {
   auto on = index_at(chain->made_on);
   if (!on.ok()) return on.error();
   return push_selection(selection::interpretation_of(**on, *chain->selection, k), *(*on)->mesh, k,
-                        chain->bones_requested, cur.current);
+                        chain->bones_requested, chain->root_band, cur.current);
 }
 
 Status Session::undo() {

@@ -69,6 +69,7 @@ struct Chain {
   deform::BoneRef parent;  // the bone it hangs from (chain -1: the rest of the mesh)
   int interpretation = 0;
   int bones_requested = 0;  // as the select step asked (0: automatic)
+  double root_band = 0;     // as the select step asked
   Pose pose;                // its own, on top of its parent bone's motion
   std::vector<Target> targets;  // oldest first; cameras moved into the rest frame
   // The mesh it was selected on (null: the rest mesh) and the parent bone's motion then
@@ -115,6 +116,8 @@ struct SelectRequest {
   std::optional<selection::JointAlphaBeta> alpha;       // one stroke, dp
   std::optional<bool> prune;                            // one stroke, dp: seed §4.5's pruning
   int bones = 0;                                        // bones of the rig; 0: automatic
+  double root_band = 0;  // how far past the root cut the first bone reaches into the rest of
+                         // the mesh, in root-cut radii (skeleton::BindOptions::root_band)
 };
 
 class Session {
@@ -196,7 +199,7 @@ class Session {
   /// Pushes a state with the selection as a new chain, or in place of chain `replace`.
   /// @return ok, or its error
   Status push_selection(Result<selection::Selection> sel, const Mesh& on, int interpretation,
-                        int bones, std::optional<int> replace = std::nullopt);
+                        int bones, double root_band, std::optional<int> replace = std::nullopt);
   /// Skins state.positions again after chain c's pose changed: the vertices its bones (and
   /// its children's) move, with the surface moves there dropped; with `all` (the tree
   /// changed), every vertex.

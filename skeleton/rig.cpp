@@ -111,6 +111,16 @@ std::vector<int> beyond_tip(const Mesh& mesh, const selection::Cut& tip_cut,
 
 }  // namespace
 
+namespace {
+
+// How far from the root cut into the first bone the fixed mesh blends in.
+double root_blend_width(const Rig& rig) {
+  const double first = std::max(rig.joint_arc[1] - rig.joint_arc[0], 1e-12);
+  return std::min(std::max(rig.options.root_blend * first, 2 * rig.radius), 0.9 * first);
+}
+
+}  // namespace
+
 Influences influences_at(const Rig& rig, double s) {
   const int bones = rig.bones();
   const BindOptions& options = rig.options;
@@ -130,9 +140,9 @@ Influences influences_at(const Rig& rig, double s) {
     bone = {j - 1, j};
     w = {1 - t, t};
   }
-  const double h0 =
-      std::min(std::max(options.root_blend * length(0), 2 * rig.radius), 0.9 * length(0));
-  const double fixed = h0 > 0 ? 1 - smoothstep((s - rig.joint_arc[0]) / h0) : 0.0;
+  const double h0 = root_blend_width(rig);
+  const double hb = rig.root_band_width;  // the blend starts this far beyond the root cut
+  const double fixed = h0 + hb > 0 ? 1 - smoothstep((s - rig.joint_arc[0] + hb) / (h0 + hb)) : 0.0;
   Influences inf;
   auto add = [&](int bn, double wt) {
     if (wt <= 1e-12) return;
@@ -209,6 +219,50 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
       if (!moved[v.idx()]) root_side[v.idx()] = 1;
   const std::vector<int> beyond = beyond_tip(mesh, tip_cut, moved, root_side);
   for (int v : beyond) moved[v] = 2;
+  rig.tip_vertices = beyond;
+
+  // The band beyond the root cut: the rest of the mesh the first bone reaches into, so that
+  // a bend at the root spreads over both sides of it. A vertex there at distance z beyond
+  // the root plane and d from the root cut's centre is moved by the first bone with the
+  // weight the blend has at arc -z, faded to nothing from the cut's own reach (its farthest
+  // point from the centre) to one band width past it: the weights are continuous across
+  // the cut and reach zero inside the band, which is flooded from the cut over the rest of
+  // the mesh while they are above zero (so it never jumps to another part).
+  const double root_radius = root_cut.circumference / (2 * std::numbers::pi);
+  double reach = 0;
+  for (const auto& p : root_cut.polygon) reach = std::max(reach, (p - root_cut.centre).norm());
+  std::vector<double> band_weight(mesh.n_vertices(), 0), band_arc(mesh.n_vertices(), 0);
+  if (options.root_band > 0 && root_cut.closed) {
+    const double h0 = root_blend_width(rig);
+    rig.root_band_width = std::max(options.root_band * root_radius, 4 * root_radius - h0);
+    const double hb = rig.root_band_width;
+    auto weight_at = [&](int v, double& z) {
+      const Vector3d p = position(mesh, VertexHandle(v));
+      z = chain.planes.front().signed_distance(p);
+      const double along = smoothstep((std::min(z, 0.0) + hb) / (h0 + hb));
+      const double d = (p - root_cut.centre).norm();
+      return along * (1 - smoothstep((d - reach) / hb));
+    };
+    std::vector<int> stack;
+    std::vector<char> seen(mesh.n_vertices(), 0);
+    for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
+      if (root_side[v]) stack.push_back(static_cast<int>(v)), seen[v] = 1;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      double z = 0;
+      const double w = weight_at(v, z);
+      if (w <= 1e-9) continue;
+      moved[v] = 3;
+      band_weight[v] = w;
+      band_arc[v] = std::min(z, 0.0);
+      for (auto n : mesh.vv_range(VertexHandle(v))) {
+        if (moved[n.idx()] || seen[n.idx()]) continue;
+        seen[n.idx()] = 1;
+        stack.push_back(n.idx());
+      }
+    }
+  }
 
   for (std::size_t v = 0; v < mesh.n_vertices(); ++v) {
     if (!moved[v]) continue;
@@ -221,6 +275,16 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
       rig.influences.push_back(inf);
       rig.arc.push_back(rig.joint_arc.back());
       ++rig.beyond_tip;
+      continue;
+    }
+    if (moved[v] == 3) {
+      Influences inf;
+      inf.bone = {-1, 0, -1, -1};
+      inf.weight = {1 - band_weight[v], band_weight[v], 0, 0};
+      inf.count = 2;
+      rig.influences.push_back(inf);
+      rig.arc.push_back(band_arc[v]);
+      ++rig.root_band;
       continue;
     }
     const double s = chain.arc_of(position(mesh, VertexHandle(static_cast<int>(v))));

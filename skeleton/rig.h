@@ -28,6 +28,12 @@ struct BindOptions {
   double root_blend = 0.4;   // from the root cut the fixed mesh blends into the first bone
                              // over this fraction of the first bone (at least two radii, at
                              // most 90% of the bone)
+  double root_band = 0;      // > 0: the first bone also reaches this far beyond the root cut
+                             // into the rest of the mesh, in root-cut radii (at least so
+                             // far that the whole blend spans four): a bend at the root is
+                             // spread over both sides of it, as a joint's is. 0: the rest
+                             // of the mesh stays still. Off by default: chains whose bands
+                             // overlap would compose in the order they were made
 };
 
 struct Rig {
@@ -38,8 +44,13 @@ struct Rig {
   std::vector<int> vertices;               // the vertices the rig moves, ascending
   std::vector<Influences> influences;      // per moved vertex
   std::vector<double> arc;                 // per moved vertex: arc length from the root
-                                           // along the bones (beyond the tip: the tip's)
+                                           // along the bones (beyond the tip: the tip's;
+                                           // beyond the root: its distance, negative)
   std::size_t beyond_tip = 0;              // moved vertices beyond the tip cut
+  std::vector<int> tip_vertices;           // those vertices, ascending
+  std::size_t root_band = 0;               // moved vertices beyond the root cut (the rest of
+                                           // the mesh the first bone reaches into)
+  double root_band_width = 0;              // how far beyond the root cut it reaches
   std::vector<int> faces;                  // faces with a moved corner, ascending
   selection::Plane root_plane, tip_plane;  // the end cuts' planes, normals toward the tip
   std::vector<double> joint_arc;           // per joint: arc length from the root

@@ -103,6 +103,16 @@ add_test(NAME hostile_input_corpus
           --binary $<TARGET_FILE:sketchbone> --jobs 2 ${SKETCHBONE_CORPUS_FLAGS})
 set_tests_properties(hostile_input_corpus PROPERTIES TIMEOUT 1200)
 
+# The limb corpus (tests/corpus): limbs of ../shared/data's meshes no example tunes, picked,
+# selected with two strokes and with one, and posed from two views, as a new user does;
+# at least 24 must succeed in each part, and every failure must be a code. Skipped without
+# the data.
+add_test(NAME limb_corpus
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/corpus/run_corpus.py
+          --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+          --data ${SKETCHBONE_SHARED_DATA} --jobs 2 --root-band 2 --need 24)
+set_tests_properties(limb_corpus PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+
 # Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,
 # which ./run.sh test installs into .tools/): no error, no warning. Skipped without node
 # or the validator. The sanitizer build leaves it to the normal one (the same files).

@@ -73,12 +73,17 @@ TEST(Rig, BindsTheRoiAndTheTipToTheBones) {
     EXPECT_NEAR(sum, 1, 1e-12);
     EXPECT_LE(inf.count, 4);
     const double y = limb.rest[rig.vertices[k]].y();
-    EXPECT_GT(y, 0.69);  // nothing below the root cut moves
+    // Below the root cut only the band moves, and there less than at the cut.
+    EXPECT_GT(y, 0.7 - rig.root_band_width - 0.01);
+    if (y < 0.69) {
+      EXPECT_LT(rig.arc[k], 0);
+      EXPECT_LE(inf.weight[1], skeleton::influences_at(rig, 0).weight[1] + 1e-9);
+    }
     if (y > 1.81) {      // beyond the tip: the last bone alone
       EXPECT_EQ(inf.count, 1);
       EXPECT_EQ(inf.bone[0], 3);
     }
-    if (y < 0.705) {
+    if (y < 0.705 && rig.root_band == 0) {
       EXPECT_GT(inf.weight[0], 0.99);  // at the root cut: the fixed mesh
     }
   }

@@ -3,6 +3,7 @@
 // the ROI holds the limb and nothing of the body, and lies between the end planes.
 
 #include <fstream>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "core/mesh_index.h"
@@ -165,8 +166,10 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     auto posed = load_mesh((out / s["save_mesh"].get<std::string>()).string());
     ASSERT_TRUE(posed.ok());
     ASSERT_EQ(posed->mesh.n_vertices(), mesh.n_vertices());
-    // A vertex may move when some chain's selection holds it: in its ROI or beyond its root
-    // plane (the plane's normal turned to point into the ROI).
+    // A vertex may move when some chain's selection holds it: in its ROI, beyond its root
+    // plane (the plane's normal turned to point into the ROI), or in the band behind the
+    // root cut the first bone reaches into (at most four root-cut radii past the cut's
+    // reach from its centre, which is at most half its circumference).
     std::vector<char> may_move(mesh.n_vertices(), 0);
     for (const json* made : selections_made) {
       if (!made) continue;
@@ -176,8 +179,13 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
       selection::Plane root{vec(rp["point"]), vec(rp["normal"])};
       if (!root_first) root.normal = -root.normal;
       for (int v : sel["roi_vertices"]) may_move[v] = 1;
+      const json& rc = root_first ? sel["cuts"].front() : sel["cuts"].back();
+      const double c = rc["circumference"].get<double>();
+      const double band = c / 2 + 4 * c / (2 * std::numbers::pi);
       for (auto v : mesh.vertices())
-        if (root.signed_distance(position(mesh, v)) > -1e-9) may_move[v.idx()] = 1;
+        if (root.signed_distance(position(mesh, v)) > -1e-9 ||
+            (position(mesh, v) - vec(rc["centre"])).norm() <= band)
+          may_move[v.idx()] = 1;
     }
     // Meshes are read back in single precision (OpenMesh's readers).
     const double tol = 1e-6 * index.diagonal;

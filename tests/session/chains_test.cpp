@@ -77,22 +77,25 @@ TEST(Chains, TheCreaturesLegsTailAndNeckPosedInOneSession) {
       EXPECT_LT(deform::measure_fit(*chain.rig, chain.pose, t).rms_px, 3.0) << plan[c].name;
   }
   // The ROIs do not overlap (what the order test below relies on), and nothing outside
-  // them moved.
+  // them and the bands behind their root cuts moved.
   std::vector<int> owner(s->mesh().n_vertices(), -1);
-  for (std::size_t c = 0; c < st.chains.size(); ++c)
-    for (int v : st.chains[c].rig->vertices) {
+  std::vector<char> in_a_rig(s->mesh().n_vertices(), 0);
+  for (std::size_t c = 0; c < st.chains.size(); ++c) {
+    for (int v : st.chains[c].selection->roi.vertices) {
       EXPECT_EQ(owner[v], -1) << "vertex " << v << " in chains " << owner[v] << " and " << c;
       owner[v] = static_cast<int>(c);
     }
+    for (int v : st.chains[c].rig->vertices) in_a_rig[v] = 1;
+  }
   const auto rest = points_of(s->mesh());
   const auto posed = points_of(s->current_mesh());
   const double diagonal = s->index().diagonal;
   std::vector<int> moved_by_chain(st.chains.size(), 0);
   for (std::size_t v = 0; v < rest.size(); ++v) {
     const double d = (posed[v] - rest[v]).norm();
-    if (owner[v] < 0) {
-      EXPECT_LE(d, 1e-9 * diagonal) << "vertex " << v << " outside every ROI moved";
-    } else if (d > 1e-3 * diagonal) {
+    if (!in_a_rig[v]) {
+      EXPECT_LE(d, 1e-9 * diagonal) << "vertex " << v << " outside every rig moved";
+    } else if (owner[v] >= 0 && d > 1e-3 * diagonal) {
       ++moved_by_chain[owner[v]];
     }
   }
