@@ -37,7 +37,8 @@ struct Resolver::Impl {
   std::vector<int> adjacency_start, adjacency;  // vertex neighbours (CSR)
   std::vector<int> limb_segment;                // per vertex: its segment, -1 off the limb
   std::vector<double> limb_arc;                 // per vertex: its arc length on the limb
-  std::vector<int> still;                       // vertices the rig does not move
+  std::vector<int> still;                       // vertices the limb does not carry (the
+                                                // rest of the mesh, its band included)
   std::vector<char> entered_at_rest;            // still vertices inside the rest cylinder
   std::unique_ptr<SelfIntersections> rig_test;  // moving: the rig's faces
 
@@ -65,7 +66,13 @@ struct Resolver::Impl {
     limb_segment.assign(mesh.n_vertices(), -1);
     limb_arc.assign(mesh.n_vertices(), 0);
     const int segments = static_cast<int>(rest.bounds.size());
+    // The band behind the root cut moves with the first bone, but here it is the rest of
+    // the mesh where the limb joins it: tested against the limb's cylinder, never pushed
+    // out of it as the limb is.
+    std::vector<char> band(mesh.n_vertices(), 0);
+    for (const auto& [v, w] : rig.band) band[v] = 1;
     for (std::size_t i = 0; i < rig.vertices.size(); ++i) {
+      if (band[rig.vertices[i]]) continue;
       int s = 0;
       while (s + 1 < segments && rig.arc[i] > ring_arc(s + 1)) ++s;
       limb_segment[rig.vertices[i]] = std::max(0, std::min(s, segments - 1));
@@ -252,7 +259,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
           movable[v] = at_joint(v) ? 3 : 1;
           break;
         }
-    for (int v : m.rig.vertices) movable[v] = 2;
+    for (int v : m.rig.vertices)
+      if (m.limb_segment[v] >= 0) movable[v] = 2;
   }
   std::vector<int> zone_faces;
   for (std::size_t f = 0; f < m.corners.size(); ++f)

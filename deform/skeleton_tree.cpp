@@ -107,8 +107,11 @@ SkeletonTree add_chain(const SkeletonTree& tree, std::shared_ptr<const skeleton:
 
 BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig) {
   std::map<int, double> weight;  // per global bone, -1 the fixed mesh
+  std::size_t band = 0;          // rig.band and rig.vertices are both ascending
   for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
-    if (rig.arc[k] < 0 || rig.arc[k] > rig.radius) continue;  // not the band beyond the root
+    while (band < rig.band.size() && rig.band[band].first < rig.vertices[k]) ++band;
+    if (band < rig.band.size() && rig.band[band].first == rig.vertices[k]) continue;  // not the band
+    if (rig.arc[k] > rig.radius) continue;
     const int v = rig.vertices[k];
     if (tree.offsets[v] == tree.offsets[v + 1]) {
       weight[-1] += 1;

@@ -13,6 +13,9 @@
 // rest moves nothing (its bones start where the parent bone is), a nested chain follows its
 // parent, and where two chains hanging from the rest overlap (a shoulder and a neck) the
 // later one moves only what the earlier one left to the rest, blending smoothly into it.
+// A rig's band beyond its root cut (skeleton::BindOptions::root_band) is shared the same
+// way: where the bands of two limbs overlap (two legs at the hip) or a band reaches into
+// another limb, the later chain moves what the earlier left, so there the order counts.
 
 #include <memory>
 #include <vector>

@@ -546,7 +546,7 @@ json select_json(const SelectRequest& r) {
   if (r.end_planes) j["end_planes"] = selection::end_plane_method_name(*r.end_planes);
   if (r.anchors > 0) j["anchors"] = r.anchors;
   if (r.bones > 0) j["bones"] = r.bones;
-  if (r.root_band > 0) j["root_band"] = r.root_band;
+  if (r.root_band != skeleton::BindOptions().root_band) j["root_band"] = r.root_band;
   if (r.alpha) j["alpha"] = selection::alpha_mode_name(*r.alpha);
   if (r.prune) j["prune"] = *r.prune;
   if (!r.weights.empty()) j["weights"] = r.weights;

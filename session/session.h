@@ -69,7 +69,7 @@ struct Chain {
   deform::BoneRef parent;  // the bone it hangs from (chain -1: the rest of the mesh)
   int interpretation = 0;
   int bones_requested = 0;  // as the select step asked (0: automatic)
-  double root_band = 0;     // as the select step asked
+  double root_band = skeleton::BindOptions().root_band;  // as the select step asked
   Pose pose;                // its own, on top of its parent bone's motion
   std::vector<Target> targets;  // oldest first; cameras moved into the rest frame
   // The mesh it was selected on (null: the rest mesh) and the parent bone's motion then
@@ -116,8 +116,9 @@ struct SelectRequest {
   std::optional<selection::JointAlphaBeta> alpha;       // one stroke, dp
   std::optional<bool> prune;                            // one stroke, dp: seed §4.5's pruning
   int bones = 0;                                        // bones of the rig; 0: automatic
-  double root_band = 0;  // how far past the root cut the first bone reaches into the rest of
-                         // the mesh, in root-cut radii (skeleton::BindOptions::root_band)
+  // How far past the root cut the first bone reaches into the rest of the mesh, in root-cut
+  // radii (skeleton::BindOptions::root_band); 0: the rest of the mesh stays still.
+  double root_band = skeleton::BindOptions().root_band;
 };
 
 class Session {

@@ -284,6 +284,7 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
       inf.count = 2;
       rig.influences.push_back(inf);
       rig.arc.push_back(band_arc[v]);
+      rig.band.emplace_back(static_cast<int>(v), band_weight[v]);
       ++rig.root_band;
       continue;
     }

@@ -7,6 +7,7 @@
 // of the mesh beyond the tip cut (a foot, a fingertip) moves rigidly with the last bone.
 
 #include <array>
+#include <utility>
 #include <vector>
 
 #include "selection/selection.h"
@@ -28,12 +29,11 @@ struct BindOptions {
   double root_blend = 0.4;   // from the root cut the fixed mesh blends into the first bone
                              // over this fraction of the first bone (at least two radii, at
                              // most 90% of the bone)
-  double root_band = 0;      // > 0: the first bone also reaches this far beyond the root cut
+  double root_band = 2;      // > 0: the first bone also reaches this far beyond the root cut
                              // into the rest of the mesh, in root-cut radii (at least so
                              // far that the whole blend spans four): a bend at the root is
                              // spread over both sides of it, as a joint's is. 0: the rest
-                             // of the mesh stays still. Off by default: chains whose bands
-                             // overlap would compose in the order they were made
+                             // of the mesh stays still
 };
 
 struct Rig {
@@ -50,6 +50,8 @@ struct Rig {
   std::vector<int> tip_vertices;           // those vertices, ascending
   std::size_t root_band = 0;               // moved vertices beyond the root cut (the rest of
                                            // the mesh the first bone reaches into)
+  std::vector<std::pair<int, double>> band;  // those vertices, ascending, with the first
+                                             // bone's weight (also in `vertices`)
   double root_band_width = 0;              // how far beyond the root cut it reaches
   std::vector<int> faces;                  // faces with a moved corner, ascending
   selection::Plane root_plane, tip_plane;  // the end cuts' planes, normals toward the tip

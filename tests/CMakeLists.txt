@@ -110,7 +110,7 @@ set_tests_properties(hostile_input_corpus PROPERTIES TIMEOUT 1200)
 add_test(NAME limb_corpus
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/corpus/run_corpus.py
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
-          --data ${SKETCHBONE_SHARED_DATA} --jobs 2 --root-band 2 --need 24)
+          --data ${SKETCHBONE_SHARED_DATA} --jobs 2 --need 24)
 set_tests_properties(limb_corpus PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 
 # Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,

@@ -134,14 +134,14 @@ def first_failure(report):
     return None, None
 
 
-ROOT_BAND = 0
+ROOT_BAND = None  # None: the default
 
 
 def select_steps(limb, strokes):
     select = {"strokes": strokes}
     if "bones" in limb:
         select["bones"] = limb["bones"]
-    if ROOT_BAND:
+    if ROOT_BAND is not None:
         select["root_band"] = ROOT_BAND
     return [{"select": select}]
 
@@ -272,8 +272,8 @@ def main():
     ap.add_argument("--need", type=int,
                     help="pass when at least this many limbs succeed in each of the three "
                          "parts (every failure still a code); without it, every limb must")
-    ap.add_argument("--root-band", type=float, default=0,
-                    help="every selection's \"root_band\" (root-cut radii; 0: the default)")
+    ap.add_argument("--root-band", type=float,
+                    help="every selection's \"root_band\" (root-cut radii; without it the default)")
     args = ap.parse_args()
     global ROOT_BAND
     ROOT_BAND = args.root_band

@@ -21,7 +21,8 @@ using deform::Pose;
 using session::Session;
 
 std::unique_ptr<Session> open(const session::MeshSource& src, const Camera& cam,
-                              const std::vector<ScreenStroke>& strokes, int bones) {
+                              const std::vector<ScreenStroke>& strokes, int bones,
+                              double root_band = skeleton::BindOptions().root_band) {
   auto s = Session::open(src);
   EXPECT_TRUE(s.ok()) << s.error().message;
   auto session = std::move(s).value();
@@ -29,6 +30,7 @@ std::unique_ptr<Session> open(const session::MeshSource& src, const Camera& cam,
   session::SelectRequest req;
   req.strokes = strokes;
   req.bones = bones;
+  req.root_band = root_band;
   auto ok = session->select(req);
   EXPECT_TRUE(ok.ok()) << ok.error().message;
   return session;
@@ -110,9 +112,11 @@ deform::ResolveReport check_resolution(Session& session, bool contact_expected) 
   return r;
 }
 
-// The demo's selection of the creature's front leg (examples/creature_front_leg.json).
-std::unique_ptr<Session> creature_leg(const Camera& cam) {
-  return open({"", "creature", 20000}, cam, demo_strokes(), 3);
+// The demo's selection of the creature's front leg (examples/creature_front_leg.json),
+// bound without the band behind its root cut unless asked: with the band, the body there
+// gives way with the leg and the poses below do not reach into it (TheBandKeeps...).
+std::unique_ptr<Session> creature_leg(const Camera& cam, double root_band = 0) {
+  return open({"", "creature", 20000}, cam, demo_strokes(), 3, root_band);
 }
 
 const Camera kCreatureView = demo_camera();
@@ -129,6 +133,35 @@ TEST(IntersectionResolution, TheCreaturesLegBentIntoItsBody) {
   EXPECT_GT(r.before.intersecting_face_pairs, 0);
   EXPECT_GT(r.before.penetrating_vertices, 0);
   EXPECT_GT(r.pose_blend, 0);  // the pose gave way
+}
+
+// With the band behind the root cut (the default), the same pose swings the body's side
+// along with the leg: no new pair, fewer faces turned over (measured 27 -> 9 in this 115°
+// bend over three bones), stretch 3.15 -> 1.71.
+TEST(IntersectionResolution, TheBandKeepsTheLegSwungUnderTheBellyOutOfIt) {
+  std::vector<int> turned;
+  for (double band : {0.0, skeleton::BindOptions().root_band}) {
+    auto session = creature_leg(kCreatureView, band);
+    const auto& rig = *session->state().chain()->rig;
+    ASSERT_TRUE(
+        session->deform(target_of(rig, bend({-75, -20, -20}, Vector3d::UnitZ()), kCreatureView))
+            .ok());
+    const auto& d = *session->state().deform;
+    const auto pairs = deform::new_pairs(
+        deform::intersecting_face_pairs(session->index().device, session->mesh()),
+        deform::intersecting_face_pairs(session->index().device, session->mesh(),
+                                        *session->state().positions));
+    std::printf("root band %.0f: %zu new pairs, %d faces turned over, stretch %.2f\n", band,
+                pairs.size(), d.turned_over_faces, d.max_edge_stretch);
+    turned.push_back(d.turned_over_faces);
+    if (band > 0) {
+      EXPECT_EQ(pairs.size(), 0u);
+      EXPECT_LT(d.max_edge_stretch, 2.0);
+    } else {
+      EXPECT_GT(pairs.size(), 0u);
+    }
+  }
+  EXPECT_LT(turned[1], turned[0]);
 }
 
 // The faces the state keeps as intersecting (what the viewer paints red and the report
@@ -159,7 +192,7 @@ TEST(IntersectionResolution, TheStateKeepsTheFacesOfItsNewPairs) {
 }
 
 TEST(IntersectionResolution, APoseWithNoContact) {
-  auto session = creature_leg(kCreatureView);
+  auto session = creature_leg(kCreatureView, skeleton::BindOptions().root_band);
   const auto& rig = *session->state().chain()->rig;
   const Pose forward = bend({30, 10, 10}, Vector3d::UnitZ());  // swung forward, away
   ASSERT_TRUE(session->deform(target_of(rig, forward, kCreatureView)).ok());

@@ -95,7 +95,9 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
   auto index = std::move(index_mesh(mesh)).value();
   ASSERT_TRUE(kSeen.count(name)) << name << ": look at its selections and pin them here";
   std::size_t selections = 0;
+  bool after_deform = false;  // a deform came before
   for (const auto& step : report["steps"]) {
+    if (step.value("kind", "") == "deform") after_deform = true;
     if (!step.contains("selection")) continue;
     const json& sel = step["selection"];
     const auto roi = sel["roi_vertices"].get<std::vector<int>>();
@@ -103,9 +105,10 @@ TEST_P(Example, ReplaysAndSelectsTheLimb) {
     const Expected& seen = kSeen.at(name)[selections++];
     EXPECT_GE(roi.size(), seen.roi_min) << name << ", selection " << selections;
     EXPECT_LE(roi.size(), seen.roi_max) << name << ", selection " << selections;
-    // A nested chain is selected on the mesh as its parent posed it, not on this one (its
-    // geometry is checked in session/chains_test.cpp).
-    if (sel.contains("parent") && !sel["parent"].is_null()) continue;
+    // A nested chain is selected on the mesh as its parent posed it, not on this one, and
+    // so is any chain made after a deform (the bands behind earlier chains' root cuts may
+    // have moved its surface): their geometry is checked in session/chains_test.cpp.
+    if (after_deform || (sel.contains("parent") && !sel["parent"].is_null())) continue;
     // The skeleton is inside the mesh and inside its own cut.
     std::vector<Vector3d> skeleton;
     for (const auto& p : sel["skeleton"]) skeleton.push_back(vec(p));

@@ -43,12 +43,13 @@ using testing::views_of;
 void pose_character(Session& s, const Shape& shape, const std::vector<LimbPlan>& plan,
                     const std::vector<int>& order,
                     deform::Skinning skinning = deform::Skinning::kDualQuaternion,
-                    std::vector<std::vector<Vector3d>>* after_each_deform = nullptr) {
+                    std::vector<std::vector<Vector3d>>* after_each_deform = nullptr,
+                    double root_band = skeleton::BindOptions().root_band) {
   for (int i : order) {
     const LimbPlan& p = plan[i];
     const Limb& limb = *shape.limb(p.name);
     const auto views = views_of(limb, p.side);
-    const Status selected = select_across(s, views[0], limb, p.s0, p.s1, 2, true);
+    const Status selected = select_across(s, views[0], limb, p.s0, p.s1, 2, true, root_band);
     ASSERT_TRUE(selected.ok()) << p.name << ": " << selected.error().message;
     EXPECT_EQ(s.state().chain()->parent.chain, -1) << p.name << " hangs from the rest";
     for (const Camera& camera : views) {
@@ -102,13 +103,36 @@ TEST(Chains, TheCreaturesLegsTailAndNeckPosedInOneSession) {
   for (std::size_t c = 0; c < st.chains.size(); ++c)
     EXPECT_GT(moved_by_chain[c], 50) << plan[c].name << " is posed";
 
-  // The same character posed in another order: the same mesh.
+  // The same character posed in another order. Where two chains' rigs share vertices (the
+  // bands behind their root cuts reach each other's limbs), the later chain moves what the
+  // earlier left, and a chain made on the posed mesh is cut where the earlier ones moved
+  // it: there the order counts, a little.
+  std::vector<int> rigs_holding(rest.size(), 0);
+  for (const auto& chain : st.chains)
+    for (int v : chain.rig->vertices) ++rigs_holding[v];
   auto again = open_creature();
   pose_character(*again, shape, plan, {5, 3, 4, 1, 0, 2});
   if (HasFatalFailure()) return;
   const auto other = points_of(again->current_mesh());
+  double worst_shared = 0, worst_own = 0;
+  for (std::size_t v = 0; v < rest.size(); ++v) {
+    double& worst = rigs_holding[v] > 1 ? worst_shared : worst_own;
+    worst = std::max(worst, (other[v] - posed[v]).norm());
+  }
+  std::printf("posed in another order: vertices of one rig moved %.2g apart, of several %.2g "
+              "(diagonal %.3g)\n", worst_own, worst_shared, diagonal);
+  EXPECT_LE(worst_own, 1e-3 * diagonal);     // measured 1.4e-4
+  EXPECT_LE(worst_shared, 1e-2 * diagonal);  // measured 4.3e-3
+  // Without bands nothing is shared: the same mesh.
+  auto first = open_creature(), second = open_creature();
+  pose_character(*first, shape, plan, {0, 1, 2, 3, 4, 5}, deform::Skinning::kDualQuaternion,
+                 nullptr, 0);
+  pose_character(*second, shape, plan, {5, 3, 4, 1, 0, 2}, deform::Skinning::kDualQuaternion,
+                 nullptr, 0);
+  if (HasFatalFailure()) return;
+  const auto a = points_of(first->current_mesh()), b = points_of(second->current_mesh());
   double worst = 0;
-  for (std::size_t v = 0; v < rest.size(); ++v) worst = std::max(worst, (other[v] - posed[v]).norm());
+  for (std::size_t v = 0; v < rest.size(); ++v) worst = std::max(worst, (a[v] - b[v]).norm());
   EXPECT_LE(worst, 1e-9 * diagonal);
 }
 

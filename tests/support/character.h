@@ -30,7 +30,8 @@ inline std::vector<Vector3d> points_of(const Mesh& mesh) {
 // Two strokes across a limb at arc lengths s0 and s1, drawn on the mesh as it is posed now
 // (or as the rest mesh shows them, when `at_rest`).
 inline Status select_across(session::Session& s, const Camera& camera, const Limb& limb, double s0, double s1,
-                     int bones, bool at_rest = false) {
+                     int bones, bool at_rest = false,
+                     double root_band = skeleton::BindOptions().root_band) {
   const Mesh posed = at_rest ? s.mesh() : s.current_mesh();
   auto index = std::move(index_mesh(posed)).value();
   if (auto ok = s.set_camera(camera); !ok.ok()) return ok;
@@ -38,6 +39,7 @@ inline Status select_across(session::Session& s, const Camera& camera, const Lim
   r.strokes = {cross_stroke(index, camera, limb, s0),
                cross_stroke(index, camera, limb, s1)};
   r.bones = bones;
+  r.root_band = root_band;
   return s.select(r);
 }
 

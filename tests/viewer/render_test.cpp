@@ -46,7 +46,9 @@ int count_colour(const Image& im, const Rgb& c, int tol = 60) {
   return n;
 }
 
-// The demo: the creature's front leg selected with two strokes (three bones).
+// The demo: the creature's front leg selected with two strokes (three bones), bound
+// without the band behind its root cut (so that a leg swung under the belly reaches into
+// it, tests/deform/resolve_test.cpp).
 std::unique_ptr<session::Session> demo(Camera& cam) {
   cam = demo_camera();
   auto s = std::move(session::Session::open({"", "creature", 20000})).value();
@@ -54,6 +56,7 @@ std::unique_ptr<session::Session> demo(Camera& cam) {
   session::SelectRequest req;
   req.strokes = demo_strokes();
   req.bones = 3;
+  req.root_band = 0;
   const auto ok = s->select(req);
   EXPECT_TRUE(ok.ok()) << ok.error().message;
   return s;
