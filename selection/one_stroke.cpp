@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "core/numeric.h"
@@ -221,14 +222,18 @@ double median_perpendicular_cut(const Mesh& mesh, const std::vector<Anchor>& anc
   return circumference[circumference.size() / 2];
 }
 
-int automatic_anchor_count(const Mesh& mesh, const SurfaceStroke& stroke,
-                           const std::vector<Vector3d>& points,
-                           const std::vector<FaceHandle>& faces, const CutOptions& cut_options) {
+// The radius of the limb under the stroke (from its median perpendicular cut; 0 when none
+// closes).
+double limb_radius_under(const Mesh& mesh, const std::vector<Vector3d>& points,
+                         const std::vector<FaceHandle>& faces, const CutOptions& cut_options) {
   std::vector<Anchor> probe = anchors_along(mesh, points, faces, 9);
   probe = std::vector<Anchor>(probe.begin() + 1, probe.end() - 1);
-  const double circumference = median_perpendicular_cut(mesh, probe, cut_options);
-  if (circumference <= 0) return 32;
-  const double radius = circumference / (2 * std::numbers::pi);
+  return median_perpendicular_cut(mesh, probe, cut_options) / (2 * std::numbers::pi);
+}
+
+// Anchors a third of the limb's radius apart, 8 to 128.
+int automatic_anchor_count(const SurfaceStroke& stroke, double radius) {
+  if (radius <= 0) return 32;
   const double spacing = std::max(radius / 3, 1e-12);
   return clamped_round(stroke.length / spacing + 1, 8, 128);
 }
@@ -485,9 +490,20 @@ Result<Selection> select_along(const MeshIndex& index, const SurfaceStroke& stro
   // No cut of a limb is longer than twice the whole mesh's diagonal.
   CutOptions cut_options = options.candidates.cut;
   if (cut_options.max_circumference <= 0) cut_options.max_circumference = 2 * index.diagonal;
-  const int count = options.anchors > 0
-                        ? std::max(options.anchors, 3)
-                        : automatic_anchor_count(mesh, stroke, points, faces, cut_options);
+  // Long enough for its cuts to tell the limb's direction: a stroke along the limb at
+  // least half as long as the limb is thick (on a coarse mesh a stubby leg is only a few
+  // edges long: the mesh's edges alone do not say).
+  const double radius = limb_radius_under(mesh, points, faces, cut_options);
+  if (radius > 0 && stroke.length < 0.5 * radius) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%.4g units along a limb %.4g thick; at least %.4g needed",
+                  stroke.length, 2 * radius, 0.5 * radius);
+    return make_error("stroke_too_short", std::string("the stroke is too short (") + text +
+                                              "): draw it along the limb, from where it joins "
+                                              "the body toward its end");
+  }
+  const int count = options.anchors > 0 ? std::max(options.anchors, 3)
+                                        : automatic_anchor_count(stroke, radius);
   const std::vector<Anchor> anchors = anchors_along(mesh, points, faces, count);
   for (std::size_t i = 1; i < anchors.size(); ++i) {
     if (anchors[i].tangent.dot(anchors[i - 1].tangent) < -0.5) {
@@ -629,10 +645,10 @@ Result<Selection> select_along(const MeshIndex& index, const SurfaceStroke& stro
     for (std::size_t i = 0; i < n; ++i) {
       const Candidate& ca = kept_layers[i][a[i]];
       const Candidate& cb = kept_layers[i][b[i]];
-      const double radius =
+      const double larger =
           std::max(ca.cut.circumference, cb.cut.circumference) / (2 * std::numbers::pi);
       if (angle_between(ca.plane.normal, cb.plane.normal) > options.distinct_angle_deg * kDeg ||
-          (ca.cut.centroid - cb.cut.centroid).norm() > options.distinct_offset * radius)
+          (ca.cut.centroid - cb.cut.centroid).norm() > options.distinct_offset * larger)
         ++differing;
     }
     return differing >= std::max<std::size_t>(

@@ -24,8 +24,9 @@ struct StrokeOptions {
   double spacing = 0;                  // 3D spacing of the result; 0: half the mean edge
   double jump_factor = 12;             // a step longer than this many pixel footprints (plus
                                        // one mean edge) leaves the surface part: cut there
-  double min_length_edges = 3;         // shorter (in mean edge lengths), and not across the
-                                       // limb's outline: stroke_too_short
+  double min_length_edges = 1;         // shorter (in mean edge lengths), and not across the
+                                       // limb's outline: stroke_too_short (a stroke along a
+                                       // limb is also judged against the limb's thickness)
   double outline_deg = 25;             // an end within this of edge-on is at the outline
 };
 

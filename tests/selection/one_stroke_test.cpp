@@ -130,6 +130,32 @@ TEST(OneStroke, StarOffersAnotherReadingOfTwoProngs) {
   EXPECT_GE(differing, 2);
 }
 
+// A stroke along a limb is judged against the limb's thickness, not the mesh's edges: on a
+// coarse cylinder (radius 0.25, mean edge under 0.1) a stroke along a third of a diameter
+// selects, though it is shorter than three mean edges (the rule before); one along a
+// fifth of a diameter (more than a mean edge) is too short, and the message says how
+// thick the limb is.
+TEST(OneStroke, AStrokeAlongIsJudgedAgainstTheLimbsThickness) {
+  const Shape shape = make_cylinder(0.25, 2, {1000});
+  const MeshIndex index = std::move(index_mesh(shape.mesh)).value();
+  const Limb& axis = *shape.limb("axis");
+  const Camera camera = look_at(axis.point_at(1.0), Vector3d(0.3, 0.2, 1), 3);
+  ASSERT_GT(3 * index.mean_edge, 0.17);
+  ASSERT_LT(index.mean_edge, 0.1);
+  auto along = [&](double length) {
+    AlongStroke o;
+    o.from = 1.0 - length / 2;
+    o.to = 1.0 + length / 2;
+    return selection::select_one_stroke(index, camera, along_stroke(camera, axis, o));
+  };
+  const auto third = along(0.17);
+  EXPECT_TRUE(third.ok()) << third.error().message;
+  const auto fifth = along(0.11);
+  ASSERT_FALSE(fifth.ok());
+  EXPECT_EQ(fifth.error().code, "stroke_too_short");
+  EXPECT_NE(fifth.error().message.find("thick"), std::string::npos) << fifth.error().message;
+}
+
 TEST(OneStroke, DefectiveStrokesGetTheirErrors) {
   CylinderScene scene;
   auto code_of = [&](const ScreenStroke& s) {

@@ -348,8 +348,21 @@ TEST_F(SessionFile, StepErrorsHaveStableCodes) {
   EXPECT_EQ(error_of({{{"resolve_intersections", json::object()}}}), "no_selection");
   EXPECT_EQ(error_of({{{"render", "view.png"}}}), "unsupported_step");
   // One stroke: the options of two strokes and shapes no optimiser can read are refused.
+  // The stroke runs along the leg, from the middle of the demo's first stroke across it to
+  // the middle of its second.
   json one = demo_session()["steps"][0];
-  one["select"]["strokes"].erase(1);
+  {
+    const json& across = one["select"]["strokes"];
+    auto middle = [](const json& s) { return s[s.size() / 2]; };
+    const json a = middle(across[0]), b = middle(across[1]);
+    json along = json::array();
+    for (int i = 0; i <= 20; ++i) {
+      const double t = i / 20.0;
+      along.push_back({a[0].get<double>() + t * (b[0].get<double>() - a[0].get<double>()),
+                       a[1].get<double>() + t * (b[1].get<double>() - a[1].get<double>())});
+    }
+    one["select"]["strokes"] = json::array({along});
+  }
   json stroke = one["select"]["strokes"][0];
   one["select"]["method"] = "guess";
   EXPECT_EQ(error_of(json::array({one})), "invalid_method");
