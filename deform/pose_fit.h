@@ -46,7 +46,9 @@ struct FitOptions {
   double twist = 0.05;            // per radian of turn about a bone away from its rest pose
   double depth = 0.02;            // per limb length of joint motion along the newest view
   int max_iterations = 100;       // per solve
-  int max_rounds = 8;             // solves, each with the correspondence the last one gave
+  int max_rounds = 40;            // solves, each with the correspondence the last one gave
+                                  // (8 ended a fit seen nearly end-on at 5 px: the
+                                  // correspondence converges slowly under foreshortening)
   std::vector<Contact> contacts;  // kept clear (a one-sided penalty)
   double contact = 20;            // per limb length of a contact's clearance missing
 };

@@ -125,6 +125,23 @@ TEST(PoseFit, TwoViewsPinTheJointsIn3D) {
   EXPECT_LT(fit->bone_length_change, 1e-9);
 }
 
+// A second view that sees the limb nearly end-on (from above, 17° off its axis): the
+// samples' places on the foreshortened stroke settle slowly, and the fit must let them
+// (measured: 0.75 px in the first view with 8 rounds, as before; 0.17 with the default).
+TEST(PoseFit, AViewThatSeesTheLimbNearlyEndOnIsFollowedToo) {
+  LimbScene limb(2);
+  const Pose truth = bent(2, Vector3d(1, 0, 1), 20);
+  const auto target_joints = deform::posed_joints(limb.rig, truth);
+  const Camera above = look_at(Vector3d(0, 1.2, 0), Vector3d(0.1, 1, 0.3), 5);
+  Pose pose = Pose::rest(limb.rig);
+  std::vector<deform::Target> targets{{limb.front, projected_chain(target_joints, limb.front)}};
+  ASSERT_TRUE(deform::fit_pose(limb.rig, targets, pose).ok());
+  targets.push_back({above, projected_chain(target_joints, above)});
+  auto fit = deform::fit_pose(limb.rig, targets, pose);
+  ASSERT_TRUE(fit.ok());
+  for (const auto& v : fit->views) EXPECT_LT(v.rms_px, 0.3);
+}
+
 double volume(const Mesh& mesh) {
   double v = 0;
   for (auto f : mesh.faces()) {
