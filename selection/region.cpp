@@ -85,7 +85,9 @@ class Floods {
 Error not_separated() {
   return make_error("region_not_separated",
                     "the end cuts do not cut the limb off the rest of the mesh: draw each end "
-                    "stroke straight across the limb, where it is a tube");
+                    "stroke straight across the limb, where it is a tube; if the limb joins the "
+                    "rest of the mesh again between them (a trunk or a tail fused to the body), "
+                    "no two cuts free it: select the part before the join");
 }
 
 }  // namespace

@@ -159,6 +159,12 @@ Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
   bind_options.root_band = root_band;
   auto rig = skeleton::bind(on, *sel, chain.joints, bind_options);
   if (!rig.ok()) return rig.error();
+  if (rig->held_beyond_tip) {
+    sel->warnings.push_back(
+        "the limb is held at both ends: the mesh beyond its end cut joins the rest of the "
+        "mesh elsewhere (a loop), so it stays where it is and a pose stretches the limb to it; "
+        "select up to where the limb's end is free, or across both joins");
+  }
   const deform::SkeletonTree none = deform::empty_tree(rest_.size());
   const deform::SkeletonTree& tree = cur.tree ? *cur.tree : none;
   if (replace) {

@@ -82,7 +82,9 @@ Chain root_first_chain(const selection::Selection& sel) {
 // beyond the tip touches the rest of the mesh elsewhere), or when it would hold more than
 // half of the mesh.
 std::vector<int> beyond_tip(const Mesh& mesh, const selection::Cut& tip_cut,
-                            const std::vector<char>& in_roi, const std::vector<char>& root_side) {
+                            const std::vector<char>& in_roi, const std::vector<char>& root_side,
+                            bool& joins_root_side) {
+  joins_root_side = false;
   std::vector<char> seen(mesh.n_vertices(), 0);
   std::vector<int> stack, out;
   for (const auto& h : tip_cut.crossed) {
@@ -96,7 +98,10 @@ std::vector<int> beyond_tip(const Mesh& mesh, const selection::Cut& tip_cut,
   while (!stack.empty()) {
     const int v = stack.back();
     stack.pop_back();
-    if (root_side[v]) return {};
+    if (root_side[v]) {
+      joins_root_side = true;
+      return {};
+    }
     out.push_back(v);
     if (out.size() > limit) return {};
     for (auto w : mesh.vv_range(VertexHandle(v))) {
@@ -217,7 +222,8 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
   for (const auto& h : root_cut.crossed)
     for (auto v : {mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)})
       if (!moved[v.idx()]) root_side[v.idx()] = 1;
-  const std::vector<int> beyond = beyond_tip(mesh, tip_cut, moved, root_side);
+  const std::vector<int> beyond =
+      beyond_tip(mesh, tip_cut, moved, root_side, rig.held_beyond_tip);
   for (int v : beyond) moved[v] = 2;
   rig.tip_vertices = beyond;
 

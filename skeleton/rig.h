@@ -29,7 +29,7 @@ struct BindOptions {
   double root_blend = 0.4;   // from the root cut the fixed mesh blends into the first bone
                              // over this fraction of the first bone (at least two radii, at
                              // most 90% of the bone)
-  double root_band = 2;      // > 0: the first bone also reaches this far beyond the root cut
+  double root_band = 3;      // > 0: the first bone also reaches this far beyond the root cut
                              // into the rest of the mesh, in root-cut radii (at least so
                              // far that the whole blend spans four): a bend at the root is
                              // spread over both sides of it, as a joint's is. 0: the rest
@@ -48,6 +48,8 @@ struct Rig {
                                            // beyond the root: its distance, negative)
   std::size_t beyond_tip = 0;              // moved vertices beyond the tip cut
   std::vector<int> tip_vertices;           // those vertices, ascending
+  bool held_beyond_tip = false;            // the mesh beyond the tip cut joins the rest of
+                                           // the mesh elsewhere (a loop): it stays put
   std::size_t root_band = 0;               // moved vertices beyond the root cut (the rest of
                                            // the mesh the first bone reaches into)
   std::vector<std::pair<int, double>> band;  // those vertices, ascending, with the first

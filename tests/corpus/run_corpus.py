@@ -232,13 +232,16 @@ def run_limb(runner, limb):
 
 
 def judge(limb, row):
-    """The limb's failures against its bar: success, or the failure it expects."""
+    """The limb's failures against its bar: success, or the failure it expects (a code, or
+    a deform that cannot follow with the warning that says why)."""
     expect = limb.get("expect", {})
     failures = []
     for part in ("two_stroke", "one_stroke", "deform"):
         want = expect.get(part, "ok")
         if row.get(part) != want:
             failures.append(f"{part}: {row.get(part)} (expected {want})")
+    if "warning" in expect and not any(expect["warning"] in w for w in row.get("warning_text", [])):
+        failures.append(f"no warning that says \"{expect['warning']}\"")
     return failures
 
 

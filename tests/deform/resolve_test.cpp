@@ -137,7 +137,7 @@ TEST(IntersectionResolution, TheCreaturesLegBentIntoItsBody) {
 
 // With the band behind the root cut (the default), the same pose swings the body's side
 // along with the leg: no new pair, fewer faces turned over (measured 27 -> 9 in this 115°
-// bend over three bones), stretch 3.15 -> 1.71.
+// bend over three bones), stretch 3.15 -> 1.72.
 TEST(IntersectionResolution, TheBandKeepsTheLegSwungUnderTheBellyOutOfIt) {
   std::vector<int> turned;
   for (double band : {0.0, skeleton::BindOptions().root_band}) {

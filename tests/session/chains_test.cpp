@@ -122,7 +122,7 @@ TEST(Chains, TheCreaturesLegsTailAndNeckPosedInOneSession) {
   std::printf("posed in another order: vertices of one rig moved %.2g apart, of several %.2g "
               "(diagonal %.3g)\n", worst_own, worst_shared, diagonal);
   EXPECT_LE(worst_own, 1e-3 * diagonal);     // measured 1.4e-4
-  EXPECT_LE(worst_shared, 1e-2 * diagonal);  // measured 4.3e-3
+  EXPECT_LE(worst_shared, 1e-2 * diagonal);  // measured 4.6e-3
   // Without bands nothing is shared: the same mesh.
   auto first = open_creature(), second = open_creature();
   pose_character(*first, shape, plan, {0, 1, 2, 3, 4, 5}, deform::Skinning::kDualQuaternion,
