@@ -291,15 +291,12 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
     std::vector<double> weight(n, 0);
     int serial = 0;
-    // Segments in the root's blend barely move: where they meet the rest of the mesh is
-    // the joint of limb and body, which they do not push.
+    // Segments in the first half of the root's blend inside the limb barely move: where
+    // they meet the rest of the mesh is the joint of limb and body, which they do not push
+    // (measured from the root cut: the band behind it starts the blend before the cut).
     std::vector<char> pushes_rest(segments, 0);
-    for (int i = 0; i < segments; ++i) {
-      double fixed = 0;
-      for (int k = 0; k < m.ring_influences[i + 1].count; ++k)
-        if (m.ring_influences[i + 1].bone[k] < 0) fixed += m.ring_influences[i + 1].weight[k];
-      pushes_rest[i] = fixed < 0.5;
-    }
+    const double joint_end = 0.5 * skeleton::root_blend_width(m.rig);
+    for (int i = 0; i < segments; ++i) pushes_rest[i] = m.ring_arc(i + 1) > joint_end;
     // Faces turned over against the pose's skinned mesh.
     auto flipped_faces = [&] {
       int count = 0;

@@ -116,15 +116,10 @@ std::vector<int> beyond_tip(const Mesh& mesh, const selection::Cut& tip_cut,
 
 }  // namespace
 
-namespace {
-
-// How far from the root cut into the first bone the fixed mesh blends in.
 double root_blend_width(const Rig& rig) {
   const double first = std::max(rig.joint_arc[1] - rig.joint_arc[0], 1e-12);
   return std::min(std::max(rig.options.root_blend * first, 2 * rig.radius), 0.9 * first);
 }
-
-}  // namespace
 
 Influences influences_at(const Rig& rig, double s) {
   const int bones = rig.bones();
@@ -238,14 +233,18 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
   double reach = 0;
   for (const auto& p : root_cut.polygon) reach = std::max(reach, (p - root_cut.centre).norm());
   std::vector<double> band_weight(mesh.n_vertices(), 0), band_arc(mesh.n_vertices(), 0);
-  if (options.root_band > 0 && root_cut.closed) {
+  if (options.root_band > 0 && root_cut.closed && root_radius > 0) {
     const double h0 = root_blend_width(rig);
     rig.root_band_width = std::max(options.root_band * root_radius, 4 * root_radius - h0);
     const double hb = rig.root_band_width;
+    // Beside the limb (the rest of the mesh on the limb's side of the root plane: a
+    // neighbouring finger past the web, the other thigh past the crotch) the weight fades
+    // out within two root radii of the plane, so a limb drags no neighbour far along.
     auto weight_at = [&](int v, double& z) {
       const Vector3d p = position(mesh, VertexHandle(v));
       z = chain.planes.front().signed_distance(p);
-      const double along = smoothstep((std::min(z, 0.0) + hb) / (h0 + hb));
+      const double along = smoothstep((std::min(z, 0.0) + hb) / (h0 + hb)) *
+                           (1 - smoothstep(std::max(z, 0.0) / (2 * root_radius)));
       const double d = (p - root_cut.centre).norm();
       return along * (1 - smoothstep((d - reach) / hb));
     };

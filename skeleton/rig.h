@@ -65,6 +65,10 @@ struct Rig {
   int bones() const { return static_cast<int>(joints.size()) - 1; }
 };
 
+/// How far from the root cut into the first bone the fixed mesh blends in (past the band
+/// behind the cut, which starts it).
+double root_blend_width(const Rig& rig);
+
 /// The influences at arc length s from the root (what a vertex there is bound to).
 Influences influences_at(const Rig& rig, double s);
 
