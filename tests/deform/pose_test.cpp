@@ -105,16 +105,25 @@ TEST(PoseFit, FollowsATargetInItsViewWithBoneLengthsKept) {
     EXPECT_LT((joints[j] - target_joints[j]).norm(), 0.02 * length) << j;
 }
 
+// The rig fitted from its rest pose to `truth` drawn in the front view, then in `second`
+// too (the pose left in `pose`).
+Result<deform::FitReport> fit_in_two_views(const LimbScene& limb, const Pose& truth,
+                                           const Camera& second, Pose& pose) {
+  const auto target_joints = deform::posed_joints(limb.rig, truth);
+  pose = Pose::rest(limb.rig);
+  std::vector<deform::Target> targets{{limb.front, projected_chain(target_joints, limb.front)}};
+  if (auto first = deform::fit_pose(limb.rig, targets, pose); !first.ok()) return first.error();
+  targets.push_back({second, projected_chain(target_joints, second)});
+  return deform::fit_pose(limb.rig, targets, pose);
+}
+
 TEST(PoseFit, TwoViewsPinTheJointsIn3D) {
   LimbScene limb;
   const Pose truth = bent(4, Vector3d(1, 0, 1), 14);  // out of the front view's plane
   const auto target_joints = deform::posed_joints(limb.rig, truth);
   const Camera side = look_at(Vector3d(0, 1.2, 0), Vector3d(1, 0, 0.2), 5);  // 79° away
-  Pose pose = Pose::rest(limb.rig);
-  std::vector<deform::Target> targets{{limb.front, projected_chain(target_joints, limb.front)}};
-  ASSERT_TRUE(deform::fit_pose(limb.rig, targets, pose).ok());
-  targets.push_back({side, projected_chain(target_joints, side)});
-  auto fit = deform::fit_pose(limb.rig, targets, pose);
+  Pose pose;
+  auto fit = fit_in_two_views(limb, truth, side, pose);
   ASSERT_TRUE(fit.ok());
   ASSERT_EQ(fit->views.size(), 2u);
   for (const auto& v : fit->views) EXPECT_LT(v.rms_px, 1.5);
@@ -130,14 +139,9 @@ TEST(PoseFit, TwoViewsPinTheJointsIn3D) {
 // (measured: 0.75 px in the first view with 8 rounds, as before; 0.17 with the default).
 TEST(PoseFit, AViewThatSeesTheLimbNearlyEndOnIsFollowedToo) {
   LimbScene limb(2);
-  const Pose truth = bent(2, Vector3d(1, 0, 1), 20);
-  const auto target_joints = deform::posed_joints(limb.rig, truth);
   const Camera above = look_at(Vector3d(0, 1.2, 0), Vector3d(0.1, 1, 0.3), 5);
-  Pose pose = Pose::rest(limb.rig);
-  std::vector<deform::Target> targets{{limb.front, projected_chain(target_joints, limb.front)}};
-  ASSERT_TRUE(deform::fit_pose(limb.rig, targets, pose).ok());
-  targets.push_back({above, projected_chain(target_joints, above)});
-  auto fit = deform::fit_pose(limb.rig, targets, pose);
+  Pose pose;
+  auto fit = fit_in_two_views(limb, bent(2, Vector3d(1, 0, 1), 20), above, pose);
   ASSERT_TRUE(fit.ok());
   for (const auto& v : fit->views) EXPECT_LT(v.rms_px, 0.3);
 }
