@@ -65,7 +65,8 @@ struct FitReport {
   double bone_length_change = 0;  // largest relative change of a bone's length
 };
 
-/// Fits `pose` (the start, and the previous pose the regularisers keep to) to the targets;
+/// Fits `pose` (the start, and the previous pose the depth regulariser keeps to; twist is
+/// kept to the rest pose) to the targets;
 /// the last target is the newest.
 /// @return the report, or Error{invalid_stroke} for a target of fewer than two finite
 ///         points or one far outside its view, Error{invalid_camera | fit_failed}

@@ -191,7 +191,7 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets, const Detect
       m.add_contacts(d, posed_cylinder(m.rig, m.rest, freed), options, contacts);
       FitOptions fo;
       for (const auto& [key, c] : contacts) fo.contacts.push_back(c);
-      Pose next = pose;  // from the fitted pose: the regularisers keep to it
+      Pose next = pose;  // from the fitted pose: the depth regulariser keeps to it
       if (!fit_pose(m.rig, targets, next, fo).ok()) break;
       freed = next;
       skin(m.rig, freed, m.rest_points, skinned, options.skin);
