@@ -290,7 +290,6 @@ Result<Rig> bind(const Mesh& mesh, const selection::Selection& sel, const Joints
       rig.influences.push_back(inf);
       rig.arc.push_back(band_arc[v]);
       rig.band.emplace_back(static_cast<int>(v), band_weight[v]);
-      ++rig.root_band;
       continue;
     }
     const double s = chain.arc_of(position(mesh, VertexHandle(static_cast<int>(v))));

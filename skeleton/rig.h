@@ -50,10 +50,10 @@ struct Rig {
   std::vector<int> tip_vertices;           // those vertices, ascending
   bool held_beyond_tip = false;            // the mesh beyond the tip cut joins the rest of
                                            // the mesh elsewhere (a loop): it stays put
-  std::size_t root_band = 0;               // moved vertices beyond the root cut (the rest of
-                                           // the mesh the first bone reaches into)
-  std::vector<std::pair<int, double>> band;  // those vertices, ascending, with the first
-                                             // bone's weight (also in `vertices`)
+  std::vector<std::pair<int, double>> band;  // moved vertices beyond the root cut (the rest
+                                             // of the mesh the first bone reaches into),
+                                             // ascending, with the first bone's weight
+                                             // (also in `vertices`)
   double root_band_width = 0;              // how far beyond the root cut it reaches
   std::vector<int> faces;                  // faces with a moved corner, ascending
   selection::Plane root_plane, tip_plane;  // the end cuts' planes, normals toward the tip

@@ -83,7 +83,7 @@ TEST(Rig, BindsTheRoiAndTheTipToTheBones) {
       EXPECT_EQ(inf.count, 1);
       EXPECT_EQ(inf.bone[0], 3);
     }
-    if (y < 0.705 && rig.root_band == 0) {
+    if (y < 0.705 && rig.band.empty()) {
       EXPECT_GT(inf.weight[0], 0.99);  // at the root cut: the fixed mesh
     }
   }
