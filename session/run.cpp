@@ -111,6 +111,7 @@ struct Runner {
     // Added fields: the skin's health where the pose moved it.
     report["turned_over_faces"] = st.deform->turned_over_faces;
     report["max_edge_stretch"] = st.deform->max_edge_stretch;
+    report["warnings"] = st.deform->warnings;
     json views = json::array();
     for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
     report["views"] = views;

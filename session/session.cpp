@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "core/numeric.h"
@@ -315,7 +316,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   const double before_intersections_ms = ms_since(t0);
   find_intersections(next);
   const double total_ms = ms_since(t0);
-  next.deform = DeformReport{next.current, 0, 1, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}};
+  next.deform = DeformReport{next.current, 0, 1, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}, {}};
   measure_skin(next, *next.deform);
   if (auto_resolve_) next.deform->timings_ms.emplace_back("resolve", resolve_ms);
   next.deform->timings_ms.emplace_back("intersections", total_ms - before_intersections_ms);
@@ -352,6 +353,21 @@ void Session::measure_skin(const SessionState& state, DeformReport& report) cons
       if (rest_len > 0)
         report.max_edge_stretch = std::max(report.max_edge_stretch, (p[a] - p[b]).norm() / rest_len);
     }
+  }
+  char text[200];
+  if (report.turned_over_faces > 0) {
+    std::snprintf(text, sizeof text,
+                  "the pose turned %d faces of the skin over: bend less at one joint, or "
+                  "select the limb with more bones",
+                  report.turned_over_faces);
+    report.warnings.emplace_back(text);
+  }
+  if (report.max_edge_stretch >= 2) {
+    std::snprintf(text, sizeof text,
+                  "the pose stretched an edge of the skin to %.2f times its length: bend "
+                  "less at the limb's root, or select the limb from farther into the body",
+                  report.max_edge_stretch);
+    report.warnings.emplace_back(text);
   }
 }
 

@@ -53,6 +53,7 @@ struct DeformReport {
   double max_edge_stretch = 1;
   deform::FitReport fit;
   std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, [resolve], intersections, total
+  std::vector<std::string> warnings;  // the skin turned over, or stretched to twice or more
 };
 
 /// One limb of the character's skeleton: a selection, its rig and its pose. A chain is

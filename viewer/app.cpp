@@ -469,9 +469,12 @@ void App::finish_stroke() {
 
 std::vector<std::string> App::warnings() const {
   if (!session_) return {};
-  const auto* chain = session_->state().chain();
+  const auto& state = session_->state();
+  const auto* chain = state.chain();
   if (!chain || !chain->selection) return {};
-  return selection::all_warnings(*chain->selection);
+  auto all = selection::all_warnings(*chain->selection);
+  if (state.deform) all.insert(all.end(), state.deform->warnings.begin(), state.deform->warnings.end());
+  return all;
 }
 
 void App::clear_strokes() {

@@ -225,6 +225,7 @@ def run_limb(runner, limb):
     views = [v["rms_px"] for v in last["views"]]
     row.update(rms_a=views[0], rms_b=views[1], turned=last["turned_over_faces"],
                stretch=last["max_edge_stretch"], converged=last["fit"]["converged"],
+               deform_warnings=last.get("warnings", []),
                deform_ms=report2["steps"][1]["timings_ms"]["total"] + last["timings_ms"]["total"])
     good = max(views) <= MAX_RMS_PX and row["turned"] == 0 and row["stretch"] < MAX_STRETCH
     row["deform"] = "ok" if good else "off"
@@ -302,6 +303,11 @@ def main():
             if row.get(part) not in (None, "ok") and not row.get(part + "_message"):
                 print(f"{row['name']}: {part} failed with no message")
                 return 1
+        # A deform that followed its targets but hurt the skin says so.
+        if row.get("deform") == "off" and max(row["rms_a"], row["rms_b"]) <= MAX_RMS_PX \
+                and not row.get("deform_warnings"):
+            print(f"{row['name']}: the deform turned or stretched the skin and did not warn")
+            return 1
         if not args.table or failures:
             print(f"{'FAIL' if failures else 'ok  '} {row['name']:28s} two={row.get('two_stroke')} "
                   f"one={row.get('one_stroke')} deform={row.get('deform')} "
