@@ -144,6 +144,7 @@ class SampleCost final : public ceres::CostFunction {
   }
 
   void set_goal(const Vector2d& goal) { goal_ = goal; }
+  void set_scale(double scale) { scale_ = scale; }
 
   bool Evaluate(double const* const* q, double* residual, double** jacobians) const override {
     std::vector<Eigen::Matrix<double, 3, 4>> dv(jacobians ? bone_ + 1 : 0);

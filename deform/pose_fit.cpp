@@ -192,23 +192,71 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
 
   ceres::Solver::Summary summary;
   int iterations = 0;
-  std::vector<std::vector<double>> last(targets.size());
-  for (int round = 0; round < std::max(1, options.max_rounds); ++round) {
-    std::vector<std::vector<double>> now(targets.size());
-    double moved = round == 0 ? 1 : 0;  // fractions of the stroke
-    for (std::size_t v = 0; v < targets.size(); ++v) {
-      now[v] = round == 0 ? chain.fraction : seen_fractions(targets[v].camera);
-      if (round > 0)
+  auto settle = [&] {
+    std::vector<std::vector<double>> last(targets.size());
+    for (int round = 0; round < std::max(1, options.max_rounds); ++round) {
+      std::vector<std::vector<double>> now(targets.size());
+      double moved = round == 0 ? 1 : 0;  // fractions of the stroke
+      for (std::size_t v = 0; v < targets.size(); ++v) {
+        now[v] = round == 0 ? chain.fraction : seen_fractions(targets[v].camera);
+        if (round > 0)
+          for (std::size_t k = 0; k < now[v].size(); ++k)
+            moved = std::max(moved, std::abs(now[v][k] - last[v][k]));
+      }
+      if (moved < 1e-3) break;
+      last = now;
+      for (std::size_t v = 0; v < targets.size(); ++v)
         for (std::size_t k = 0; k < now[v].size(); ++k)
-          moved = std::max(moved, std::abs(now[v][k] - last[v][k]));
+          samples[v][k]->set_goal(tracks[v].at(now[v][k]));
+      ceres::Solve(so, &problem, &summary);
+      iterations += static_cast<int>(summary.iterations.size());
     }
-    if (moved < 1e-3) break;
-    last = now;
-    for (std::size_t v = 0; v < targets.size(); ++v)
-      for (std::size_t k = 0; k < now[v].size(); ++k)
-        samples[v][k]->set_goal(tracks[v].at(now[v][k]));
-    ceres::Solve(so, &problem, &summary);
-    iterations += static_cast<int>(summary.iterations.size());
+  };
+  auto current_pose = [&] {
+    Pose now;
+    for (const auto& r : q) now.rotations.emplace_back(r[0], r[1], r[2], r[3]);
+    for (auto& r : now.rotations) r.normalize();
+    return now;
+  };
+  auto view_rms = [&](const Pose& now) {
+    std::vector<double> rms;
+    for (const auto& t : targets) rms.push_back(measure_fit(rig, now, t, options.samples_per_bone).rms_px);
+    return rms;
+  };
+  settle();
+
+  // Targets from several views that no pose meets all at once: least squares lets the
+  // views share the error in whatever proportion their strokes' scales and the chain's
+  // foreshortening give (a leg drawn bent one way from the front and another from the
+  // side ended 4.4 px off in one view and 10.6 in the other). The views' weights are
+  // raised where the error is larger, toward an even share (a minimax by reweighting),
+  // and the pose whose worst view is closest is kept.
+  int balance_rounds = 0;
+  if (targets.size() > 1 && options.balance_rounds > 0) {
+    std::vector<double> weight(targets.size(), 1.0);
+    std::vector<double> rms = view_rms(current_pose());
+    auto worst = [](const std::vector<double>& r) { return *std::max_element(r.begin(), r.end()); };
+    auto best_q = q;
+    double best_worst = worst(rms);
+    for (int k = 0; k < options.balance_rounds; ++k) {
+      const double hi = worst(rms), lo = *std::min_element(rms.begin(), rms.end());
+      if (hi <= options.balance_px || hi <= 1.25 * lo) break;
+      double mean = 0;
+      for (double r : rms) mean += r;
+      mean /= static_cast<double>(rms.size());
+      for (std::size_t v = 0; v < targets.size(); ++v) {
+        weight[v] *= std::clamp(rms[v] / mean, 0.5, 2.0);
+        for (auto* sample : samples[v]) sample->set_scale(weight[v] / tracks[v].length);
+      }
+      settle();
+      ++balance_rounds;
+      rms = view_rms(current_pose());
+      if (worst(rms) < best_worst) {
+        best_worst = worst(rms);
+        best_q = q;
+      }
+    }
+    q = best_q;
   }
 
   bool finite = summary.termination_type != ceres::FAILURE;
@@ -224,8 +272,18 @@ Result<FitReport> fit_pose(const skeleton::Rig& rig, const std::vector<Target>& 
   FitReport report;
   report.iterations = iterations;
   report.converged = summary.termination_type == ceres::CONVERGENCE;
-  for (const auto& t : targets)
+  report.balance_rounds = balance_rounds;
+  for (const auto& t : targets) {
     report.views.push_back(measure_fit(rig, pose, t, options.samples_per_bone));
+    report.views.back().rms_px_before = measure_fit(rig, previous, t, options.samples_per_bone).rms_px;
+  }
+  for (std::size_t v = 0; v + 1 < report.views.size(); ++v) {
+    const double grew = report.views[v].rms_px - report.views[v].rms_px_before;
+    if (grew > options.balance_px && grew > report.gave_way_px) {
+      report.gave_way = static_cast<int>(v);
+      report.gave_way_px = grew;
+    }
+  }
   report.rms_px = report.views.back().rms_px;
   report.max_px = report.views.back().max_px;
   const auto posed = posed_joints(rig, pose);

@@ -51,10 +51,16 @@ struct FitOptions {
                                   // correspondence converges slowly under foreshortening)
   std::vector<Contact> contacts;  // kept clear (a one-sided penalty)
   double contact = 20;            // per limb length of a contact's clearance missing
+  // Views whose targets cannot all be met share the error: the views' weights are
+  // rebalanced (at most `balance_rounds` times) while the worst view is more than
+  // `balance_px` off and 1.25 times as far off as the best.
+  int balance_rounds = 4;
+  double balance_px = 1.0;
 };
 
 struct ViewFit {
   double rms_px = 0, max_px = 0;
+  double rms_px_before = 0;  // the previous pose's, against the same target
 };
 
 struct FitReport {
@@ -63,6 +69,11 @@ struct FitReport {
   int iterations = 0;
   bool converged = false;
   double bone_length_change = 0;  // largest relative change of a bone's length
+  // The earlier view that gave way most to the newest target (its rms grew by more than
+  // `FitOptions::balance_px`), or -1; and by how many pixels.
+  int gave_way = -1;
+  double gave_way_px = 0;
+  int balance_rounds = 0;  // rebalancings of the views' weights that ran
 };
 
 /// Fits `pose` (the start, and the previous pose the depth regulariser keeps to; twist is

@@ -113,8 +113,13 @@ struct Runner {
     report["max_edge_stretch"] = st.deform->max_edge_stretch;
     report["warnings"] = st.deform->warnings;
     json views = json::array();
-    for (const auto& v : fit.views) views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}});
+    for (const auto& v : fit.views)
+      views.push_back({{"rms_px", v.rms_px}, {"max_px", v.max_px}, {"rms_px_before", v.rms_px_before}});
     report["views"] = views;
+    // Added field: the earlier view that gave way to this target, when one did.
+    if (fit.gave_way >= 0)
+      report["gave_way"] = {{"view", fit.gave_way}, {"px", fit.gave_way_px}};
+    report["fit"]["balance_rounds"] = fit.balance_rounds;
     report["timings_ms"] = timings_json(st.deform->timings_ms);
     report["skinning"] = st.skinning == Skinning::kLinear ? "linear" : "dual_quaternion";
     // Faces of self-intersections the pose (and the resolution, when it ran) left that the

@@ -318,6 +318,17 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   const double total_ms = ms_since(t0);
   next.deform = DeformReport{next.current, 0, 1, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}, {}};
   measure_skin(next, *next.deform);
+  if (fit->gave_way >= 0) {
+    const deform::ViewFit& v = fit->views[fit->gave_way];
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "the targets of the %zu views cannot all be met: view %d (oldest first) gave "
+                  "way from %.2f to %.2f px, and the newest is %.2f px off; draw the target so "
+                  "that it agrees with the earlier views, or draw it again from the view that "
+                  "gave way to replace that one",
+                  fit->views.size(), fit->gave_way + 1, v.rms_px_before, v.rms_px, fit->rms_px);
+    next.deform->warnings.emplace_back(text);
+  }
   if (auto_resolve_) next.deform->timings_ms.emplace_back("resolve", resolve_ms);
   next.deform->timings_ms.emplace_back("intersections", total_ms - before_intersections_ms);
   next.deform->timings_ms.emplace_back("total", total_ms);

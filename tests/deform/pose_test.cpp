@@ -127,6 +127,7 @@ TEST(PoseFit, TwoViewsPinTheJointsIn3D) {
   ASSERT_TRUE(fit.ok());
   ASSERT_EQ(fit->views.size(), 2u);
   for (const auto& v : fit->views) EXPECT_LT(v.rms_px, 1.5);
+  EXPECT_EQ(fit->gave_way, -1);  // views that agree: neither gives way
   const auto joints = deform::posed_joints(limb.rig, pose);
   const double length = limb.rig.joint_arc.back() - limb.rig.joint_arc.front();
   for (std::size_t j = 0; j < joints.size(); ++j)
@@ -144,6 +145,45 @@ TEST(PoseFit, AViewThatSeesTheLimbNearlyEndOnIsFollowedToo) {
   auto fit = fit_in_two_views(limb, bent(2, Vector3d(1, 0, 1), 20), above, pose);
   ASSERT_TRUE(fit.ok());
   for (const auto& v : fit->views) EXPECT_LT(v.rms_px, 0.3);
+}
+
+// Targets that no pose meets both: the limb drawn bent to the right from the front and
+// bent as much toward the viewer from the side (each bend keeps the tip higher than both
+// together can). The views share the error rather than one view taking most of it, and
+// the report names the earlier view that gave way (measured: 4.4 and 10.6 px without the
+// rebalancing, 7.1 and 9.0 with it).
+TEST(PoseFit, ViewsThatCannotBothBeMetShareTheErrorAndSayWhichGaveWay) {
+  LimbScene limb;
+  const Camera side = look_at(Vector3d(0, 1.2, 0), Vector3d(1, 0, 0.2), 5);
+  const auto front_joints = deform::posed_joints(limb.rig, bent(4, Vector3d(0, 0, 1), 10));
+  const auto side_joints = deform::posed_joints(limb.rig, bent(4, Vector3d(1, 0, 0), 10));
+  std::vector<deform::Target> targets{{limb.front, projected_chain(front_joints, limb.front)}};
+  auto fit_both = [&](int balance_rounds) {
+    Pose pose = Pose::rest(limb.rig);
+    deform::FitOptions options;
+    options.balance_rounds = balance_rounds;
+    EXPECT_TRUE(deform::fit_pose(limb.rig, {targets.front()}, pose, options).ok());
+    auto both = targets;
+    both.push_back({side, projected_chain(side_joints, side)});
+    return deform::fit_pose(limb.rig, both, pose, options).value();
+  };
+  const deform::FitReport unbalanced = fit_both(0), balanced = fit_both(4);
+  auto worst = [](const deform::FitReport& r) {
+    return std::max(r.views[0].rms_px, r.views[1].rms_px);
+  };
+  std::printf("worst view %.2f px without rebalancing, %.2f with (%.2f and %.2f)\n",
+              worst(unbalanced), worst(balanced), balanced.views[0].rms_px,
+              balanced.views[1].rms_px);
+  EXPECT_GT(balanced.balance_rounds, 0);
+  EXPECT_LT(worst(balanced), 0.9 * worst(unbalanced));
+  EXPECT_LT(std::max(balanced.views[0].rms_px, balanced.views[1].rms_px),
+            1.5 * std::min(balanced.views[0].rms_px, balanced.views[1].rms_px));
+  // The front view met its target alone; the side's target moved it.
+  EXPECT_LT(balanced.views[0].rms_px_before, 0.5);
+  EXPECT_EQ(balanced.gave_way, 0);
+  EXPECT_NEAR(balanced.gave_way_px, balanced.views[0].rms_px - balanced.views[0].rms_px_before,
+              1e-12);
+  EXPECT_LT(balanced.bone_length_change, 1e-9);
 }
 
 double volume(const Mesh& mesh) {

@@ -484,6 +484,18 @@ TEST_F(SessionFile, DeformFollowsTargetsFromTwoViews) {
   const json& d2 = report["steps"][4];
   ASSERT_EQ(d2["views"].size(), 2u);
   for (const auto& v : d2["views"]) EXPECT_TRUE(std::isfinite(v["rms_px"].get<double>()));
+  // The first view gave way to the second's target, and the report says by how much.
+  const json& first_view = d2["views"][0];
+  EXPECT_NEAR(first_view["rms_px_before"].get<double>(), d1["fit"]["rms_px"].get<double>(), 1e-6);
+  ASSERT_TRUE(d2.contains("gave_way")) << d2.dump(2);
+  EXPECT_EQ(d2["gave_way"]["view"], 0);
+  EXPECT_NEAR(d2["gave_way"]["px"].get<double>(),
+              first_view["rms_px"].get<double>() - first_view["rms_px_before"].get<double>(), 1e-9);
+  EXPECT_GT(d2["gave_way"]["px"].get<double>(), 1.0);
+  EXPECT_TRUE(std::any_of(d2["warnings"].begin(), d2["warnings"].end(), [](const json& w) {
+    return w.get<std::string>().find("gave way") != std::string::npos;
+  })) << d2["warnings"];
+  EXPECT_FALSE(d1.contains("gave_way"));
   EXPECT_LT(d2["bone_length_change"].get<double>(), 1e-9);
   for (const char* k : {"fit", "skin", "total"}) EXPECT_TRUE(d2["timings_ms"].contains(k)) << k;
   // Meshes: the rest is where it was; undo gave the first pose back.
