@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
+#include <tuple>
 
 #include "core/numeric.h"
 #include "core/parallel.h"
@@ -220,6 +222,53 @@ double median_perpendicular_cut(const Mesh& mesh, const std::vector<Anchor>& anc
   std::nth_element(circumference.begin(), circumference.begin() + circumference.size() / 2,
                    circumference.end());
   return circumference[circumference.size() / 2];
+}
+
+// A stroke started (or ended) on a larger part than the limb it runs along — drawn from
+// the palm along a finger, from the body along a leg — has perpendicular cuts there several
+// times the limb's, which drop to the limb's in one step where it leaves the part; a limb
+// that only tapers has no such step. The anchors [begin, end) on the limb: the run beyond
+// the steepest such step at either end (by `jump` at least, with every cut before it
+// `jump` times the median of those after), keeping at least half the anchors.
+struct OnTheLimb {
+  std::size_t begin = 0, end = 0;
+  double ratio_begin = 0, ratio_end = 0;  // how much longer the dropped part's cuts were
+};
+OnTheLimb anchors_on_the_limb(const Mesh& mesh, const std::vector<Anchor>& anchors,
+                              const CutOptions& cut_options, double jump) {
+  const std::size_t n = anchors.size();
+  OnTheLimb out{0, n};
+  if (n < 6) return out;
+  std::vector<double> c(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < n; ++i)
+    if (auto st = plane_state(mesh, anchors[i], Angles{}, cut_options); st.ok())
+      c[i] = st->cut.circumference;
+  auto median_of = [](std::vector<double> v) {
+    std::erase_if(v, [](double x) { return !std::isfinite(x); });
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  // The step at the start of `c` (reversed for the end): the index after it, and the ratio.
+  auto step = [&](const std::vector<double>& d) {
+    std::pair<std::size_t, double> best{0, 0};
+    for (std::size_t i = 1; i <= n / 2; ++i) {
+      if (!std::isfinite(d[i - 1]) || !std::isfinite(d[i]) || d[i] <= 0) continue;
+      const double ratio = d[i - 1] / d[i];
+      if (ratio < jump || ratio <= best.second) continue;
+      const double limb = median_of(std::vector<double>(d.begin() + i, d.end()));
+      bool larger = limb > 0;
+      for (std::size_t k = 0; k < i && larger; ++k)
+        larger = std::isfinite(d[k]) && d[k] >= jump * limb;
+      if (larger) best = {i, ratio};
+    }
+    return best;
+  };
+  const auto [b, rb] = step(c);
+  std::vector<double> reversed(c.rbegin(), c.rend());
+  const auto [e, re] = step(reversed);
+  if (n - b - e < std::max<std::size_t>(3, n / 2)) return out;
+  return {b, n - e, rb, re};
 }
 
 // The radius of the limb under the stroke (from its median perpendicular cut; 0 when none
@@ -504,7 +553,24 @@ Result<Selection> select_along(const MeshIndex& index, const SurfaceStroke& stro
   }
   const int count = options.anchors > 0 ? std::max(options.anchors, 3)
                                         : automatic_anchor_count(stroke, radius);
-  const std::vector<Anchor> anchors = anchors_along(mesh, points, faces, count);
+  std::vector<Anchor> anchors = anchors_along(mesh, points, faces, count);
+  if (options.larger_part_jump > 0) {
+    const OnTheLimb on = anchors_on_the_limb(mesh, anchors, cut_options, options.larger_part_jump);
+    for (const auto& [dropped, ratio, where] :
+         {std::tuple{on.begin, on.ratio_begin, "began"},
+          std::tuple{anchors.size() - on.end, on.ratio_end, "ended"}}) {
+      if (dropped == 0) continue;
+      char text[240];
+      std::snprintf(text, sizeof text,
+                    "the stroke %s on a part %.1f times as thick as the limb (a palm, a body): "
+                    "the limb was taken from where it leaves that part (%zu of %zu anchors "
+                    "dropped)",
+                    where, ratio, dropped, anchors.size());
+      sel.notes.emplace_back(text);
+    }
+    anchors = std::vector<Anchor>(anchors.begin() + static_cast<std::ptrdiff_t>(on.begin),
+                                  anchors.begin() + static_cast<std::ptrdiff_t>(on.end));
+  }
   for (std::size_t i = 1; i < anchors.size(); ++i) {
     if (anchors[i].tangent.dot(anchors[i - 1].tangent) < -0.5) {
       return make_error("stroke_reverses",

@@ -83,6 +83,9 @@ struct OneStrokeOptions {
                                      // (about three per limb radius, 8 to 128)
   double max_cut_growth = 4;         // no candidate's cut is longer than this times the median
                                      // cut perpendicular to the stroke (the limb's scale)
+  double larger_part_jump = 1.6;     // > 0: a stroke begun or ended on a part whose
+                                     // perpendicular cuts drop by this ratio in one step to
+                                     // the limb's starts the limb at the step; 0: never
   int max_interpretations = 8;       // dp: at most this many interpretations are offered
   double distinct_angle_deg = 15;    // two interpretations differ at an anchor when their
   double distinct_offset = 0.5;      // planes differ by this angle or their centres by this

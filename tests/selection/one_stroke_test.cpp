@@ -156,6 +156,61 @@ TEST(OneStroke, AStrokeAlongIsJudgedAgainstTheLimbsThickness) {
   EXPECT_NE(fifth.error().message.find("thick"), std::string::npos) << fifth.error().message;
 }
 
+// A stroke begun on a larger part than the limb it runs along: from the creature's flank
+// down its front leg, and from a palm up a finger. The limb starts where it leaves that
+// part (the cuts perpendicular to the stroke drop there in one step), and a note says so;
+// without it the region took the part too. Drawn from the tip into the part, the same.
+void expect_limb_taken_where_it_leaves(const MeshIndex& index, const Camera& camera,
+                                       const ScreenStroke& stroke, const char* name) {
+  selection::OneStrokeOptions whole;
+  whole.larger_part_jump = 0;
+  const auto with_part = selection::select_one_stroke(index, camera, stroke, whole);
+  ASSERT_TRUE(with_part.ok()) << name << ": " << with_part.error().message;
+  for (const bool reversed : {false, true}) {
+    const ScreenStroke drawn = reversed ? ScreenStroke(stroke.rbegin(), stroke.rend()) : stroke;
+    const auto sel = selection::select_one_stroke(index, camera, drawn);
+    ASSERT_TRUE(sel.ok()) << name << ": " << sel.error().message;
+    std::printf("%s%s: ROI %zu vertices, %.0f%% far (with the part: %zu, %.0f%% far)\n", name,
+                reversed ? " (drawn from the tip)" : "", sel->roi.vertices.size(),
+                100 * sel->quality.far_fraction, with_part->roi.vertices.size(),
+                100 * with_part->quality.far_fraction);
+    EXPECT_LT(sel->quality.far_fraction, 0.03) << name;
+    EXPECT_LT(sel->quality.roi_area_ratio, 1.2) << name;
+    EXPECT_LT(sel->roi.vertices.size(), with_part->roi.vertices.size()) << name;
+    const bool noted = std::any_of(sel->notes.begin(), sel->notes.end(), [&](const std::string& n) {
+      return n.find(reversed ? "ended on a part" : "began on a part") != std::string::npos;
+    });
+    EXPECT_TRUE(noted) << name;
+  }
+  EXPECT_GT(with_part->quality.far_fraction, 0.1) << name;
+}
+
+TEST(OneStroke, AStrokeBegunOnTheBodyStartsTheLegWhereItLeavesIt) {
+  const Shape shape = make_creature({20000});
+  const MeshIndex index = std::move(index_mesh(shape.mesh)).value();
+  const Limb& leg = *shape.limb("front_left_leg");
+  const Camera camera = look_at(leg.point_at(0.3 * leg.length()), Vector3d(0.2, 0.1, 1), 2.5);
+  AlongStroke o;
+  o.from = 0;
+  o.to = 0.9 * leg.length();
+  expect_limb_taken_where_it_leaves(index, camera, along_stroke(camera, leg, o), "creature leg");
+}
+
+TEST(OneStroke, AStrokeBegunInThePalmStartsTheFingerWhereItLeavesIt) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(data);
+  auto loaded = load_mesh(data + "/odedstein/hand_closed.obj");
+  ASSERT_TRUE(loaded.ok());
+  const MeshIndex index = std::move(index_mesh(loaded->mesh)).value();
+  // examples/hand_finger_one_stroke.json's camera, and its stroke begun 180 px lower, in
+  // the palm.
+  const Camera camera = camera_at(Vector3d(0.05, 0.75, 0.9), Vector3d(0.03, 0.75, 0.05));
+  ScreenStroke stroke;
+  for (double t = 0; t <= 1; t += 0.01)
+    stroke.push_back(Vector2d(477.3 - 180 * 0.13 + t * (535.8 - 477.3 + 180 * 0.13),
+                              515.1 + 180 - t * (515.1 + 180 - 114.8)));
+  expect_limb_taken_where_it_leaves(index, camera, stroke, "hand finger");
+}
+
 TEST(OneStroke, DefectiveStrokesGetTheirErrors) {
   CylinderScene scene;
   auto code_of = [&](const ScreenStroke& s) {
