@@ -160,6 +160,15 @@ Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
   bind_options.root_band = root_band;
   auto rig = skeleton::bind(on, *sel, chain.joints, bind_options);
   if (!rig.ok()) return rig.error();
+  if (const skeleton::BoneRoom room = skeleton::bone_room(*sel, chain.joints);
+      chain.joints.positions.size() > 2 && room.ratio < 1) {
+    char text[300];
+    std::snprintf(text, sizeof text,
+                  "bone %d is only %.2f times as long as the limb's radius there: a bend at "
+                  "its joints folds the skin on their inside; ask for %d bones or fewer",
+                  room.bone + 1, room.ratio, room.most_bones);
+    sel->warnings.emplace_back(text);
+  }
   if (rig->held_beyond_tip) {
     sel->warnings.push_back(
         "the limb is held at both ends: the mesh beyond its end cut joins the rest of the "

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/numeric.h"
@@ -135,6 +136,32 @@ Joints place_joints(const selection::Selection& selection, const JointOptions& o
     joints.skeleton_param.push_back(reversed ? static_cast<double>(n - 1) - param : param);
   }
   return joints;
+}
+
+BoneRoom bone_room(const selection::Selection& selection, const Joints& joints) {
+  BoneRoom room;
+  const auto& cuts = selection.cuts;
+  if (cuts.empty() || joints.positions.size() < 2) return room;
+  auto radius_at = [&](double param) {
+    const auto i = static_cast<std::size_t>(
+        std::clamp(std::lround(param), 0L, static_cast<long>(cuts.size()) - 1));
+    return cuts[i].circumference / (2 * std::numbers::pi);
+  };
+  double largest = 0, length = 0;
+  for (const auto& c : cuts) largest = std::max(largest, c.circumference / (2 * std::numbers::pi));
+  room.ratio = std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b + 1 < joints.positions.size(); ++b) {
+    const double l = (joints.positions[b + 1] - joints.positions[b]).norm();
+    length += l;
+    const double r = std::max(radius_at(joints.skeleton_param[b]),
+                              radius_at(joints.skeleton_param[b + 1]));
+    if (r > 0 && l / r < room.ratio) {
+      room.ratio = l / r;
+      room.bone = static_cast<int>(b);
+    }
+  }
+  room.most_bones = largest > 0 ? std::max(1, static_cast<int>(length / largest)) : 1;
+  return room;
 }
 
 }  // namespace sketchbone::skeleton

@@ -36,4 +36,16 @@ struct Joints {
 /// The joints for a selection. @return joints (at least two), root first
 Joints place_joints(const selection::Selection& selection, const JointOptions& options = {});
 
+/// Room to bend: each bone's length against the limb's radius at its ends (the larger cut
+/// radius at its two joints). A bone shorter than the limb is thick folds the skin on the
+/// inside of a bend at its joints (the armadillo's shin in three bones: 76 faces turned
+/// over at a 100° arc).
+struct BoneRoom {
+  double ratio = 0;    // the smallest length over radius, bone `bone`
+  int bone = 0;
+  int most_bones = 1;  // the most bones, evenly spaced, each at least the limb's largest
+                       // radius long
+};
+BoneRoom bone_room(const selection::Selection& selection, const Joints& joints);
+
 }  // namespace sketchbone::skeleton

@@ -203,6 +203,29 @@ TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
   EXPECT_NE(outcome.report_json.find("unreadable_session"), std::string::npos);
 }
 
+// Asked for more bones than the limb has room for (each shorter than the limb's radius),
+// the selection says so and how many would do; the automatic count never does.
+TEST_F(SessionFile, BonesShorterThanTheLimbIsThickAreWarnedOf) {
+  auto warnings_with = [&](int bones) {
+    json s = demo_session();
+    s["steps"] = {s["steps"][0]};
+    if (bones > 0) s["steps"][0]["select"]["bones"] = bones;
+    auto [code, report] = run(s);
+    EXPECT_EQ(code, 0);
+    std::vector<std::string> out;
+    for (const auto& w : report["steps"][0]["selection"]["warnings"]) out.push_back(w);
+    return out;
+  };
+  auto folds = [](const std::vector<std::string>& ws) {
+    return std::any_of(ws.begin(), ws.end(), [](const std::string& w) {
+      return w.find("folds the skin") != std::string::npos;
+    });
+  };
+  const auto many = warnings_with(12);
+  EXPECT_TRUE(folds(many));
+  EXPECT_FALSE(folds(warnings_with(0)));
+}
+
 // Whatever is wrong with a session file, the error names the JSON pointer of the value it
 // is about, and the report is written whole (even when the file is not UTF-8).
 TEST_F(SessionFile, MalformedSessionsNameWhereAndAlwaysGetAReport) {

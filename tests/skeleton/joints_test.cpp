@@ -35,6 +35,23 @@ TEST(Joints, EvenlySpacedRootFirst) {
   EXPECT_NEAR(r.skeleton_param.back(), 0, 1e-9);
 }
 
+// Radius 1/(2 pi) = 0.159 on a limb 1 long: eight bones are 0.79 radii long each (too
+// short to bend without folding), four are 1.57; the most that keep a radius is six.
+TEST(Joints, BoneRoomSaysWhenBonesAreShorterThanTheLimbIsThick) {
+  const auto sel = straight(61, 1.0);
+  skeleton::JointOptions opt;
+  opt.narrowing_window = 0;
+  opt.bones = 8;
+  const auto tight = skeleton::bone_room(sel, skeleton::place_joints(sel, opt));
+  EXPECT_NEAR(tight.ratio, 0.125 * 2 * std::numbers::pi, 1e-9);
+  EXPECT_EQ(tight.most_bones, 6);
+  opt.bones = 4;
+  EXPECT_NEAR(skeleton::bone_room(sel, skeleton::place_joints(sel, opt)).ratio,
+              0.25 * 2 * std::numbers::pi, 1e-9);
+  opt.bones = 6;
+  EXPECT_GE(skeleton::bone_room(sel, skeleton::place_joints(sel, opt)).ratio, 1.0);
+}
+
 TEST(Joints, AutomaticCountFollowsTheLimbsProportions) {
   // Diameter 1/pi: one bone per two diameters, two at least beyond 1.5 diameters.
   const double diameter = 1.0 / std::numbers::pi;
