@@ -23,6 +23,9 @@ find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(Ceres 2.1 REQUIRED CONFIG)
 find_package(TinyGLTF 2.7 REQUIRED CONFIG)
+# GMP's C++ rationals: the exact fallback of the orientation predicates (core/predicates.h).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx)
 
 set(SKETCHBONE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

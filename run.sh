@@ -10,7 +10,7 @@ cd "$(dirname "$0")"
 PACKAGES=(
   cmake ninja-build g++ pkg-config python3 clang-14 libclang-rt-14-dev
   libopenmesh-dev libeigen3-dev libceres-dev libembree-dev
-  nlohmann-json3-dev libcli11-dev libstb-dev libtinygltf-dev
+  nlohmann-json3-dev libcli11-dev libstb-dev libtinygltf-dev libgmp-dev libcgal-dev
   libgtest-dev libbenchmark-dev
   libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
   libglfw3-dev libimgui-dev xvfb xauth

@@ -1,6 +1,7 @@
 # The floor every library stands on: the mesh and its files, the mesh index and its ray
 # caster and box trees (Embree), closest points on segments, the camera, PCA, Result, atomic files and the output folder,
-# parallel_for, the stage clock, and the bundled procedural shapes.
+# parallel_for, the stage clock, exact orientation predicates, and the bundled procedural
+# shapes.
 add_library(sketchbone_core
   atomic_file.cpp
   bvh.cpp
@@ -11,6 +12,7 @@ add_library(sketchbone_core
   mesh_readers.cpp
   output_folder.cpp
   pca.cpp
+  predicates.cpp
   ray_caster.cpp
   shapes.cpp
 )
@@ -21,4 +23,4 @@ target_compile_definitions(sketchbone_core PUBLIC _USE_MATH_DEFINES)
 # Embree stays private: no public header includes it.
 target_link_libraries(sketchbone_core
   PUBLIC OpenMeshCore Eigen3::Eigen
-  PRIVATE embree)
+  PRIVATE embree PkgConfig::GMPXX)

@@ -11,6 +11,7 @@
 #include <span>
 
 #include "core/bvh.h"
+#include "core/predicates.h"
 
 namespace sketchbone::deform {
 
@@ -19,99 +20,180 @@ using Eigen::Vector3d;
 
 namespace {
 
-double cross2(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+using Tri = std::array<Vector3d, 3>;
+
+// The two coordinates kept when a triangle is seen along the axis its normal is largest
+// on: dropping a coordinate is exact, so the 2D orientations stay exact.
+std::array<Vector2d, 3> dropped(const Tri& t, int drop) {
+  const int i = (drop + 1) % 3, j = (drop + 2) % 3;
+  return {Vector2d(t[0][i], t[0][j]), Vector2d(t[1][i], t[1][j]), Vector2d(t[2][i], t[2][j])};
+}
 
 // Closed 2D segments pq and rs meet.
 bool segments_meet(const Vector2d& p, const Vector2d& q, const Vector2d& r, const Vector2d& s) {
-  const double d1 = cross2(s - r, p - r), d2 = cross2(s - r, q - r);
-  const double d3 = cross2(q - p, r - p), d4 = cross2(q - p, s - p);
-  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
-    return true;
-  auto on = [](const Vector2d& a, const Vector2d& b, const Vector2d& c, double d) {
+  const int d1 = orient2d(r, s, p), d2 = orient2d(r, s, q);
+  const int d3 = orient2d(p, q, r), d4 = orient2d(p, q, s);
+  if (d1 * d2 < 0 && d3 * d4 < 0) return true;
+  // A point on the other segment's line: between its ends (coordinate comparisons, exact).
+  auto on = [](const Vector2d& a, const Vector2d& b, const Vector2d& c, int d) {
     return d == 0 && std::min(a.x(), b.x()) <= c.x() && c.x() <= std::max(a.x(), b.x()) &&
            std::min(a.y(), b.y()) <= c.y() && c.y() <= std::max(a.y(), b.y());
   };
   return on(r, s, p, d1) || on(r, s, q, d2) || on(p, q, r, d3) || on(p, q, s, d4);
 }
 
+// p in the closed triangle t (either orientation, not degenerate).
 bool inside_2d(const std::array<Vector2d, 3>& t, const Vector2d& p) {
-  const double a = cross2(t[1] - t[0], p - t[0]), b = cross2(t[2] - t[1], p - t[1]),
-               c = cross2(t[0] - t[2], p - t[2]);
+  const int a = orient2d(t[0], t[1], p), b = orient2d(t[1], t[2], p), c = orient2d(t[2], t[0], p);
   return (a >= 0 && b >= 0 && c >= 0) || (a <= 0 && b <= 0 && c <= 0);
 }
 
-// Two triangles in one plane (normal n): an edge of one crosses an edge of the other, or
-// one holds a corner of the other.
-bool coplanar_intersect(const Vector3d& n, const std::array<Vector3d, 3>& a,
-                        const std::array<Vector3d, 3>& b) {
-  int drop = 0;
-  n.cwiseAbs().maxCoeff(&drop);
-  const int i = (drop + 1) % 3, j = (drop + 2) % 3;
-  std::array<Vector2d, 3> p, q;
-  for (int k = 0; k < 3; ++k) {
-    p[k] = {a[k][i], a[k][j]};
-    q[k] = {b[k][i], b[k][j]};
+// The axis a triangle's normal is largest on, or -1 when the triangle has no area (all its
+// projections are degenerate: exactly).
+int normal_axis(const Tri& t) {
+  const Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
+  int best = -1;
+  double most = -1;
+  for (int drop = 0; drop < 3; ++drop) {
+    const auto p = dropped(t, drop);
+    if (orient2d(p[0], p[1], p[2]) != 0 && std::abs(n[drop]) > most) {
+      most = std::abs(n[drop]);
+      best = drop;
+    }
   }
+  return best;
+}
+
+// Two triangles in one plane, seen along the axis `drop` where the first has area: an edge
+// of one crosses an edge of the other, or one holds a corner of the other.
+bool coplanar_intersect(const Tri& a, const Tri& b, int drop) {
+  const auto p = dropped(a, drop), q = dropped(b, drop);
   for (int e = 0; e < 3; ++e)
     for (int f = 0; f < 3; ++f)
       if (segments_meet(p[e], p[(e + 1) % 3], q[f], q[(f + 1) % 3])) return true;
-  return inside_2d(q, p[0]) || inside_2d(p, q[0]);
+  return inside_2d(p, q[0]) || (orient2d(q[0], q[1], q[2]) != 0 && inside_2d(q, p[0]));
 }
 
-// The interval where a triangle crosses the line of the two planes, from its corners'
-// projections on the line and signed distances to the other plane.
-void interval(const std::array<double, 3>& p, const std::array<double, 3>& d, double& lo,
-              double& hi) {
-  int lone;  // the corner alone on its side
-  if (d[0] * d[1] > 0) {
-    lone = 2;
-  } else if (d[0] * d[2] > 0) {
-    lone = 1;
-  } else if (d[1] * d[2] > 0 || d[0] != 0) {
-    lone = 0;
-  } else if (d[1] != 0) {
-    lone = 1;
-  } else {
-    lone = 2;
+// Closed 3D segments pq and rs meet: they lie in one plane and meet seen along every
+// axis (one of the three views is one-to-one on their plane or line; where they meet,
+// every view shows it).
+bool segments_meet_3d(const Vector3d& p, const Vector3d& q, const Vector3d& r, const Vector3d& s) {
+  if (orient3d(p, q, r, s) != 0) return false;
+  for (int drop = 0; drop < 3; ++drop) {
+    const auto u = dropped(Tri{p, q, r}, drop), v = dropped(Tri{s, s, s}, drop);
+    if (!segments_meet(u[0], u[1], u[2], v[0])) return false;
   }
-  const int o1 = (lone + 1) % 3, o2 = (lone + 2) % 3;
-  const double t1 = p[lone] + (p[o1] - p[lone]) * d[lone] / (d[lone] - d[o1]);
-  const double t2 = p[lone] + (p[o2] - p[lone]) * d[lone] / (d[lone] - d[o2]);
-  lo = std::min(t1, t2);
-  hi = std::max(t1, t2);
+  return true;
+}
+
+// The closed segment pq and the closed triangle t (with area, along `drop`).
+bool segment_meets_triangle(const Vector3d& p, const Vector3d& q, const Tri& t, int drop) {
+  const int sp = orient3d(t[0], t[1], t[2], p), sq = orient3d(t[0], t[1], t[2], q);
+  if (sp * sq > 0) return false;
+  if (sp == 0 && sq == 0) {
+    const auto tt = dropped(t, drop);
+    const auto s = dropped(Tri{p, q, q}, drop);
+    for (int e = 0; e < 3; ++e)
+      if (segments_meet(s[0], s[1], tt[e], tt[(e + 1) % 3])) return true;
+    return inside_2d(tt, s[0]);
+  }
+  // The line pq passes through the closed triangle: it turns the same way (or not at all)
+  // about each of its edges.
+  const int a = orient3d(p, q, t[0], t[1]), b = orient3d(p, q, t[1], t[2]),
+            c = orient3d(p, q, t[2], t[0]);
+  return (a >= 0 && b >= 0 && c >= 0) || (a <= 0 && b <= 0 && c <= 0);
+}
+
+// Triangles whose corners all lie in each other's planes: coplanar, or one of them (or
+// both) without area, which has no plane of its own and is taken as its edges.
+bool in_one_plane(const Tri& a, const Tri& b) {
+  const int drop_a = normal_axis(a), drop_b = normal_axis(b);
+  if (drop_a >= 0 && drop_b >= 0) return coplanar_intersect(a, b, drop_a);
+  if (drop_a < 0 && drop_b < 0) {
+    for (int e = 0; e < 3; ++e)
+      for (int f = 0; f < 3; ++f)
+        if (segments_meet_3d(a[e], a[(e + 1) % 3], b[f], b[(f + 1) % 3])) return true;
+    return false;
+  }
+  const Tri& flat = drop_a < 0 ? a : b;
+  const Tri& full = drop_a < 0 ? b : a;
+  const int drop = drop_a < 0 ? drop_b : drop_a;
+  for (int e = 0; e < 3; ++e)
+    if (segment_meets_triangle(flat[e], flat[(e + 1) % 3], full, drop)) return true;
+  return false;
+}
+
+// Guigue and Devillers' test ("Fast and robust triangle-triangle overlap test using
+// orientation predicates", 2003), on exact orientations. The triangles have been put so
+// that p1 lies alone on its side of triangle 2's plane (or on it, q1 and r1 not on the
+// same side as nothing) and p2 alone on the positive side of triangle 1's: they meet when
+// the two intervals where they cross the planes' common line overlap, two orientations.
+bool check_min_max(const Vector3d& p1, const Vector3d& q1, const Vector3d& r1,
+                   const Vector3d& p2, const Vector3d& q2, const Vector3d& r2) {
+  if (orient3d(q2, p2, p1, q1) > 0) return false;
+  return orient3d(r2, p2, r1, p1) <= 0;
+}
+
+bool tri_tri_3d(const Vector3d& p1, const Vector3d& q1, const Vector3d& r1, const Vector3d& p2,
+                const Vector3d& q2, const Vector3d& r2, int dp2, int dq2, int dr2,
+                const Tri& a, const Tri& b) {
+  if (dp2 > 0) {
+    if (dq2 > 0) return check_min_max(p1, r1, q1, r2, p2, q2);
+    if (dr2 > 0) return check_min_max(p1, r1, q1, q2, r2, p2);
+    return check_min_max(p1, q1, r1, p2, q2, r2);
+  }
+  if (dp2 < 0) {
+    if (dq2 < 0) return check_min_max(p1, q1, r1, r2, p2, q2);
+    if (dr2 < 0) return check_min_max(p1, q1, r1, q2, r2, p2);
+    return check_min_max(p1, r1, q1, p2, q2, r2);
+  }
+  if (dq2 < 0) {
+    if (dr2 >= 0) return check_min_max(p1, r1, q1, q2, r2, p2);
+    return check_min_max(p1, q1, r1, p2, q2, r2);
+  }
+  if (dq2 > 0) {
+    if (dr2 > 0) return check_min_max(p1, r1, q1, p2, q2, r2);
+    return check_min_max(p1, q1, r1, q2, r2, p2);
+  }
+  if (dr2 > 0) return check_min_max(p1, q1, r1, r2, p2, q2);
+  if (dr2 < 0) return check_min_max(p1, r1, q1, r2, p2, q2);
+  return in_one_plane(a, b);
 }
 
 }  // namespace
 
 bool triangles_intersect(const Vector3d& a0, const Vector3d& a1, const Vector3d& a2,
                          const Vector3d& b0, const Vector3d& b1, const Vector3d& b2) {
-  const std::array<Vector3d, 3> a{a0, a1, a2}, b{b0, b1, b2};
-  const Vector3d nb = (b1 - b0).cross(b2 - b0), na = (a1 - a0).cross(a2 - a0);
-  // Distances below rounding of the coordinates count as on the plane.
-  const double scale = std::max({a0.cwiseAbs().maxCoeff(), a1.cwiseAbs().maxCoeff(),
-                                 a2.cwiseAbs().maxCoeff(), b0.cwiseAbs().maxCoeff(),
-                                 b1.cwiseAbs().maxCoeff(), b2.cwiseAbs().maxCoeff(), 1e-300});
-  auto snap = [&](double d, const Vector3d& n) {
-    return std::abs(d) < 1e-12 * scale * n.norm() ? 0.0 : d;
-  };
-  std::array<double, 3> da, db;
-  for (int k = 0; k < 3; ++k) da[k] = snap(nb.dot(a[k] - b0), nb);
-  if ((da[0] > 0 && da[1] > 0 && da[2] > 0) || (da[0] < 0 && da[1] < 0 && da[2] < 0)) return false;
-  for (int k = 0; k < 3; ++k) db[k] = snap(na.dot(b[k] - a0), na);
-  if ((db[0] > 0 && db[1] > 0 && db[2] > 0) || (db[0] < 0 && db[1] < 0 && db[2] < 0)) return false;
-  if (da[0] == 0 && da[1] == 0 && da[2] == 0) return coplanar_intersect(na, a, b);
-  const Vector3d line = na.cross(nb);
-  int axis = 0;
-  line.cwiseAbs().maxCoeff(&axis);
-  std::array<double, 3> pa, pb;
-  for (int k = 0; k < 3; ++k) {
-    pa[k] = a[k][axis];
-    pb[k] = b[k][axis];
+  const Tri a{a0, a1, a2}, b{b0, b1, b2};
+  const Vector3d &p1 = a0, &q1 = a1, &r1 = a2, &p2 = b0, &q2 = b1, &r2 = b2;
+  const int dp1 = orient3d(p1, p2, q2, r2), dq1 = orient3d(q1, p2, q2, r2),
+            dr1 = orient3d(r1, p2, q2, r2);
+  if (dp1 * dq1 > 0 && dp1 * dr1 > 0) return false;
+  const int dp2 = orient3d(p2, p1, q1, r1), dq2 = orient3d(q2, p1, q1, r1),
+            dr2 = orient3d(r2, p1, q1, r1);
+  if (dp2 * dq2 > 0 && dp2 * dr2 > 0) return false;
+  // Turned so that p1 lies alone on its side.
+  if (dp1 > 0) {
+    if (dq1 > 0) return tri_tri_3d(r1, p1, q1, p2, r2, q2, dp2, dr2, dq2, a, b);
+    if (dr1 > 0) return tri_tri_3d(q1, r1, p1, p2, r2, q2, dp2, dr2, dq2, a, b);
+    return tri_tri_3d(p1, q1, r1, p2, q2, r2, dp2, dq2, dr2, a, b);
   }
-  double alo, ahi, blo, bhi;
-  interval(pa, da, alo, ahi);
-  interval(pb, db, blo, bhi);
-  return ahi >= blo && bhi >= alo;
+  if (dp1 < 0) {
+    if (dq1 < 0) return tri_tri_3d(r1, p1, q1, p2, q2, r2, dp2, dq2, dr2, a, b);
+    if (dr1 < 0) return tri_tri_3d(q1, r1, p1, p2, q2, r2, dp2, dq2, dr2, a, b);
+    return tri_tri_3d(p1, q1, r1, p2, r2, q2, dp2, dr2, dq2, a, b);
+  }
+  if (dq1 < 0) {
+    if (dr1 >= 0) return tri_tri_3d(q1, r1, p1, p2, r2, q2, dp2, dr2, dq2, a, b);
+    return tri_tri_3d(p1, q1, r1, p2, q2, r2, dp2, dq2, dr2, a, b);
+  }
+  if (dq1 > 0) {
+    if (dr1 > 0) return tri_tri_3d(p1, q1, r1, p2, r2, q2, dp2, dr2, dq2, a, b);
+    return tri_tri_3d(q1, r1, p1, p2, q2, r2, dp2, dq2, dr2, a, b);
+  }
+  if (dr1 > 0) return tri_tri_3d(r1, p1, q1, p2, q2, r2, dp2, dq2, dr2, a, b);
+  if (dr1 < 0) return tri_tri_3d(r1, p1, q1, p2, r2, q2, dp2, dr2, dq2, a, b);
+  return in_one_plane(a, b);
 }
 
 namespace {

@@ -1,8 +1,9 @@
 #pragma once
 // The exact self-intersection test of a (posed) mesh: candidate face pairs from Embree's BVH
-// collision of the faces' bounding boxes, then an exact triangle-triangle test (Möller's
-// interval test, coplanar triangles by their edges and corners). Faces that share a vertex
-// are neighbours, not intersections, and are skipped.
+// collision of the faces' bounding boxes, then an exact triangle-triangle test (Guigue and
+// Devillers' test on exact orientation predicates, core/predicates.h: coplanar triangles by
+// their edges and corners, triangles without area by their edges). Faces that share a
+// vertex are neighbours, not intersections, and are skipped.
 
 #include <memory>
 #include <utility>
@@ -13,7 +14,8 @@
 
 namespace sketchbone::deform {
 
-/// Whether two triangles share a point (closed triangles: touching counts).
+/// Whether two triangles share a point (closed triangles: touching counts), decided
+/// exactly for the given doubles.
 bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
                          const Eigen::Vector3d& a2, const Eigen::Vector3d& b0,
                          const Eigen::Vector3d& b1, const Eigen::Vector3d& b2);

@@ -73,6 +73,19 @@ target_link_libraries(deform_tests PRIVATE sketchbone::session nlohmann_json::nl
   TinyGLTF::TinyGLTF Ceres::ceres sketchbone_test_support)
 gtest_discover_tests(deform_tests DISCOVERY_TIMEOUT 60)
 
+# The self-intersection test judged by CGAL's exact-predicate kernel (libcgal-dev, which
+# ./run.sh installs): only a judge, never linked into sketchbone itself.
+find_package(CGAL 5.5 CONFIG QUIET)
+if(CGAL_FOUND)
+  add_executable(cgal_judge_tests deform/exact_intersections_test.cpp)
+  target_compile_options(cgal_judge_tests PRIVATE ${SKETCHBONE_WARNINGS})
+  target_link_libraries(cgal_judge_tests PRIVATE sketchbone::deform CGAL::CGAL
+    sketchbone_test_support)
+  gtest_discover_tests(cgal_judge_tests DISCOVERY_TIMEOUT 60)
+else()
+  message(STATUS "CGAL not found: the exact-intersection judge tests are not built")
+endif()
+
 add_executable(session_tests session/chains_test.cpp session/codec_test.cpp session/run_test.cpp)
 target_compile_options(session_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(session_tests PRIVATE sketchbone::session nlohmann_json::nlohmann_json

@@ -13,6 +13,7 @@
 
 #include "core/mesh_index.h"
 #include "deform/cut_cylinders.h"
+#include "core/predicates.h"
 #include "deform/intersections.h"
 #include "deform/pose_fit.h"
 #include "deform/resolve.h"
@@ -153,7 +154,11 @@ void BM_IntersectingFaces(benchmark::State& state) {
   const auto& mesh = shapes.at(faces).mesh;
   const BvhDevice device = BvhDevice::create().value();
   std::size_t pairs = 0;
+  const long fallbacks = exact_fallbacks();
   for (auto _ : state) pairs = deform::intersecting_face_pairs(device, mesh).size();
+  // Orientations the floating-point filter left to exact arithmetic, per test.
+  state.counters["exact_fallbacks"] = benchmark::Counter(
+      static_cast<double>(exact_fallbacks() - fallbacks), benchmark::Counter::kAvgIterations);
   state.counters["faces"] = static_cast<double>(mesh.n_faces());
   state.counters["pairs"] = static_cast<double>(pairs);
 }

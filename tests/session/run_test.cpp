@@ -208,7 +208,7 @@ TEST_F(SessionFile, UnusableSessionFilesExitOneWithAReport) {
 TEST_F(SessionFile, BonesShorterThanTheLimbIsThickAreWarnedOf) {
   auto warnings_with = [&](int bones) {
     json s = demo_session();
-    s["steps"] = {s["steps"][0]};
+    s["steps"] = json::array({s["steps"][0]});
     if (bones > 0) s["steps"][0]["select"]["bones"] = bones;
     auto [code, report] = run(s);
     EXPECT_EQ(code, 0);
