@@ -61,6 +61,9 @@ add_subdirectory(viewer)
 add_subdirectory(examples)
 
 if(SKETCHBONE_BUILD_TESTS)
+  # The tests' CGAL judge: the sanitizer build's own flags stand for a build type, so CGAL
+  # need not warn of a Debug one (it reads this at the end of the top-level configure).
+  set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
   enable_testing()
   add_subdirectory(tests)
 endif()

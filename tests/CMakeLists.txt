@@ -75,8 +75,6 @@ gtest_discover_tests(deform_tests DISCOVERY_TIMEOUT 60)
 
 # The self-intersection test judged by CGAL's exact-predicate kernel (libcgal-dev, which
 # ./run.sh installs): only a judge, never linked into sketchbone itself.
-# (The sanitizer build's own flags stand for a build type: CGAL need not warn of its absence.)
-set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL 5.5 CONFIG QUIET)
 if(CGAL_FOUND)
   add_executable(cgal_judge_tests deform/exact_intersections_test.cpp)
