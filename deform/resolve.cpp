@@ -524,6 +524,17 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const Detection first = m.detection(pose, positions);
   report.before = m.measure(first, m.rig_test->new_pairs(positions).size());
   report.timings_ms.emplace_back("detect", ms_since(t0));
+  if (report.before.intersecting_face_pairs == 0) {
+    // No face pair the input lacked, by the exact test: nothing to resolve, and nothing
+    // moves, whatever the cylinders say (vertices inside a posed cylinder with no face
+    // crossing are a near contact: the cylinder is the limb's outline, not its skin).
+    report.nothing_to_resolve = true;
+    report.after = report.before;
+    report.resolved = true;
+    report.fit_after = report.fit_before;
+    report.timings_ms.emplace_back("total", ms_since(t0));
+    return report;
+  }
 
   // Stage 1: the pose, kept within the fit budget.
   const auto t1 = std::chrono::steady_clock::now();

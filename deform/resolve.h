@@ -58,6 +58,8 @@ struct ResolveReport {
   ContactMeasure before, after;
   bool resolved = false;    // after: no new intersecting face pair
   bool kept_input = false;  // what the stages made had more pairs than the input: undone
+  bool nothing_to_resolve = false;  // no new pair before: the stages did not run, and the
+                                    // pose and the positions are as they came, bit for bit
   double pose_blend = 0;    // how much of the contact-free pose stage 1 kept (0..1)
   std::vector<ViewFit> fit_before, fit_after;  // per target, oldest first
   double fit_loss_px = 0;                      // largest rise of a view's rms

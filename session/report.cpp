@@ -98,6 +98,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"after", contact_json(r.after)},
           {"resolved", r.resolved},
           {"kept_input", r.kept_input},
+          {"nothing_to_resolve", r.nothing_to_resolve},
           {"pose_blend", r.pose_blend},
           {"contacts", r.contacts},
           {"fit_loss_px", r.fit_loss_px},

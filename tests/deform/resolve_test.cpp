@@ -191,6 +191,33 @@ TEST(IntersectionResolution, TheStateKeepsTheFacesOfItsNewPairs) {
   EXPECT_TRUE(session->state().intersecting_faces->empty());  // resolved
 }
 
+// The leg swung back 60° toward the belly crosses no face of the body, but its posed cut
+// cylinder, the limb's outline, holds three of the body's vertices: a near contact. With no
+// new pair by the exact test there is nothing to resolve, and nothing moves, the pose and
+// the surface bit for bit (before, the pose stage ran on the cylinders' word).
+TEST(IntersectionResolution, NoNewPairMovesNothingWhateverTheCylindersSay) {
+  auto session = creature_leg(kCreatureView);
+  const auto& rig = *session->state().chain()->rig;
+  ASSERT_TRUE(
+      session->deform(target_of(rig, bend({-60, 0, 0}, Vector3d::UnitZ()), kCreatureView)).ok());
+  const Pose pose = session->state().chain()->pose;
+  const std::vector<Vector3d> positions = *session->state().positions;
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  const auto& st = session->state();
+  const deform::ResolveReport& r = *st.resolve;
+  std::printf("before: %d new pairs, %d penetrating vertices, %d folds\n",
+              r.before.intersecting_face_pairs, r.before.penetrating_vertices, r.before.folds);
+  EXPECT_EQ(r.before.intersecting_face_pairs, 0);
+  EXPECT_GT(r.before.penetrating_vertices, 0);  // what the cylinders say
+  EXPECT_TRUE(r.nothing_to_resolve);
+  EXPECT_TRUE(r.resolved);
+  EXPECT_EQ(r.passes, 0);
+  EXPECT_EQ(r.moved_vertices, 0);
+  EXPECT_EQ(*st.positions, positions);
+  for (std::size_t b = 0; b < pose.rotations.size(); ++b)
+    EXPECT_EQ(pose.rotations[b].coeffs(), st.chain()->pose.rotations[b].coeffs()) << b;
+}
+
 TEST(IntersectionResolution, APoseWithNoContact) {
   auto session = creature_leg(kCreatureView, skeleton::BindOptions().root_band);
   const auto& rig = *session->state().chain()->rig;
