@@ -1,6 +1,7 @@
 #include "deform/resolve.h"
 
 #include <algorithm>
+#include <tuple>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -94,6 +95,24 @@ struct Resolver::Impl {
   // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
   std::size_t surface_stage(const Pose& pose, const ResolveOptions& options,
                             std::vector<Vector3d>& positions, ResolveReport& report) const;
+
+  // The edges with a corner on the limb (its band included), and those of them whose
+  // length at `now` is more than twice or less than half their length at `before`.
+  std::pair<int, int> damaged_edges(const std::vector<Vector3d>& before,
+                                    const std::vector<Vector3d>& now) const {
+    std::vector<char> on_limb(rest_points.size(), 0);
+    for (int v : rig.vertices) on_limb[v] = 1;
+    int edges = 0, damaged = 0;
+    for (int v : rig.vertices)
+      for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k) {
+        const int n = adjacency[k];
+        if (on_limb[n] && n < v) continue;  // counted from its other end
+        ++edges;
+        const double was = (before[v] - before[n]).norm(), is = (now[v] - now[n]).norm();
+        damaged += was > 0 && (is > 2 * was || is < 0.5 * was);
+      }
+    return {edges, damaged};
+  }
 
   double ring_arc(int i) const {
     return i < static_cast<int>(rig.cut_arc.size()) ? rig.cut_arc[i] : rig.joint_arc.back();
@@ -541,8 +560,20 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   m.pose_stage(targets, first, options, pose, positions, report);
   report.timings_ms.emplace_back("pose", ms_since(t1));
 
-  // Stage 2: the surface.
-  const std::size_t pairs = m.surface_stage(pose, options, positions, report);
+  // Stage 2: the surface. It moves vertices of the skinned mesh; where that stretches or
+  // shrinks more than max_damaged_edges of the limb's edges to over twice or under half
+  // their skinned length (the cuts crumpled at the inside of a knee), the skinned mesh of
+  // stage 1 is kept instead: a contact left is reported, a torn skin would not be.
+  const std::vector<Vector3d> skinned = positions;
+  std::size_t pairs = m.surface_stage(pose, options, positions, report);
+  std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+  if (report.damaged_edges > options.max_damaged_edges * report.limb_edges) {
+    positions = skinned;
+    report.surface_undone = true;
+    report.moved_vertices = 0;
+    report.max_move = 0;
+    pairs = m.rig_test->new_pairs(positions).size();
+  }
 
   report.after = m.measure(m.detection(pose, positions), pairs);
   // Judged by the same test as `before`: the rig's faces against the whole mesh.

@@ -51,6 +51,9 @@ struct ResolveOptions {
   double step = 0.025;         // stage 2, per pass, in limb radii
   double falloff = 0.8;        // stage 2, radius of a step's spread, in limb radii
   int relax = 8;               // stage 2, relaxation sweeps per pass
+  double max_damaged_edges = 0.01;  // stage 2 is undone when more than this fraction of the
+                                    // limb's edges end over twice or under half their
+                                    // skinned length
   SkinOptions skin;            // how stage 1's pose is skinned
 };
 
@@ -66,6 +69,10 @@ struct ResolveReport {
   int contacts = 0;                            // stage 1's
   int passes = 0;                              // stage 2's
   std::vector<int> contact_vertices;           // stage 2's first: the vertices of the new pairs
+  int limb_edges = 0;                          // edges with a corner on the limb
+  int damaged_edges = 0;                       // of them, stage 2 made over twice or under
+                                               // half their skinned length
+  bool surface_undone = false;                 // so many that stage 2 was undone
   int moved_vertices = 0;                      // by stage 2
   double max_move = 0;                         // by stage 2, world units
   std::vector<std::pair<std::string, double>> timings_ms;

@@ -105,6 +105,9 @@ json resolve_json(const deform::ResolveReport& r) {
           {"views", views},
           {"passes", r.passes},
           {"moved_vertices", r.moved_vertices},
+          {"limb_edges", r.limb_edges},
+          {"damaged_edges", r.damaged_edges},
+          {"surface_undone", r.surface_undone},
           {"max_move", r.max_move},
           {"timings_ms", timings_json(r.timings_ms)}};
 }

@@ -62,10 +62,11 @@ deform::ResolveReport check_resolution(Session& session, bool contact_expected) 
   std::printf(
       "before: %d new pairs, %d penetrating (depth %.4f), %d folds; after: %d pairs; pose blend "
       "%.3f, fit loss %.3f px; %d passes moved %d vertices by <= %.4f (limb radius %.4f); %.1f "
-      "ms\n",
+      "ms; %d of %d limb edges past 2x\n",
       r.before.intersecting_face_pairs, r.before.penetrating_vertices, r.before.max_depth,
       r.before.folds, r.after.intersecting_face_pairs, r.pose_blend, r.fit_loss_px, r.passes,
-      r.moved_vertices, r.max_move, rig->radius, r.timings_ms.back().second);
+      r.moved_vertices, r.max_move, rig->radius, r.timings_ms.back().second, r.damaged_edges,
+      r.limb_edges);
   const bool found = r.before.intersecting_face_pairs > 0 || r.before.penetrating_vertices > 0 ||
                      r.before.folds > 0;
   EXPECT_EQ(found, contact_expected);
@@ -262,6 +263,26 @@ TEST(IntersectionResolution, ABentTubeFoldedUntilItTouchesItself) {
 // A resolution resolved again: the second finds nothing to do (it moves no vertex) and
 // keeps the first one's surface moves; the faces its state keeps as intersecting are
 // those of the whole posed mesh's new pairs.
+// The surface stage's moves that stretch or shrink more of the limb's edges past twice or
+// half their skinned length than allowed are undone, leaving the skinned mesh and the
+// contact reported. The bent tube's resolution leaves 60 of its 29,700 limb edges so
+// (0.2%, within the default 1%); allowed 0.1%, the surface stays as skinned.
+TEST(IntersectionResolution, ASurfaceThatWouldTearTheSkinIsUndone) {
+  auto session = bent_tube_curled(deform::Skinning::kDualQuaternion);
+  const std::vector<Vector3d> skinned = *session->state().positions;
+  deform::ResolveOptions options;
+  options.pose = false;
+  options.max_damaged_edges = 0.001;
+  ASSERT_TRUE(session->resolve_intersections(options).ok());
+  const deform::ResolveReport& r = *session->state().resolve;
+  EXPECT_TRUE(r.surface_undone);
+  EXPECT_GT(r.damaged_edges, 0.001 * r.limb_edges);
+  EXPECT_EQ(r.moved_vertices, 0);
+  EXPECT_FALSE(r.resolved);
+  EXPECT_EQ(r.after.intersecting_face_pairs, r.before.intersecting_face_pairs);
+  EXPECT_EQ(*session->state().positions, skinned);
+}
+
 TEST(IntersectionResolution, ResolvingAgainKeepsTheIntersectingFacesTrue) {
   auto session = bent_tube_curled(deform::Skinning::kDualQuaternion);
   ASSERT_TRUE(session->resolve_intersections().ok());
