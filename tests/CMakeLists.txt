@@ -126,6 +126,15 @@ add_test(NAME limb_corpus
           --data ${SKETCHBONE_SHARED_DATA} --jobs 2 --need 24)
 set_tests_properties(limb_corpus PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 
+# Issue 17's contact cases through the real program (tests/contact/run_contacts.py): what
+# resolving promises today holds on each (never more pairs after, no torn skin, nothing
+# moved without a pair). Skipped (77) without ../shared/data.
+add_test(NAME contact_cases
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
+          --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+          --data ${SKETCHBONE_SHARED_DATA} --check)
+set_tests_properties(contact_cases PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+
 # Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,
 # which ./run.sh test installs into .tools/): no error, no warning. Skipped without node
 # or the validator. The sanitizer build leaves it to the normal one (the same files).

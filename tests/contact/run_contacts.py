@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""The contact cases of issue 17, measured through the real program.
+
+Each case selects a limb as a user would (an example's select step, or a corpus limb's
+two pixels through `sketchbone pick`), bends it so that it presses into itself or the
+body (every bone turned by its angle about an axis, the root fixed, drawn as the target
+through the case's camera with `along_stroke`), deforms, saves the skinned mesh, resolves
+and saves the result. Measured per case: the new intersecting face pairs before and after
+resolving (the exact test), the limb's edges the surface stage left past twice or half
+their skinned length, the enclosed volume's change against the skinned mesh, the vertices
+moved, the time; and what the deform did to the skin before (faces turned over, the
+largest stretch).
+
+    run_contacts.py --binary build/viewer/sketchbone --along build/examples/along_stroke \\
+        --data ../shared/data [--only NAME] [--keep DIR]
+
+Prints one line per case and a Markdown table. Exit 77 without the data folder. With
+--check (the CTest `contact_cases`) it exits 1 unless every case ran and resolving kept
+what it promises today: never more new pairs after than before, no more than 1% of the
+limb's edges past twice or half their skinned length, and nothing moved where there was
+no new pair. What issue 17 must reach (no pair after, a smooth contact) is not asserted.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "corpus"))
+import run_corpus as rc  # noqa: E402  (the corpus's runner and vector helpers)
+
+ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+
+
+def example_select(name):
+    with open(os.path.join(ROOT, "examples", name)) as f:
+        s = json.load(f)
+    return s["mesh"], s["camera"], s["steps"][0]["select"]
+
+
+# Each case: where the selection comes from, the bones, and the bends (degrees per bone,
+# root first) about `axis` ("view": the camera's forward direction).
+CASES = [
+    {"name": "creature leg swung back 70°", "example": "creature_front_leg.json",
+     "bend": [-70, 0, 0], "axis": [0, 0, 1]},
+    {"name": "creature leg swung back 85°", "example": "creature_front_leg.json",
+     "bend": [-85, 0, 0], "axis": [0, 0, 1]},
+    {"name": "creature leg swung back 100°", "example": "creature_front_leg.json",
+     "bend": [-100, 0, 0], "axis": [0, 0, 1]},
+    {"name": "armadillo knee bent 90°", "corpus": "armadillo leg", "bones": 2,
+     "bend": [0, 90], "axis": "view"},
+    {"name": "armadillo knee bent 120°", "corpus": "armadillo leg", "bones": 2,
+     "bend": [0, 120], "axis": "view"},
+    {"name": "armadillo knee bent 140°", "corpus": "armadillo leg", "bones": 2,
+     "bend": [0, 140], "axis": "view"},
+    {"name": "human_man elbow bent 120°", "example": "human_arm_deform.json",
+     "bend": [0, 120], "axis": "view"},
+    {"name": "human_man elbow bent 150°", "example": "human_arm_deform.json",
+     "bend": [0, 150], "axis": "view"},
+    {"name": "dino leg bent toward its belly", "example": "dino_leg.json", "bones": 2,
+     "bend": [-60, -60], "axis": "view"},
+]
+
+
+def volume(path):
+    """The enclosed volume of an OBJ's triangles."""
+    v, total = [], 0.0
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if not parts:
+                continue
+            if parts[0] == "v":
+                v.append([float(x) for x in parts[1:4]])
+            elif parts[0] == "f":
+                idx = [int(p.split("/")[0]) - 1 for p in parts[1:]]
+                for k in range(1, len(idx) - 1):
+                    a, b, c = v[idx[0]], v[idx[k]], v[idx[k + 1]]
+                    total += rc.dot(a, rc.cross(b, c)) / 6
+    return total
+
+
+def bent(joints, angles, axis):
+    out = [joints[0]]
+    turn = 0.0
+    for k in range(len(joints) - 1):
+        turn += math.radians(angles[k] if k < len(angles) else 0)
+        out.append(rc.add(out[-1], rc.rotate(rc.sub(joints[k + 1], joints[k]), axis, turn)))
+    return out
+
+
+def session_mesh(mesh, data):
+    if isinstance(mesh, dict):
+        return mesh
+    # An example's mesh path is relative to examples/; a corpus's to the data folder.
+    return os.path.normpath(os.path.join(ROOT, "examples", mesh))
+
+
+def run_case(runner, case, corpus, folder):
+    os.makedirs(folder, exist_ok=True)
+    if "example" in case:
+        mesh, camera, select = example_select(case["example"])
+        mesh = session_mesh(mesh, runner.data)
+        select = dict(select)
+    else:
+        limb = corpus[case["corpus"]]
+        mesh, camera = os.path.join(runner.data, limb["mesh"]), limb["camera"]
+        base = os.path.join(folder, "base.json")
+        write(base, mesh, camera, [])
+        picks = [runner.pick(base, limb[end]) for end in ("root", "tip")]
+        if not all(p.get("hit") and p.get("stroke") for p in picks):
+            return {"error": "pick_missed"}
+        select = {"strokes": [[[round(u, 2), round(v, 2)] for u, v in p["stroke"]] for p in picks]}
+    if "bones" in case:
+        select["bones"] = case["bones"]
+    sel_path = os.path.join(folder, "select.json")
+    write(sel_path, mesh, camera, [{"select": select}])
+    report, _ = runner.run(sel_path, os.path.join(folder, "select"))
+    step = report["steps"][0]
+    if not step.get("ok"):
+        return {"error": step.get("error", {}).get("code", "?")}
+    joints = step["selection"]["joints"]
+    axis = case["axis"]
+    if axis == "view":
+        axis = rc.unit(rc.sub(camera["target"], camera["eye"]))
+    target = runner.along(sel_path, points=bent(joints, case["bend"], rc.unit(axis)))
+    path = os.path.join(folder, "contact.json")
+    write(path, mesh, camera, [{"select": select}, {"deform": {"target": target}},
+                               {"save_mesh": "skinned.obj"}, {"resolve_intersections": {}},
+                               {"save_mesh": "resolved.obj"}])
+    out = os.path.join(folder, "contact")
+    report, _ = runner.run(path, out)
+    steps = report["steps"]
+    failed = [s for s in steps if not s.get("ok")]
+    if failed:
+        return {"error": failed[0].get("error", {}).get("code", "?")}
+    d, r = steps[1], steps[3]
+    v0, v1 = volume(os.path.join(out, "skinned.obj")), volume(os.path.join(out, "resolved.obj"))
+    return {"fit_px": d["fit"]["rms_px"], "turned": d["turned_over_faces"],
+            "stretch": d["max_edge_stretch"],
+            "before": r["before"]["intersecting_face_pairs"],
+            "after": r["after"]["intersecting_face_pairs"],
+            "damaged": r["damaged_edges"], "edges": r["limb_edges"],
+            "volume": v1 / v0 - 1 if v0 else 0, "moved": r["moved_vertices"],
+            "passes": r["passes"], "blend": r["pose_blend"], "undone": r["surface_undone"],
+            "kept": r["kept_input"], "ms": r["timings_ms"]["total"]}
+
+
+def write(path, mesh, camera, steps):
+    with open(path, "w") as f:
+        json.dump({"format": "sketchbone-session/1", "mesh": mesh, "camera": camera,
+                   "steps": steps}, f)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--binary", required=True)
+    ap.add_argument("--along", required=True)
+    ap.add_argument("--data", required=True)
+    ap.add_argument("--only")
+    ap.add_argument("--keep")
+    ap.add_argument("--check", action="store_true")
+    args = ap.parse_args()
+    if not os.path.isdir(args.data):
+        print(f"run_contacts: {args.data} is absent: skipped")
+        return 77
+    with open(os.path.join(HERE, "..", "corpus", "limbs.json")) as f:
+        limbs = json.load(f)
+    limbs = limbs["limbs"] if isinstance(limbs, dict) else limbs
+    corpus = {l["name"]: l for l in limbs}
+    work = args.keep or tempfile.mkdtemp(prefix="sketchbone_contacts_")
+    runner = rc.Runner(os.path.abspath(args.binary), os.path.abspath(args.along),
+                       os.path.abspath(args.data), work)
+    rows = []
+    for case in CASES:
+        if args.only and args.only not in case["name"]:
+            continue
+        row = run_case(runner, case, corpus, os.path.join(work, case["name"].replace(" ", "_")))
+        row["name"] = case["name"]
+        rows.append(row)
+        print(row, flush=True)
+    print()
+    print("| case | skin before (turned / stretch) | new pairs before → after | edges past 2× | "
+          "volume | moved | passes | pose blend | time |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if "error" in r:
+            print(f"| {r['name']} | {r['error']} | | | | | | | |")
+            continue
+        note = " (surface undone)" if r["undone"] else " (input kept)" if r["kept"] else ""
+        print(f"| {r['name']} | {r['turned']} / {r['stretch']:.2f}× | {r['before']} → {r['after']}{note} | "
+              f"{r['damaged']} of {r['edges']} | {100 * r['volume']:+.2f}% | {r['moved']} | "
+              f"{r['passes']} | {r['blend']:.2f} | {r['ms']:.0f} ms |")
+    if not args.check:
+        return 0
+    broken = []
+    for r in rows:
+        if "error" in r:
+            broken.append(f"{r['name']}: {r['error']}")
+            continue
+        if r["after"] > r["before"]:
+            broken.append(f"{r['name']}: {r['before']} -> {r['after']} new pairs")
+        if r["damaged"] > 0.01 * r["edges"]:
+            broken.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
+        if r["before"] == 0 and (r["moved"] or r["blend"] or r["volume"]):
+            broken.append(f"{r['name']}: nothing to resolve, yet something moved")
+    for b in broken:
+        print("FAIL", b)
+    return 1 if broken else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
