@@ -1,14 +1,15 @@
 #include "deform/resolve.h"
 
 #include <algorithm>
-#include <tuple>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <tuple>
 
 #include "core/geometry.h"
+#include "core/numeric.h"
 #include "core/stage_clock.h"
 #include "deform/intersections.h"
 
@@ -112,6 +113,53 @@ struct Resolver::Impl {
         damaged += was > 0 && (is > 2 * was || is < 0.5 * was);
       }
     return {edges, damaged};
+  }
+
+  // At each inner joint bent by more than min_bend, the plane that bisects the two bones:
+  // the child bone's skin that the bend carried to the parent's side of it, and the
+  // parent's carried to the child's, are put on it. The two sides of the crease then meet
+  // on one surface instead of passing through each other (the contact of implicit
+  // skinning, with the bisecting plane as the place where the two parts' fields are
+  // equal). Only near a new pair (two limb radii): a bend that makes no contact keeps its
+  // skin. Returns the vertices moved.
+  int crease_stage(const Pose& pose, double min_bend, double reach,
+                   std::vector<Vector3d>& positions) const {
+    // Only where the crease makes a contact: within two limb radii of a new pair's corner.
+    std::vector<Vector3d> contact;
+    for (const auto& [f, g] : rig_test->new_pairs(positions))
+      for (int face : {f, g})
+        for (int v : corners[face]) contact.push_back(positions[v]);
+    if (contact.empty()) return 0;
+    auto near_contact = [&](const Vector3d& p) {
+      for (const auto& c : contact)
+        if ((c - p).squaredNorm() < 4 * rig.radius * rig.radius) return true;
+      return false;
+    };
+    const auto joints = posed_joints(rig, pose);
+    int moved = 0;
+    for (int j = 1; j + 1 < static_cast<int>(joints.size()); ++j) {
+      const Vector3d d0 = (joints[j] - joints[j - 1]).normalized();
+      const Vector3d d1 = (joints[j + 1] - joints[j]).normalized();
+      if (std::acos(std::clamp(d0.dot(d1), -1.0, 1.0)) < min_bend) continue;
+      const Vector3d n = (d0 + d1).normalized();
+      if (!n.allFinite()) continue;  // turned all the way back: no bisecting plane
+      // The inside of the bend, where the two parts close on each other; on the outside
+      // the plane runs through skin that the bend keeps apart.
+      const Vector3d inside = (d1 - d0).normalized();
+      const double lo = rig.joint_arc[j - 1], mid = rig.joint_arc[j], hi = rig.joint_arc[j + 1];
+      for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
+        const double a = rig.arc[k];
+        if (a < lo || a > hi || std::abs(a - mid) > reach) continue;
+        Vector3d& p = positions[rig.vertices[k]];
+        const double s = n.dot(p - joints[j]);
+        if (inside.dot(p - joints[j]) <= 0) continue;
+        if (((a > mid && s < 0) || (a <= mid && s > 0)) && near_contact(p)) {
+          p -= s * n;
+          ++moved;
+        }
+      }
+    }
+    return moved;
   }
 
   double ring_arc(int i) const {
@@ -563,16 +611,38 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // Stage 2: the surface. It moves vertices of the skinned mesh; where that stretches or
   // shrinks more than max_damaged_edges of the limb's edges to over twice or under half
   // their skinned length (the cuts crumpled at the inside of a knee), the skinned mesh of
-  // stage 1 is kept instead: a contact left is reported, a torn skin would not be.
+  // stage 1 is kept instead: a contact left is reported, a torn skin would not be. Where
+  // joints are bent sharply the creases are first put on their bisecting planes; should
+  // that end with pairs left, the surface stage is tried without it too, and the one with
+  // fewer pairs kept.
   const std::vector<Vector3d> skinned = positions;
-  std::size_t pairs = m.surface_stage(pose, options, positions, report);
-  std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
-  if (report.damaged_edges > options.max_damaged_edges * report.limb_edges) {
-    positions = skinned;
-    report.surface_undone = true;
-    report.moved_vertices = 0;
-    report.max_move = 0;
-    pairs = m.rig_test->new_pairs(positions).size();
+  const ResolveReport before_surface = report;
+  auto surface = [&](bool crease, std::vector<Vector3d>& p, ResolveReport& r) {
+    if (crease)
+      r.crease_vertices = m.crease_stage(pose, options.crease_bend_deg * kDeg,
+                                         options.crease_reach * m.rig.radius, p);
+    std::size_t n = m.surface_stage(pose, options, p, r);
+    std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
+    if (r.damaged_edges > options.max_damaged_edges * r.limb_edges) {
+      p = skinned;
+      r.surface_undone = true;
+      r.moved_vertices = 0;
+      r.max_move = 0;
+      n = m.rig_test->new_pairs(p).size();
+    }
+    return n;
+  };
+  const bool crease = options.surface && options.crease_bend_deg > 0;
+  std::size_t pairs = surface(crease, positions, report);
+  if (crease && report.crease_vertices > 0 && pairs > 0) {
+    std::vector<Vector3d> plain = skinned;
+    ResolveReport plain_report = before_surface;
+    const std::size_t plain_pairs = surface(false, plain, plain_report);
+    if (plain_pairs < pairs) {
+      positions = std::move(plain);
+      report = std::move(plain_report);
+      pairs = plain_pairs;
+    }
   }
 
   report.after = m.measure(m.detection(pose, positions), pairs);

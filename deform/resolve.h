@@ -51,6 +51,9 @@ struct ResolveOptions {
   double step = 0.025;         // stage 2, per pass, in limb radii
   double falloff = 0.8;        // stage 2, radius of a step's spread, in limb radii
   int relax = 8;               // stage 2, relaxation sweeps per pass
+  double crease_bend_deg = 30;  // stage 2 first puts the skin carried across the plane that
+                                // bisects a joint bent more than this onto it; 0: never
+  double crease_reach = 2;      // limb radii along the limb from the joint
   double max_damaged_edges = 0.01;  // stage 2 is undone when more than this fraction of the
                                     // limb's edges end over twice or under half their
                                     // skinned length
@@ -69,6 +72,7 @@ struct ResolveReport {
   int contacts = 0;                            // stage 1's
   int passes = 0;                              // stage 2's
   std::vector<int> contact_vertices;           // stage 2's first: the vertices of the new pairs
+  int crease_vertices = 0;                     // put on a joint's bisecting plane
   int limb_edges = 0;                          // edges with a corner on the limb
   int damaged_edges = 0;                       // of them, stage 2 made over twice or under
                                                // half their skinned length

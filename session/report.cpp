@@ -105,6 +105,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"views", views},
           {"passes", r.passes},
           {"moved_vertices", r.moved_vertices},
+          {"crease_vertices", r.crease_vertices},
           {"limb_edges", r.limb_edges},
           {"damaged_edges", r.damaged_edges},
           {"surface_undone", r.surface_undone},

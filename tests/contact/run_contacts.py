@@ -41,6 +41,12 @@ def example_select(name):
     return s["mesh"], s["camera"], s["steps"][0]["select"]
 
 
+# The armadillo's left leg from mid-thigh to the ankle, through the corpus's front view.
+ARMADILLO_KNEE = {"mesh": "odedstein/armadillo.obj",
+                  "camera": {"eye": [0, -0.07, 2], "target": [0, -0.07, 0], "up": [0, 1, 0],
+                             "fov_y_deg": 40, "width": 1024, "height": 768},
+                  "root": [428, 468], "tip": [424, 588]}
+
 # Each case: where the selection comes from, the bones, and the bends (degrees per bone,
 # root first) about `axis` ("view": the camera's forward direction).
 CASES = [
@@ -50,11 +56,11 @@ CASES = [
      "bend": [-85, 0, 0], "axis": [0, 0, 1]},
     {"name": "creature leg swung back 100°", "example": "creature_front_leg.json",
      "bend": [-100, 0, 0], "axis": [0, 0, 1]},
-    {"name": "armadillo knee bent 90°", "corpus": "armadillo leg", "bones": 2,
+    {"name": "armadillo knee bent 90°", "pixels": ARMADILLO_KNEE, "bones": 2,
      "bend": [0, 90], "axis": "view"},
-    {"name": "armadillo knee bent 120°", "corpus": "armadillo leg", "bones": 2,
+    {"name": "armadillo knee bent 120°", "pixels": ARMADILLO_KNEE, "bones": 2,
      "bend": [0, 120], "axis": "view"},
-    {"name": "armadillo knee bent 140°", "corpus": "armadillo leg", "bones": 2,
+    {"name": "armadillo knee bent 140°", "pixels": ARMADILLO_KNEE, "bones": 2,
      "bend": [0, 140], "axis": "view"},
     {"name": "human_man elbow bent 120°", "example": "human_arm_deform.json",
      "bend": [0, 120], "axis": "view"},
@@ -106,7 +112,7 @@ def run_case(runner, case, corpus, folder):
         mesh = session_mesh(mesh, runner.data)
         select = dict(select)
     else:
-        limb = corpus[case["corpus"]]
+        limb = case["pixels"] if "pixels" in case else corpus[case["corpus"]]
         mesh, camera = os.path.join(runner.data, limb["mesh"]), limb["camera"]
         base = os.path.join(folder, "base.json")
         write(base, mesh, camera, [])

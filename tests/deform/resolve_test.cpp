@@ -283,6 +283,41 @@ TEST(IntersectionResolution, ASurfaceThatWouldTearTheSkinIsUndone) {
   EXPECT_EQ(*session->state().positions, skinned);
 }
 
+// human_man's arm as examples/human_arm_deform.json selects it (two bones, the elbow
+// between), the forearm folded 120° onto the upper arm in the view's plane: the inside of
+// the elbow passes through itself. Resolving first puts the two sides of the crease on the
+// plane that bisects the elbow, where they meet, then pushes what is left (measured: 45
+// new pairs, none after, in one pass; the pushes alone left 43 after 80 passes).
+TEST(IntersectionResolution, AFoldedElbowMeetsOnItsBisectingPlane) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(dir);
+  auto folded = [&](double crease_bend_deg) {
+    const Camera cam = camera({0.5, 1.45, 1.8}, {0.5, 1.43, 0});
+    auto session = open({dir + "/odedstein/human_man.obj", "", 0}, cam,
+                        {{{392.8, 355.7}, {391.9, 364.8}, {391.4, 374.9}, {391.3, 385.5},
+                          {391.4, 394.6}, {391.8, 401.2}, {392.5, 408.5}, {393.8, 412.7}},
+                         {{627.7, 360.4}, {629.5, 367.3}, {629.6, 373.9}, {629.1, 380.5},
+                          {627.9, 386.6}, {625.2, 386.9}}},
+                        2);
+    const auto& rig = *session->state().chain()->rig;
+    EXPECT_TRUE(session->deform(target_of(rig, bend({0, -120}, Vector3d::UnitZ()), cam)).ok());
+    deform::ResolveOptions options;
+    options.crease_bend_deg = crease_bend_deg;
+    EXPECT_TRUE(session->resolve_intersections(options).ok());
+    return *session->state().resolve;
+  };
+  const auto with = folded(deform::ResolveOptions().crease_bend_deg), without = folded(0);
+  std::printf("elbow folded 120°: %d new pairs; with the crease plane %d after (%d vertices "
+              "put on it, %d passes), without %d (%d passes); %d and %d of %d edges past 2x\n",
+              with.before.intersecting_face_pairs, with.after.intersecting_face_pairs,
+              with.crease_vertices, with.passes, without.after.intersecting_face_pairs,
+              without.passes, with.damaged_edges, without.damaged_edges, with.limb_edges);
+  EXPECT_GT(with.before.intersecting_face_pairs, 0);
+  EXPECT_GT(with.crease_vertices, 0);
+  EXPECT_EQ(without.crease_vertices, 0);
+  EXPECT_LT(with.after.intersecting_face_pairs, without.after.intersecting_face_pairs);
+  EXPECT_LE(with.damaged_edges, 0.01 * with.limb_edges);
+}
+
 TEST(IntersectionResolution, ResolvingAgainKeepsTheIntersectingFacesTrue) {
   auto session = bent_tube_curled(deform::Skinning::kDualQuaternion);
   ASSERT_TRUE(session->resolve_intersections().ok());
