@@ -622,6 +622,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       r.crease_vertices = m.crease_stage(pose, options.crease_bend_deg * kDeg,
                                          options.crease_reach * m.rig.radius, p);
     std::size_t n = m.surface_stage(pose, options, p, r);
+    if (r.crease_vertices > 0) {  // the moves counted from the skinned mesh, creases included
+      r.moved_vertices = 0;
+      r.max_move = 0;
+      for (std::size_t v = 0; v < p.size(); ++v) {
+        const double d = (p[v] - skinned[v]).norm();
+        if (d <= 0) continue;
+        ++r.moved_vertices;
+        r.max_move = std::max(r.max_move, d);
+      }
+    }
     std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
     if (r.damaged_edges > options.max_damaged_edges * r.limb_edges) {
       p = skinned;
