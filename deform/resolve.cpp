@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <limits>
 #include <memory>
+#include <numbers>
 #include <tuple>
 
 #include "core/geometry.h"
@@ -115,51 +117,92 @@ struct Resolver::Impl {
     return {edges, damaged};
   }
 
-  // At each inner joint bent by more than min_bend, the plane that bisects the two bones:
-  // the child bone's skin that the bend carried to the parent's side of it, and the
-  // parent's carried to the child's, are put on it. The two sides of the crease then meet
-  // on one surface instead of passing through each other (the contact of implicit
-  // skinning, with the bisecting plane as the place where the two parts' fields are
-  // equal). Only near a new pair (two limb radii): a bend that makes no contact keeps its
-  // skin. Returns the vertices moved.
-  int crease_stage(const Pose& pose, double min_bend, double reach,
+  // The median radius of the cuts along bone b (the mean radius where it has none).
+  double bone_radius(int b) const {
+    std::vector<double> radii;
+    for (std::size_t i = 0; i < rest.rings.size(); ++i) {
+      const double a = ring_arc(static_cast<int>(i));
+      if (a >= rig.joint_arc[b] && a <= rig.joint_arc[b + 1]) radii.push_back(rest.rings[i].radius);
+    }
+    if (radii.empty()) return rig.radius;
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    return radii[radii.size() / 2];
+  }
+
+  // At each inner joint bent by more than crease_bend_deg, the two bones' parts of the limb
+  // meet at their contact plane: the plane through the joint where a point is as deep in
+  // one part as in the other, by its depth over the part's radius (for parts of one radius,
+  // the plane that bisects the bend). Each part's skin on the inside of the bend is pressed
+  // against it from its own side: its distance u past the plane goes through a smooth
+  // monotone map that is the identity from `crease_softness` radii before the plane and
+  // tends to a hair (half a percent of the radius) before it, however deep the skin went.
+  // The map keeps the order of the skin along the plane's normal, so a part's skin pressed
+  // this way does not pass through itself, and the two parts stay on their sides of a gap
+  // of 1% of the radius: the contact of implicit skinning, with the cut cylinders as the
+  // parts' fields. The skin pressed is the skinned one (kSkinned), or each part's rest skin
+  // carried rigidly by its bone (kRigid: the blend of the bones folds the inside of a sharp
+  // bend over itself, a rigid part does not). Only on the inside of the bend (on the
+  // outside the plane runs through skin that the bend keeps apart) and near a new pair
+  // (within crease_reach radii, fading out over as far again), each blended in smoothly.
+  // Returns the vertices moved.
+  enum class CreaseParts { kSkinned, kRigid };
+  int crease_stage(const Pose& pose, const ResolveOptions& options, CreaseParts parts,
                    std::vector<Vector3d>& positions) const {
-    // Only where the crease makes a contact: within two limb radii of a new pair's corner.
     std::vector<Vector3d> contact;
     for (const auto& [f, g] : rig_test->new_pairs(positions))
       for (int face : {f, g})
         for (int v : corners[face]) contact.push_back(positions[v]);
     if (contact.empty()) return 0;
-    auto near_contact = [&](const Vector3d& p) {
-      for (const auto& c : contact)
-        if ((c - p).squaredNorm() < 4 * rig.radius * rig.radius) return true;
-      return false;
+    const double r = rig.radius, reach = options.crease_reach * r;
+    const double hair = 0.005 * r, soft = std::max(options.crease_softness * r, 2 * hair);
+    auto smooth = [](double t) {
+      t = std::clamp(t, 0.0, 1.0);
+      return t * t * (3 - 2 * t);
+    };
+    // The map of u, the distance past the plane (negative before it).
+    auto pressed = [&](double u) {
+      return u <= -soft ? u : -hair - (soft - hair) * std::exp(-(u + soft) / (soft - hair));
     };
     const auto joints = posed_joints(rig, pose);
-    int moved = 0;
+    const auto motions = bone_motions(rig, pose);
+    std::vector<char> moved(positions.size(), 0);
     for (int j = 1; j + 1 < static_cast<int>(joints.size()); ++j) {
-      const Vector3d d0 = (joints[j] - joints[j - 1]).normalized();
-      const Vector3d d1 = (joints[j + 1] - joints[j]).normalized();
-      if (std::acos(std::clamp(d0.dot(d1), -1.0, 1.0)) < min_bend) continue;
-      const Vector3d n = (d0 + d1).normalized();
-      if (!n.allFinite()) continue;  // turned all the way back: no bisecting plane
-      // The inside of the bend, where the two parts close on each other; on the outside
-      // the plane runs through skin that the bend keeps apart.
-      const Vector3d inside = (d1 - d0).normalized();
+      const Vector3d to_parent = (joints[j - 1] - joints[j]).normalized();
+      const Vector3d to_child = (joints[j + 1] - joints[j]).normalized();
+      const double between = std::acos(std::clamp(to_parent.dot(to_child), -1.0, 1.0));
+      if (std::numbers::pi - between < options.crease_bend_deg * kDeg) continue;
+      const Vector3d across = to_child - to_child.dot(to_parent) * to_parent;
+      if (across.norm() < 1e-9) continue;  // turned all the way back: no plane between
+      // The plane's line in the bones' plane makes the angle phi with the parent bone:
+      // distance to the parent's axis over its radius equals the child's over its.
+      const double ra = bone_radius(j - 1), rb = bone_radius(j);
+      const double phi = std::atan2(ra * std::sin(between), rb + ra * std::cos(between));
+      const Vector3d n = -std::sin(phi) * to_parent + std::cos(phi) * across.normalized();
+      const Vector3d inside = (to_parent + to_child).normalized();
       const double lo = rig.joint_arc[j - 1], mid = rig.joint_arc[j], hi = rig.joint_arc[j + 1];
       for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
         const double a = rig.arc[k];
-        if (a < lo || a > hi || std::abs(a - mid) > reach) continue;
-        Vector3d& p = positions[rig.vertices[k]];
-        const double s = n.dot(p - joints[j]);
-        if (inside.dot(p - joints[j]) <= 0) continue;
-        if (((a > mid && s < 0) || (a <= mid && s > 0)) && near_contact(p)) {
-          p -= s * n;
-          ++moved;
-        }
+        if (a < lo || a > hi) continue;
+        const int v = rig.vertices[k];
+        Vector3d& p = positions[v];
+        const double w_inside = smooth(inside.dot(p - joints[j]) / (0.5 * r));
+        if (w_inside <= 0) continue;
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const auto& c : contact) nearest = std::min(nearest, (c - p).squaredNorm());
+        const double w = w_inside * (1 - smooth((std::sqrt(nearest) - reach) / reach));
+        if (w <= 0) continue;
+        const bool child = a > mid;
+        const double side = child ? -1 : 1;  // u = side * (signed distance to the plane)
+        const Vector3d q =
+            parts == CreaseParts::kRigid ? motions[child ? j : j - 1].apply(rest_points[v]) : p;
+        const double u = side * n.dot(q - joints[j]);
+        const Vector3d target = q + side * (pressed(u) - u) * n;
+        if (target == p) continue;
+        p += w * (target - p);
+        moved[v] = 1;
       }
     }
-    return moved;
+    return static_cast<int>(std::count(moved.begin(), moved.end(), 1));
   }
 
   double ring_arc(int i) const {
@@ -612,15 +655,22 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // shrinks more than max_damaged_edges of the limb's edges to over twice or under half
   // their skinned length (the cuts crumpled at the inside of a knee), the skinned mesh of
   // stage 1 is kept instead: a contact left is reported, a torn skin would not be. Where
-  // joints are bent sharply the creases are first put on their bisecting planes; should
-  // that end with pairs left, the surface stage is tried without it too, and the one with
-  // fewer pairs kept.
+  // joints are bent sharply the creases are first pressed against their contact planes,
+  // with rigid parts and with the skinned ones, and the one with fewer pairs (of those
+  // that leave the skin whole) goes on to the pushes; should that end with pairs left, the
+  // pushes are tried without a crease too, and the one with fewer pairs kept.
   const std::vector<Vector3d> skinned = positions;
   const ResolveReport before_surface = report;
-  auto surface = [&](bool crease, std::vector<Vector3d>& p, ResolveReport& r) {
-    if (crease)
-      r.crease_vertices = m.crease_stage(pose, options.crease_bend_deg * kDeg,
-                                         options.crease_reach * m.rig.radius, p);
+  auto undone = [&](std::vector<Vector3d>& p, ResolveReport& r) {
+    std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
+    if (r.damaged_edges <= options.max_damaged_edges * r.limb_edges) return false;
+    p = skinned;
+    r.surface_undone = true;
+    r.moved_vertices = 0;
+    r.max_move = 0;
+    return true;
+  };
+  auto surface = [&](std::vector<Vector3d>& p, ResolveReport& r) {
     std::size_t n = m.surface_stage(pose, options, p, r);
     if (r.crease_vertices > 0) {  // the moves counted from the skinned mesh, creases included
       r.moved_vertices = 0;
@@ -632,22 +682,32 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
         r.max_move = std::max(r.max_move, d);
       }
     }
-    std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
-    if (r.damaged_edges > options.max_damaged_edges * r.limb_edges) {
-      p = skinned;
-      r.surface_undone = true;
-      r.moved_vertices = 0;
-      r.max_move = 0;
-      n = m.rig_test->new_pairs(p).size();
-    }
+    if (undone(p, r)) n = m.rig_test->new_pairs(p).size();
     return n;
   };
-  const bool crease = options.surface && options.crease_bend_deg > 0;
-  std::size_t pairs = surface(crease, positions, report);
-  if (crease && report.crease_vertices > 0 && pairs > 0) {
+  bool creased = false;
+  if (options.surface && options.crease_bend_deg > 0) {
+    std::size_t fewest = std::numeric_limits<std::size_t>::max();
+    for (auto parts : {Impl::CreaseParts::kRigid, Impl::CreaseParts::kSkinned}) {
+      std::vector<Vector3d> p = skinned;
+      ResolveReport r = before_surface;
+      r.crease_vertices = m.crease_stage(pose, options, parts, p);
+      if (r.crease_vertices == 0 || undone(p, r)) continue;
+      const std::size_t left = m.rig_test->new_pairs(p).size();
+      if (left < fewest) {
+        fewest = left;
+        positions = std::move(p);
+        report.crease_vertices = r.crease_vertices;
+        report.crease_rigid = parts == Impl::CreaseParts::kRigid;
+        creased = true;
+      }
+    }
+  }
+  std::size_t pairs = surface(positions, report);
+  if (creased && pairs > 0) {
     std::vector<Vector3d> plain = skinned;
     ResolveReport plain_report = before_surface;
-    const std::size_t plain_pairs = surface(false, plain, plain_report);
+    const std::size_t plain_pairs = surface(plain, plain_report);
     if (plain_pairs < pairs) {
       positions = std::move(plain);
       report = std::move(plain_report);

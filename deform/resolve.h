@@ -51,9 +51,11 @@ struct ResolveOptions {
   double step = 0.025;         // stage 2, per pass, in limb radii
   double falloff = 0.8;        // stage 2, radius of a step's spread, in limb radii
   int relax = 8;               // stage 2, relaxation sweeps per pass
-  double crease_bend_deg = 30;  // stage 2 first puts the skin carried across the plane that
-                                // bisects a joint bent more than this onto it; 0: never
-  double crease_reach = 2;      // limb radii along the limb from the joint
+  double crease_bend_deg = 30;  // stage 2 first puts the skin carried across the contact
+                                // plane of a joint bent more than this onto it; 0: never
+  double crease_reach = 2;      // ... within this many limb radii of a new pair's corner
+  double crease_softness = 0.3;  // limb radii before the contact plane where the skin
+                                 // pressed against it starts to yield
   double max_damaged_edges = 0.01;  // stage 2 is undone when more than this fraction of the
                                     // limb's edges end over twice or under half their
                                     // skinned length
@@ -72,13 +74,16 @@ struct ResolveReport {
   int contacts = 0;                            // stage 1's
   int passes = 0;                              // stage 2's
   std::vector<int> contact_vertices;           // stage 2's first: the vertices of the new pairs
-  int crease_vertices = 0;                     // put on a joint's bisecting plane
+  int crease_vertices = 0;                     // pressed against a joint's contact plane
+  bool crease_rigid = false;                   // with each bone's part carried rigidly
   int limb_edges = 0;                          // edges with a corner on the limb
   int damaged_edges = 0;                       // of them, stage 2 made over twice or under
                                                // half their skinned length
   bool surface_undone = false;                 // so many that stage 2 was undone
   int moved_vertices = 0;                      // by stage 2
   double max_move = 0;                         // by stage 2, world units
+  int turned_over_faces = 0;    // of the resolved skin, and its largest edge stretch over the
+  double max_edge_stretch = 0;  // rest, measured as a deform's are (by the session)
   std::vector<std::pair<std::string, double>> timings_ms;
 };
 

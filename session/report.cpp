@@ -106,10 +106,13 @@ json resolve_json(const deform::ResolveReport& r) {
           {"passes", r.passes},
           {"moved_vertices", r.moved_vertices},
           {"crease_vertices", r.crease_vertices},
+          {"crease_parts", r.crease_rigid ? "rigid" : "skinned"},
           {"limb_edges", r.limb_edges},
           {"damaged_edges", r.damaged_edges},
           {"surface_undone", r.surface_undone},
           {"max_move", r.max_move},
+          {"turned_over_faces", r.turned_over_faces},
+          {"max_edge_stretch", r.max_edge_stretch},
           {"timings_ms", timings_json(r.timings_ms)}};
 }
 

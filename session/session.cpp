@@ -524,6 +524,10 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
   state.surface_moves =
       any ? std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(moves)) : nullptr;
   state.positions = std::move(resolved);
+  DeformReport skin_now;
+  measure_skin(state, skin_now);
+  state.resolve->turned_over_faces = skin_now.turned_over_faces;
+  state.resolve->max_edge_stretch = skin_now.max_edge_stretch;
 }
 
 Status Session::resolve_intersections(const ResolveOptions& options) {

@@ -82,6 +82,10 @@ if(CGAL_FOUND)
   target_link_libraries(cgal_judge_tests PRIVATE sketchbone::deform CGAL::CGAL
     sketchbone_test_support)
   gtest_discover_tests(cgal_judge_tests DISCOVERY_TIMEOUT 60)
+  # The contact cases' held-out judge: CGAL's pairs of the meshes the cases write.
+  add_executable(cgal_pairs contact/cgal_pairs.cpp)
+  target_compile_options(cgal_pairs PRIVATE ${SKETCHBONE_WARNINGS})
+  target_link_libraries(cgal_pairs PRIVATE CGAL::CGAL)
 else()
   message(STATUS "CGAL not found: the exact-intersection judge tests are not built")
 endif()
@@ -129,10 +133,15 @@ set_tests_properties(limb_corpus PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # Issue 17's contact cases through the real program (tests/contact/run_contacts.py): what
 # resolving promises today holds on each (never more pairs after, no torn skin, nothing
 # moved without a pair). Skipped (77) without ../shared/data.
+# CGAL's pairs of the same files (cgal_pairs, where CGAL is found) must agree.
+set(SKETCHBONE_CONTACT_JUDGE)
+if(TARGET cgal_pairs)
+  set(SKETCHBONE_CONTACT_JUDGE --judge $<TARGET_FILE:cgal_pairs>)
+endif()
 add_test(NAME contact_cases
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
-          --data ${SKETCHBONE_SHARED_DATA} --check)
+          --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --check)
 set_tests_properties(contact_cases PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 
 # Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,

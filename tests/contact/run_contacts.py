@@ -6,25 +6,27 @@ two pixels through `sketchbone pick`), bends it so that it presses into itself o
 body (every bone turned by its angle about an axis, the root fixed, drawn as the target
 through the case's camera with `along_stroke`), deforms, saves the skinned mesh, resolves
 and saves the result. Measured per case: the new intersecting face pairs before and after
-resolving (the exact test), the limb's edges the surface stage left past twice or half
-their skinned length, the enclosed volume's change against the skinned mesh, the vertices
-moved, the time; and what the deform did to the skin before (faces turned over, the
-largest stretch).
+resolving (the exact test, and with --judge CGAL's of the same files), the limb's edges
+the surface stage left past twice or half their skinned length, the enclosed volume's
+change against the skinned mesh, the vertices moved, the time; and what the deform did to
+the skin before and what resolving left (faces turned over, the largest stretch).
 
     run_contacts.py --binary build/viewer/sketchbone --along build/examples/along_stroke \\
-        --data ../shared/data [--only NAME] [--keep DIR]
+        --data ../shared/data [--judge build/tests/cgal_pairs] [--only NAME] [--keep DIR]
 
 Prints one line per case and a Markdown table. Exit 77 without the data folder. With
 --check (the CTest `contact_cases`) it exits 1 unless every case ran and resolving kept
-what it promises today: never more new pairs after than before, no more than 1% of the
-limb's edges past twice or half their skinned length, and nothing moved where there was
-no new pair. What issue 17 must reach (no pair after, a smooth contact) is not asserted.
+what it promises today: never more new pairs after than before, none after on the cases
+marked `resolves`, no more than 1% of the limb's edges past twice or half their skinned
+length, nothing moved where there was no new pair, and CGAL's counts the same as
+sketchbone's. That every case ends with no pair is issue 17's aim, not asserted.
 """
 
 import argparse
 import json
 import math
 import os
+import subprocess
 import sys
 import tempfile
 
@@ -57,23 +59,23 @@ CASES = [
     {"name": "creature leg swung back 100°", "example": "creature_front_leg.json",
      "bend": [-100, 0, 0], "axis": [0, 0, 1]},
     {"name": "armadillo knee bent 90°", "pixels": ARMADILLO_KNEE, "bones": 2,
-     "bend": [0, 90], "axis": "view"},
+     "bend": [0, 90], "axis": "view", "resolves": True},
     {"name": "armadillo knee bent 120°", "pixels": ARMADILLO_KNEE, "bones": 2,
      "bend": [0, 120], "axis": "view"},
     {"name": "armadillo knee bent 140°", "pixels": ARMADILLO_KNEE, "bones": 2,
-     "bend": [0, 140], "axis": "view"},
+     "bend": [0, 140], "axis": "view", "resolves": True},
     {"name": "human_man elbow bent 120°", "example": "human_arm_deform.json",
-     "bend": [0, 120], "axis": "view"},
+     "bend": [0, 120], "axis": "view", "resolves": True},
     {"name": "human_man elbow bent 150°", "example": "human_arm_deform.json",
-     "bend": [0, 150], "axis": "view"},
+     "bend": [0, 150], "axis": "view", "resolves": True},
     {"name": "dino leg bent toward its belly", "example": "dino_leg.json", "bones": 2,
      "bend": [-60, -60], "axis": "view"},
 ]
 
 
-def volume(path):
-    """The enclosed volume of an OBJ's triangles."""
-    v, total = [], 0.0
+def read_obj(path):
+    """An OBJ's vertices and triangles (polygons fanned from their first corner)."""
+    v, tris = [], []
     with open(path) as f:
         for line in f:
             parts = line.split()
@@ -83,10 +85,21 @@ def volume(path):
                 v.append([float(x) for x in parts[1:4]])
             elif parts[0] == "f":
                 idx = [int(p.split("/")[0]) - 1 for p in parts[1:]]
-                for k in range(1, len(idx) - 1):
-                    a, b, c = v[idx[0]], v[idx[k]], v[idx[k + 1]]
-                    total += rc.dot(a, rc.cross(b, c)) / 6
-    return total
+                tris += [(idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1)]
+    return v, tris
+
+
+def volume(mesh):
+    """The enclosed volume of a mesh's triangles."""
+    v, tris = mesh
+    return sum(rc.dot(v[a], rc.cross(v[b], v[c])) for a, b, c in tris) / 6
+
+
+def turned_over(before, after):
+    """The triangles of `after` whose normal turned by 90° or more against `before`."""
+    def normal(v, t):
+        return rc.cross(rc.sub(v[t[1]], v[t[0]]), rc.sub(v[t[2]], v[t[0]]))
+    return sum(rc.dot(normal(before[0], t), normal(after[0], t)) <= 0 for t in before[1])
 
 
 def bent(joints, angles, axis):
@@ -105,7 +118,13 @@ def session_mesh(mesh, data):
     return os.path.normpath(os.path.join(ROOT, "examples", mesh))
 
 
-def run_case(runner, case, corpus, folder):
+def judged(judge, rest, posed):
+    """CGAL's new pairs of `posed` against `rest` (tests/contact/cgal_pairs.cpp)."""
+    done = subprocess.run([judge, rest, posed], capture_output=True, text=True, check=True)
+    return json.loads(done.stdout)
+
+
+def run_case(runner, case, corpus, folder, judge=None):
     os.makedirs(folder, exist_ok=True)
     if "example" in case:
         mesh, camera, select = example_select(case["example"])
@@ -134,18 +153,27 @@ def run_case(runner, case, corpus, folder):
         axis = rc.unit(rc.sub(camera["target"], camera["eye"]))
     target = runner.along(sel_path, points=bent(joints, case["bend"], rc.unit(axis)))
     path = os.path.join(folder, "contact.json")
-    write(path, mesh, camera, [{"select": select}, {"deform": {"target": target}},
-                               {"save_mesh": "skinned.obj"}, {"resolve_intersections": {}},
-                               {"save_mesh": "resolved.obj"}])
+    write(path, mesh, camera, [{"select": select}, {"save_mesh": "rest.obj"},
+                               {"deform": {"target": target}}, {"save_mesh": "skinned.obj"},
+                               {"resolve_intersections": {}}, {"save_mesh": "resolved.obj"}])
     out = os.path.join(folder, "contact")
     report, _ = runner.run(path, out)
     steps = report["steps"]
     failed = [s for s in steps if not s.get("ok")]
     if failed:
         return {"error": failed[0].get("error", {}).get("code", "?")}
-    d, r = steps[1], steps[3]
-    v0, v1 = volume(os.path.join(out, "skinned.obj")), volume(os.path.join(out, "resolved.obj"))
-    return {"fit_px": d["fit"]["rms_px"], "turned": d["turned_over_faces"],
+    d, r = steps[2], steps[4]
+    skinned, resolved = (read_obj(os.path.join(out, n)) for n in ("skinned.obj", "resolved.obj"))
+    v0, v1 = volume(skinned), volume(resolved)
+    row = {"turned_after": r["turned_over_faces"], "stretch_after": r["max_edge_stretch"],
+           "flipped_vs_skinned": turned_over(skinned, resolved)}
+    if judge:
+        rest = os.path.join(out, "rest.obj")
+        before = judged(judge, rest, os.path.join(out, "skinned.obj"))
+        after = judged(judge, rest, os.path.join(out, "resolved.obj"))
+        row |= {"judge_before": before["new_pairs"], "judge_after": after["new_pairs"],
+               "judge_pairs": after["pairs"]}
+    return row | {"fit_px": d["fit"]["rms_px"], "turned": d["turned_over_faces"],
             "stretch": d["max_edge_stretch"],
             "before": r["before"]["intersecting_face_pairs"],
             "after": r["after"]["intersecting_face_pairs"],
@@ -169,6 +197,7 @@ def main():
     ap.add_argument("--only")
     ap.add_argument("--keep")
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--judge", help="tests/contact/cgal_pairs: CGAL's pairs of the same files")
     args = ap.parse_args()
     if not os.path.isdir(args.data):
         print(f"run_contacts: {args.data} is absent: skipped")
@@ -184,20 +213,25 @@ def main():
     for case in CASES:
         if args.only and args.only not in case["name"]:
             continue
-        row = run_case(runner, case, corpus, os.path.join(work, case["name"].replace(" ", "_")))
+        row = run_case(runner, case, corpus, os.path.join(work, case["name"].replace(" ", "_")),
+                       args.judge)
         row["name"] = case["name"]
+        row["resolves"] = case.get("resolves", False)
         rows.append(row)
-        print(row, flush=True)
+        print({k: v for k, v in row.items() if k != "judge_pairs"}, flush=True)
     print()
-    print("| case | skin before (turned / stretch) | new pairs before → after | edges past 2× | "
-          "volume | moved | passes | pose blend | time |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| case | skin (turned over / stretch) | new pairs before → after | CGAL's | "
+          "resolved skin (turned over / stretch) | edges past 2× | volume | moved | passes | "
+          "pose blend | time |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if "error" in r:
-            print(f"| {r['name']} | {r['error']} | | | | | | | |")
+            print(f"| {r['name']} | {r['error']} |" + " |" * 9)
             continue
         note = " (surface undone)" if r["undone"] else " (input kept)" if r["kept"] else ""
+        judge = f"{r['judge_before']} → {r['judge_after']}" if "judge_after" in r else "—"
         print(f"| {r['name']} | {r['turned']} / {r['stretch']:.2f}× | {r['before']} → {r['after']}{note} | "
+              f"{judge} | {r['turned_after']} / {r['stretch_after']:.2f}× | "
               f"{r['damaged']} of {r['edges']} | {100 * r['volume']:+.2f}% | {r['moved']} | "
               f"{r['passes']} | {r['blend']:.2f} | {r['ms']:.0f} ms |")
     if not args.check:
@@ -209,10 +243,15 @@ def main():
             continue
         if r["after"] > r["before"]:
             broken.append(f"{r['name']}: {r['before']} -> {r['after']} new pairs")
+        if r.get("resolves") and r["after"] > 0:
+            broken.append(f"{r['name']}: {r['after']} new pairs left where there were none")
         if r["damaged"] > 0.01 * r["edges"]:
             broken.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
         if r["before"] == 0 and (r["moved"] or r["blend"] or r["volume"]):
             broken.append(f"{r['name']}: nothing to resolve, yet something moved")
+        if "judge_after" in r and (r["judge_before"], r["judge_after"]) != (r["before"], r["after"]):
+            broken.append(f"{r['name']}: CGAL finds {r['judge_before']} -> {r['judge_after']} "
+                          f"new pairs, sketchbone {r['before']} -> {r['after']}")
     for b in broken:
         print("FAIL", b)
     return 1 if broken else 0

@@ -285,10 +285,10 @@ TEST(IntersectionResolution, ASurfaceThatWouldTearTheSkinIsUndone) {
 
 // human_man's arm as examples/human_arm_deform.json selects it (two bones, the elbow
 // between), the forearm folded 120° onto the upper arm in the view's plane: the inside of
-// the elbow passes through itself. Resolving first puts the two sides of the crease on the
-// plane that bisects the elbow, where they meet, then pushes what is left (measured: 45
-// new pairs, none after, in one pass; the pushes alone left 43 after 80 passes).
-TEST(IntersectionResolution, AFoldedElbowMeetsOnItsBisectingPlane) {
+// the elbow passes through itself. Resolving first presses the two sides of the crease
+// against the elbow's contact plane, where they meet (measured: 45 new pairs, none after,
+// 20 ms; the pushes alone left 43 after 80 passes).
+TEST(IntersectionResolution, AFoldedElbowMeetsOnItsContactPlane) {
   SKETCHBONE_REQUIRE_SHARED_DATA(dir);
   auto folded = [&](double crease_bend_deg) {
     const Camera cam = camera({0.5, 1.45, 1.8}, {0.5, 1.43, 0});
@@ -306,15 +306,18 @@ TEST(IntersectionResolution, AFoldedElbowMeetsOnItsBisectingPlane) {
     return *session->state().resolve;
   };
   const auto with = folded(deform::ResolveOptions().crease_bend_deg), without = folded(0);
-  std::printf("elbow folded 120°: %d new pairs; with the crease plane %d after (%d vertices "
-              "put on it, %d passes), without %d (%d passes); %d and %d of %d edges past 2x\n",
+  std::printf("elbow folded 120°: %d new pairs; with the contact plane %d after (%d vertices "
+              "pressed against it, %s parts, %d passes), without %d (%d passes); %d and %d of "
+              "%d edges past 2x\n",
               with.before.intersecting_face_pairs, with.after.intersecting_face_pairs,
-              with.crease_vertices, with.passes, without.after.intersecting_face_pairs,
-              without.passes, with.damaged_edges, without.damaged_edges, with.limb_edges);
+              with.crease_vertices, with.crease_rigid ? "rigid" : "skinned", with.passes,
+              without.after.intersecting_face_pairs, without.passes, with.damaged_edges,
+              without.damaged_edges, with.limb_edges);
   EXPECT_GT(with.before.intersecting_face_pairs, 0);
   EXPECT_GT(with.crease_vertices, 0);
   EXPECT_EQ(without.crease_vertices, 0);
-  EXPECT_LT(with.after.intersecting_face_pairs, without.after.intersecting_face_pairs);
+  EXPECT_EQ(with.after.intersecting_face_pairs, 0);
+  EXPECT_GT(without.after.intersecting_face_pairs, 0);
   EXPECT_LE(with.damaged_edges, 0.01 * with.limb_edges);
 }
 
