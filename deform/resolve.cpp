@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <numeric>
 #include <tuple>
 
 #include "core/geometry.h"
@@ -143,13 +144,15 @@ struct Resolver::Impl {
   // carried rigidly by its bone (kRigid: the blend of the bones folds the inside of a sharp
   // bend over itself, a rigid part does not). Only on the inside of the bend (on the
   // outside the plane runs through skin that the bend keeps apart) and near a new pair
-  // (within crease_reach radii, fading out over as far again), each blended in smoothly.
-  // Returns the vertices moved.
+  // (wholly within half of crease_reach radii of a new pair's corner, not at all beyond),
+  // each blended in smoothly. Then, if `off_the_rest`, the limb is pressed off the rest of
+  // the mesh where it entered it. Returns the vertices moved.
   enum class CreaseParts { kSkinned, kRigid };
   int crease_stage(const Pose& pose, const ResolveOptions& options, CreaseParts parts,
-                   std::vector<Vector3d>& positions) const {
+                   bool off_the_rest, std::vector<Vector3d>& positions) const {
+    const auto pairs = rig_test->new_pairs(positions);
     std::vector<Vector3d> contact;
-    for (const auto& [f, g] : rig_test->new_pairs(positions))
+    for (const auto& [f, g] : pairs)
       for (int face : {f, g})
         for (int v : corners[face]) contact.push_back(positions[v]);
     if (contact.empty()) return 0;
@@ -189,7 +192,7 @@ struct Resolver::Impl {
         if (w_inside <= 0) continue;
         double nearest = std::numeric_limits<double>::infinity();
         for (const auto& c : contact) nearest = std::min(nearest, (c - p).squaredNorm());
-        const double w = w_inside * (1 - smooth((std::sqrt(nearest) - reach) / reach));
+        const double w = w_inside * (1 - smooth(2 * std::sqrt(nearest) / reach - 1));
         if (w <= 0) continue;
         const bool child = a > mid;
         const double side = child ? -1 : 1;  // u = side * (signed distance to the plane)
@@ -202,7 +205,97 @@ struct Resolver::Impl {
         moved[v] = 1;
       }
     }
+    if (off_the_rest) press_off_the_rest(pairs, options, positions, moved);
     return static_cast<int>(std::count(moved.begin(), moved.end(), 1));
+  }
+
+  // Where the limb entered the rest of the mesh (a finger turned into its neighbour, a leg
+  // into the belly), the rest stays and the limb yields: each patch of the rest's faces in
+  // new pairs (faces within two limb radii of each other) is taken as its tangent plane,
+  // through its farthest point toward the limb, and the limb's skin near the patch is
+  // pressed against it from its side by the crease's map (the order of the skin along the
+  // plane's normal kept, so it does not pass through itself).
+  void press_off_the_rest(const std::vector<std::pair<int, int>>& pairs,
+                          const ResolveOptions& options, std::vector<Vector3d>& positions,
+                          std::vector<char>& moved) const {
+    const double r = rig.radius, reach = options.crease_reach * r;
+    const double hair = 0.005 * r, soft = std::max(options.crease_softness * r, 2 * hair);
+    std::vector<char> on_rig(positions.size(), 0);
+    for (int v : rig.vertices) on_rig[v] = 1;
+    auto of_limb = [&](int f) {
+      for (int v : corners[f])
+        if (limb_segment[v] >= 0) return true;
+      return false;
+    };
+    auto of_rest = [&](int f) {
+      for (int v : corners[f])
+        if (on_rig[v]) return false;
+      return true;
+    };
+    std::vector<std::pair<int, int>> touching;  // (the rest's face, the limb's)
+    for (const auto& [f, g] : pairs) {
+      if (of_rest(f) && of_limb(g)) touching.emplace_back(f, g);
+      if (of_rest(g) && of_limb(f)) touching.emplace_back(g, f);
+    }
+    if (touching.empty()) return;
+    auto centroid = [&](int f) {
+      const auto& c = corners[f];
+      return Vector3d((positions[c[0]] + positions[c[1]] + positions[c[2]]) / 3);
+    };
+    // Patches: the rest's faces joined where within two radii (union-find).
+    std::vector<int> parent(touching.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int i) {
+      while (parent[i] != i) i = parent[i] = parent[parent[i]];
+      return i;
+    };
+    for (std::size_t i = 0; i < touching.size(); ++i)
+      for (std::size_t k = i + 1; k < touching.size(); ++k)
+        if ((centroid(touching[i].first) - centroid(touching[k].first)).squaredNorm() < 4 * r * r)
+          parent[find(static_cast<int>(i))] = find(static_cast<int>(k));
+    std::map<int, std::vector<std::size_t>> patches;
+    for (std::size_t i = 0; i < touching.size(); ++i) patches[find(static_cast<int>(i))].push_back(i);
+    auto smooth = [](double t) {
+      t = std::clamp(t, 0.0, 1.0);
+      return t * t * (3 - 2 * t);
+    };
+    auto pressed = [&](double u) {
+      return u <= -soft ? u : -hair - (soft - hair) * std::exp(-(u + soft) / (soft - hair));
+    };
+    for (const auto& [root, members] : patches) {
+      Vector3d normal = Vector3d::Zero();
+      std::vector<int> faces;
+      std::vector<Vector3d> near;  // the pairs' corners
+      for (std::size_t i : members) {
+        const int f = touching[i].first;
+        faces.push_back(f);
+        const auto& c = corners[f];
+        normal += (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
+        for (int face : {touching[i].first, touching[i].second})
+          for (int v : corners[face]) near.push_back(positions[v]);
+      }
+      if (normal.norm() <= 0) continue;
+      const Vector3d m = normal.normalized();
+      double front = -std::numeric_limits<double>::infinity();
+      for (int f : faces)
+        for (int v : corners[f]) {
+          front = std::max(front, m.dot(positions[v]));
+          for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k)
+            if (!on_rig[adjacency[k]]) front = std::max(front, m.dot(positions[adjacency[k]]));
+        }
+      for (int v : rig.vertices) {
+        if (limb_segment[v] < 0) continue;
+        Vector3d& p = positions[v];
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const auto& c : near) nearest = std::min(nearest, (c - p).squaredNorm());
+        const double w = 1 - smooth(2 * std::sqrt(nearest) / reach - 1);
+        if (w <= 0) continue;
+        const double u = front - m.dot(p);  // how far past the plane, into the rest
+        if (u <= -soft) continue;
+        p += w * (u - pressed(u)) * m;
+        moved[v] = 1;
+      }
+    }
   }
 
   double ring_arc(int i) const {
@@ -656,9 +749,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // their skinned length (the cuts crumpled at the inside of a knee), the skinned mesh of
   // stage 1 is kept instead: a contact left is reported, a torn skin would not be. Where
   // joints are bent sharply the creases are first pressed against their contact planes,
-  // with rigid parts and with the skinned ones, and the one with fewer pairs (of those
-  // that leave the skin whole) goes on to the pushes; should that end with pairs left, the
-  // pushes are tried without a crease too, and the one with fewer pairs kept.
+  // with rigid parts and with the skinned ones, with the limb pressed off the rest of the
+  // mesh where it entered it and without; the one with the fewest pairs, if fewer than
+  // before and with the skin whole, goes on to the pushes. Should that end with pairs left,
+  // the pushes are tried without a crease too, and the one with fewer pairs kept.
   const std::vector<Vector3d> skinned = positions;
   const ResolveReport before_surface = report;
   auto undone = [&](std::vector<Vector3d>& p, ResolveReport& r) {
@@ -687,11 +781,13 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   };
   bool creased = false;
   if (options.surface && options.crease_bend_deg > 0) {
-    std::size_t fewest = std::numeric_limits<std::size_t>::max();
-    for (auto parts : {Impl::CreaseParts::kRigid, Impl::CreaseParts::kSkinned}) {
+    std::size_t fewest = m.rig_test->new_pairs(skinned).size();  // a crease must do better
+    for (int variant = 0; variant < 4; ++variant) {
+      const auto parts = variant % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid;
+      const bool off_the_rest = variant < 2;
       std::vector<Vector3d> p = skinned;
       ResolveReport r = before_surface;
-      r.crease_vertices = m.crease_stage(pose, options, parts, p);
+      r.crease_vertices = m.crease_stage(pose, options, parts, off_the_rest, p);
       if (r.crease_vertices == 0 || undone(p, r)) continue;
       const std::size_t left = m.rig_test->new_pairs(p).size();
       if (left < fewest) {
@@ -702,6 +798,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
         creased = true;
       }
     }
+  }
+  if (creased) {  // the contact is where the pairs were before the crease took them
+    report.contact_vertices.clear();
+    for (const auto& [f, g] : m.rig_test->new_pairs(skinned))
+      for (int face : {f, g})
+        for (int v : m.corners[face]) report.contact_vertices.push_back(v);
+    std::sort(report.contact_vertices.begin(), report.contact_vertices.end());
+    report.contact_vertices.erase(
+        std::unique(report.contact_vertices.begin(), report.contact_vertices.end()),
+        report.contact_vertices.end());
   }
   std::size_t pairs = surface(positions, report);
   if (creased && pairs > 0) {

@@ -49,6 +49,19 @@ ARMADILLO_KNEE = {"mesh": "odedstein/armadillo.obj",
                              "fov_y_deg": 40, "width": 1024, "height": 768},
                   "root": [428, 468], "tip": [424, 588]}
 
+# human_man's right leg from the top of the thigh to the ankle, seen from his right.
+HUMAN_LEG_SIDE = {"mesh": "odedstein/human_man.obj",
+                  "camera": {"eye": [-2.2, 0.6, 0], "target": [-0.09, 0.6, 0], "up": [0, 1, 0],
+                             "fov_y_deg": 40, "width": 1024, "height": 768},
+                  "root": [512, 275], "tip": [512, 600]}
+
+# The bundled bent tube, its ends through the tests' camera (the axis at 0.3 from the
+# base and 0.15 before the end).
+BENT_TUBE = {"mesh": {"builtin": "bent_tube", "faces": 20000},
+             "camera": {"eye": [0.6, 0.8, 4.0], "target": [0.6, 0.8, 0], "up": [0, 1, 0],
+                        "fov_y_deg": 40, "width": 1024, "height": 768},
+             "root": [353.7, 515.9], "tip": [683.4, 225.8]}
+
 # Each case: where the selection comes from, the bones, and the bends (degrees per bone,
 # root first) about `axis` ("view": the camera's forward direction).
 CASES = [
@@ -68,8 +81,14 @@ CASES = [
      "bend": [0, 120], "axis": "view", "resolves": True},
     {"name": "human_man elbow bent 150°", "example": "human_arm_deform.json",
      "bend": [0, 150], "axis": "view", "resolves": True},
+    {"name": "human_man thigh raised into the belly (hip 110°)", "pixels": HUMAN_LEG_SIDE,
+     "bones": 2, "bend": [-125, 0], "axis": [1, 0, 0]},
+    {"name": "hand_closed index finger turned into its neighbour", "corpus": "hand_closed index finger",
+     "bones": 3, "bend": [30, 0, 0], "axis": "view"},
+    {"name": "bent tube curled onto its base", "pixels": BENT_TUBE, "bones": 6,
+     "bend": [-27] * 6, "axis": [0, 0, 1]},
     {"name": "dino leg bent toward its belly", "example": "dino_leg.json", "bones": 2,
-     "bend": [-60, -60], "axis": "view"},
+     "bend": [-120, 0], "axis": [1, 0, 0]},
 ]
 
 
@@ -132,7 +151,8 @@ def run_case(runner, case, corpus, folder, judge=None):
         select = dict(select)
     else:
         limb = case["pixels"] if "pixels" in case else corpus[case["corpus"]]
-        mesh, camera = os.path.join(runner.data, limb["mesh"]), limb["camera"]
+        mesh = limb["mesh"] if isinstance(limb["mesh"], dict) else os.path.join(runner.data, limb["mesh"])
+        camera = limb["camera"]
         base = os.path.join(folder, "base.json")
         write(base, mesh, camera, [])
         picks = [runner.pick(base, limb[end]) for end in ("root", "tip")]
@@ -245,7 +265,7 @@ def main():
             broken.append(f"{r['name']}: {r['before']} -> {r['after']} new pairs")
         if r.get("resolves") and r["after"] > 0:
             broken.append(f"{r['name']}: {r['after']} new pairs left where there were none")
-        if r["damaged"] > 0.01 * r["edges"]:
+        if r["damaged"] > 0.01 * r["edges"] and not r["undone"]:  # (undone: none is left)
             broken.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
         if r["before"] == 0 and (r["moved"] or r["blend"] or r["volume"]):
             broken.append(f"{r['name']}: nothing to resolve, yet something moved")
