@@ -626,8 +626,13 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       if (unflipped && pairs.size() < best_pairs.size()) {
         best_pairs = pairs;
         for (int v : candidates) best[v] = positions[v];
+        report.best_pass = report.passes;
       }
       if (pairs.empty() || report.passes >= std::min(options.max_passes, kMaxResolvePasses)) break;
+      if (options.stall_passes > 0 && report.passes - report.best_pass >= options.stall_passes) {
+        report.stalled = true;  // no fewer pairs for so many passes: more would not help
+        break;
+      }
       ++report.passes;
       if (report.passes == 1) {
         for (const auto& [f, g] : pairs)

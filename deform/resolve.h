@@ -48,6 +48,8 @@ struct ResolveOptions {
   double clearance = 1.05;     // stage 1 keeps this multiple of the ring radius clear
   int pose_rounds = 4;         // stage 1: detect, add contacts, solve, repeated
   int max_passes = 80;         // stage 2 (at most kMaxResolvePasses)
+  int stall_passes = 30;       // stage 2 stops after this many passes without fewer pairs
+                               // (0: only at max_passes)
   double step = 0.025;         // stage 2, per pass, in limb radii
   double falloff = 0.8;        // stage 2, radius of a step's spread, in limb radii
   int relax = 8;               // stage 2, relaxation sweeps per pass
@@ -73,6 +75,8 @@ struct ResolveReport {
   double fit_loss_px = 0;                      // largest rise of a view's rms
   int contacts = 0;                            // stage 1's
   int passes = 0;                              // stage 2's
+  int best_pass = 0;                           // the pass that left the fewest pairs
+  bool stalled = false;                        // stopped by stall_passes
   std::vector<int> contact_vertices;           // stage 2's first: the vertices of the new pairs
   int crease_vertices = 0;                     // pressed against a joint's contact plane
   bool crease_rigid = false;                   // with each bone's part carried rigidly

@@ -104,6 +104,8 @@ json resolve_json(const deform::ResolveReport& r) {
           {"fit_loss_px", r.fit_loss_px},
           {"views", views},
           {"passes", r.passes},
+          {"best_pass", r.best_pass},
+          {"stalled", r.stalled},
           {"moved_vertices", r.moved_vertices},
           {"crease_vertices", r.crease_vertices},
           {"crease_parts", r.crease_rigid ? "rigid" : "skinned"},

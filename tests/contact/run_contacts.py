@@ -108,6 +108,54 @@ def read_obj(path):
     return v, tris
 
 
+def read_mesh(path):
+    """An OBJ's or OFF's vertices and triangles."""
+    if not path.lower().endswith(".off"):
+        return read_obj(path)
+    with open(path) as f:
+        lines = [line.split("#")[0].split() for line in f]
+    lines = [line for line in lines if line]
+    if not lines[0][0].endswith("OFF"):  # OFF, COFF (a colour after each vertex), NOFF...
+        raise ValueError(f"{path}: not an OFF file")
+    head = lines[0][1:] or lines.pop(1)
+    del lines[0]
+    nv, nf = int(head[0]), int(head[1])
+    v = [[float(x) for x in line[:3]] for line in lines[:nv]]
+    tris = []
+    for line in lines[nv:nv + nf]:
+        idx = [int(x) for x in line[1:1 + int(line[0])]]
+        tris += [(idx[0], idx[j], idx[j + 1]) for j in range(1, len(idx) - 1)]
+    return v, tris
+
+
+def subdivided(path, faces, folder):
+    """The mesh at `path` split at its edges' midpoints (each triangle into four, the shape
+    unchanged) until it has at least 80% of `faces`, written as an OBJ in `folder`."""
+    out = os.path.join(folder, f"{os.path.splitext(os.path.basename(path))[0]}_{faces}.obj")
+    if os.path.exists(out):
+        return out
+    v, tris = read_mesh(path)
+    while len(tris) < 0.8 * faces:
+        mids, finer = {}, []
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mids:
+                mids[key] = len(v)
+                v.append([(x + y) / 2 for x, y in zip(v[a], v[b])])
+            return mids[key]
+        for a, b, c in tris:
+            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
+            finer += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+        tris = finer
+    os.makedirs(folder, exist_ok=True)
+    with open(out + ".part", "w") as f:
+        f.writelines(f"v {x!r} {y!r} {z!r}\n" for x, y, z in v)
+        f.writelines(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in tris)
+    os.replace(out + ".part", out)
+    return out
+
+
 def volume(mesh):
     """The enclosed volume of a mesh's triangles."""
     v, tris = mesh
@@ -143,7 +191,7 @@ def judged(judge, rest, posed):
     return json.loads(done.stdout)
 
 
-def run_case(runner, case, corpus, folder, judge=None):
+def run_case(runner, case, corpus, folder, judge=None, faces=None):
     os.makedirs(folder, exist_ok=True)
     if "example" in case:
         mesh, camera, select = example_select(case["example"])
@@ -152,7 +200,12 @@ def run_case(runner, case, corpus, folder, judge=None):
     else:
         limb = case["pixels"] if "pixels" in case else corpus[case["corpus"]]
         mesh = limb["mesh"] if isinstance(limb["mesh"], dict) else os.path.join(runner.data, limb["mesh"])
-        camera = limb["camera"]
+        camera, select = limb["camera"], None
+    if faces and isinstance(mesh, dict):
+        mesh = dict(mesh, faces=faces)
+    elif faces:
+        mesh = subdivided(mesh, faces, os.path.join(os.path.dirname(folder), "meshes"))
+    if select is None:  # picked through the camera
         base = os.path.join(folder, "base.json")
         write(base, mesh, camera, [])
         picks = [runner.pick(base, limb[end]) for end in ("root", "tip")]
@@ -199,7 +252,7 @@ def run_case(runner, case, corpus, folder, judge=None):
             "after": r["after"]["intersecting_face_pairs"],
             "damaged": r["damaged_edges"], "edges": r["limb_edges"],
             "volume": v1 / v0 - 1 if v0 else 0, "moved": r["moved_vertices"],
-            "passes": r["passes"], "blend": r["pose_blend"], "undone": r["surface_undone"],
+            "passes": r["passes"], "best_pass": r["best_pass"], "blend": r["pose_blend"], "undone": r["surface_undone"],
             "kept": r["kept_input"], "ms": r["timings_ms"]["total"]}
 
 
@@ -218,6 +271,9 @@ def main():
     ap.add_argument("--keep")
     ap.add_argument("--check", action="store_true")
     ap.add_argument("--judge", help="tests/contact/cgal_pairs: CGAL's pairs of the same files")
+    ap.add_argument("--faces", type=int,
+                    help="each mesh at about this many faces (the bundled shapes made so, the "
+                         "others split at their edges' midpoints)")
     args = ap.parse_args()
     if not os.path.isdir(args.data):
         print(f"run_contacts: {args.data} is absent: skipped")
@@ -234,7 +290,7 @@ def main():
         if args.only and args.only not in case["name"]:
             continue
         row = run_case(runner, case, corpus, os.path.join(work, case["name"].replace(" ", "_")),
-                       args.judge)
+                       args.judge, args.faces)
         row["name"] = case["name"]
         row["resolves"] = case.get("resolves", False)
         rows.append(row)
