@@ -634,6 +634,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
         break;
       }
       ++report.passes;
+      if (options.progress) ++*options.progress;
       if (report.passes == 1) {
         for (const auto& [f, g] : pairs)
           for (int face : {f, g})
@@ -793,6 +794,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       std::vector<Vector3d> p = skinned;
       ResolveReport r = before_surface;
       r.crease_vertices = m.crease_stage(pose, options, parts, off_the_rest, p);
+      if (options.progress) ++*options.progress;
       if (r.crease_vertices == 0 || undone(p, r)) continue;
       const std::size_t left = m.rig_test->new_pairs(p).size();
       if (left < fewest) {

@@ -16,6 +16,7 @@
 //     when the exact test finds no new pair or at a pass limit (reported, never silent),
 //     and end in the state with the fewest pairs and no triangle turned over.
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <utility>
@@ -62,6 +63,8 @@ struct ResolveOptions {
                                     // limb's edges end over twice or under half their
                                     // skinned length
   SkinOptions skin;            // how stage 1's pose is skinned
+  std::atomic<int>* progress = nullptr;  // when set, counts the work done (each crease tried,
+                                         // each pass of stage 2), for a window to show
 };
 
 struct ResolveReport {

@@ -65,6 +65,7 @@ Result<std::vector<InputEvent>> read_events(const std::string& path) {
       ev.mods = e.value("mods", 0);
       ev.scroll = e.value("scroll", 0.0);
       ev.path = e.value("path", std::string());
+      ev.busy_frame = e.value("busy_frame", -1);
       if (!std::isfinite(ev.x) || !std::isfinite(ev.y) || !std::isfinite(ev.scroll))
         return make_error("malformed_replay", "an event has a coordinate that is not a number");
       events.push_back(ev);
@@ -83,6 +84,7 @@ json events_json(const std::vector<InputEvent>& events) {
     const auto it = std::find_if(kTypeNames.begin(), kTypeNames.end(),
                                  [&](const auto& t) { return t.first == e.type; });
     json j = {{"frame", e.frame}, {"type", it->second}};
+    if (e.busy_frame >= 0) j["busy_frame"] = e.busy_frame;
     if (e.type == InputEvent::Type::kKey) {
       j["key"] = e.key;
       j["mods"] = e.mods;
@@ -277,6 +279,10 @@ void App::sync_camera() {
 void App::record(session::Step step) { steps_.push_back(std::move(step)); }
 
 void App::handle(const InputEvent& e) {
+  if (busy()) {  // (the window holds input back meanwhile; a quit waits for the work)
+    if (e.type == InputEvent::Type::kQuit) quit = true;
+    return;
+  }
   const Vector2d at(e.x, e.y);
   switch (e.type) {
     case InputEvent::Type::kMouseDown:
@@ -402,25 +408,32 @@ void App::finish_stroke() {
   }
   sync_camera();
   if (mode_ == Mode::kDeform) {
-    const Status s = session_->deform(stroke);
-    report(s, "");
-    if (!s.ok()) return;
-    session::DeformStep d;
-    d.target = stroke;
-    // Said only where it differs from the session file's resolve_after_deform.
-    if (!same_resolve(session_->auto_resolve(), resolve_after_deform_))
-      d.resolve.emplace(session_->auto_resolve());
-    record(std::move(d));
-    const auto& st = session_->state();
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << "deform: fit " << st.deform->fit.rms_px << " px, " << st.deform->timings_ms.back().second
-        << " ms";
-    if (st.resolve)
-      msg << "; intersections " << st.resolve->before.intersecting_face_pairs << " -> "
-          << st.resolve->after.intersecting_face_pairs;
-    status_ = msg.str();
-    dirty_ = true;
+    // A deform that resolves after itself may take long: it is counted and runs in the
+    // background (when the app does so); one that does not is quick, and runs at once.
+    if (const auto& after = session_->auto_resolve()) session_->set_auto_resolve(counted(*after));
+    run_work(
+        session_->auto_resolve() ? "deforming and resolving intersections" : "deforming",
+        session_->auto_resolve().has_value(), [this, stroke] { return session_->deform(stroke); },
+        [this, stroke](const Status& s) {
+          report(s, "");
+          if (!s.ok()) return;
+          session::DeformStep d;
+          d.target = stroke;
+          // Said only where it differs from the session file's resolve_after_deform.
+          if (!same_resolve(session_->auto_resolve(), resolve_after_deform_))
+            d.resolve.emplace(session_->auto_resolve());
+          record(std::move(d));
+          const auto& st = session_->state();
+          std::ostringstream msg;
+          msg.precision(3);
+          msg << "deform: fit " << st.deform->fit.rms_px << " px, "
+              << st.deform->timings_ms.back().second << " ms";
+          if (st.resolve)
+            msg << "; intersections " << st.resolve->before.intersecting_face_pairs << " -> "
+                << st.resolve->after.intersecting_face_pairs;
+          status_ = msg.str();
+          dirty_ = true;
+        });
     return;
   }
   if (!stroke.empty()) parts.push_back({view_.camera(), std::move(stroke)});
@@ -507,6 +520,10 @@ void App::stop_turning() {
 }
 
 bool App::tick(double dt) {
+  if (busy()) {  // work in the background: taken once it has ended
+    if (job_->ended) finish_work();
+    return true;
+  }
   if (!auto_turn_ || mode_ != Mode::kSelect || one_stroke_ || dragging_ != 0 || drawing_.empty() ||
       !(dt > 0) || stroke_px_ < 10 || pen_dir_.squaredNorm() == 0) {
     stop_turning();  // (a stroke not yet drawn has no way round)
@@ -631,15 +648,54 @@ void App::key() {
 }
 
 void App::resolve() {
-  const Status s = session_->resolve_intersections();
-  report(s, "");
-  if (!s.ok()) return;
-  record(session::ResolveStep{});
-  const auto& r = *session_->state().resolve;
-  status_ = "intersections: " + std::to_string(r.before.intersecting_face_pairs) + " -> " +
-            std::to_string(r.after.intersecting_face_pairs) +
-            (r.resolved ? " (resolved)" : " (not resolved: see the report)");
-  dirty_ = true;
+  run_work(
+      "resolving intersections", true,
+      [this] { return session_->resolve_intersections(counted({})); },
+      [this](const Status& s) {
+        report(s, "");
+        if (!s.ok()) return;
+        record(session::ResolveStep{});
+        const auto& r = *session_->state().resolve;
+        status_ = "intersections: " + std::to_string(r.before.intersecting_face_pairs) + " -> " +
+                  std::to_string(r.after.intersecting_face_pairs) +
+                  (r.resolved ? " (resolved)" : " (not resolved: see the report)");
+        dirty_ = true;
+      });
+}
+
+deform::ResolveOptions App::counted(deform::ResolveOptions options) {
+  options.progress = &job_->passes;
+  return options;
+}
+
+void App::run_work(std::string what, bool may_take_long, std::function<Status()> work,
+                   std::function<void(const Status&)> done) {
+  if (busy()) return;
+  Job& job = *job_;
+  job.what = std::move(what);
+  job.passes = 0;
+  job.done = std::move(done);
+  job.ended = false;
+  if (!in_background || !may_take_long) {
+    job.status = work();
+    job.ended = true;
+    finish_work();
+    return;
+  }
+  job.thread = std::thread([&job, work = std::move(work)] {
+    job.status = work();
+    job.ended = true;
+  });
+}
+
+void App::finish_work() {
+  Job& job = *job_;
+  if (job.thread.joinable()) job.thread.join();
+  if (!job.ended || !job.done) return;
+  auto done = std::move(job.done);
+  job.done = nullptr;
+  job.what.clear();
+  done(job.status);
 }
 
 void App::set_auto_resolve(bool on) {

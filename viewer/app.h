@@ -5,11 +5,13 @@
 // file of InputEvents drives the same code with no person at the mouse.
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "session/codec.h"
@@ -35,6 +37,9 @@ struct InputEvent {
   double scroll = 0;
   std::string path;  // a dropped file
   int frame = 0;     // replay: the frame it arrives in
+  int busy_frame = -1;  // replay, F12 only: instead, the frame of the app's work in the
+                        // background it arrives in (0: the first), for a screenshot of
+                        // the progress it shows (a replay's frames stop meanwhile)
 };
 
 /// Replay files: {"events": [{"frame": 3, "type": "mouse_down", "x": .., "y": .., ...}]}.
@@ -166,6 +171,18 @@ class App {
   void report_error(const Error& error) { report(error, ""); }
   bool quit = false;
 
+  /// When set (the window sets it), a resolve, and a deform that resolves after itself,
+  /// run on a thread: the window goes on drawing the last scene and shows their progress,
+  /// and holds input back until they end (nothing else touches the session meanwhile).
+  /// Otherwise they run at once.
+  bool in_background = false;
+  /// Whether such work is running; what it is, and its passes so far.
+  bool busy() const { return job_ && job_->thread.joinable(); }
+  const std::string& busy_with() const { return job_->what; }
+  int busy_passes() const { return job_->passes.load(); }
+  /// Waits for the work to end and takes its result (tick() takes it once it has ended).
+  void finish_work();
+
  private:
   App() = default;
   void finish_stroke();
@@ -173,6 +190,11 @@ class App {
   void sync_camera();  // the session's camera is the view's; recorded when it changed
   void record(session::Step step);
   void report(const Status& status, const std::string& done);
+  // Runs `work` (in the background when in_background and it may take long), then `done`
+  // with its status on this thread.
+  void run_work(std::string what, bool may_take_long, std::function<Status()> work,
+                std::function<void(const Status&)> done);
+  deform::ResolveOptions counted(deform::ResolveOptions options);  // counts passes
 
   std::unique_ptr<session::Session> session_;
   session::MeshSource source_;
@@ -207,6 +229,19 @@ class App {
   bool dirty_ = true, overlay_dirty_ = true;
   std::string status_, error_;
   int screenshots_ = 0;
+  // The work in the background (held by pointer: the app moves, the thread's work stays).
+  struct Job {
+    std::thread thread;
+    std::atomic<bool> ended{false};
+    std::atomic<int> passes{0};
+    std::string what;
+    Status status = ok_status();
+    std::function<void(const Status&)> done;
+    ~Job() {
+      if (thread.joinable()) thread.join();
+    }
+  };
+  std::unique_ptr<Job> job_ = std::make_unique<Job>();
 };
 
 }  // namespace sketchbone::viewer

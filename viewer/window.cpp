@@ -149,7 +149,30 @@ struct PanelState {
   std::array<char, 1024> path{};  // the path typed to open
 };
 
+// While the app works in the background (a resolve): what it does and how far, in place
+// of the panel, whose controls would read the session meanwhile.
+void progress(const App& app, double frame_ms) {
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
+  ImGui::Begin("sketchbone", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+  // The creases tried, and the passes of the surface stage (twice: after a crease, and
+  // without one).
+  const int most = 4 + 2 * deform::ResolveOptions().max_passes;
+  const int done = app.busy_passes();
+  char text[96];
+  std::snprintf(text, sizeof text, "%d of at most %d", done, most);
+  ImGui::Text("%s...", app.busy_with().c_str());
+  ImGui::ProgressBar(std::min(1.0f, static_cast<float>(done) / static_cast<float>(most)),
+                     ImVec2(280, 0), text);
+  ImGui::Text("%.1f ms per frame (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
+  ImGui::End();
+}
+
 void panel(App& app, PanelState& state, double frame_ms) {
+  if (app.busy()) {
+    progress(app, frame_ms);
+    return;
+  }
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("sketchbone", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
@@ -325,13 +348,14 @@ int run_view(const ViewOptions& options) {
       // opened on the loader's thread.
       auto attach = [&](App& a) {
         a.out_dir = options.out_dir;
+        a.in_background = true;
         a.on_screenshot = [&](const std::string& path) { screenshot_path = path; };
         a.on_open = [&, w = fw, h = fh](const std::string& path) {
           if (!loader.busy()) loader.start({path, "", 0}, w, h);
         };
       };
       attach(*current);
-      int frame = 0;
+      int frame = 0, busy_frame = 0, busy_screenshots = 0;
       std::size_t next_event = 0;
       std::deque<InputEvent> replayed;  // replay events due, not yet handled
       double frame_ms = 0;
@@ -359,18 +383,42 @@ int run_view(const ViewOptions& options) {
         app.view().height = fh;
         // A replay is the only input, and waits while a file it opened loads (its frames
         // count from there on), so that its later events find the file open.
+        // So does it, and input waits, while the app works in the background.
         const bool replaying = !options.replay.empty();
+        const bool waiting = loader.busy() || app.busy();
         if (replaying) {
           input.queue.clear();
-          while (!loader.busy() && next_event < replay.size() && replay[next_event].frame <= frame)
+          while (!waiting && next_event < replay.size() && replay[next_event].busy_frame < 0 &&
+                 replay[next_event].frame <= frame)
             replayed.push_back(replay[next_event++]);
         }
         std::deque<InputEvent>& events = replaying ? replayed : input.queue;
-        while (!events.empty() && !loader.busy()) {  // (while loading, the app is replaced)
+        // (while loading, the app is replaced; while it works, it takes nothing but a quit)
+        while (!events.empty() && !loader.busy() && !app.busy()) {
           app.handle(events.front());
           events.pop_front();
         }
         if (!replaying && loader.busy()) input.queue.clear();
+        if (replaying) {
+          // A screenshot of the progress of the app's work, at a frame of the work.
+          if (app.busy()) {
+            while (next_event < replay.size() && replay[next_event].busy_frame >= 0 &&
+                   replay[next_event].busy_frame <= busy_frame) {
+              if (replay[next_event].key == keys::kF12)
+                screenshot_path = options.out_dir + "/screenshot-busy-" +
+                                  std::to_string(++busy_screenshots) + ".png";
+              ++next_event;
+            }
+            ++busy_frame;
+          } else {
+            busy_frame = 0;
+            for (; next_event < replay.size() && replay[next_event].busy_frame >= 0 &&
+                   replay[next_event].frame < frame;
+                 ++next_event)
+              std::fprintf(stderr, "sketchbone view: no work in the background at busy frame %d\n",
+                           replay[next_event].busy_frame);
+          }
+        }
         // A replay turns by a fixed step per frame, so that it does the same on any machine.
         app.tick(options.replay.empty() ? frame_ms / 1000 : 1.0 / 30);
         bool geometry = false, overlays = false;
@@ -399,13 +447,14 @@ int run_view(const ViewOptions& options) {
         glfwSwapBuffers(window);
         frame_ms = ms_since(t0);
         frame_times.push_back(frame_ms);
-        if (!loader.busy()) ++frame;
+        if (!loader.busy() && !app.busy()) ++frame;
         if (replaying && next_event >= replay.size() && replayed.empty() && !loader.busy() &&
-            !app.quit) {
+            !app.busy() && !app.quit) {
           std::fprintf(stderr, "sketchbone view: the replay ended without a quit event\n");
           break;
         }
       }
+      current->finish_work();  // (closed while it worked: it ends first)
       const App& app = *current;
       if (!app.error().empty())
         std::fprintf(stderr, "sketchbone view: last error: %s\n", app.error().c_str());

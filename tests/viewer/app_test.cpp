@@ -162,6 +162,54 @@ TEST(ViewerApp, EventsSelectDeformUndoAndTheSavedSessionReplays) {
   EXPECT_NE(app.error().find("nothing_to_undo"), std::string::npos);
 }
 
+// In the background (as the window runs it), a resolve leaves the app busy until it is
+// taken: input meanwhile is held off (an undo pressed does nothing), and once taken the
+// session, its steps and the mesh are those of a resolve run at once.
+TEST(ViewerApp, AResolveInTheBackgroundEndsAsOneRunAtOnce) {
+  const auto shape = make_creature({8000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  auto posed = [&](bool background) {
+    auto opened = App::open({"", "creature", 8000}, 1024, 768);
+    EXPECT_TRUE(opened.ok());
+    std::unique_ptr<App> app = std::move(opened).value();
+    app->in_background = background;
+    const Camera cam = app->view().camera();
+    drag(*app, cross_stroke(index, cam, leg, 0.42));
+    drag(*app, cross_stroke(index, cam, leg, 0.74));
+    EXPECT_TRUE(app->session().state().chain()) << app->error();
+    key(*app, viewer::keys::kTab);
+    const auto& rig = *app->session().state().chain()->rig;
+    ScreenStroke target;  // the leg swung back under the body
+    const Vector2d root = *project_to_pixel(cam, rig.joints.front());
+    for (int k = 0; k <= 20; ++k) target.push_back(root + Vector2d(-6.0 * k, 1.0 * k));
+    drag(*app, target);
+    EXPECT_FALSE(app->busy());  // (a deform that does not resolve runs at once)
+    EXPECT_TRUE(app->session().state().deform.has_value()) << app->error();
+    key(*app, 'R');
+    if (background) {
+      EXPECT_TRUE(app->busy());
+      EXPECT_EQ(app->busy_with(), "resolving intersections");
+      key(*app, 'Z', viewer::keys::kControl);  // held off: not undone
+      while (app->busy()) app->tick(1.0 / 30);
+    }
+    EXPECT_FALSE(app->busy());
+    EXPECT_TRUE(app->error().empty()) << app->error();
+    EXPECT_TRUE(app->session().state().resolve.has_value());
+    return app;
+  };
+  const auto now = posed(false), later = posed(true);
+  const auto a = now->session().current_mesh(), b = later->session().current_mesh();
+  for (auto v : a.vertices()) ASSERT_EQ(position(a, v), position(b, v)) << v.idx();
+  EXPECT_EQ(now->session().state().resolve->passes, later->session().state().resolve->passes);
+  TempDir tmp;
+  now->save_session((tmp.path() / "now.json").string());
+  later->save_session((tmp.path() / "later.json").string());
+  std::ifstream x(tmp.path() / "now.json"), y(tmp.path() / "later.json");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(x), {}),
+            std::string(std::istreambuf_iterator<char>(y), {}));
+}
+
 // A whole character in the viewer: each selection adds a chain; a click on a bone makes
 // its chain the current one (C the next), a deform then poses that chain; the saved
 // session holds the chain steps and replays to the same mesh.
