@@ -29,6 +29,43 @@ Pose blend(const Pose& from, const Pose& to, double t) {
   return p;
 }
 
+// Points binned in a grid of cells `reach` wide: the distance from a point to the nearest
+// of them, when within `reach` (otherwise infinity).
+class NearPoints {
+ public:
+  NearPoints(const std::vector<Vector3d>& points, double reach) : reach_(reach) {
+    for (const auto& p : points) cells_[cell(p)].push_back(p);
+  }
+  double distance(const Vector3d& p) const {
+    const auto c = cell(p);
+    double best = reach_ * reach_;
+    bool found = false;
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == cells_.end()) continue;
+          for (const auto& q : it->second) {
+            const double d = (q - p).squaredNorm();
+            if (d < best) {
+              best = d;
+              found = true;
+            }
+          }
+        }
+    return found ? std::sqrt(best) : std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  std::array<long, 3> cell(const Vector3d& p) const {
+    return {static_cast<long>(std::floor(p.x() / reach_)),
+            static_cast<long>(std::floor(p.y() / reach_)),
+            static_cast<long>(std::floor(p.z() / reach_))};
+  }
+  double reach_;
+  std::map<std::array<long, 3>, std::vector<Vector3d>> cells_;
+};
+
 }  // namespace
 
 struct Resolver::Impl {
@@ -149,14 +186,15 @@ struct Resolver::Impl {
   // the mesh where it entered it. Returns the vertices moved.
   enum class CreaseParts { kSkinned, kRigid };
   int crease_stage(const Pose& pose, const ResolveOptions& options, CreaseParts parts,
-                   bool off_the_rest, std::vector<Vector3d>& positions) const {
-    const auto pairs = rig_test->new_pairs(positions);
+                   bool off_the_rest, const std::vector<std::pair<int, int>>& pairs,
+                   std::vector<Vector3d>& positions) const {
     std::vector<Vector3d> contact;
     for (const auto& [f, g] : pairs)
       for (int face : {f, g})
         for (int v : corners[face]) contact.push_back(positions[v]);
     if (contact.empty()) return 0;
     const double r = rig.radius, reach = options.crease_reach * r;
+    const NearPoints near_contact(contact, reach);
     const double hair = 0.005 * r, soft = std::max(options.crease_softness * r, 2 * hair);
     auto smooth = [](double t) {
       t = std::clamp(t, 0.0, 1.0);
@@ -190,9 +228,7 @@ struct Resolver::Impl {
         Vector3d& p = positions[v];
         const double w_inside = smooth(inside.dot(p - joints[j]) / (0.5 * r));
         if (w_inside <= 0) continue;
-        double nearest = std::numeric_limits<double>::infinity();
-        for (const auto& c : contact) nearest = std::min(nearest, (c - p).squaredNorm());
-        const double w = w_inside * (1 - smooth(2 * std::sqrt(nearest) / reach - 1));
+        const double w = w_inside * (1 - smooth(2 * near_contact.distance(p) / reach - 1));
         if (w <= 0) continue;
         const bool child = a > mid;
         const double side = child ? -1 : 1;  // u = side * (signed distance to the plane)
@@ -276,6 +312,7 @@ struct Resolver::Impl {
       }
       if (normal.norm() <= 0) continue;
       const Vector3d m = normal.normalized();
+      const NearPoints near_patch(near, reach);
       double front = -std::numeric_limits<double>::infinity();
       for (int f : faces)
         for (int v : corners[f]) {
@@ -286,9 +323,7 @@ struct Resolver::Impl {
       for (int v : rig.vertices) {
         if (limb_segment[v] < 0) continue;
         Vector3d& p = positions[v];
-        double nearest = std::numeric_limits<double>::infinity();
-        for (const auto& c : near) nearest = std::min(nearest, (c - p).squaredNorm());
-        const double w = 1 - smooth(2 * std::sqrt(nearest) / reach - 1);
+        const double w = 1 - smooth(2 * near_patch.distance(p) / reach - 1);
         if (w <= 0) continue;
         const double u = front - m.dot(p);  // how far past the plane, into the rest
         if (u <= -soft) continue;
@@ -731,7 +766,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const std::vector<Vector3d> input_positions = positions;
   for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
   const Detection first = m.detection(pose, positions);
-  report.before = m.measure(first, m.rig_test->new_pairs(positions).size());
+  const auto input_pairs = m.rig_test->new_pairs(positions);
+  report.before = m.measure(first, input_pairs.size());
   report.timings_ms.emplace_back("detect", ms_since(t0));
   if (report.before.intersecting_face_pairs == 0) {
     // No face pair the input lacked, by the exact test: nothing to resolve, and nothing
@@ -771,7 +807,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     return true;
   };
   auto surface = [&](std::vector<Vector3d>& p, ResolveReport& r) {
-    std::size_t n = m.surface_stage(pose, options, p, r);
+    // (a crease that took every pair leaves nothing to push)
+    std::size_t n = r.crease_vertices > 0 && m.rig_test->new_pairs(p).empty()
+                        ? 0
+                        : m.surface_stage(pose, options, p, r);
     if (r.crease_vertices > 0) {  // the moves counted from the skinned mesh, creases included
       r.moved_vertices = 0;
       r.max_move = 0;
@@ -786,14 +825,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     return n;
   };
   bool creased = false;
+  const auto t2 = std::chrono::steady_clock::now();
   if (options.surface && options.crease_bend_deg > 0) {
-    std::size_t fewest = m.rig_test->new_pairs(skinned).size();  // a crease must do better
+    const auto skinned_pairs = skinned == input_positions ? input_pairs : m.rig_test->new_pairs(skinned);
+    std::size_t fewest = skinned_pairs.size();  // a crease must do better
     for (int variant = 0; variant < 4; ++variant) {
       const auto parts = variant % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid;
       const bool off_the_rest = variant < 2;
       std::vector<Vector3d> p = skinned;
       ResolveReport r = before_surface;
-      r.crease_vertices = m.crease_stage(pose, options, parts, off_the_rest, p);
+      r.crease_vertices = m.crease_stage(pose, options, parts, off_the_rest, skinned_pairs, p);
       if (options.progress) ++*options.progress;
       if (r.crease_vertices == 0 || undone(p, r)) continue;
       const std::size_t left = m.rig_test->new_pairs(p).size();
@@ -804,8 +845,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
         report.crease_rigid = parts == Impl::CreaseParts::kRigid;
         creased = true;
       }
+      if (fewest == 0) break;  // (no other can do better)
     }
   }
+  report.timings_ms.emplace_back("crease", ms_since(t2));
   if (creased) {  // the contact is where the pairs were before the crease took them
     report.contact_vertices.clear();
     for (const auto& [f, g] : m.rig_test->new_pairs(skinned))
@@ -828,10 +871,11 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
   }
 
-  report.after = m.measure(m.detection(pose, positions), pairs);
-  // Judged by the same test as `before`: the rig's faces against the whole mesh.
-  if (m.rig_test->new_pairs(positions).size() >
-      static_cast<std::size_t>(report.before.intersecting_face_pairs)) {
+  // Judged by the same test as `before`: the rig's faces against the whole mesh (and the
+  // surface stage's, which also holds the faces of the rest of the mesh it pushed).
+  const std::size_t left = m.rig_test->new_pairs(positions).size();
+  report.after = m.measure(m.detection(pose, positions), std::max(left, pairs));
+  if (left > static_cast<std::size_t>(report.before.intersecting_face_pairs)) {
     // More pairs than it came with (the pose stage can make a contact elsewhere): the
     // input is kept, as it was, and the report says so.
     pose = input_pose;
