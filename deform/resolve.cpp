@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <map>
 #include <limits>
@@ -40,9 +41,9 @@ class NearPoints {
     const auto c = cell(p);
     double best = reach_ * reach_;
     bool found = false;
-    for (long dx = -1; dx <= 1; ++dx)
-      for (long dy = -1; dy <= 1; ++dy)
-        for (long dz = -1; dz <= 1; ++dz) {
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
           const auto it = cells_.find({c[0] + dx, c[1] + dy, c[2] + dz});
           if (it == cells_.end()) continue;
           for (const auto& q : it->second) {
@@ -57,13 +58,16 @@ class NearPoints {
   }
 
  private:
-  std::array<long, 3> cell(const Vector3d& p) const {
-    return {static_cast<long>(std::floor(p.x() / reach_)),
-            static_cast<long>(std::floor(p.y() / reach_)),
-            static_cast<long>(std::floor(p.z() / reach_))};
+  // (clamped: a cell index stays far inside int64's range, whatever the point)
+  std::array<std::int64_t, 3> cell(const Vector3d& p) const {
+    auto index = [&](double x) {
+      const double c = std::floor(x / reach_);
+      return static_cast<std::int64_t>(std::isfinite(c) ? std::clamp(c, -1e15, 1e15) : 0.0);
+    };
+    return {index(p.x()), index(p.y()), index(p.z())};
   }
   double reach_;
-  std::map<std::array<long, 3>, std::vector<Vector3d>> cells_;
+  std::map<std::array<std::int64_t, 3>, std::vector<Vector3d>> cells_;
 };
 
 }  // namespace
@@ -176,14 +180,17 @@ struct Resolver::Impl {
   // tends to a hair (half a percent of the radius) before it, however deep the skin went.
   // The map keeps the order of the skin along the plane's normal, so a part's skin pressed
   // this way does not pass through itself, and the two parts stay on their sides of a gap
-  // of 1% of the radius: the contact of implicit skinning, with the cut cylinders as the
-  // parts' fields. The skin pressed is the skinned one (kSkinned), or each part's rest skin
-  // carried rigidly by its bone (kRigid: the blend of the bones folds the inside of a sharp
-  // bend over itself, a rigid part does not). Only on the inside of the bend (on the
-  // outside the plane runs through skin that the bend keeps apart) and near a new pair
-  // (wholly within half of crease_reach radii of a new pair's corner, not at all beyond),
-  // each blended in smoothly. Then, if `off_the_rest`, the limb is pressed off the rest of
-  // the mesh where it entered it. Returns the vertices moved.
+  // of 1% of the radius where they went deepest: the contact of implicit skinning, with
+  // the cut cylinders as the parts' fields (so where the blend below is whole; at its
+  // edges it fades, and the exact test judges the result). The skin pressed is the skinned
+  // one (kSkinned), or each part's rest skin carried rigidly by its bone (kRigid: the
+  // blend of the bones folds the inside of a sharp bend over itself, a rigid part does
+  // not; there the whole inside of the bend is carried rigidly, pressed or not). Only on
+  // the inside of the bend (on the outside the plane runs through skin that the bend keeps
+  // apart) and near a new pair (wholly within half of crease_reach radii of a new pair's
+  // corner, not at all beyond), each blended in smoothly. Then, if `off_the_rest`, the
+  // limb is pressed off the rest of the mesh where it entered it. Returns the vertices
+  // moved.
   enum class CreaseParts { kSkinned, kRigid };
   int crease_stage(const Pose& pose, const ResolveOptions& options, CreaseParts parts,
                    bool off_the_rest, const std::vector<std::pair<int, int>>& pairs,
@@ -192,8 +199,8 @@ struct Resolver::Impl {
     for (const auto& [f, g] : pairs)
       for (int face : {f, g})
         for (int v : corners[face]) contact.push_back(positions[v]);
-    if (contact.empty()) return 0;
     const double r = rig.radius, reach = options.crease_reach * r;
+    if (contact.empty() || !(r > 0) || !(reach > 0)) return 0;
     const NearPoints near_contact(contact, reach);
     const double hair = 0.005 * r, soft = std::max(options.crease_softness * r, 2 * hair);
     auto smooth = [](double t) {
@@ -232,8 +239,11 @@ struct Resolver::Impl {
         if (w <= 0) continue;
         const bool child = a > mid;
         const double side = child ? -1 : 1;  // u = side * (signed distance to the plane)
-        const Vector3d q =
-            parts == CreaseParts::kRigid ? motions[child ? j : j - 1].apply(rest_points[v]) : p;
+        // (a vertex two bent joints reach: the second presses it from where the first left
+        // it, rigid or not)
+        const Vector3d q = parts == CreaseParts::kRigid && !moved[v]
+                               ? motions[child ? j : j - 1].apply(rest_points[v])
+                               : p;
         const double u = side * n.dot(q - joints[j]);
         const Vector3d target = q + side * (pressed(u) - u) * n;
         if (target == p) continue;
@@ -256,6 +266,7 @@ struct Resolver::Impl {
                           std::vector<char>& moved) const {
     const double r = rig.radius, reach = options.crease_reach * r;
     const double hair = 0.005 * r, soft = std::max(options.crease_softness * r, 2 * hair);
+    if (!(r > 0) || !(reach > 0)) return;
     std::vector<char> on_rig(positions.size(), 0);
     for (int v : rig.vertices) on_rig[v] = 1;
     auto of_limb = [&](int f) {
@@ -300,19 +311,38 @@ struct Resolver::Impl {
     };
     for (const auto& [root, members] : patches) {
       Vector3d normal = Vector3d::Zero();
+      double area = 0;
       std::vector<int> faces;
       std::vector<Vector3d> near;  // the pairs' corners
       for (std::size_t i : members) {
         const int f = touching[i].first;
         faces.push_back(f);
         const auto& c = corners[f];
-        normal += (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
+        const Vector3d twice =
+            (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
+        normal += twice;
+        area += twice.norm();
         for (int face : {touching[i].first, touching[i].second})
           for (int v : corners[face]) near.push_back(positions[v]);
       }
-      if (normal.norm() <= 0) continue;
-      const Vector3d m = normal.normalized();
+      // A patch whose faces face every way (the limb went in and out again) has no plane.
+      if (!(normal.norm() > 0.2 * area)) continue;
       const NearPoints near_patch(near, reach);
+      // Toward the limb, whichever way the mesh is wound: from the patch to the middle of
+      // the limb's skin near it (the limb's faces in the pairs have crossed into the rest,
+      // the middle of its skin around them has not).
+      Vector3d patch = Vector3d::Zero(), limb = Vector3d::Zero();
+      for (int f : faces) patch += centroid(f) / static_cast<double>(faces.size());
+      int around = 0;
+      for (int v : rig.vertices)
+        if (limb_segment[v] >= 0 && near_patch.distance(positions[v]) < reach) {
+          limb += positions[v];
+          ++around;
+        }
+      if (around == 0) continue;
+      const Vector3d towards_limb = limb / around - patch;
+      const Vector3d m = normal.dot(towards_limb) >= 0 ? Vector3d(normal.normalized())
+                                                       : Vector3d(-normal.normalized());
       double front = -std::numeric_limits<double>::infinity();
       for (int f : faces)
         for (int v : corners[f]) {
@@ -769,6 +799,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const auto input_pairs = m.rig_test->new_pairs(positions);
   report.before = m.measure(first, input_pairs.size());
   report.timings_ms.emplace_back("detect", ms_since(t0));
+  const ResolveReport at_start = report;
   if (report.before.intersecting_face_pairs == 0) {
     // No face pair the input lacked, by the exact test: nothing to resolve, and nothing
     // moves, whatever the cylinders say (vertices inside a posed cylinder with no face
@@ -797,38 +828,47 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // the pushes are tried without a crease too, and the one with fewer pairs kept.
   const std::vector<Vector3d> skinned = positions;
   const ResolveReport before_surface = report;
-  auto undone = [&](std::vector<Vector3d>& p, ResolveReport& r) {
+  // Whether the moves from `start` to `p` tear the skin (edges against the skinned mesh):
+  // if so, `p` goes back to `start`.
+  auto undone = [&](const std::vector<Vector3d>& start, std::vector<Vector3d>& p,
+                    ResolveReport& r) {
     std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
     if (r.damaged_edges <= options.max_damaged_edges * r.limb_edges) return false;
-    p = skinned;
-    r.surface_undone = true;
-    r.moved_vertices = 0;
-    r.max_move = 0;
+    p = start;  // (the report keeps the damage that undid it)
     return true;
   };
-  auto surface = [&](std::vector<Vector3d>& p, ResolveReport& r) {
-    // (a crease that took every pair leaves nothing to push)
-    std::size_t n = r.crease_vertices > 0 && m.rig_test->new_pairs(p).empty()
-                        ? 0
-                        : m.surface_stage(pose, options, p, r);
-    if (r.crease_vertices > 0) {  // the moves counted from the skinned mesh, creases included
-      r.moved_vertices = 0;
-      r.max_move = 0;
-      for (std::size_t v = 0; v < p.size(); ++v) {
-        const double d = (p[v] - skinned[v]).norm();
-        if (d <= 0) continue;
-        ++r.moved_vertices;
-        r.max_move = std::max(r.max_move, d);
+  // The moves counted from the skinned mesh (creases included).
+  auto count_moves = [&](const std::vector<Vector3d>& p, ResolveReport& r) {
+    r.moved_vertices = 0;
+    r.max_move = 0;
+    for (std::size_t v = 0; v < p.size(); ++v) {
+      const double d = (p[v] - skinned[v]).norm();
+      if (d <= 0) continue;
+      ++r.moved_vertices;
+      r.max_move = std::max(r.max_move, d);
+    }
+  };
+  // The pushes from `p` (creased or skinned), undone back to it should they tear the skin.
+  // Returns the pairs left.
+  auto surface = [&](std::vector<Vector3d>& p, std::size_t pairs_now, ResolveReport& r) {
+    std::size_t n = pairs_now;
+    if (pairs_now > 0) {  // (a crease that took every pair leaves nothing to push)
+      const std::vector<Vector3d> start = p;
+      n = m.surface_stage(pose, options, p, r);
+      if (undone(start, p, r)) {
+        r.surface_undone = true;
+        n = pairs_now;
       }
     }
-    if (undone(p, r)) n = m.rig_test->new_pairs(p).size();
+    count_moves(p, r);
     return n;
   };
   bool creased = false;
   const auto t2 = std::chrono::steady_clock::now();
+  const auto skinned_pairs =
+      skinned == input_positions ? input_pairs : m.rig_test->new_pairs(skinned);
+  std::size_t fewest = skinned_pairs.size();  // a crease must do better
   if (options.surface && options.crease_bend_deg > 0) {
-    const auto skinned_pairs = skinned == input_positions ? input_pairs : m.rig_test->new_pairs(skinned);
-    std::size_t fewest = skinned_pairs.size();  // a crease must do better
     for (int variant = 0; variant < 4; ++variant) {
       const auto parts = variant % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid;
       const bool off_the_rest = variant < 2;
@@ -836,13 +876,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       ResolveReport r = before_surface;
       r.crease_vertices = m.crease_stage(pose, options, parts, off_the_rest, skinned_pairs, p);
       if (options.progress) ++*options.progress;
-      if (r.crease_vertices == 0 || undone(p, r)) continue;
+      if (r.crease_vertices == 0 || undone(skinned, p, r)) continue;
       const std::size_t left = m.rig_test->new_pairs(p).size();
       if (left < fewest) {
         fewest = left;
         positions = std::move(p);
         report.crease_vertices = r.crease_vertices;
         report.crease_rigid = parts == Impl::CreaseParts::kRigid;
+        report.crease_off_the_rest = off_the_rest;
+        report.limb_edges = r.limb_edges;
+        report.damaged_edges = r.damaged_edges;
         creased = true;
       }
       if (fewest == 0) break;  // (no other can do better)
@@ -850,8 +893,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   }
   report.timings_ms.emplace_back("crease", ms_since(t2));
   if (creased) {  // the contact is where the pairs were before the crease took them
-    report.contact_vertices.clear();
-    for (const auto& [f, g] : m.rig_test->new_pairs(skinned))
+    for (const auto& [f, g] : skinned_pairs)
       for (int face : {f, g})
         for (int v : m.corners[face]) report.contact_vertices.push_back(v);
     std::sort(report.contact_vertices.begin(), report.contact_vertices.end());
@@ -859,11 +901,12 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
         std::unique(report.contact_vertices.begin(), report.contact_vertices.end()),
         report.contact_vertices.end());
   }
-  std::size_t pairs = surface(positions, report);
+  std::size_t pairs = surface(positions, fewest, report);
   if (creased && pairs > 0) {
     std::vector<Vector3d> plain = skinned;
     ResolveReport plain_report = before_surface;
-    const std::size_t plain_pairs = surface(plain, plain_report);
+    plain_report.timings_ms = report.timings_ms;
+    const std::size_t plain_pairs = surface(plain, skinned_pairs.size(), plain_report);
     if (plain_pairs < pairs) {
       positions = std::move(plain);
       report = std::move(plain_report);
@@ -873,17 +916,17 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
 
   // Judged by the same test as `before`: the rig's faces against the whole mesh (and the
   // surface stage's, which also holds the faces of the rest of the mesh it pushed).
-  const std::size_t left = m.rig_test->new_pairs(positions).size();
-  report.after = m.measure(m.detection(pose, positions), std::max(left, pairs));
+  const std::size_t left = std::max(m.rig_test->new_pairs(positions).size(), pairs);
+  report.after = m.measure(m.detection(pose, positions), left);
   if (left > static_cast<std::size_t>(report.before.intersecting_face_pairs)) {
     // More pairs than it came with (the pose stage can make a contact elsewhere): the
-    // input is kept, as it was, and the report says so.
+    // input is kept, as it was, and the report says so (of the stages, only their times).
     pose = input_pose;
     positions = input_positions;
+    const auto timings = std::move(report.timings_ms);
+    report = at_start;
+    report.timings_ms = timings;
     report.after = report.before;
-    report.pose_blend = 0;
-    report.moved_vertices = 0;
-    report.max_move = 0;
     report.kept_input = true;
   }
   report.resolved = report.after.intersecting_face_pairs == 0;

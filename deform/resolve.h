@@ -13,8 +13,11 @@
 //     farther along the limb off the other's axis, and at a crease (the inside of a sharp
 //     bend, or where limb and body join) both sides smoothed. Each move is spread to its
 //     neighbours by a smooth fall-off and relaxed so no crease is left. The passes stop
-//     when the exact test finds no new pair or at a pass limit (reported, never silent),
-//     and end in the state with the fewest pairs and no triangle turned over.
+//     when the exact test finds no new pair, at a pass limit or after stall_passes without
+//     fewer pairs (reported, never silent), and end in the state with the fewest pairs and
+//     no triangle turned over. Before the pushes, the creases of sharply bent joints are
+//     pressed against their contact planes and the limb off the rest of the mesh it
+//     entered (resolve.cpp's crease_stage), where that leaves fewer pairs.
 
 #include <atomic>
 #include <memory>
@@ -83,6 +86,7 @@ struct ResolveReport {
   std::vector<int> contact_vertices;           // stage 2's first: the vertices of the new pairs
   int crease_vertices = 0;                     // pressed against a joint's contact plane
   bool crease_rigid = false;                   // with each bone's part carried rigidly
+  bool crease_off_the_rest = false;            // the limb pressed off the rest of the mesh
   int limb_edges = 0;                          // edges with a corner on the limb
   int damaged_edges = 0;                       // of them, stage 2 made over twice or under
                                                // half their skinned length

@@ -243,6 +243,7 @@ Result<std::unique_ptr<App>> App::open_session(const std::string& path, int widt
 }
 
 void App::open_file(const std::string& path) {
+  if (busy()) return;  // (the work in the background holds this session)
   if (on_open) {
     status_ = "opening " + path;
     return on_open(path);
@@ -252,9 +253,11 @@ void App::open_file(const std::string& path) {
   if (!opened.ok()) return report(opened.error(), "");
   auto handler = std::move(on_screenshot);
   const std::string out = out_dir;
+  const bool background = in_background;
   *this = std::move(**opened);
   on_screenshot = std::move(handler);
   out_dir = out;
+  in_background = background;
   status_ = "opened " + path;
 }
 
@@ -650,7 +653,7 @@ void App::key() {
 void App::resolve() {
   run_work(
       "resolving intersections", true,
-      [this] { return session_->resolve_intersections(counted({})); },
+      [this, options = counted({})] { return session_->resolve_intersections(options); },
       [this](const Status& s) {
         report(s, "");
         if (!s.ok()) return;
@@ -683,7 +686,11 @@ void App::run_work(std::string what, bool may_take_long, std::function<Status()>
     return;
   }
   job.thread = std::thread([&job, work = std::move(work)] {
-    job.status = work();
+    try {
+      job.status = work();
+    } catch (const std::exception& e) {  // (bad_alloc on a big mesh: a message, not an end)
+      job.status = make_error("internal_error", std::string("the work failed: ") + e.what());
+    }
     job.ended = true;
   });
 }
@@ -740,13 +747,14 @@ void App::export_gltf(const std::string& path) {
 }
 
 const Scene& App::scene(bool* geometry, bool* overlays) {
-  if (geometry) *geometry = dirty_;
-  if (overlays) *overlays = dirty_ || overlay_dirty_;
-  if (dirty_) {
+  const bool rebuild = dirty_ && !busy();  // (not while work in the background changes it)
+  if (geometry) *geometry = rebuild;
+  if (overlays) *overlays = rebuild || overlay_dirty_;
+  if (rebuild) {
     scene_ = build_scene(*session_);
     overlay_dirty_ = true;
+    dirty_ = false;
   }
-  dirty_ = false;
   if (overlay_dirty_) {
     overlay_dirty_ = false;
     std::erase_if(scene_.screen_lines,

@@ -178,8 +178,8 @@ class App {
   bool in_background = false;
   /// Whether such work is running; what it is, and its passes so far.
   bool busy() const { return job_ && job_->thread.joinable(); }
-  const std::string& busy_with() const { return job_->what; }
-  int busy_passes() const { return job_->passes.load(); }
+  std::string busy_with() const { return job_ ? job_->what : std::string(); }
+  int busy_passes() const { return job_ ? job_->passes.load() : 0; }
   /// Waits for the work to end and takes its result (tick() takes it once it has ended).
   void finish_work();
 

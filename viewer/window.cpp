@@ -228,6 +228,10 @@ void panel(App& app, PanelState& state, double frame_ms) {
   }
   ImGui::Separator();
   if (ImGui::Button("resolve intersections")) app.resolve();
+  if (app.busy()) {  // it started: the rest of the panel would read the session meanwhile
+    ImGui::End();
+    return;
+  }
   ImGui::SameLine();
   if (ImGui::Button("key")) app.key();
   bool autoresolve = app.auto_resolve();
@@ -364,7 +368,8 @@ int run_view(const ViewOptions& options) {
       while (!glfwWindowShouldClose(window) && !current->quit) {
         const auto t0 = std::chrono::steady_clock::now();
         glfwPollEvents();
-        if (loader.busy() && loader.ready()) {  // a file opened from the window
+        // A file opened from the window (taken once the app's work has ended).
+        if (loader.busy() && loader.ready() && !current->busy()) {
           auto opened = loader.take();
           if (opened.ok()) {
             current = std::move(opened).value();
