@@ -363,6 +363,17 @@ struct Resolver::Impl {
     }
   }
 
+  // The corners of `pairs` added to the report's contact vertices (sorted, once each).
+  void add_contact_vertices(const std::vector<std::pair<int, int>>& pairs,
+                            ResolveReport& report) const {
+    auto& c = report.contact_vertices;
+    for (const auto& [f, g] : pairs)
+      for (int face : {f, g})
+        for (int v : corners[face]) c.push_back(v);
+    std::sort(c.begin(), c.end());
+    c.erase(std::unique(c.begin(), c.end()), c.end());
+  }
+
   double ring_arc(int i) const {
     return i < static_cast<int>(rig.cut_arc.size()) ? rig.cut_arc[i] : rig.joint_arc.back();
   }
@@ -700,15 +711,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       }
       ++report.passes;
       if (options.progress) ++*options.progress;
-      if (report.passes == 1) {
-        for (const auto& [f, g] : pairs)
-          for (int face : {f, g})
-            for (int v : m.corners[face]) report.contact_vertices.push_back(v);
-        std::sort(report.contact_vertices.begin(), report.contact_vertices.end());
-        report.contact_vertices.erase(
-            std::unique(report.contact_vertices.begin(), report.contact_vertices.end()),
-            report.contact_vertices.end());
-      }
+      if (report.passes == 1) m.add_contact_vertices(pairs, report);
       // 4. Where pairs stay, the side that yields is pushed further. Against the limb, the
       //    rest of the mesh yields where a segment holds it (its clearance grows); where
       //    none does (at the root, where limb and body meet, or beyond the tip) the limb
@@ -892,15 +895,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
   }
   report.timings_ms.emplace_back("crease", ms_since(t2));
-  if (creased) {  // the contact is where the pairs were before the crease took them
-    for (const auto& [f, g] : skinned_pairs)
-      for (int face : {f, g})
-        for (int v : m.corners[face]) report.contact_vertices.push_back(v);
-    std::sort(report.contact_vertices.begin(), report.contact_vertices.end());
-    report.contact_vertices.erase(
-        std::unique(report.contact_vertices.begin(), report.contact_vertices.end()),
-        report.contact_vertices.end());
-  }
+  // The contact is where the pairs were before the crease took them.
+  if (creased) m.add_contact_vertices(skinned_pairs, report);
   std::size_t pairs = surface(positions, fewest, report);
   if (creased && pairs > 0) {
     std::vector<Vector3d> plain = skinned;
