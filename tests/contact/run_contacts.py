@@ -81,7 +81,7 @@ CASES = [
      "bend": [0, 120], "axis": "view", "resolves": True},
     {"name": "human_man elbow bent 150°", "example": "human_arm_deform.json",
      "bend": [0, 150], "axis": "view", "resolves": True},
-    {"name": "human_man thigh raised into the belly (hip 110°)", "pixels": HUMAN_LEG_SIDE,
+    {"name": "human_man thigh raised 125° into the belly", "pixels": HUMAN_LEG_SIDE,
      "bones": 2, "bend": [-125, 0], "axis": [1, 0, 0]},
     {"name": "hand_closed index finger turned into its neighbour", "corpus": "hand_closed index finger",
      "bones": 3, "bend": [30, 0, 0], "axis": "view"},
