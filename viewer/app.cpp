@@ -282,7 +282,7 @@ void App::sync_camera() {
 void App::record(session::Step step) { steps_.push_back(std::move(step)); }
 
 void App::handle(const InputEvent& e) {
-  if (busy()) {  // (the window holds input back meanwhile; a quit waits for the work)
+  if (busy()) {  // (the window holds input back meanwhile; a quit given here waits for it)
     if (e.type == InputEvent::Type::kQuit) quit = true;
     return;
   }

@@ -398,7 +398,7 @@ int run_view(const ViewOptions& options) {
             replayed.push_back(replay[next_event++]);
         }
         std::deque<InputEvent>& events = replaying ? replayed : input.queue;
-        // (while loading, the app is replaced; while it works, it takes nothing but a quit)
+        // (while loading, the app is replaced; while it works, input waits in the queue)
         while (!events.empty() && !loader.busy() && !app.busy()) {
           app.handle(events.front());
           events.pop_front();
