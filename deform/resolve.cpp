@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <limits>
@@ -87,6 +88,7 @@ struct Resolver::Impl {
                                                 // rest of the mesh, its band included)
   std::vector<char> entered_at_rest;            // still vertices inside the rest cylinder
   std::unique_ptr<SelfIntersections> rig_test;  // moving: the rig's faces
+  std::vector<int> rig_slot;                    // per vertex: its index in rig.vertices, or -1
 
   Impl(const BvhDevice& d, const Mesh& m, const selection::Selection& sel,
        const skeleton::Rig& r)
@@ -130,6 +132,9 @@ struct Resolver::Impl {
     for (const auto& p : detect(rest, rest_points, still).penetrating)
       entered_at_rest[p.vertex] = 1;
     rig_test = std::make_unique<SelfIntersections>(device, mesh, rig.faces);
+    rig_slot.assign(mesh.n_vertices(), -1);
+    for (std::size_t k = 0; k < rig.vertices.size(); ++k)
+      rig_slot[rig.vertices[k]] = static_cast<int>(k);
   }
 
   // Stage 1: the fit solved again with contacts, blended back within the fit budget
@@ -169,6 +174,33 @@ struct Resolver::Impl {
     if (radii.empty()) return rig.radius;
     std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
     return radii[radii.size() / 2];
+  }
+
+  // The contact plane of an inner joint bent by more than crease_bend_deg (crease_stage).
+  struct ContactPlane {
+    int joint = 0;
+    Vector3d point, normal;  // through the joint; the normal from the parent's part to the
+                             // child's
+    Vector3d inside;         // the inside of the bend: between the two bones
+  };
+  std::vector<ContactPlane> contact_planes(const Pose& pose, const ResolveOptions& options) const {
+    std::vector<ContactPlane> planes;
+    const auto joints = posed_joints(rig, pose);
+    for (int j = 1; j + 1 < static_cast<int>(joints.size()); ++j) {
+      const Vector3d to_parent = (joints[j - 1] - joints[j]).normalized();
+      const Vector3d to_child = (joints[j + 1] - joints[j]).normalized();
+      const double between = std::acos(std::clamp(to_parent.dot(to_child), -1.0, 1.0));
+      if (std::numbers::pi - between < options.crease_bend_deg * kDeg) continue;
+      const Vector3d across = to_child - to_child.dot(to_parent) * to_parent;
+      if (across.norm() < 1e-9) continue;  // turned all the way back: no plane between
+      // The plane's line in the bones' plane makes the angle phi with the parent bone:
+      // distance to the parent's axis over its radius equals the child's over its.
+      const double ra = bone_radius(j - 1), rb = bone_radius(j);
+      const double phi = std::atan2(ra * std::sin(between), rb + ra * std::cos(between));
+      planes.push_back({j, joints[j], -std::sin(phi) * to_parent + std::cos(phi) * across.normalized(),
+                        (to_parent + to_child).normalized()});
+    }
+    return planes;
   }
 
   // At each inner joint bent by more than crease_bend_deg, the two bones' parts of the limb
@@ -211,29 +243,18 @@ struct Resolver::Impl {
     auto pressed = [&](double u) {
       return u <= -soft ? u : -hair - (soft - hair) * std::exp(-(u + soft) / (soft - hair));
     };
-    const auto joints = posed_joints(rig, pose);
     const auto motions = bone_motions(rig, pose);
     std::vector<char> moved(positions.size(), 0);
-    for (int j = 1; j + 1 < static_cast<int>(joints.size()); ++j) {
-      const Vector3d to_parent = (joints[j - 1] - joints[j]).normalized();
-      const Vector3d to_child = (joints[j + 1] - joints[j]).normalized();
-      const double between = std::acos(std::clamp(to_parent.dot(to_child), -1.0, 1.0));
-      if (std::numbers::pi - between < options.crease_bend_deg * kDeg) continue;
-      const Vector3d across = to_child - to_child.dot(to_parent) * to_parent;
-      if (across.norm() < 1e-9) continue;  // turned all the way back: no plane between
-      // The plane's line in the bones' plane makes the angle phi with the parent bone:
-      // distance to the parent's axis over its radius equals the child's over its.
-      const double ra = bone_radius(j - 1), rb = bone_radius(j);
-      const double phi = std::atan2(ra * std::sin(between), rb + ra * std::cos(between));
-      const Vector3d n = -std::sin(phi) * to_parent + std::cos(phi) * across.normalized();
-      const Vector3d inside = (to_parent + to_child).normalized();
+    for (const ContactPlane& plane : contact_planes(pose, options)) {
+      const int j = plane.joint;
+      const Vector3d &n = plane.normal, &inside = plane.inside;
       const double lo = rig.joint_arc[j - 1], mid = rig.joint_arc[j], hi = rig.joint_arc[j + 1];
       for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
         const double a = rig.arc[k];
         if (a < lo || a > hi) continue;
         const int v = rig.vertices[k];
         Vector3d& p = positions[v];
-        const double w_inside = smooth(inside.dot(p - joints[j]) / (0.5 * r));
+        const double w_inside = smooth(inside.dot(p - plane.point) / (0.5 * r));
         if (w_inside <= 0) continue;
         const double w = w_inside * (1 - smooth(2 * near_contact.distance(p) / reach - 1));
         if (w <= 0) continue;
@@ -244,7 +265,7 @@ struct Resolver::Impl {
         const Vector3d q = parts == CreaseParts::kRigid && !moved[v]
                                ? motions[child ? j : j - 1].apply(rest_points[v])
                                : p;
-        const double u = side * n.dot(q - joints[j]);
+        const double u = side * n.dot(q - plane.point);
         const Vector3d target = q + side * (pressed(u) - u) * n;
         if (target == p) continue;
         p += w * (target - p);
@@ -361,6 +382,232 @@ struct Resolver::Impl {
         moved[v] = 1;
       }
     }
+  }
+
+  // The bone that weighs most on vertex v (-1: the fixed mesh, or v is not the rig's).
+  int heaviest_bone(int v) const {
+    const int k = rig_slot[v];
+    if (k < 0) return -1;
+    const skeleton::Influences& inf = rig.influences[k];
+    int bone = -1;
+    double most = -1;
+    for (int i = 0; i < inf.count; ++i)
+      if (inf.weight[i] > most) {
+        most = inf.weight[i];
+        bone = inf.bone[i];
+      }
+    return bone;
+  }
+
+  // Face f's rest normal (its area twice over) turned the way the pose turns the bone
+  // that weighs most on its first corner: the way the skin should face there.
+  Vector3d wanted_normal(const std::vector<RigidMotion>& motions, int f) const {
+    const auto& c = corners[f];
+    const Vector3d rest_n =
+        (rest_points[c[1]] - rest_points[c[0]]).cross(rest_points[c[2]] - rest_points[c[0]]);
+    const int bone = heaviest_bone(c[0]);
+    return bone < 0 ? rest_n : motions[bone].turn(rest_n);
+  }
+
+  // The rig's faces turned over at `p`, against their wanted normal (the session measures
+  // a deform's the same way).
+  std::vector<int> turned_faces(const std::vector<RigidMotion>& motions,
+                                const std::vector<Vector3d>& p) const {
+    std::vector<int> turned;
+    for (int f : rig.faces) {
+      const auto& c = corners[f];
+      if ((p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]).dot(wanted_normal(motions, f)) < 0)
+        turned.push_back(f);
+    }
+    return turned;
+  }
+
+  // Turned-over faces turned back. The faces with a corner on one of `turned` must face
+  // their wanted way with a signed area of at least 2% of their rest area; a face short of
+  // it moves its corners on the rig the least that makes it so (the constraint linearised),
+  // face after face, sweep after sweep (a constraint projection, as position-based
+  // dynamics solves them). Skin on the inside of a bent joint stays on its side of the
+  // joint's contact plane (a hair before it, or where it was if further on), so the
+  // contact is kept.
+  void unfold(const std::vector<RigidMotion>& motions, const std::vector<ContactPlane>& planes,
+              const std::vector<int>& turned, std::vector<Vector3d>& p) const {
+    constexpr int kSweeps = 50;
+    constexpr double kLeastArea = 0.02;
+    std::vector<int> slot(p.size(), -1);  // per vertex: its index in `members`
+    std::vector<int> members;
+    for (int f : turned)
+      for (int v : corners[f])
+        if (rig_slot[v] >= 0 && slot[v] < 0) {
+          slot[v] = static_cast<int>(members.size());
+          members.push_back(v);
+        }
+    struct Keep {
+      Vector3d point, toward;  // a point of the plane, its normal toward the other part
+      double bound;            // the most the vertex may be past the plane along it
+    };
+    std::vector<std::vector<Keep>> keep(members.size());
+    const double hair = 0.005 * rig.radius;
+    for (const ContactPlane& plane : planes) {
+      const int j = plane.joint;
+      const double lo = rig.joint_arc[j - 1], mid = rig.joint_arc[j], hi = rig.joint_arc[j + 1];
+      for (std::size_t i = 0; i < members.size(); ++i) {
+        const Vector3d& x = p[members[i]];
+        const double a = rig.arc[rig_slot[members[i]]];
+        if (a < lo || a > hi || plane.inside.dot(x - plane.point) <= 0) continue;
+        const Vector3d toward = a > mid ? Vector3d(-plane.normal) : plane.normal;
+        keep[i].push_back({plane.point, toward, std::max(toward.dot(x - plane.point), -hair)});
+      }
+    }
+    struct Face {
+      std::array<int, 3> corner;
+      Vector3d want;  // unit
+      double least;
+    };
+    std::vector<Face> faces;
+    for (int f : rig.faces) {
+      const auto& c = corners[f];
+      if (slot[c[0]] < 0 && slot[c[1]] < 0 && slot[c[2]] < 0) continue;
+      const Vector3d want = wanted_normal(motions, f);
+      faces.push_back({c, want.normalized(), kLeastArea * want.norm()});
+    }
+    for (int sweep = 0; sweep < kSweeps; ++sweep) {
+      bool short_of_it = false;
+      for (const Face& face : faces) {
+        const auto& c = face.corner;
+        const Vector3d &a = p[c[0]], &b = p[c[1]], &d = p[c[2]];
+        const double area = (b - a).cross(d - a).dot(face.want);
+        if (area >= face.least) continue;
+        short_of_it = true;
+        // The area's gradient at each corner.
+        const std::array<Vector3d, 3> grad{(b - d).cross(face.want), (d - a).cross(face.want),
+                                           face.want.cross(b - a)};
+        double norm2 = 0;
+        for (int j = 0; j < 3; ++j)
+          if (slot[c[j]] >= 0) norm2 += grad[j].squaredNorm();
+        if (!(norm2 > 0)) continue;
+        const double lambda = (face.least - area) / norm2;
+        for (int j = 0; j < 3; ++j) {
+          const int i = slot[c[j]];
+          if (i < 0) continue;
+          Vector3d& x = p[c[j]];
+          x += lambda * grad[j];
+          for (const Keep& k : keep[i]) {
+            const double u = k.toward.dot(x - k.point);
+            if (u > k.bound) x -= (u - k.bound) * k.toward;
+          }
+        }
+      }
+      if (!short_of_it) break;
+    }
+  }
+
+  // The intersecting pairs at `p` the input lacked that hold one of `faces` (ascending, a
+  // few): each face against every face of the mesh whose box meets theirs.
+  std::vector<std::pair<int, int>> new_pairs_with(const std::vector<int>& faces,
+                                                  const std::vector<Vector3d>& p) const {
+    auto box_of = [&](int f) {
+      Eigen::AlignedBox3d b;
+      for (int v : corners[f]) b.extend(p[v]);
+      return b;
+    };
+    Eigen::AlignedBox3d all;
+    std::vector<Eigen::AlignedBox3d> boxes;
+    for (int f : faces) {
+      boxes.push_back(box_of(f));
+      all.extend(boxes.back());
+    }
+    std::vector<std::pair<int, int>> found;
+    for (int g = 0; g < static_cast<int>(corners.size()); ++g) {
+      const auto& cg = corners[g];
+      const Eigen::AlignedBox3d bg = box_of(g);
+      if (!all.intersects(bg)) continue;
+      for (std::size_t i = 0; i < faces.size(); ++i) {
+        const int f = faces[i];
+        const auto& cf = corners[f];
+        if (f == g || !boxes[i].intersects(bg)) continue;
+        // (one of both in `faces` is tested once, from the lower)
+        if (g < f && std::binary_search(faces.begin(), faces.end(), g)) continue;
+        bool shared = false;
+        for (int a : cf)
+          for (int b : cg) shared |= a == b;
+        if (shared) continue;
+        if (triangles_intersect(p[cf[0]], p[cf[1]], p[cf[2]], p[cg[0]], p[cg[1]], p[cg[2]]))
+          found.emplace_back(std::min(f, g), std::max(f, g));
+      }
+    }
+    std::sort(found.begin(), found.end());
+    return new_pairs(rig_test->input_pairs(), found);
+  }
+
+  // The faces turned over at `positions` within two limb radii of the contact (their
+  // corners, at `skinned`, as `near_contact` measures them) turned back by unfold(): all at
+  // once where that leaves no more than `pairs` pairs and the skin whole (edges against
+  // `skinned`), else each patch of them (faces sharing a corner) on its own where that
+  // does. `pairs` is updated; the report counts the faces turned back. @return whether any
+  // was
+  bool turn_back(const Pose& pose, const ResolveOptions& options,
+                 const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
+                 std::size_t& pairs, std::vector<Vector3d>& positions,
+                 ResolveReport& report) const {
+    const auto motions = bone_motions(rig, pose);
+    auto turned = turned_faces(motions, positions);
+    const double reach = 2 * rig.radius;
+    std::erase_if(turned, [&](int f) {
+      for (int v : corners[f])
+        if (!(near_contact.distance(skinned[v]) < reach)) return true;
+      return false;
+    });
+    if (turned.empty()) return false;
+    const auto planes = contact_planes(pose, options);
+    const int damaged_at_start = damaged_edges(skinned, positions).second;
+    auto turn = [&](const std::vector<int>& faces) {
+      std::vector<Vector3d> p = positions;
+      unfold(motions, planes, faces, p);
+      const auto [edges, damaged] = damaged_edges(skinned, p);
+      if (damaged > std::max<double>(damaged_at_start, options.max_damaged_edges * edges))
+        return false;
+      // Only the faces around what moved can have gained or lost a pair.
+      std::vector<int> around;
+      for (auto v : mesh.vertices())
+        if (p[v.idx()] != positions[v.idx()])
+          for (auto f : mesh.vf_range(v)) around.push_back(f.idx());
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      const std::size_t lost = new_pairs_with(around, positions).size();
+      const std::size_t n = pairs - std::min(pairs, lost) + new_pairs_with(around, p).size();
+      if (n > pairs) return false;
+      pairs = n;
+      positions = std::move(p);
+      return true;
+    };
+    if (!turn(turned)) {
+      // Patches: faces joined through shared corners.
+      std::vector<int> parent(turned.size());
+      std::iota(parent.begin(), parent.end(), 0);
+      auto find = [&](int i) {
+        while (parent[i] != i) i = parent[i] = parent[parent[i]];
+        return i;
+      };
+      std::map<int, int> face_at;  // corner -> a turned face of it
+      for (std::size_t i = 0; i < turned.size(); ++i)
+        for (int v : corners[turned[i]]) {
+          const auto [it, fresh] = face_at.emplace(v, static_cast<int>(i));
+          if (!fresh) parent[find(static_cast<int>(i))] = find(it->second);
+        }
+      std::map<int, std::vector<int>> patches;
+      for (std::size_t i = 0; i < turned.size(); ++i)
+        patches[find(static_cast<int>(i))].push_back(turned[i]);
+      for (const auto& [root, faces] : patches) turn(faces);
+    }
+    int back = 0;
+    for (int f : turned) {
+      const auto& c = corners[f];
+      back += (positions[c[1]] - positions[c[0]])
+                  .cross(positions[c[2]] - positions[c[0]])
+                  .dot(wanted_normal(motions, f)) >= 0;
+    }
+    report.unfolded_faces += back;
+    return back > 0;
   }
 
   // The corners of `pairs` added to the report's contact vertices (sorted, once each).
@@ -871,6 +1118,15 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const auto skinned_pairs =
       skinned == input_positions ? input_pairs : m.rig_test->new_pairs(skinned);
   std::size_t fewest = skinned_pairs.size();  // a crease must do better
+  std::size_t fewest_turned = 0;               // with its fewest pairs
+  const auto motions = bone_motions(m.rig, pose);
+  // Faces turned over are turned back within two limb radii of the contact: the corners
+  // of the new pairs, where the skinned mesh has them.
+  std::vector<Vector3d> contact;
+  for (const auto& [f, g] : skinned_pairs)
+    for (int face : {f, g})
+      for (int v : m.corners[face]) contact.push_back(skinned[v]);
+  const NearPoints near_contact(contact, 2 * m.rig.radius);
   if (options.surface && options.crease_bend_deg > 0) {
     for (int variant = 0; variant < 4; ++variant) {
       const auto parts = variant % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid;
@@ -880,18 +1136,24 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       r.crease_vertices = m.crease_stage(pose, options, parts, off_the_rest, skinned_pairs, p);
       if (options.progress) ++*options.progress;
       if (r.crease_vertices == 0 || undone(skinned, p, r)) continue;
-      const std::size_t left = m.rig_test->new_pairs(p).size();
-      if (left < fewest) {
+      // Faces the press or the skin turned over, turned back where that adds no pair.
+      std::size_t left = m.rig_test->new_pairs(p).size();
+      if (m.turn_back(pose, options, skinned, near_contact, left, p, r))
+        std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
+      const std::size_t turned = m.turned_faces(motions, p).size();
+      if (left < fewest || (creased && left == fewest && turned < fewest_turned)) {
         fewest = left;
+        fewest_turned = turned;
         positions = std::move(p);
         report.crease_vertices = r.crease_vertices;
         report.crease_rigid = parts == Impl::CreaseParts::kRigid;
         report.crease_off_the_rest = off_the_rest;
         report.limb_edges = r.limb_edges;
         report.damaged_edges = r.damaged_edges;
+        report.unfolded_faces = r.unfolded_faces;
         creased = true;
       }
-      if (fewest == 0) break;  // (no other can do better)
+      if (fewest == 0 && fewest_turned == 0) break;  // (no other can do better)
     }
   }
   report.timings_ms.emplace_back("crease", ms_since(t2));
@@ -909,6 +1171,14 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       pairs = plain_pairs;
     }
   }
+
+  // What the pushes turned over, or the skin did where no crease was pressed, turned back.
+  const auto t3 = std::chrono::steady_clock::now();
+  if (m.turn_back(pose, options, skinned, near_contact, pairs, positions, report)) {
+    count_moves(positions, report);
+    std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+  }
+  report.timings_ms.emplace_back("turn_back", ms_since(t3));
 
   // Judged by the same test as `before`: the rig's faces against the whole mesh (and the
   // surface stage's, which also holds the faces of the rest of the mesh it pushed).

@@ -17,7 +17,9 @@
 //     fewer pairs (reported, never silent), and end in the state with the fewest pairs and
 //     no triangle turned over. Before the pushes, the creases of sharply bent joints are
 //     pressed against their contact planes and the limb off the rest of the mesh it
-//     entered (resolve.cpp's crease_stage), where that leaves fewer pairs.
+//     entered (resolve.cpp's crease_stage), where that leaves fewer pairs. After the press
+//     and after the pushes, the faces the skin turned over are turned back where that adds
+//     no pair (resolve.cpp's turn_back).
 
 #include <atomic>
 #include <memory>
@@ -92,6 +94,8 @@ struct ResolveReport {
                                                // half their skinned length
   bool surface_undone = false;                 // so many that stage 2 was undone
   int moved_vertices = 0;                      // by stage 2
+  int unfolded_faces = 0;                      // faces turned over (against the rest face
+                                               // turned by its heaviest bone) turned back
   double max_move = 0;                         // by stage 2, world units
   int turned_over_faces = 0;    // of the resolved skin, and its largest edge stretch over the
   double max_edge_stretch = 0;  // rest, measured as a deform's are (by the session)

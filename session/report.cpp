@@ -114,6 +114,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"damaged_edges", r.damaged_edges},
           {"surface_undone", r.surface_undone},
           {"max_move", r.max_move},
+          {"unfolded_faces", r.unfolded_faces},
           {"turned_over_faces", r.turned_over_faces},
           {"max_edge_stretch", r.max_edge_stretch},
           {"timings_ms", timings_json(r.timings_ms)}};

@@ -17,7 +17,8 @@ the skin before and what resolving left (faces turned over, the largest stretch)
 Prints one line per case and a Markdown table. Exit 77 without the data folder. With
 --check (the CTest `contact_cases`) it exits 1 unless every case ran and resolving kept
 what it promises today: never more new pairs after than before, none after on the cases
-marked `resolves`, no more than 1% of the limb's edges past twice or half their skinned
+marked `resolves` and no face turned over there (but those the skin turned far from the
+contact, on the cases marked `turned_far`), no more than 1% of the limb's edges past twice or half their skinned
 length, nothing moved where there was no new pair, and CGAL's counts the same as
 sketchbone's. That every case ends with no pair is issue 17's aim, not asserted.
 """
@@ -68,13 +69,15 @@ CASES = [
     {"name": "creature leg swung back 70°", "example": "creature_front_leg.json",
      "bend": [-70, 0, 0], "axis": [0, 0, 1]},
     {"name": "creature leg swung back 85°", "example": "creature_front_leg.json",
-     "bend": [-85, 0, 0], "axis": [0, 0, 1]},
+     "bend": [-85, 0, 0], "axis": [0, 0, 1], "resolves": True},
+    # (the skin turns faces over at the root too, farther than two radii from the contact,
+    # where resolving moves nothing: they stay)
     {"name": "creature leg swung back 100°", "example": "creature_front_leg.json",
-     "bend": [-100, 0, 0], "axis": [0, 0, 1]},
+     "bend": [-100, 0, 0], "axis": [0, 0, 1], "resolves": True, "turned_far": True},
     {"name": "armadillo knee bent 90°", "pixels": ARMADILLO_KNEE, "bones": 2,
      "bend": [0, 90], "axis": "view", "resolves": True},
     {"name": "armadillo knee bent 120°", "pixels": ARMADILLO_KNEE, "bones": 2,
-     "bend": [0, 120], "axis": "view"},
+     "bend": [0, 120], "axis": "view", "resolves": True},
     {"name": "armadillo knee bent 140°", "pixels": ARMADILLO_KNEE, "bones": 2,
      "bend": [0, 140], "axis": "view", "resolves": True},
     {"name": "human_man elbow bent 120°", "example": "human_arm_deform.json",
@@ -84,9 +87,9 @@ CASES = [
     {"name": "human_man thigh raised 125° into the belly", "pixels": HUMAN_LEG_SIDE,
      "bones": 2, "bend": [-125, 0], "axis": [1, 0, 0]},
     {"name": "hand_closed index finger turned into its neighbour", "corpus": "hand_closed index finger",
-     "bones": 3, "bend": [30, 0, 0], "axis": "view"},
+     "bones": 3, "bend": [30, 0, 0], "axis": "view", "resolves": True},
     {"name": "bent tube curled onto its base", "pixels": BENT_TUBE, "bones": 6,
-     "bend": [-27] * 6, "axis": [0, 0, 1]},
+     "bend": [-27] * 6, "axis": [0, 0, 1], "resolves": True},
     {"name": "dino leg bent toward its belly", "example": "dino_leg.json", "bones": 2,
      "bend": [-120, 0], "axis": [1, 0, 0]},
 ]
@@ -252,7 +255,7 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None):
             "after": r["after"]["intersecting_face_pairs"],
             "damaged": r["damaged_edges"], "edges": r["limb_edges"],
             "volume": v1 / v0 - 1 if v0 else 0, "moved": r["moved_vertices"],
-            "passes": r["passes"], "best_pass": r["best_pass"], "blend": r["pose_blend"], "undone": r["surface_undone"],
+            "passes": r["passes"], "best_pass": r["best_pass"], "turned_back": r["unfolded_faces"], "blend": r["pose_blend"], "undone": r["surface_undone"],
             "kept": r["kept_input"], "ms": r["timings_ms"]["total"]}
 
 
@@ -293,21 +296,22 @@ def main():
                        args.judge, args.faces)
         row["name"] = case["name"]
         row["resolves"] = case.get("resolves", False)
+        row["turned_far"] = case.get("turned_far", False)
         rows.append(row)
         print({k: v for k, v in row.items() if k != "judge_pairs"}, flush=True)
     print()
     print("| case | skin (turned over / stretch) | new pairs before → after | CGAL's | "
-          "resolved skin (turned over / stretch) | edges past 2× | volume | moved | passes | "
+          "resolved skin (turned over / stretch) | turned back | edges past 2× | volume | moved | passes | "
           "pose blend | time |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if "error" in r:
-            print(f"| {r['name']} | {r['error']} |" + " |" * 9)
+            print(f"| {r['name']} | {r['error']} |" + " |" * 10)
             continue
         note = " (surface undone)" if r["undone"] else " (input kept)" if r["kept"] else ""
         judge = f"{r['judge_before']} → {r['judge_after']}" if "judge_after" in r else "—"
         print(f"| {r['name']} | {r['turned']} / {r['stretch']:.2f}× | {r['before']} → {r['after']}{note} | "
-              f"{judge} | {r['turned_after']} / {r['stretch_after']:.2f}× | "
+              f"{judge} | {r['turned_after']} / {r['stretch_after']:.2f}× | {r['turned_back']} | "
               f"{r['damaged']} of {r['edges']} | {100 * r['volume']:+.2f}% | {r['moved']} | "
               f"{r['passes']} | {r['blend']:.2f} | {r['ms']:.0f} ms |")
     if not args.check:
@@ -321,6 +325,8 @@ def main():
             broken.append(f"{r['name']}: {r['before']} -> {r['after']} new pairs")
         if r.get("resolves") and r["after"] > 0:
             broken.append(f"{r['name']}: {r['after']} new pairs left where there were none")
+        if r.get("resolves") and r["turned_after"] > 0 and not r.get("turned_far"):
+            broken.append(f"{r['name']}: {r['turned_after']} faces left turned over")
         if r["damaged"] > 0.01 * r["edges"] and not r["undone"]:  # (undone: none is left)
             broken.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
         if r["before"] == 0 and (r["moved"] or r["blend"] or r["volume"]):

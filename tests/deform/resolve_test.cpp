@@ -165,6 +165,35 @@ TEST(IntersectionResolution, TheBandKeepsTheLegSwungUnderTheBellyOutOfIt) {
   EXPECT_LT(turned[1], turned[0]);
 }
 
+// The creature's leg (band included, as the demo binds it) swung back 80° about its root,
+// the knee bent 40° more: the skin turns faces over at the inside of the knee and the leg
+// passes into itself. Resolving (the surface's work alone) presses the crease against its
+// contact plane and turns those faces back without a new pair: none is left turned over,
+// by the deform's own measure. Measured: 58 new pairs and 49 faces turned over, none of
+// either after, 29 turned back, 7 ms.
+TEST(IntersectionResolution, FacesTheSkinTurnedOverAreTurnedBack) {
+  auto session = creature_leg(kCreatureView, skeleton::BindOptions().root_band);
+  const auto& rig = *session->state().chain()->rig;
+  ASSERT_TRUE(
+      session->deform(target_of(rig, bend({-80, -40, 0}, Vector3d::UnitZ()), kCreatureView)).ok());
+  const int turned = session->state().deform->turned_over_faces;
+  deform::ResolveOptions options;
+  options.pose = false;  // the surface's work alone
+  ASSERT_TRUE(session->resolve_intersections(options).ok());
+  const auto& r = *session->state().resolve;
+  std::printf("leg swung back 80°, knee 40°: %d new pairs, %d faces turned over; after %d pairs, %d "
+              "turned over, %d turned back (%s parts), %.1f ms\n",
+              r.before.intersecting_face_pairs, turned, r.after.intersecting_face_pairs,
+              r.turned_over_faces, r.unfolded_faces, r.crease_rigid ? "rigid" : "skinned",
+              r.timings_ms.back().second);
+  EXPECT_GT(r.before.intersecting_face_pairs, 0);
+  EXPECT_GT(turned, 0);
+  EXPECT_GT(r.unfolded_faces, 0);
+  EXPECT_EQ(r.after.intersecting_face_pairs, 0);
+  EXPECT_EQ(r.turned_over_faces, 0);
+  EXPECT_LE(r.damaged_edges, 0.01 * r.limb_edges);
+}
+
 // The faces the state keeps as intersecting (what the viewer paints red and the report
 // counts) are those of the new pairs the exact test finds over the whole posed mesh, after
 // the deform and again after the resolution.
