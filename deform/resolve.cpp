@@ -24,6 +24,11 @@ using Eigen::Vector3d;
 
 namespace {
 
+// The crease's ways (rigid or skinned parts, with or without the press off the rest), and
+// the tighter softnesses the way kept is tried with.
+constexpr int kCreaseWays = 4;
+constexpr std::array<double, 2> kTighter{1.0 / 3, 1.0 / 6};  // of crease_softness
+
 Pose blend(const Pose& from, const Pose& to, double t) {
   Pose p;
   for (std::size_t b = 0; b < from.rotations.size(); ++b)
@@ -1036,6 +1041,11 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
   return pairs.size();
 }
 
+int most_progress(const ResolveOptions& options) {
+  return kCreaseWays + static_cast<int>(kTighter.size()) +
+         2 * std::clamp(options.max_passes, 0, kMaxResolvePasses);
+}
+
 ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
                                 std::vector<Vector3d>& positions,
                                 const ResolveOptions& options) const {
@@ -1127,33 +1137,52 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     for (int face : {f, g})
       for (int v : m.corners[face]) contact.push_back(skinned[v]);
   const NearPoints near_contact(contact, 2 * m.rig.radius);
+  // One way of pressing the crease, with its softness: kept if it leaves fewer pairs than
+  // the best before, or as few with fewer faces turned over (`or_as_good`: or no more of
+  // either). Returns whether it was kept.
+  auto press = [&](Impl::CreaseParts parts, bool off_the_rest, double softness,
+                   bool or_as_good) {
+    ResolveOptions pressing = options;
+    pressing.crease_softness = softness;
+    std::vector<Vector3d> p = skinned;
+    ResolveReport r = before_surface;
+    r.crease_vertices = m.crease_stage(pose, pressing, parts, off_the_rest, skinned_pairs, p);
+    if (options.progress) ++*options.progress;
+    if (r.crease_vertices == 0 || undone(skinned, p, r)) return false;
+    // Faces the press or the skin turned over, turned back where that adds no pair.
+    std::size_t left = m.rig_test->new_pairs(p).size();
+    if (m.turn_back(pose, options, skinned, near_contact, left, p, r))
+      std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
+    const std::size_t turned = m.turned_faces(motions, p).size();
+    const bool better = left < fewest || (creased && left == fewest && turned < fewest_turned);
+    const bool as_good = creased && left <= fewest && turned <= fewest_turned;
+    if (!better && !(or_as_good && as_good)) return false;
+    fewest = left;
+    fewest_turned = turned;
+    positions = std::move(p);
+    report.crease_vertices = r.crease_vertices;
+    report.crease_rigid = parts == Impl::CreaseParts::kRigid;
+    report.crease_off_the_rest = off_the_rest;
+    report.crease_softness = softness;
+    report.limb_edges = r.limb_edges;
+    report.damaged_edges = r.damaged_edges;
+    report.unfolded_faces = r.unfolded_faces;
+    creased = true;
+    return true;
+  };
   if (options.surface && options.crease_bend_deg > 0) {
-    for (int variant = 0; variant < 4; ++variant) {
-      const auto parts = variant % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid;
-      const bool off_the_rest = variant < 2;
-      std::vector<Vector3d> p = skinned;
-      ResolveReport r = before_surface;
-      r.crease_vertices = m.crease_stage(pose, options, parts, off_the_rest, skinned_pairs, p);
-      if (options.progress) ++*options.progress;
-      if (r.crease_vertices == 0 || undone(skinned, p, r)) continue;
-      // Faces the press or the skin turned over, turned back where that adds no pair.
-      std::size_t left = m.rig_test->new_pairs(p).size();
-      if (m.turn_back(pose, options, skinned, near_contact, left, p, r))
-        std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
-      const std::size_t turned = m.turned_faces(motions, p).size();
-      if (left < fewest || (creased && left == fewest && turned < fewest_turned)) {
-        fewest = left;
-        fewest_turned = turned;
-        positions = std::move(p);
-        report.crease_vertices = r.crease_vertices;
-        report.crease_rigid = parts == Impl::CreaseParts::kRigid;
-        report.crease_off_the_rest = off_the_rest;
-        report.limb_edges = r.limb_edges;
-        report.damaged_edges = r.damaged_edges;
-        report.unfolded_faces = r.unfolded_faces;
-        creased = true;
-      }
-      if (fewest == 0 && fewest_turned == 0) break;  // (no other can do better)
+    // The four ways at crease_softness, until one leaves no pair and no face turned over.
+    for (int way = 0; way < kCreaseWays && !(creased && fewest == 0 && fewest_turned == 0); ++way)
+      press(way % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid, way < 2,
+            options.crease_softness, false);
+    // Then the way kept, tighter (the skin that only touched the plane stops nearer to it:
+    // a smaller gap), as long as that is as good.
+    if (creased) {
+      const auto parts =
+          report.crease_rigid ? Impl::CreaseParts::kRigid : Impl::CreaseParts::kSkinned;
+      const bool off_the_rest = report.crease_off_the_rest;
+      for (const double tighter : kTighter)
+        if (!press(parts, off_the_rest, tighter * options.crease_softness, true)) break;
     }
   }
   report.timings_ms.emplace_back("crease", ms_since(t2));

@@ -72,6 +72,10 @@ struct ResolveOptions {
                                          // each pass of stage 2), for a window to show
 };
 
+/// The most a resolve with these options counts in `progress`: the creases tried, and the
+/// passes of the surface stage (twice: after a crease, and without one).
+int most_progress(const ResolveOptions& options);
+
 struct ResolveReport {
   ContactMeasure before, after;
   bool resolved = false;    // after: no new intersecting face pair
@@ -89,6 +93,7 @@ struct ResolveReport {
   int crease_vertices = 0;                     // pressed against a joint's contact plane
   bool crease_rigid = false;                   // with each bone's part carried rigidly
   bool crease_off_the_rest = false;            // the limb pressed off the rest of the mesh
+  double crease_softness = 0;                  // the softness it was pressed with, radii
   int limb_edges = 0;                          // edges with a corner on the limb
   int damaged_edges = 0;                       // of them, stage 2 made over twice or under
                                                // half their skinned length

@@ -155,9 +155,7 @@ void progress(const App& app, double frame_ms) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("sketchbone", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-  // The creases tried, and the passes of the surface stage (twice: after a crease, and
-  // without one).
-  const int most = 4 + 2 * deform::ResolveOptions().max_passes;
+  const int most = deform::most_progress(deform::ResolveOptions());
   const int done = app.busy_passes();
   char text[96];
   std::snprintf(text, sizeof text, "%d of at most %d", done, most);

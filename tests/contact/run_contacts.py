@@ -188,10 +188,18 @@ def session_mesh(mesh, data):
     return os.path.normpath(os.path.join(ROOT, "examples", mesh))
 
 
-def judged(judge, rest, posed):
-    """CGAL's new pairs of `posed` against `rest` (tests/contact/cgal_pairs.cpp)."""
-    done = subprocess.run([judge, rest, posed], capture_output=True, text=True, check=True)
+def judged(judge, rest, posed, resolved=None):
+    """CGAL's new pairs of `posed` against `rest` (tests/contact/cgal_pairs.cpp), and with
+    `resolved` the gap it left where those pairs were."""
+    done = subprocess.run([judge, rest, posed] + ([resolved] if resolved else []),
+                          capture_output=True, text=True, check=True)
     return json.loads(done.stdout)
+
+
+def limb_radius(selection):
+    """The limb's radius as the rig takes it: its cuts' mean circumference over 2 pi."""
+    cuts = selection["cuts"]
+    return sum(c["circumference"] for c in cuts) / len(cuts) / (2 * math.pi) if cuts else 0
 
 
 def run_case(runner, case, corpus, folder, judge=None, faces=None):
@@ -245,8 +253,13 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None):
            "flipped_vs_skinned": turned_over(skinned, resolved)}
     if judge:
         rest = os.path.join(out, "rest.obj")
-        before = judged(judge, rest, os.path.join(out, "skinned.obj"))
+        before = judged(judge, rest, os.path.join(out, "skinned.obj"),
+                        os.path.join(out, "resolved.obj"))
         after = judged(judge, rest, os.path.join(out, "resolved.obj"))
+        r_limb = limb_radius(steps[0]["selection"])
+        gap = before["gap"]
+        if gap["count"] and r_limb > 0 and not r["kept_input"]:
+            row |= {"gap_median": gap["median"] / r_limb, "gap_p90": gap["p90"] / r_limb}
         row |= {"judge_before": before["new_pairs"], "judge_after": after["new_pairs"],
                "judge_pairs": after["pairs"]}
     return row | {"fit_px": d["fit"]["rms_px"], "turned": d["turned_over_faces"],
@@ -301,18 +314,19 @@ def main():
         print({k: v for k, v in row.items() if k != "judge_pairs"}, flush=True)
     print()
     print("| case | skin (turned over / stretch) | new pairs before → after | CGAL's | "
-          "resolved skin (turned over / stretch) | turned back | edges past 2× | volume | moved | passes | "
+          "resolved skin (turned over / stretch) | turned back | gap at the contact (median / 90%, radii) | edges past 2× | volume | moved | passes | "
           "pose blend | time |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if "error" in r:
-            print(f"| {r['name']} | {r['error']} |" + " |" * 10)
+            print(f"| {r['name']} | {r['error']} |" + " |" * 11)
             continue
         note = " (surface undone)" if r["undone"] else " (input kept)" if r["kept"] else ""
         judge = f"{r['judge_before']} → {r['judge_after']}" if "judge_after" in r else "—"
         print(f"| {r['name']} | {r['turned']} / {r['stretch']:.2f}× | {r['before']} → {r['after']}{note} | "
               f"{judge} | {r['turned_after']} / {r['stretch_after']:.2f}× | {r['turned_back']} | "
-              f"{r['damaged']} of {r['edges']} | {100 * r['volume']:+.2f}% | {r['moved']} | "
+              + (f"{r['gap_median']:.3f} / {r['gap_p90']:.3f} | " if "gap_median" in r else "— | ")
+              + f"{r['damaged']} of {r['edges']} | {100 * r['volume']:+.2f}% | {r['moved']} | "
               f"{r['passes']} | {r['blend']:.2f} | {r['ms']:.0f} ms |")
     if not args.check:
         return 0
