@@ -1,6 +1,6 @@
 #include "core/predicates.h"
 
-#include <gmpxx.h>
+#include <gmp.h>
 
 #include <algorithm>
 #include <array>
@@ -21,11 +21,42 @@ thread_local long fallbacks = 0;
 
 int sign(double x) { return (x > 0) - (x < 0); }
 
+// GMP's integers for the exact path, kept per thread and reused: once they have grown to
+// the size the coordinates need, the exact path allocates nothing (with temporaries of
+// mpz_class it spent most of its time in malloc, realloc and free).
+class Scratch {
+ public:
+  static constexpr int kValues = 12, kTemporaries = 12;
+  Scratch() {
+    for (auto& x : values_) mpz_init2(x, 256);
+    for (auto& x : temporaries_) mpz_init2(x, 512);
+  }
+  ~Scratch() {
+    for (auto& x : values_) mpz_clear(x);
+    for (auto& x : temporaries_) mpz_clear(x);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+  mpz_ptr value(int i) { return values_[i]; }
+  mpz_ptr temporary(int i) { return temporaries_[i]; }
+
+ private:
+  std::array<mpz_t, kValues> values_;
+  std::array<mpz_t, kTemporaries> temporaries_;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
 // The doubles as integers over one common power of two (every double is an integer
-// times a power of two): the determinants' signs in integer arithmetic, which needs no
-// fractions (GMP's rationals normalise after every operation, several times slower).
+// times a power of two), into the scratch's values: the determinants' signs in integer
+// arithmetic, which needs no fractions (GMP's rationals normalise after every operation,
+// several times slower).
 template <std::size_t N>
-std::array<mpz_class, N> as_integers(const std::array<double, N>& x) {
+void as_integers(const std::array<double, N>& x, Scratch& s) {
+  static_assert(N <= Scratch::kValues);
   std::array<long, N> mantissa{};
   std::array<int, N> exponent{};
   int lowest = std::numeric_limits<int>::max();
@@ -36,30 +67,53 @@ std::array<mpz_class, N> as_integers(const std::array<double, N>& x) {
     exponent[i] = e - 53;
     if (mantissa[i] != 0) lowest = std::min(lowest, exponent[i]);
   }
-  std::array<mpz_class, N> out;
   for (std::size_t i = 0; i < N; ++i) {
-    out[i] = mantissa[i];
-    if (mantissa[i] != 0) mpz_mul_2exp(out[i].get_mpz_t(), out[i].get_mpz_t(), exponent[i] - lowest);
+    mpz_ptr out = s.value(static_cast<int>(i));
+    mpz_set_si(out, mantissa[i]);
+    if (mantissa[i] != 0) mpz_mul_2exp(out, out, static_cast<mp_bitcnt_t>(exponent[i] - lowest));
   }
-  return out;
 }
 
 int exact_orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                    const Eigen::Vector3d& d) {
-  const auto v = as_integers<12>({a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), c.x(), c.y(),
-                                  c.z(), d.x(), d.y(), d.z()});
-  const mpz_class adx = v[0] - v[9], ady = v[1] - v[10], adz = v[2] - v[11];
-  const mpz_class bdx = v[3] - v[9], bdy = v[4] - v[10], bdz = v[5] - v[11];
-  const mpz_class cdx = v[6] - v[9], cdy = v[7] - v[10], cdz = v[8] - v[11];
-  const mpz_class det = adx * (bdy * cdz - bdz * cdy) + ady * (bdz * cdx - bdx * cdz) +
-                        adz * (bdx * cdy - bdy * cdx);
-  return sgn(det);
+  Scratch& s = scratch();
+  as_integers<12>({a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), c.x(), c.y(), c.z(), d.x(), d.y(),
+                   d.z()},
+                  s);
+  // ad, bd, cd: the differences to d (x, y, z each)
+  mpz_ptr ad[3] = {s.temporary(0), s.temporary(1), s.temporary(2)};
+  mpz_ptr bd[3] = {s.temporary(3), s.temporary(4), s.temporary(5)};
+  mpz_ptr cd[3] = {s.temporary(6), s.temporary(7), s.temporary(8)};
+  for (int k = 0; k < 3; ++k) {
+    mpz_sub(ad[k], s.value(k), s.value(9 + k));
+    mpz_sub(bd[k], s.value(3 + k), s.value(9 + k));
+    mpz_sub(cd[k], s.value(6 + k), s.value(9 + k));
+  }
+  mpz_ptr minor = s.temporary(9), term = s.temporary(10), det = s.temporary(11);
+  // det = adx (bdy cdz - bdz cdy) + ady (bdz cdx - bdx cdz) + adz (bdx cdy - bdy cdx)
+  mpz_set_ui(det, 0);
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    mpz_mul(minor, bd[i], cd[j]);
+    mpz_mul(term, bd[j], cd[i]);
+    mpz_sub(minor, minor, term);
+    mpz_addmul(det, ad[k], minor);
+  }
+  return mpz_sgn(det);
 }
 
 int exact_orient2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  const auto v = as_integers<6>({a.x(), a.y(), b.x(), b.y(), c.x(), c.y()});
-  const mpz_class det = (v[0] - v[4]) * (v[3] - v[5]) - (v[1] - v[5]) * (v[2] - v[4]);
-  return sgn(det);
+  Scratch& s = scratch();
+  as_integers<6>({a.x(), a.y(), b.x(), b.y(), c.x(), c.y()}, s);
+  mpz_ptr left = s.temporary(0), right = s.temporary(1), t = s.temporary(2);
+  // (ax - cx) (by - cy) - (ay - cy) (bx - cx)
+  mpz_sub(left, s.value(0), s.value(4));
+  mpz_sub(t, s.value(3), s.value(5));
+  mpz_mul(left, left, t);
+  mpz_sub(right, s.value(1), s.value(5));
+  mpz_sub(t, s.value(2), s.value(4));
+  mpz_mul(right, right, t);
+  return mpz_cmp(left, right) > 0 ? 1 : mpz_cmp(left, right) < 0 ? -1 : 0;
 }
 
 }  // namespace
