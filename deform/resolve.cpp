@@ -4,7 +4,6 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
-#include <cstdio>
 #include <cmath>
 #include <map>
 #include <limits>
@@ -155,13 +154,11 @@ struct Resolver::Impl {
   // length at `now` is more than twice or less than half their length at `before`.
   std::pair<int, int> damaged_edges(const std::vector<Vector3d>& before,
                                     const std::vector<Vector3d>& now) const {
-    std::vector<char> on_limb(rest_points.size(), 0);
-    for (int v : rig.vertices) on_limb[v] = 1;
     int edges = 0, damaged = 0;
     for (int v : rig.vertices)
       for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k) {
         const int n = adjacency[k];
-        if (on_limb[n] && n < v) continue;  // counted from its other end
+        if (rig_slot[n] >= 0 && n < v) continue;  // counted from its other end
         ++edges;
         const double was = (before[v] - before[n]).norm(), is = (now[v] - now[n]).norm();
         damaged += was > 0 && (is > 2 * was || is < 0.5 * was);
@@ -429,13 +426,14 @@ struct Resolver::Impl {
 
   // Turned-over faces turned back. The faces with a corner on one of `turned` must face
   // their wanted way with a signed area of at least 2% of their rest area; a face short of
-  // it moves its corners on the rig the least that makes it so (the constraint linearised),
-  // face after face, sweep after sweep (a constraint projection, as position-based
-  // dynamics solves them). Skin on the inside of a bent joint stays on its side of the
-  // joint's contact plane (a hair before it, or where it was if further on), so the
-  // contact is kept.
-  void unfold(const std::vector<RigidMotion>& motions, const std::vector<ContactPlane>& planes,
-              const std::vector<int>& turned, std::vector<Vector3d>& p) const {
+  // it moves those of its corners that are `turned`'s on the rig the least that makes it
+  // so (the constraint linearised), face after face, sweep after sweep (a constraint
+  // projection, as position-based dynamics solves them). Skin on the inside of a bent
+  // joint stays on its side of the joint's contact plane (a hair before it, or where it was
+  // if further on), so the contact is kept. @return the vertices it may have moved
+  std::vector<int> unfold(const std::vector<RigidMotion>& motions,
+                          const std::vector<ContactPlane>& planes, const std::vector<int>& turned,
+                          std::vector<Vector3d>& p) const {
     constexpr int kSweeps = 50;
     constexpr double kLeastArea = 0.02;
     std::vector<int> slot(p.size(), -1);  // per vertex: its index in `members`
@@ -504,6 +502,7 @@ struct Resolver::Impl {
       }
       if (!short_of_it) break;
     }
+    return members;
   }
 
   // The intersecting pairs at `p` the input lacked that hold one of `faces` (ascending, a
@@ -548,8 +547,8 @@ struct Resolver::Impl {
   // corners, at `skinned`, as `near_contact` measures them) turned back by unfold(): all at
   // once where that leaves no more than `pairs` pairs and the skin whole (edges against
   // `skinned`), else each patch of them (faces sharing a corner) on its own where that
-  // does. `pairs` is updated; the report counts the faces turned back. @return whether any
-  // was
+  // does, and turns fewer of the faces around it over. `pairs` is updated; the report
+  // counts the faces turned back. @return whether `positions` changed
   bool turn_back(const Pose& pose, const ResolveOptions& options,
                  const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
                  std::size_t& pairs, std::vector<Vector3d>& positions,
@@ -565,24 +564,36 @@ struct Resolver::Impl {
     if (turned.empty()) return false;
     const auto planes = contact_planes(pose, options);
     const int damaged_at_start = damaged_edges(skinned, positions).second;
+    bool changed = false;
+    auto turned_among = [&](const std::vector<int>& faces, const std::vector<Vector3d>& p) {
+      int n = 0;
+      for (int f : faces) {
+        const auto& c = corners[f];
+        n += (p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]).dot(wanted_normal(motions, f)) < 0;
+      }
+      return n;
+    };
     auto turn = [&](const std::vector<int>& faces) {
       std::vector<Vector3d> p = positions;
-      unfold(motions, planes, faces, p);
+      const auto members = unfold(motions, planes, faces, p);
+      // Only the faces around what moved can have gained or lost a pair or turned over.
+      std::vector<int> around;
+      for (int v : members)
+        if (p[v] != positions[v])
+          for (auto f : mesh.vf_range(VertexHandle(v))) around.push_back(f.idx());
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      if (around.empty() || turned_among(around, p) >= turned_among(around, positions))
+        return false;
       const auto [edges, damaged] = damaged_edges(skinned, p);
       if (damaged > std::max<double>(damaged_at_start, options.max_damaged_edges * edges))
         return false;
-      // Only the faces around what moved can have gained or lost a pair.
-      std::vector<int> around;
-      for (auto v : mesh.vertices())
-        if (p[v.idx()] != positions[v.idx()])
-          for (auto f : mesh.vf_range(v)) around.push_back(f.idx());
-      std::sort(around.begin(), around.end());
-      around.erase(std::unique(around.begin(), around.end()), around.end());
       const std::size_t lost = new_pairs_with(around, positions).size();
       const std::size_t n = pairs - std::min(pairs, lost) + new_pairs_with(around, p).size();
       if (n > pairs) return false;
       pairs = n;
       positions = std::move(p);
+      changed = true;
       return true;
     };
     if (!turn(turned)) {
@@ -612,7 +623,7 @@ struct Resolver::Impl {
                   .dot(wanted_normal(motions, f)) >= 0;
     }
     report.unfolded_faces += back;
-    return back > 0;
+    return changed;
   }
 
   // The corners of `pairs` added to the report's contact vertices (sorted, once each).
@@ -1203,11 +1214,19 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
 
   // What the pushes turned over, or the skin did where no crease was pressed, turned back.
   const auto t3 = std::chrono::steady_clock::now();
-  if (m.turn_back(pose, options, skinned, near_contact, pairs, positions, report)) {
+  if (options.surface && m.turn_back(pose, options, skinned, near_contact, pairs, positions, report)) {
     count_moves(positions, report);
     std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
   }
   report.timings_ms.emplace_back("turn_back", ms_since(t3));
+
+  // What is left turned over near the contact (what the skin turned farther away, resolving
+  // does not move).
+  for (int f : m.turned_faces(motions, positions)) {
+    bool near = true;
+    for (int v : m.corners[f]) near &= near_contact.distance(skinned[v]) < 2 * m.rig.radius;
+    report.turned_near_contact += near;
+  }
 
   // Judged by the same test as `before`: the rig's faces against the whole mesh (and the
   // surface stage's, which also holds the faces of the rest of the mesh it pushed).

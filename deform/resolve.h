@@ -98,10 +98,12 @@ struct ResolveReport {
   int damaged_edges = 0;                       // of them, stage 2 made over twice or under
                                                // half their skinned length
   bool surface_undone = false;                 // so many that stage 2 was undone
-  int moved_vertices = 0;                      // by stage 2
+  int moved_vertices = 0;                      // by stage 2 (its crease and turn-back too)
   int unfolded_faces = 0;                      // faces turned over (against the rest face
                                                // turned by its heaviest bone) turned back
-  double max_move = 0;                         // by stage 2, world units
+  int turned_near_contact = 0;                 // faces left turned over within two limb
+                                               // radii of the contact
+  double max_move = 0;                         // by stage 2 (the same), world units
   int turned_over_faces = 0;    // of the resolved skin, and its largest edge stretch over the
   double max_edge_stretch = 0;  // rest, measured as a deform's are (by the session)
   std::vector<std::pair<std::string, double>> timings_ms;

@@ -116,6 +116,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"surface_undone", r.surface_undone},
           {"max_move", r.max_move},
           {"unfolded_faces", r.unfolded_faces},
+          {"turned_near_contact", r.turned_near_contact},
           {"turned_over_faces", r.turned_over_faces},
           {"max_edge_stretch", r.max_edge_stretch},
           {"timings_ms", timings_json(r.timings_ms)}};

@@ -11,9 +11,9 @@
 // With resolved.obj (the posed mesh resolved), also the gap the resolution left at the
 // contact (`gap`): for each corner of a new pair that the posed mesh carried into another
 // part of itself (its winding number there over 1), its distance in the resolved mesh to
-// the nearest face beyond its own neighbourhood (no corner within two edges of it), i.e.
-// to the other side it had passed into; their count, median, 90th percentile and largest,
-// in the mesh's units.
+// the nearest face of the other side it had passed into: a face that faces it (its normal
+// against the vertex's) and has no corner within two edges of it; their count, median,
+// 90th percentile and largest, in the mesh's units.
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -23,6 +23,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -140,7 +141,7 @@ double winding(const Obj& mesh, const Vec& p) {
     const double den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
     if (det != 0 || den != 0) total += 2 * std::atan2(det, den);
   }
-  return total / (4 * M_PI);
+  return total / (4 * std::numbers::pi);
 }
 
 // The corners of `pairs` that `posed` carried into another part of itself (its winding
@@ -167,6 +168,16 @@ std::vector<double> gaps(const Obj& posed, const Obj& mesh,
   }
   std::vector<double> out;
   std::vector<int> mark(mesh.points.size(), -1);
+  // The faces' normals (twice their area) and the vertices' (their faces' sum).
+  std::vector<Vec> face_normal, vertex_normal(mesh.points.size(), Vec{0, 0, 0});
+  for (const auto& f : mesh.faces) {
+    const Vec e1 = sub(mesh.points[f[1]], mesh.points[f[0]]),
+              e2 = sub(mesh.points[f[2]], mesh.points[f[0]]);
+    face_normal.push_back({e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                           e1[0] * e2[1] - e1[1] * e2[0]});
+    for (int v : f)
+      for (int k = 0; k < 3; ++k) vertex_normal[v][k] += face_normal.back()[k];
+  }
   for (int v : corners) {
     // Its neighbourhood: two edges around it.
     std::vector<int> ring{v};
@@ -192,6 +203,8 @@ std::vector<double> gaps(const Obj& posed, const Obj& mesh,
       if (d2 >= best * best) continue;
       const auto& c = mesh.faces[f];
       if (mark[c[0]] == v || mark[c[1]] == v || mark[c[2]] == v) continue;
+      // The other side faces it; its own sheet faces its way.
+      if (dot(face_normal[f], vertex_normal[v]) >= 0) continue;
       best = std::min(best, point_triangle(p, mesh.points[c[0]], mesh.points[c[1]],
                                            mesh.points[c[2]]));
     }

@@ -17,8 +17,8 @@ the skin before and what resolving left (faces turned over, the largest stretch)
 Prints one line per case and a Markdown table. Exit 77 without the data folder. With
 --check (the CTest `contact_cases`) it exits 1 unless every case ran and resolving kept
 what it promises today: never more new pairs after than before, none after on the cases
-marked `resolves` and no face turned over there (but those the skin turned far from the
-contact, on the cases marked `turned_far`), no more than 1% of the limb's edges past twice or half their skinned
+marked `resolves` and no face turned over there within two limb radii of the contact (what
+the skin turned farther away, resolving does not move), no more than 1% of the limb's edges past twice or half their skinned
 length, nothing moved where there was no new pair, and CGAL's counts the same as
 sketchbone's. That every case ends with no pair is issue 17's aim, not asserted.
 """
@@ -70,10 +70,8 @@ CASES = [
      "bend": [-70, 0, 0], "axis": [0, 0, 1]},
     {"name": "creature leg swung back 85°", "example": "creature_front_leg.json",
      "bend": [-85, 0, 0], "axis": [0, 0, 1], "resolves": True},
-    # (the skin turns faces over at the root too, farther than two radii from the contact,
-    # where resolving moves nothing: they stay)
     {"name": "creature leg swung back 100°", "example": "creature_front_leg.json",
-     "bend": [-100, 0, 0], "axis": [0, 0, 1], "resolves": True, "turned_far": True},
+     "bend": [-100, 0, 0], "axis": [0, 0, 1], "resolves": True},
     {"name": "armadillo knee bent 90°", "pixels": ARMADILLO_KNEE, "bones": 2,
      "bend": [0, 90], "axis": "view", "resolves": True},
     {"name": "armadillo knee bent 120°", "pixels": ARMADILLO_KNEE, "bones": 2,
@@ -253,10 +251,10 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None):
            "flipped_vs_skinned": turned_over(skinned, resolved)}
     if judge:
         rest = os.path.join(out, "rest.obj")
+        r_limb = limb_radius(steps[0]["selection"])
         before = judged(judge, rest, os.path.join(out, "skinned.obj"),
                         os.path.join(out, "resolved.obj"))
         after = judged(judge, rest, os.path.join(out, "resolved.obj"))
-        r_limb = limb_radius(steps[0]["selection"])
         gap = before["gap"]
         if gap["count"] and r_limb > 0 and not r["kept_input"]:
             row |= {"gap_median": gap["median"] / r_limb, "gap_p90": gap["p90"] / r_limb}
@@ -268,7 +266,8 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None):
             "after": r["after"]["intersecting_face_pairs"],
             "damaged": r["damaged_edges"], "edges": r["limb_edges"],
             "volume": v1 / v0 - 1 if v0 else 0, "moved": r["moved_vertices"],
-            "passes": r["passes"], "best_pass": r["best_pass"], "turned_back": r["unfolded_faces"], "blend": r["pose_blend"], "undone": r["surface_undone"],
+            "passes": r["passes"], "best_pass": r["best_pass"], "turned_back": r["unfolded_faces"],
+            "turned_near": r["turned_near_contact"], "blend": r["pose_blend"], "undone": r["surface_undone"],
             "kept": r["kept_input"], "ms": r["timings_ms"]["total"]}
 
 
@@ -309,7 +308,6 @@ def main():
                        args.judge, args.faces)
         row["name"] = case["name"]
         row["resolves"] = case.get("resolves", False)
-        row["turned_far"] = case.get("turned_far", False)
         rows.append(row)
         print({k: v for k, v in row.items() if k != "judge_pairs"}, flush=True)
     print()
@@ -339,8 +337,8 @@ def main():
             broken.append(f"{r['name']}: {r['before']} -> {r['after']} new pairs")
         if r.get("resolves") and r["after"] > 0:
             broken.append(f"{r['name']}: {r['after']} new pairs left where there were none")
-        if r.get("resolves") and r["turned_after"] > 0 and not r.get("turned_far"):
-            broken.append(f"{r['name']}: {r['turned_after']} faces left turned over")
+        if r.get("resolves") and r["turned_near"] > 0:
+            broken.append(f"{r['name']}: {r['turned_near']} faces left turned over near the contact")
         if r["damaged"] > 0.01 * r["edges"] and not r["undone"]:  # (undone: none is left)
             broken.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
         if r["before"] == 0 and (r["moved"] or r["blend"] or r["volume"]):
