@@ -1148,6 +1148,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     for (int face : {f, g})
       for (int v : m.corners[face]) contact.push_back(skinned[v]);
   const NearPoints near_contact(contact, 2 * m.rig.radius);
+  // The faces turned over at p with every corner there (where the skinned mesh has it).
+  auto turned_near = [&](const std::vector<Vector3d>& p) {
+    std::size_t n = 0;
+    for (int f : m.turned_faces(motions, p)) {
+      bool near = true;
+      for (int v : m.corners[f]) near &= near_contact.distance(skinned[v]) < 2 * m.rig.radius;
+      n += near;
+    }
+    return n;
+  };
   // One way of pressing the crease, with its softness: kept if it leaves fewer pairs than
   // the best before, or as few with fewer faces turned over (`or_as_good`: or no more of
   // either). Returns whether it was kept.
@@ -1164,7 +1174,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     std::size_t left = m.rig_test->new_pairs(p).size();
     if (m.turn_back(pose, options, skinned, near_contact, left, p, r))
       std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
-    const std::size_t turned = m.turned_faces(motions, p).size();
+    const std::size_t turned = turned_near(p);
     const bool better = left < fewest || (creased && left == fewest && turned < fewest_turned);
     const bool as_good = creased && left <= fewest && turned <= fewest_turned;
     if (!better && !(or_as_good && as_good)) return false;
@@ -1222,11 +1232,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
 
   // What is left turned over near the contact (what the skin turned farther away, resolving
   // does not move).
-  for (int f : m.turned_faces(motions, positions)) {
-    bool near = true;
-    for (int v : m.corners[f]) near &= near_contact.distance(skinned[v]) < 2 * m.rig.radius;
-    report.turned_near_contact += near;
-  }
+  report.turned_near_contact = static_cast<int>(turned_near(positions));
 
   // Judged by the same test as `before`: the rig's faces against the whole mesh (and the
   // surface stage's, which also holds the faces of the rest of the mesh it pushed).
