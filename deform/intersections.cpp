@@ -196,6 +196,14 @@ bool triangles_intersect(const Vector3d& a0, const Vector3d& a1, const Vector3d&
   return in_one_plane(a, b);
 }
 
+bool faces_intersect(const std::array<int, 3>& x, const std::array<int, 3>& y,
+                     const std::vector<Vector3d>& p) {
+  for (int u : x)
+    for (int v : y)
+      if (u == v) return false;
+  return triangles_intersect(p[x[0]], p[x[1]], p[x[2]], p[y[0]], p[y[1]], p[y[2]]);
+}
+
 namespace {
 
 // A BVH over some faces of a mesh (box i is faces[i]'s) at given vertex positions.
@@ -241,12 +249,7 @@ std::vector<std::pair<int, int>> collide_sets(const FaceSet& a, const FaceSet& b
       // A set with itself reports most pairs in both orders, but not all: each order is
       // tested, and the hits are made unique.
       if (f == g) continue;
-      const auto &x = corners[f], &y = corners[g];
-      bool shared = false;
-      for (int u : x)
-        for (int v : y) shared |= u == v;
-      if (shared) continue;
-      if (triangles_intersect(p[x[0]], p[x[1]], p[x[2]], p[y[0]], p[y[1]], p[y[2]]))
+      if (faces_intersect(corners[f], corners[g], p))
         found.emplace_back(std::min(f, g), std::max(f, g));
     }
     if (found.empty()) return;

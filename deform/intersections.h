@@ -5,6 +5,7 @@
 // their edges and corners, triangles without area by their edges). Faces that share a
 // vertex are neighbours, not intersections, and are skipped.
 
+#include <array>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -19,6 +20,11 @@ namespace sketchbone::deform {
 bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
                          const Eigen::Vector3d& a2, const Eigen::Vector3d& b0,
                          const Eigen::Vector3d& b1, const Eigen::Vector3d& b2);
+
+/// Whether two faces of a mesh (their corners, the vertices at `positions`) intersect:
+/// faces that share a corner are neighbours, never an intersection.
+bool faces_intersect(const std::array<int, 3>& x, const std::array<int, 3>& y,
+                     const std::vector<Eigen::Vector3d>& positions);
 
 /// Every pair of faces (f < g, sharing no vertex) whose triangles intersect, with the
 /// vertices at `positions` (indexed by vertex; the mesh's own points when empty), sorted.

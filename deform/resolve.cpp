@@ -531,12 +531,7 @@ struct Resolver::Impl {
         if (f == g || !boxes[i].intersects(bg)) continue;
         // (one of both in `faces` is tested once, from the lower)
         if (g < f && std::binary_search(faces.begin(), faces.end(), g)) continue;
-        bool shared = false;
-        for (int a : cf)
-          for (int b : cg) shared |= a == b;
-        if (shared) continue;
-        if (triangles_intersect(p[cf[0]], p[cf[1]], p[cf[2]], p[cg[0]], p[cg[1]], p[cg[2]]))
-          found.emplace_back(std::min(f, g), std::max(f, g));
+        if (faces_intersect(cf, cg, p)) found.emplace_back(std::min(f, g), std::max(f, g));
       }
     }
     std::sort(found.begin(), found.end());
