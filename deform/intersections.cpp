@@ -336,6 +336,50 @@ const std::vector<std::pair<int, int>>& SelfIntersections::input_pairs() const {
   return impl_->input_pairs;
 }
 
+struct SelfIntersections::Baseline {
+  std::optional<FaceSet> moving;           // at the baseline's positions
+  std::vector<std::pair<int, int>> pairs;  // there, each with a moving face
+};
+
+std::shared_ptr<const SelfIntersections::Baseline> SelfIntersections::baseline(
+    const std::vector<Vector3d>& positions) const {
+  auto b = std::make_shared<Baseline>();
+  if (impl_->moving.empty()) return b;
+  b->moving = face_set(impl_->device, impl_->corners, positions, impl_->moving);
+  b->pairs = collide_sets(*b->moving, *impl_->still, impl_->corners, positions);
+  const auto self = collide_sets(*b->moving, *b->moving, impl_->corners, positions);
+  b->pairs.insert(b->pairs.end(), self.begin(), self.end());
+  std::sort(b->pairs.begin(), b->pairs.end());
+  b->pairs.erase(std::unique(b->pairs.begin(), b->pairs.end()), b->pairs.end());
+  return b;
+}
+
+std::vector<std::pair<int, int>> SelfIntersections::new_pairs(
+    const Baseline& baseline, const std::vector<Vector3d>& positions,
+    const std::vector<int>& touched) const {
+  if (!baseline.moving) return {};  // no moving face
+  auto is_touched = [&](int f) { return std::binary_search(touched.begin(), touched.end(), f); };
+  // The pairs of faces that did not move are the baseline's; those with a face that did
+  // are found by the moved faces against the still ones, each other, and the baseline's
+  // (a moved face's box there is stale, but every pair of two moved faces is found among
+  // themselves; each candidate is tested exactly at `positions`).
+  std::vector<std::pair<int, int>> out;
+  for (const auto& [f, g] : baseline.pairs)
+    if (!is_touched(f) && !is_touched(g)) out.emplace_back(f, g);
+  if (!touched.empty()) {
+    const FaceSet moved = face_set(impl_->device, impl_->corners, positions, touched);
+    const std::array<const FaceSet*, 3> others{&*impl_->still, &moved, &*baseline.moving};
+    for (const FaceSet* other : others) {
+      if (other->faces.empty()) continue;
+      const auto found = collide_sets(moved, *other, impl_->corners, positions);
+      out.insert(out.end(), found.begin(), found.end());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return deform::new_pairs(impl_->input_pairs, out);
+}
+
 std::vector<std::pair<int, int>> SelfIntersections::new_pairs(
     const std::vector<Vector3d>& positions) const {
   return deform::new_pairs(impl_->input_pairs, pairs(positions));

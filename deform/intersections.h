@@ -50,6 +50,16 @@ class SelfIntersections {
   /// The input's own pairs with a moving face.
   const std::vector<std::pair<int, int>>& input_pairs() const;
 
+  /// A state of the moving faces (their BVH and pairs at some positions) against which a
+  /// later state that moves only a few of them is tested by those few alone.
+  struct Baseline;
+  std::shared_ptr<const Baseline> baseline(const std::vector<Eigen::Vector3d>& positions) const;
+  /// new_pairs(positions), where `positions` differ from the baseline's only at corners of
+  /// `touched` (sorted moving faces; the others' corners are where the baseline has them).
+  std::vector<std::pair<int, int>> new_pairs(const Baseline& baseline,
+                                             const std::vector<Eigen::Vector3d>& positions,
+                                             const std::vector<int>& touched) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -621,6 +621,18 @@ struct Resolver::Impl {
     return changed;
   }
 
+  // The rig's faces with a corner that is not where it was (sorted).
+  std::vector<int> faces_moved(const std::vector<Vector3d>& from,
+                               const std::vector<Vector3d>& to) const {
+    std::vector<int> faces;
+    for (int v : rig.vertices)
+      if (from[v] != to[v])
+        for (auto f : mesh.vf_range(VertexHandle(v))) faces.push_back(f.idx());
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    return faces;
+  }
+
   // The corners of `pairs` added to the report's contact vertices (sorted, once each).
   void add_contact_vertices(const std::vector<std::pair<int, int>>& pairs,
                             ResolveReport& report) const {
@@ -807,7 +819,10 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
         break;
       }
   const SelfIntersections zone_test(m.device, m.mesh, zone_faces);
-  auto pairs = zone_test.new_pairs(positions);
+  // Each pass moves a few vertices from `base` (the positions now): only their faces are
+  // tested again.
+  const auto baseline = zone_test.baseline(positions);
+  auto pairs = zone_test.new_pairs(*baseline, positions, {});
   report.timings_ms.emplace_back("surface_index", ms_since(t2));
 
   const auto t3 = std::chrono::steady_clock::now();
@@ -827,6 +842,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<char> pinned(n, 0);
     std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
     std::vector<double> weight(n, 0);
+    std::vector<int> touched, face_touched(m.corners.size(), -1);  // the faces a pass moved
     int serial = 0;
     // Segments in the first half of the root's blend inside the limb barely move: where
     // they meet the rest of the mesh is the joint of limb and body, which they do not push
@@ -955,7 +971,16 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
         for (std::size_t i = 0; i < support.size(); ++i) moved[support[i]] = next[i];
       }
       for (int v : candidates) positions[v] = base[v] + moved[v];
-      pairs = zone_test.new_pairs(positions);
+      touched.clear();
+      for (int u : support)
+        if (positions[u] != base[u])
+          for (auto f : m.mesh.vf_range(VertexHandle(u)))
+            if (face_touched[f.idx()] != serial) {
+              face_touched[f.idx()] = serial;
+              touched.push_back(f.idx());
+            }
+      std::sort(touched.begin(), touched.end());
+      pairs = zone_test.new_pairs(*baseline, positions, touched);
       const bool unflipped = flipped_faces() == 0;
       if (unflipped && pairs.size() < best_pairs.size()) {
         best_pairs = pairs;
@@ -1131,8 +1156,12 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   };
   bool creased = false;
   const auto t2 = std::chrono::steady_clock::now();
-  const auto skinned_pairs =
-      skinned == input_positions ? input_pairs : m.rig_test->new_pairs(skinned);
+  // Each way of pressing moves a part of the limb from the skinned mesh: only the faces it
+  // moved are tested again.
+  const auto skinned_baseline = m.rig_test->baseline(skinned);
+  const auto skinned_pairs = skinned == input_positions
+                                 ? input_pairs
+                                 : m.rig_test->new_pairs(*skinned_baseline, skinned, {});
   std::size_t fewest = skinned_pairs.size();  // a crease must do better
   std::size_t fewest_turned = 0;               // with its fewest pairs
   const auto motions = bone_motions(m.rig, pose);
@@ -1166,7 +1195,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     if (options.progress) ++*options.progress;
     if (r.crease_vertices == 0 || undone(skinned, p, r)) return false;
     // Faces the press or the skin turned over, turned back where that adds no pair.
-    std::size_t left = m.rig_test->new_pairs(p).size();
+    std::size_t left =
+        m.rig_test->new_pairs(*skinned_baseline, p, m.faces_moved(skinned, p)).size();
     if (m.turn_back(pose, options, skinned, near_contact, left, p, r))
       std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
     const std::size_t turned = turned_near(p);

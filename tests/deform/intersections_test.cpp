@@ -2,6 +2,8 @@
 
 #include "deform/intersections.h"
 
+#include <random>
+
 #include "core/shapes.h"
 #include "support/fixtures.h"
 
@@ -125,6 +127,55 @@ TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
   for (const auto& [f, g] : fresh) EXPECT_GE(g, 24);
   const auto all = deform::intersecting_face_pairs(device, mesh, posed);
   EXPECT_EQ(deform::new_pairs(input, all), fresh);
+}
+
+// A state tested against a baseline by the faces it moved alone finds what the whole test
+// finds: pairs kept, made and lost, among moved faces, against unmoved and still ones.
+TEST(IntersectingFaces, TestedAgainstABaselineByTheMovedFacesAlone) {
+  const BvhDevice device = test_device();
+  auto sphere = make_sphere(1.0, 4);
+  std::vector<Vector3d> rest;
+  for (auto v : sphere.mesh.vertices()) rest.push_back(position(sphere.mesh, v));
+  std::vector<int> upper;  // the faces that may move: those with a corner above z = 0
+  for (auto f : sphere.mesh.faces())
+    for (auto v : sphere.mesh.fv_range(f))
+      if (rest[v.idx()].z() > 0) {
+        upper.push_back(f.idx());
+        break;
+      }
+  const deform::SelfIntersections tester(device, sphere.mesh, upper);
+  std::vector<int> movable;
+  for (std::size_t v = 0; v < rest.size(); ++v)
+    if (rest[v].z() > 0.1) movable.push_back(static_cast<int>(v));
+  // The baseline: a few vertices pushed through the far side.
+  std::vector<Vector3d> base = rest;
+  std::mt19937 random(7);
+  auto pick = [&] { return movable[random() % movable.size()]; };
+  for (int k = 0; k < 6; ++k) base[pick()] *= -1.3;
+  const auto baseline = tester.baseline(base);
+  const auto at_base = tester.new_pairs(base);
+  ASSERT_FALSE(at_base.empty());
+  EXPECT_EQ(tester.new_pairs(*baseline, base, {}), at_base);
+  int differed = 0;
+  for (int round = 0; round < 30; ++round) {
+    std::vector<Vector3d> now = base;
+    std::uniform_real_distribution<double> along(-1.5, 1.5);
+    for (int k = 0; k < 1 + round % 5; ++k) {
+      const int v = pick();
+      now[v] = round % 3 == 0 ? rest[v] : Vector3d(along(random) * base[v]);
+    }
+    std::vector<int> touched;
+    for (auto f : sphere.mesh.faces())
+      for (auto v : sphere.mesh.fv_range(f))
+        if (now[v.idx()] != base[v.idx()]) {
+          touched.push_back(f.idx());
+          break;
+        }
+    const auto whole = tester.new_pairs(now);
+    EXPECT_EQ(tester.new_pairs(*baseline, now, touched), whole) << "round " << round;
+    differed += whole != at_base;
+  }
+  EXPECT_GE(differed, 10);  // the moves did change the pairs (16 of the 30 rounds)
 }
 
 }  // namespace
