@@ -621,6 +621,118 @@ struct Resolver::Impl {
     return changed;
   }
 
+  // The pairs of `pairs` that are pleats: two faces of the rig at most `rings` rings of
+  // edges apart (the skin folded over itself where it was nearly flat, as the fade of a
+  // press or a push can leave it at the side of a bent knee), not two sides of a contact.
+  std::vector<std::pair<int, int>> pleats(const std::vector<std::pair<int, int>>& pairs,
+                                          int rings) const {
+    std::vector<std::pair<int, int>> found;
+    std::vector<int> seen(mesh.n_vertices(), -1), frontier, next;
+    int serial = 0;
+    for (const auto& [f, g] : pairs) {
+      bool on_rig = true;
+      for (int face : {f, g})
+        for (int v : corners[face]) on_rig &= rig_slot[v] >= 0;
+      if (!on_rig) continue;
+      ++serial;
+      frontier.assign(corners[f].begin(), corners[f].end());
+      for (int v : frontier) seen[v] = serial;
+      auto reached = [&] {
+        for (int v : corners[g])
+          if (seen[v] == serial) return true;
+        return false;
+      };
+      for (int ring = 0; ring < rings && !reached(); ++ring) {
+        next.clear();
+        for (int v : frontier)
+          for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k)
+            if (seen[adjacency[k]] != serial) {
+              seen[adjacency[k]] = serial;
+              next.push_back(adjacency[k]);
+            }
+        frontier.swap(next);
+      }
+      if (reached()) found.emplace_back(f, g);
+    }
+    return found;
+  }
+
+  // The pleats left at `positions` smoothed out: the rig's vertices within a few rings of a
+  // pleat's corners each moved halfway toward the mean of its neighbours, sweep after sweep
+  // (a wider region, and more sweeps, each try), what that turned over near the contact
+  // turned back (turn_back), kept at the first try that leaves fewer pairs (`pairs` is
+  // updated: the faces around what moved counted again), no more faces turned over near
+  // the contact (`turned_near`) and the skin whole (edges against `skinned`). @return
+  // whether `positions` changed
+  template <class TurnedNear>
+  bool smooth_pleats(const Pose& pose, const ResolveOptions& options,
+                     const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
+                     const TurnedNear& turned_near, std::size_t& pairs,
+                     std::vector<Vector3d>& positions) const {
+    constexpr int kPleatRings = 6;
+    const auto folded = pleats(rig_test->new_pairs(positions), kPleatRings);
+    if (folded.empty()) return false;
+    const std::size_t turned_now = turned_near(positions);
+    const int damaged_now = damaged_edges(skinned, positions).second;
+    std::vector<int> corner_vertices;
+    for (const auto& [f, g] : folded)
+      for (int face : {f, g})
+        for (int v : corners[face]) corner_vertices.push_back(v);
+    for (const int rings : {2, 4, 6})
+      for (const int sweeps : {10, 30}) {
+        // The region: rig vertices within `rings` of a pleat's corners.
+        std::vector<char> in(positions.size(), 0);
+        std::vector<int> region, frontier = corner_vertices, next;
+        for (int v : frontier)
+          if (!in[v]) {
+            in[v] = 1;
+            region.push_back(v);
+          }
+        for (int ring = 0; ring < rings; ++ring) {
+          next.clear();
+          for (int v : frontier)
+            for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k) {
+              const int n = adjacency[k];
+              if (in[n] || rig_slot[n] < 0) continue;
+              in[n] = 1;
+              region.push_back(n);
+              next.push_back(n);
+            }
+          frontier.swap(next);
+        }
+        std::vector<Vector3d> p = positions;
+        std::vector<Vector3d> step(region.size());
+        for (int sweep = 0; sweep < sweeps; ++sweep) {
+          for (std::size_t i = 0; i < region.size(); ++i) {
+            const int v = region[i];
+            Vector3d mean = Vector3d::Zero();
+            const int count = adjacency_start[v + 1] - adjacency_start[v];
+            for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k) mean += p[adjacency[k]];
+            step[i] = count ? Vector3d(0.5 * (mean / count - p[v])) : Vector3d::Zero();
+          }
+          for (std::size_t i = 0; i < region.size(); ++i) p[region[i]] += step[i];
+        }
+        std::vector<int> around;
+        for (int v : region)
+          for (auto f : mesh.vf_range(VertexHandle(v))) around.push_back(f.idx());
+        std::sort(around.begin(), around.end());
+        around.erase(std::unique(around.begin(), around.end()), around.end());
+        const std::size_t lost = new_pairs_with(around, positions).size();
+        std::size_t n = pairs - std::min(pairs, lost) + new_pairs_with(around, p).size();
+        if (n >= pairs) continue;
+        // What the smoothing turned over near the contact, turned back.
+        ResolveReport ignored;
+        turn_back(pose, options, skinned, near_contact, n, p, ignored);
+        if (n >= pairs || turned_near(p) > turned_now) continue;
+        const auto [edges, damaged] = damaged_edges(skinned, p);
+        if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) continue;
+        pairs = n;
+        positions = std::move(p);
+        return true;
+      }
+    return false;
+  }
+
   // The rig's faces with a corner that is not where it was (sorted).
   std::vector<int> faces_moved(const std::vector<Vector3d>& from,
                                const std::vector<Vector3d>& to) const {
@@ -1254,6 +1366,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
   }
   report.timings_ms.emplace_back("turn_back", ms_since(t3));
+
+  // Pleats the skin was left with, smoothed out.
+  const auto t4 = std::chrono::steady_clock::now();
+  if (options.surface && pairs > 0 && m.smooth_pleats(pose, options, skinned, near_contact, turned_near,
+                                                       pairs, positions)) {
+    report.pleats_smoothed = true;
+    count_moves(positions, report);
+    std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+  }
+  report.timings_ms.emplace_back("pleats", ms_since(t4));
 
   // What is left turned over near the contact (what the skin turned farther away, resolving
   // does not move).

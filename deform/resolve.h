@@ -19,7 +19,9 @@
 //     pressed against their contact planes and the limb off the rest of the mesh it
 //     entered (resolve.cpp's crease_stage), where that leaves fewer pairs. After the press
 //     and after the pushes, the faces the skin turned over are turned back where that adds
-//     no pair (resolve.cpp's turn_back).
+//     no pair (resolve.cpp's turn_back), and pleats left (the skin folded over itself a
+//     few rings of edges apart) are smoothed out where that leaves fewer pairs
+//     (smooth_pleats).
 
 #include <atomic>
 #include <memory>
@@ -101,6 +103,8 @@ struct ResolveReport {
   int moved_vertices = 0;                      // by stage 2 (its crease and turn-back too)
   int unfolded_faces = 0;                      // faces turned over (against the rest face
                                                // turned by its heaviest bone) turned back
+  bool pleats_smoothed = false;                // pleats left (the skin folded over itself
+                                               // a few rings apart) smoothed out
   int turned_near_contact = 0;                 // faces left turned over within two limb
                                                // radii of the contact
   double max_move = 0;                         // by stage 2 (the same), world units

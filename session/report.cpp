@@ -110,6 +110,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"crease_vertices", r.crease_vertices},
           {"crease_parts", r.crease_vertices == 0 ? "none" : r.crease_rigid ? "rigid" : "skinned"},
           {"crease_off_the_rest", r.crease_off_the_rest},
+          {"pleats_smoothed", r.pleats_smoothed},
           {"crease_softness", r.crease_softness},
           {"limb_edges", r.limb_edges},
           {"damaged_edges", r.damaged_edges},

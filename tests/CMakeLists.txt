@@ -160,6 +160,15 @@ add_test(NAME contact_cases
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
           --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --check)
 set_tests_properties(contact_cases PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+# The armadillo's knee bent 120° and 140° at 117k faces (the mesh split at its edges'
+# midpoints): resolved, by both judges, with the skin whole (the pleats the press leaves at
+# the side of the knee smoothed out).
+add_test(NAME contact_knees_100k
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
+          --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+          --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --faces 100000
+          --only "armadillo knee bent 1" --resolved)
+set_tests_properties(contact_knees_100k PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 
 # Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,
 # which ./run.sh test installs into .tools/): no error, no warning. Skipped without node

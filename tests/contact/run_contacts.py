@@ -20,7 +20,10 @@ what it promises today: never more new pairs after than before, none after on th
 marked `resolves` and no face turned over there within two limb radii of the contact (what
 the skin turned farther away, resolving does not move), no more than 1% of the limb's edges past twice or half their skinned
 length, nothing moved where there was no new pair, and CGAL's counts the same as
-sketchbone's. That every case ends with no pair is issue 17's aim, not asserted.
+sketchbone's. That every case ends with no pair is issue 17's aim, not asserted. With
+--resolved it exits 1 unless every case run (--only) ends with no new pair, by both judges,
+and the skin whole (the CTest `contact_knees_100k`: the armadillo's knee at 120° and 140°
+at 117k faces).
 """
 
 import argparse
@@ -285,6 +288,9 @@ def main():
     ap.add_argument("--only")
     ap.add_argument("--keep")
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--resolved", action="store_true",
+                    help="exit 1 unless every case run ends with no new pair (and CGAL agrees), "
+                         "no more than 1%% of the limb's edges past 2x and fewer pairs than before")
     ap.add_argument("--judge", help="tests/contact/cgal_pairs: CGAL's pairs of the same files")
     ap.add_argument("--faces", type=int,
                     help="each mesh at about this many faces (the bundled shapes made so, the "
@@ -297,7 +303,14 @@ def main():
         limbs = json.load(f)
     limbs = limbs["limbs"] if isinstance(limbs, dict) else limbs
     corpus = {l["name"]: l for l in limbs}
-    work = args.keep or tempfile.mkdtemp(prefix="sketchbone_contacts_")
+    if args.keep:
+        return report(args, corpus, args.keep)
+    with tempfile.TemporaryDirectory(prefix="sketchbone_contacts_") as work:
+        return report(args, corpus, work)
+
+
+def report(args, corpus, work):
+    """Runs the cases in `work`, prints their table and returns the exit status."""
     runner = rc.Runner(os.path.abspath(args.binary), os.path.abspath(args.along),
                        os.path.abspath(args.data), work)
     rows = []
@@ -326,6 +339,20 @@ def main():
               + (f"{r['gap_median']:.3f} / {r['gap_p90']:.3f} | " if "gap_median" in r else "— | ")
               + f"{r['damaged']} of {r['edges']} | {100 * r['volume']:+.2f}% | {r['moved']} | "
               f"{r['passes']} | {r['blend']:.2f} | {r['ms']:.0f} ms |")
+    if args.resolved:
+        unresolved = []
+        for r in rows:
+            if "error" in r:
+                unresolved.append(f"{r['name']}: {r['error']}")
+            elif r["after"] > 0 or r.get("judge_after", 0) > 0 or r["kept"]:
+                unresolved.append(f"{r['name']}: {r['before']} -> {r['after']} new pairs "
+                                  f"(CGAL: {r.get('judge_after', '-')})")
+            elif r["damaged"] > 0.01 * r["edges"]:
+                unresolved.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
+        for u in unresolved:
+            print("FAIL", u)
+        if unresolved or not rows:
+            return 1
     if not args.check:
         return 0
     broken = []
