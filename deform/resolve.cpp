@@ -974,6 +974,66 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       }
       return count;
     };
+    // The faces a pass turned over against `base` turned back at `p`: each face with a
+    // corner on one of them that is short of a signed area of 2% of its area at `base`,
+    // along its normal there, moves its movable corners the least that makes it so (the
+    // constraint linearised), face after face, sweep after sweep, as unfold() does.
+    // @return whether no face is left turned over
+    auto unflip = [&](std::vector<Vector3d>& p) {
+      constexpr int kSweeps = 50;
+      constexpr double kLeastArea = 0.02;
+      std::vector<int> members;
+      std::vector<char> member(p.size(), 0);
+      for (int f : zone_faces) {
+        const auto& c = m.corners[f];
+        const Vector3d a = (base[c[1]] - base[c[0]]).cross(base[c[2]] - base[c[0]]);
+        const Vector3d b = (p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]);
+        if (a.dot(b) > 0) continue;
+        for (int v : c)
+          if (movable[v] && !member[v]) {
+            member[v] = 1;
+            members.push_back(v);
+          }
+      }
+      if (members.empty()) return true;
+      struct Face {
+        std::array<int, 3> corner;
+        Vector3d want;  // unit, the normal at base
+        double least;
+      };
+      std::vector<Face> faces;
+      std::vector<int> seen_face(m.corners.size(), 0);
+      for (int v : members)
+        for (auto fh : m.mesh.vf_range(VertexHandle(v))) {
+          if (seen_face[fh.idx()]) continue;
+          seen_face[fh.idx()] = 1;
+          const auto& c = m.corners[fh.idx()];
+          const Vector3d a = (base[c[1]] - base[c[0]]).cross(base[c[2]] - base[c[0]]);
+          if (!(a.norm() > 0)) continue;
+          faces.push_back({c, a.normalized(), kLeastArea * a.norm()});
+        }
+      for (int sweep = 0; sweep < kSweeps; ++sweep) {
+        bool short_of_it = false;
+        for (const Face& face : faces) {
+          const auto& c = face.corner;
+          const Vector3d &a = p[c[0]], &b = p[c[1]], &d = p[c[2]];
+          const double area = (b - a).cross(d - a).dot(face.want);
+          if (area >= 0.5 * face.least) continue;  // (projected to `least`, kept from half)
+          short_of_it = true;
+          const std::array<Vector3d, 3> grad{(b - d).cross(face.want), (d - a).cross(face.want),
+                                             face.want.cross(b - a)};
+          double norm2 = 0;
+          for (int j = 0; j < 3; ++j)
+            if (member[c[j]]) norm2 += grad[j].squaredNorm();
+          if (!(norm2 > 0)) continue;
+          const double lambda = (face.least - area) / norm2;
+          for (int j = 0; j < 3; ++j)
+            if (member[c[j]]) p[c[j]] += lambda * grad[j];
+        }
+        if (!short_of_it) return true;
+      }
+      return false;
+    };
     // Moves spread within a side: the rest of the mesh, or the limb with its joint.
     auto side = [&](int v) { return movable[v] == 0 ? 0 : movable[v] == 1 ? 1 : 2; };
     auto at_joint_face = [&](int f) {
@@ -1093,7 +1153,25 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
             }
       std::sort(touched.begin(), touched.end());
       pairs = zone_test.new_pairs(*baseline, positions, touched);
-      const bool unflipped = flipped_faces() == 0;
+      bool unflipped = flipped_faces() == 0;
+      if (!unflipped && pairs.size() < best_pairs.size()) {
+        // Fewer pairs, but faces turned over: turned back, if that keeps fewer pairs.
+        std::vector<Vector3d> p = positions;
+        if (unflip(p)) {
+          std::vector<int> all_touched;
+          for (int v : candidates)
+            if (p[v] != base[v])
+              for (auto f : m.mesh.vf_range(VertexHandle(v))) all_touched.push_back(f.idx());
+          std::sort(all_touched.begin(), all_touched.end());
+          all_touched.erase(std::unique(all_touched.begin(), all_touched.end()), all_touched.end());
+          auto unflipped_pairs = zone_test.new_pairs(*baseline, p, all_touched);
+          if (unflipped_pairs.size() < best_pairs.size()) {
+            positions = std::move(p);
+            pairs = std::move(unflipped_pairs);
+            unflipped = true;
+          }
+        }
+      }
       if (unflipped && pairs.size() < best_pairs.size()) {
         best_pairs = pairs;
         for (int v : candidates) best[v] = positions[v];
@@ -1385,9 +1463,17 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // surface stage's, which also holds the faces of the rest of the mesh it pushed).
   const std::size_t left = std::max(m.rig_test->new_pairs(positions).size(), pairs);
   report.after = m.measure(m.detection(pose, positions), left);
-  if (left > static_cast<std::size_t>(report.before.intersecting_face_pairs)) {
-    // More pairs than it came with (the pose stage can make a contact elsewhere): the
-    // input is kept, as it was, and the report says so (of the stages, only their times).
+  const std::size_t came_with = report.before.intersecting_face_pairs;
+  auto changed = [&] {
+    if (positions != input_positions) return true;
+    for (std::size_t b = 0; b < pose.rotations.size(); ++b)
+      if (pose.rotations[b].coeffs() != input_pose.rotations[b].coeffs()) return true;
+    return false;
+  };
+  if (left > came_with || (left == came_with && changed())) {
+    // More pairs than it came with (the pose stage can make a contact elsewhere), or as
+    // many after moving something (no gain): the input is kept, as it was, and the report
+    // says so (of the stages, only their times).
     pose = input_pose;
     positions = input_positions;
     const auto timings = std::move(report.timings_ms);

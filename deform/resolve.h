@@ -81,7 +81,8 @@ int most_progress(const ResolveOptions& options);
 struct ResolveReport {
   ContactMeasure before, after;
   bool resolved = false;    // after: no new intersecting face pair
-  bool kept_input = false;  // what the stages made had more pairs than the input: undone
+  bool kept_input = false;  // what the stages made had more pairs than the input, or as
+                            // many: undone
   bool nothing_to_resolve = false;  // no new pair before: the stages did not run, and the
                                     // pose and the positions are as they came, bit for bit
   double pose_blend = 0;    // how much of the contact-free pose stage 1 kept (0..1)

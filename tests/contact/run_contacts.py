@@ -22,8 +22,8 @@ the skin turned farther away, resolving does not move), no more than 1% of the l
 length, nothing moved where there was no new pair, and CGAL's counts the same as
 sketchbone's. That every case ends with no pair is issue 17's aim, not asserted. With
 --resolved it exits 1 unless every case run (--only) ends with no new pair, by both judges,
-and the skin whole (the CTest `contact_knees_100k`: the armadillo's knee at 120° and 140°
-at 117k faces).
+and the skin whole (the CTest `contact_100k`: the armadillo's knee at 120° and 140° at 117k
+faces and the hand_closed finger at 256k).
 """
 
 import argparse
@@ -285,7 +285,8 @@ def main():
     ap.add_argument("--binary", required=True)
     ap.add_argument("--along", required=True)
     ap.add_argument("--data", required=True)
-    ap.add_argument("--only")
+    ap.add_argument("--only", action="append",
+                    help="only the cases whose name holds this (repeated: any of them)")
     ap.add_argument("--keep")
     ap.add_argument("--check", action="store_true")
     ap.add_argument("--resolved", action="store_true",
@@ -315,7 +316,7 @@ def report(args, corpus, work):
                        os.path.abspath(args.data), work)
     rows = []
     for case in CASES:
-        if args.only and args.only not in case["name"]:
+        if args.only and not any(part in case["name"] for part in args.only):
             continue
         row = run_case(runner, case, corpus, os.path.join(work, case["name"].replace(" ", "_")),
                        args.judge, args.faces)

@@ -316,8 +316,10 @@ TEST(IntersectionResolution, ASurfaceThatWouldTearTheSkinIsUndone) {
 // human_man's arm as examples/human_arm_deform.json selects it (two bones, the elbow
 // between), the forearm folded 120° onto the upper arm in the view's plane: the inside of
 // the elbow passes through itself. Resolving first presses the two sides of the crease
-// against the elbow's contact plane, where they meet (measured: 45 new pairs, none after,
-// 20 ms; the pushes alone left 43 after 80 passes).
+// against the elbow's contact plane, where they meet, with no push (measured: 45 new
+// pairs, none after, 20 ms, 6 of 4398 edges past 2x). The pushes alone take passes and
+// tear more of the skin: they left 43 pairs after 80 passes until the faces a pass turns
+// over were turned back; now 0 after 22 passes, with 21 edges past 2x.
 TEST(IntersectionResolution, AFoldedElbowMeetsOnItsContactPlane) {
   SKETCHBONE_REQUIRE_SHARED_DATA(dir);
   auto folded = [&](double crease_bend_deg) {
@@ -347,7 +349,9 @@ TEST(IntersectionResolution, AFoldedElbowMeetsOnItsContactPlane) {
   EXPECT_GT(with.crease_vertices, 0);
   EXPECT_EQ(without.crease_vertices, 0);
   EXPECT_EQ(with.after.intersecting_face_pairs, 0);
-  EXPECT_GT(without.after.intersecting_face_pairs, 0);
+  EXPECT_EQ(with.passes, 0);
+  EXPECT_GT(without.passes, 0);
+  EXPECT_LT(with.damaged_edges, without.damaged_edges);
   EXPECT_LE(with.damaged_edges, 0.01 * with.limb_edges);
 }
 
