@@ -35,6 +35,47 @@ Pose blend(const Pose& from, const Pose& to, double t) {
   return p;
 }
 
+// A face whose signed area along a wanted normal must be at least `least`.
+struct AreaConstraint {
+  std::array<int, 3> corner;
+  Vector3d want;  // unit
+  double least;
+};
+
+// The faces' constraints projected, as position-based dynamics solves them: each face short
+// of `accept` times its least area moves its free corners (`is_free(v)`) the least that
+// gives it that area (the constraint linearised), each moved corner then given to
+// `after(v, x)`; face after face, sweep after sweep. @return whether none is left short
+template <class IsFree, class After>
+bool project_areas(const std::vector<AreaConstraint>& faces, int sweeps, double accept,
+                   const IsFree& is_free, const After& after, std::vector<Vector3d>& p) {
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    bool short_of_it = false;
+    for (const AreaConstraint& face : faces) {
+      const auto& c = face.corner;
+      const Vector3d &a = p[c[0]], &b = p[c[1]], &d = p[c[2]];
+      const double area = (b - a).cross(d - a).dot(face.want);
+      if (area >= accept * face.least) continue;
+      short_of_it = true;
+      // The area's gradient at each corner.
+      const std::array<Vector3d, 3> grad{(b - d).cross(face.want), (d - a).cross(face.want),
+                                         face.want.cross(b - a)};
+      double norm2 = 0;
+      for (int j = 0; j < 3; ++j)
+        if (is_free(c[j])) norm2 += grad[j].squaredNorm();
+      if (!(norm2 > 0)) continue;
+      const double lambda = (face.least - area) / norm2;
+      for (int j = 0; j < 3; ++j) {
+        if (!is_free(c[j])) continue;
+        p[c[j]] += lambda * grad[j];
+        after(c[j], p[c[j]]);
+      }
+    }
+    if (!short_of_it) return true;
+  }
+  return false;
+}
+
 // Points binned in a grid of cells `reach` wide: the distance from a point to the nearest
 // of them, when within `reach` (otherwise infinity).
 class NearPoints {
@@ -461,47 +502,22 @@ struct Resolver::Impl {
         keep[i].push_back({plane.point, toward, std::max(toward.dot(x - plane.point), -hair)});
       }
     }
-    struct Face {
-      std::array<int, 3> corner;
-      Vector3d want;  // unit
-      double least;
-    };
-    std::vector<Face> faces;
+    std::vector<AreaConstraint> faces;
     for (int f : rig.faces) {
       const auto& c = corners[f];
       if (slot[c[0]] < 0 && slot[c[1]] < 0 && slot[c[2]] < 0) continue;
       const Vector3d want = wanted_normal(motions, f);
       faces.push_back({c, want.normalized(), kLeastArea * want.norm()});
     }
-    for (int sweep = 0; sweep < kSweeps; ++sweep) {
-      bool short_of_it = false;
-      for (const Face& face : faces) {
-        const auto& c = face.corner;
-        const Vector3d &a = p[c[0]], &b = p[c[1]], &d = p[c[2]];
-        const double area = (b - a).cross(d - a).dot(face.want);
-        if (area >= face.least) continue;
-        short_of_it = true;
-        // The area's gradient at each corner.
-        const std::array<Vector3d, 3> grad{(b - d).cross(face.want), (d - a).cross(face.want),
-                                           face.want.cross(b - a)};
-        double norm2 = 0;
-        for (int j = 0; j < 3; ++j)
-          if (slot[c[j]] >= 0) norm2 += grad[j].squaredNorm();
-        if (!(norm2 > 0)) continue;
-        const double lambda = (face.least - area) / norm2;
-        for (int j = 0; j < 3; ++j) {
-          const int i = slot[c[j]];
-          if (i < 0) continue;
-          Vector3d& x = p[c[j]];
-          x += lambda * grad[j];
-          for (const Keep& k : keep[i]) {
+    project_areas(
+        faces, kSweeps, 1.0, [&](int v) { return slot[v] >= 0; },
+        [&](int v, Vector3d& x) {
+          for (const Keep& k : keep[slot[v]]) {
             const double u = k.toward.dot(x - k.point);
             if (u > k.bound) x -= (u - k.bound) * k.toward;
           }
-        }
-      }
-      if (!short_of_it) break;
-    }
+        },
+        p);
     return members;
   }
 
@@ -996,13 +1012,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
           }
       }
       if (members.empty()) return true;
-      struct Face {
-        std::array<int, 3> corner;
-        Vector3d want;  // unit, the normal at base
-        double least;
-      };
-      std::vector<Face> faces;
-      std::vector<int> seen_face(m.corners.size(), 0);
+      std::vector<AreaConstraint> faces;  // (wanting their normal at base)
+      std::vector<char> seen_face(m.corners.size(), 0);
       for (int v : members)
         for (auto fh : m.mesh.vf_range(VertexHandle(v))) {
           if (seen_face[fh.idx()]) continue;
@@ -1012,27 +1023,10 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
           if (!(a.norm() > 0)) continue;
           faces.push_back({c, a.normalized(), kLeastArea * a.norm()});
         }
-      for (int sweep = 0; sweep < kSweeps; ++sweep) {
-        bool short_of_it = false;
-        for (const Face& face : faces) {
-          const auto& c = face.corner;
-          const Vector3d &a = p[c[0]], &b = p[c[1]], &d = p[c[2]];
-          const double area = (b - a).cross(d - a).dot(face.want);
-          if (area >= 0.5 * face.least) continue;  // (projected to `least`, kept from half)
-          short_of_it = true;
-          const std::array<Vector3d, 3> grad{(b - d).cross(face.want), (d - a).cross(face.want),
-                                             face.want.cross(b - a)};
-          double norm2 = 0;
-          for (int j = 0; j < 3; ++j)
-            if (member[c[j]]) norm2 += grad[j].squaredNorm();
-          if (!(norm2 > 0)) continue;
-          const double lambda = (face.least - area) / norm2;
-          for (int j = 0; j < 3; ++j)
-            if (member[c[j]]) p[c[j]] += lambda * grad[j];
-        }
-        if (!short_of_it) return true;
-      }
-      return false;
+      // (projected to the least area, accepted from half of it: a projection can land a
+      // rounding short)
+      return project_areas(
+          faces, kSweeps, 0.5, [&](int v) { return member[v] != 0; }, [](int, Vector3d&) {}, p);
     };
     // Moves spread within a side: the rest of the mesh, or the limb with its joint.
     auto side = [&](int v) { return movable[v] == 0 ? 0 : movable[v] == 1 ? 1 : 2; };
