@@ -163,13 +163,16 @@ set_tests_properties(contact_cases PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 256k
 # (the meshes split at their edges' midpoints): resolved, by both judges, with the skin
 # whole (the pleats the press leaves at the side of the knee smoothed out, the faces a push
-# turns over turned back).
-add_test(NAME contact_100k
-  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
-          --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
-          --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --faces 100000
-          --only "armadillo knee bent 1" --only "hand_closed" --resolved)
-set_tests_properties(contact_100k PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+# turns over turned back). The sanitizer build leaves it to the normal one: the same code
+# as contact_cases runs there, on meshes a tenth the size.
+if(NOT SKETCHBONE_SANITIZE)
+  add_test(NAME contact_100k
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
+            --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+            --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --faces 100000
+            --only "armadillo knee bent 1" --only "hand_closed" --resolved)
+  set_tests_properties(contact_100k PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+endif()
 
 # Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,
 # which ./run.sh test installs into .tools/): no error, no warning. Skipped without node
