@@ -653,8 +653,9 @@ struct Resolver::Impl {
       ++serial;
       frontier.assign(corners[f].begin(), corners[f].end());
       for (int v : frontier) seen[v] = serial;
+      const std::array<int, 3>& far_corners = corners[g];  // (a binding is not captured)
       auto reached = [&] {
-        for (int v : corners[g])
+        for (int v : far_corners)
           if (seen[v] == serial) return true;
         return false;
       };
