@@ -972,6 +972,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
     std::vector<double> weight(n, 0);
     std::vector<int> touched, face_touched(m.corners.size(), -1);  // the faces a pass moved
+    std::size_t fewest_turned_over = pairs.size();  // the fewest pairs of a pass turned back
     int serial = 0;
     // Segments in the first half of the root's blend inside the limb barely move: where
     // they meet the rest of the mesh is the joint of limb and body, which they do not push
@@ -1149,8 +1150,11 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       std::sort(touched.begin(), touched.end());
       pairs = zone_test.new_pairs(*baseline, positions, touched);
       bool unflipped = flipped_faces() == 0;
-      if (!unflipped && pairs.size() < best_pairs.size()) {
-        // Fewer pairs, but faces turned over: turned back, if that keeps fewer pairs.
+      if (!unflipped && pairs.size() < fewest_turned_over) {
+        // Fewer pairs than any pass before, but faces turned over: turned back, if that
+        // keeps fewer pairs than the best state (tried once for each such pass, not again
+        // for each pass that only repeats one).
+        fewest_turned_over = pairs.size();
         std::vector<Vector3d> p = positions;
         if (unflip(p)) {
           std::vector<int> all_touched;
