@@ -13,6 +13,7 @@ the skin before and what resolving left (faces turned over, the largest stretch)
 
     run_contacts.py --binary build/viewer/sketchbone --along build/examples/along_stroke \\
         --data ../shared/data [--judge build/tests/cgal_pairs] [--only NAME] [--keep DIR]
+        [--faces N] [--variants] [--check | --resolved]
 
 Prints one line per case and a Markdown table. Exit 77 without the data folder. With
 --check (the CTest `contact_cases`) it exits 1 unless every case ran and resolving kept
@@ -93,6 +94,32 @@ CASES = [
      "bend": [-27] * 6, "axis": [0, 0, 1], "resolves": True},
     {"name": "dino leg bent toward its belly", "example": "dino_leg.json", "bones": 2,
      "bend": [-120, 0], "axis": [1, 0, 0]},
+]
+
+
+def variant(name, of, bend):
+    """A case of CASES bent otherwise (none is marked `resolves`)."""
+    case = dict(next(c for c in CASES if c["name"] == of), name=name, bend=bend)
+    case.pop("resolves", None)
+    return case
+
+
+# Bends nobody tuned for, tried as a new user would (--variants runs these instead).
+VARIANTS = [
+    variant("creature leg swung back 92°", "creature leg swung back 85°", [-92, 0, 0]),
+    variant("creature leg swung back 110°", "creature leg swung back 85°", [-110, 0, 0]),
+    variant("creature leg swung back 80°, knee 40°", "creature leg swung back 85°", [-80, -40, 0]),
+    variant("armadillo knee bent 105°", "armadillo knee bent 90°", [0, 105]),
+    variant("armadillo knee bent 130°", "armadillo knee bent 90°", [0, 130]),
+    variant("armadillo hip 40°, knee 120°", "armadillo knee bent 90°", [40, 120]),
+    variant("human_man elbow bent 100°", "human_man elbow bent 120°", [0, 100]),
+    variant("human_man elbow bent 135°", "human_man elbow bent 120°", [0, 135]),
+    variant("hand_closed index finger turned 40°", "hand_closed index finger turned into its neighbour",
+            [40, 0, 0]),
+    variant("hand_closed index finger curled 20°, 10°, 10°",
+            "hand_closed index finger turned into its neighbour", [20, 10, 10]),
+    variant("bent tube curled 32° a bone", "bent tube curled onto its base", [-32] * 6),
+    variant("dino leg bent 100°", "dino leg bent toward its belly", [-100, 0]),
 ]
 
 
@@ -289,6 +316,8 @@ def main():
                     help="only the cases whose name holds this (repeated: any of them)")
     ap.add_argument("--keep")
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--variants", action="store_true",
+                    help="the bends nobody tuned for (VARIANTS) instead of the issue's cases")
     ap.add_argument("--resolved", action="store_true",
                     help="exit 1 unless every case run ends with no new pair (and CGAL agrees), "
                          "no more than 1%% of the limb's edges past 2x and fewer pairs than before")
@@ -315,7 +344,7 @@ def report(args, corpus, work):
     runner = rc.Runner(os.path.abspath(args.binary), os.path.abspath(args.along),
                        os.path.abspath(args.data), work)
     rows = []
-    for case in CASES:
+    for case in VARIANTS if args.variants else CASES:
         if args.only and not any(part in case["name"] for part in args.only):
             continue
         row = run_case(runner, case, corpus, os.path.join(work, case["name"].replace(" ", "_")),
