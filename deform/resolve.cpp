@@ -73,7 +73,12 @@ bool project_areas(const std::vector<AreaConstraint>& faces, int sweeps, double 
     }
     if (!short_of_it) return true;
   }
-  return false;
+  for (const AreaConstraint& face : faces) {  // (the last sweep may have made it)
+    const auto& c = face.corner;
+    if ((p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]).dot(face.want) < accept * face.least)
+      return false;
+  }
+  return true;
 }
 
 // Points binned in a grid of cells `reach` wide: the distance from a point to the nearest
@@ -637,7 +642,8 @@ struct Resolver::Impl {
     return changed;
   }
 
-  // The pairs of `pairs` that are pleats: two faces of the rig at most `rings` rings of
+  // The pairs of `pairs` that are pleats: two faces with every corner on the rig, at most
+  // `rings` rings of
   // edges apart (the skin folded over itself where it was nearly flat, as the fade of a
   // press or a push can leave it at the side of a bent knee), not two sides of a contact.
   std::vector<std::pair<int, int>> pleats(const std::vector<std::pair<int, int>>& pairs,
@@ -972,7 +978,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
     std::vector<double> weight(n, 0);
     std::vector<int> touched, face_touched(m.corners.size(), -1);  // the faces a pass moved
-    std::size_t fewest_turned_over = pairs.size();  // the fewest pairs of a pass turned back
+    std::size_t fewest_turned_over = pairs.size();  // the fewest pairs of a pass whose
+                                                     // turned faces were tried
     int serial = 0;
     // Segments in the first half of the root's blend inside the limb barely move: where
     // they meet the rest of the mesh is the joint of limb and body, which they do not push
@@ -993,10 +1000,10 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       return count;
     };
     // The faces a pass turned over against `base` turned back at `p`: each face with a
-    // corner on one of them that is short of a signed area of 2% of its area at `base`,
-    // along its normal there, moves its movable corners the least that makes it so (the
-    // constraint linearised), face after face, sweep after sweep, as unfold() does.
-    // @return whether no face is left turned over
+    // corner on one of them that is short of a signed area of 1% of its area at `base`,
+    // along its normal there, moves those of its corners that are the turned faces' movable
+    // ones the least that gives it 2% (the constraint linearised), face after face, sweep
+    // after sweep, as unfold() does. @return whether none is left short
     auto unflip = [&](std::vector<Vector3d>& p) {
       constexpr int kSweeps = 50;
       constexpr double kLeastArea = 0.02;
@@ -1167,7 +1174,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
           if (unflipped_pairs.size() < best_pairs.size()) {
             positions = std::move(p);
             pairs = std::move(unflipped_pairs);
-            unflipped = true;
+            unflipped = flipped_faces() == 0;  // (by the stage's own test, as every pass)
           }
         }
       }
@@ -1276,7 +1283,14 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const std::vector<Vector3d> input_positions = positions;
   for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
   const Detection first = m.detection(pose, positions);
-  const auto input_pairs = m.rig_test->new_pairs(positions);
+  // Where a crease may be pressed, its ways test only what they move against a baseline:
+  // the input's, when the pose stage leaves the skinned mesh as it came.
+  const bool crease_tried = options.surface && options.crease_bend_deg > 0;
+  const auto input_baseline = crease_tried
+                                  ? m.rig_test->baseline(positions)
+                                  : std::shared_ptr<const SelfIntersections::Baseline>();
+  const auto input_pairs = input_baseline ? m.rig_test->new_pairs(*input_baseline, positions, {})
+                                          : m.rig_test->new_pairs(positions);
   report.before = m.measure(first, input_pairs.size());
   report.timings_ms.emplace_back("detect", ms_since(t0));
   const ResolveReport at_start = report;
@@ -1347,10 +1361,12 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const auto t2 = std::chrono::steady_clock::now();
   // Each way of pressing moves a part of the limb from the skinned mesh: only the faces it
   // moved are tested again.
-  const auto skinned_baseline = m.rig_test->baseline(skinned);
-  const auto skinned_pairs = skinned == input_positions
-                                 ? input_pairs
-                                 : m.rig_test->new_pairs(*skinned_baseline, skinned, {});
+  const auto skinned_baseline =
+      (skinned == input_positions || !crease_tried) ? input_baseline : m.rig_test->baseline(skinned);
+  const auto skinned_pairs =
+      skinned == input_positions ? input_pairs
+      : skinned_baseline         ? m.rig_test->new_pairs(*skinned_baseline, skinned, {})
+                                 : m.rig_test->new_pairs(skinned);
   std::size_t fewest = skinned_pairs.size();  // a crease must do better
   std::size_t fewest_turned = 0;               // with its fewest pairs
   const auto motions = bone_motions(m.rig, pose);
@@ -1405,7 +1421,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     creased = true;
     return true;
   };
-  if (options.surface && options.crease_bend_deg > 0) {
+  if (crease_tried) {
     // The four ways at crease_softness, until one leaves no pair and no face turned over.
     for (int way = 0; way < kCreaseWays && !(creased && fewest == 0 && fewest_turned == 0); ++way)
       press(way % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid, way < 2,
