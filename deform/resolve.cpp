@@ -735,11 +735,7 @@ struct Resolver::Impl {
           }
           for (std::size_t i = 0; i < region.size(); ++i) p[region[i]] += step[i];
         }
-        std::vector<int> around;
-        for (int v : region)
-          for (auto f : mesh.vf_range(VertexHandle(v))) around.push_back(f.idx());
-        std::sort(around.begin(), around.end());
-        around.erase(std::unique(around.begin(), around.end()), around.end());
+        const std::vector<int> around = faces_moved(region, positions, p);
         const std::size_t lost = new_pairs_with(around, positions).size();
         std::size_t n = pairs - std::min(pairs, lost) + new_pairs_with(around, p).size();
         if (n >= pairs) continue;
@@ -756,11 +752,11 @@ struct Resolver::Impl {
     return false;
   }
 
-  // The rig's faces with a corner that is not where it was (sorted).
-  std::vector<int> faces_moved(const std::vector<Vector3d>& from,
+  // The faces with a corner among `vertices` that is not where it was (sorted, once each).
+  std::vector<int> faces_moved(const std::vector<int>& vertices, const std::vector<Vector3d>& from,
                                const std::vector<Vector3d>& to) const {
     std::vector<int> faces;
-    for (int v : rig.vertices)
+    for (int v : vertices)
       if (from[v] != to[v])
         for (auto f : mesh.vf_range(VertexHandle(v))) faces.push_back(f.idx());
     std::sort(faces.begin(), faces.end());
@@ -1164,13 +1160,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
         fewest_turned_over = pairs.size();
         std::vector<Vector3d> p = positions;
         if (unflip(p)) {
-          std::vector<int> all_touched;
-          for (int v : candidates)
-            if (p[v] != base[v])
-              for (auto f : m.mesh.vf_range(VertexHandle(v))) all_touched.push_back(f.idx());
-          std::sort(all_touched.begin(), all_touched.end());
-          all_touched.erase(std::unique(all_touched.begin(), all_touched.end()), all_touched.end());
-          auto unflipped_pairs = zone_test.new_pairs(*baseline, p, all_touched);
+          auto unflipped_pairs =
+              zone_test.new_pairs(*baseline, p, m.faces_moved(candidates, base, p));
           if (unflipped_pairs.size() < best_pairs.size()) {
             positions = std::move(p);
             pairs = std::move(unflipped_pairs);
@@ -1401,7 +1392,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     if (r.crease_vertices == 0 || undone(skinned, p, r)) return false;
     // Faces the press or the skin turned over, turned back where that adds no pair.
     std::size_t left =
-        m.rig_test->new_pairs(*skinned_baseline, p, m.faces_moved(skinned, p)).size();
+        m.rig_test->new_pairs(*skinned_baseline, p, m.faces_moved(m.rig.vertices, skinned, p)).size();
     if (m.turn_back(pose, options, skinned, near_contact, left, p, r))
       std::tie(r.limb_edges, r.damaged_edges) = m.damaged_edges(skinned, p);
     const std::size_t turned = turned_near(p);
