@@ -1,6 +1,7 @@
 #pragma once
-// Closest points on segments: the nearest point of a segment to a point, and the nearest
-// points of two segments (Ericson, Real-Time Collision Detection, §5.1.2 and §5.1.9).
+// Closest points on segments and triangles: the nearest point of a segment to a point, the
+// nearest points of two segments and the nearest point of a triangle to a point (Ericson,
+// Real-Time Collision Detection, §5.1.2, §5.1.9 and §5.1.5).
 
 #include <algorithm>
 #include <utility>
@@ -68,6 +69,36 @@ inline double segments_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d
                                 const Eigen::Vector3d& q0, const Eigen::Vector3d& q1) {
   const auto [s, t] = closest_segment_parameters(p0, p1, q0, q1);
   return (p0 + s * (p1 - p0) - (q0 + t * (q1 - q0))).norm();
+}
+
+/// The point of triangle abc nearest p (by its Voronoi regions; a triangle without area
+/// gives a point of its edges).
+inline Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double sum = va + vb + vc;
+  if (!(sum > 0)) {  // no area: the nearest of its edges' points
+    Eigen::Vector3d best = closest_on_segment(p, a, b);
+    for (const auto& q : {closest_on_segment(p, b, c), closest_on_segment(p, c, a)})
+      if ((q - p).squaredNorm() < (best - p).squaredNorm()) best = q;
+    return best;
+  }
+  return a + (vb / sum) * ab + (vc / sum) * ac;
 }
 
 }  // namespace sketchbone

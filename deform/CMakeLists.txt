@@ -3,6 +3,7 @@ add_library(sketchbone_deform
   gltf_export.cpp
   intersections.cpp
   pose_fit.cpp
+  meet.cpp
   resolve.cpp
   skeleton_tree.cpp
   skinning.cpp

@@ -16,6 +16,7 @@
 #include "core/numeric.h"
 #include "core/stage_clock.h"
 #include "deform/intersections.h"
+#include "deform/meet.h"
 
 namespace sketchbone::deform {
 
@@ -132,6 +133,7 @@ struct Resolver::Impl {
   std::vector<Vector3d> rest_points;
   std::vector<std::array<int, 3>> corners;
   std::vector<int> adjacency_start, adjacency;  // vertex neighbours (CSR)
+  std::vector<int> face_start, vertex_faces;    // vertex faces (CSR)
   std::vector<int> limb_segment;                // per vertex: its segment, -1 off the limb
   std::vector<double> limb_arc;                 // per vertex: its arc length on the limb
   std::vector<int> still;                       // vertices the limb does not carry (the
@@ -160,6 +162,16 @@ struct Resolver::Impl {
         adjacency.push_back(n.idx());
         ++adjacency_start[v.idx() + 1];
       }
+    }
+    face_start.assign(mesh.n_vertices() + 1, 0);
+    for (const auto& c : corners)
+      for (int v : c) ++face_start[v + 1];
+    for (std::size_t v = 0; v < mesh.n_vertices(); ++v) face_start[v + 1] += face_start[v];
+    vertex_faces.resize(face_start.back());
+    {
+      std::vector<int> next(face_start.begin(), face_start.end() - 1);
+      for (std::size_t f = 0; f < corners.size(); ++f)
+        for (int v : corners[f]) vertex_faces[next[v]++] = static_cast<int>(f);
     }
     limb_segment.assign(mesh.n_vertices(), -1);
     limb_arc.assign(mesh.n_vertices(), 0);
@@ -750,6 +762,75 @@ struct Resolver::Impl {
         return true;
       }
     return false;
+  }
+
+  // The skin the pose carried into another part (as the deform posed it, and as the pose
+  // stage left it, which may have turned the limb away from where it went in) brought to
+  // meet the other side (meet.h), where `positions` hold no new pair. A round may add no
+  // pair, turn no face over and stretch no edge past 2x or half (against `skinned`) that
+  // was not so before it; what it did, it names for the next try to hold. @return the
+  // rig's new pairs at `positions` after it (the meeting runs only where there are none)
+  std::size_t meet_sides(const std::vector<RigidMotion>& motions,
+                         const std::vector<Vector3d>& input_positions,
+                         const std::vector<std::pair<int, int>>& input_pairs,
+                         const std::vector<Vector3d>& skinned,
+                         const std::vector<std::pair<int, int>>& skinned_pairs,
+                         std::vector<Vector3d>& positions, ResolveReport& report) const {
+    const auto at_baseline = rig_test->baseline(positions);
+    const auto pairs_at = rig_test->new_pairs(*at_baseline, positions, {});
+    if (!pairs_at.empty()) return pairs_at.size();
+    const std::vector<Vector3d> at = positions;
+    const MeshGraph graph{corners, adjacency_start, adjacency, face_start, vertex_faces};
+    auto went_in_at = [&](const std::vector<std::pair<int, int>>& contact_pairs,
+                          const std::vector<Vector3d>& p) {
+      std::vector<int> candidates;
+      for (const auto& [f, g] : contact_pairs)
+        for (int face : {f, g})
+          for (int v : corners[face]) candidates.push_back(v);
+      return went_into_another_part(graph, candidates, p, rig.radius, 1.0);
+    };
+    auto went_in = went_in_at(skinned_pairs, skinned);
+    if (skinned != input_positions) {
+      const auto before_pose = went_in_at(input_pairs, input_positions);
+      went_in.insert(went_in.end(), before_pose.begin(), before_pose.end());
+      std::sort(went_in.begin(), went_in.end());
+      went_in.erase(std::unique(went_in.begin(), went_in.end()), went_in.end());
+    }
+    std::vector<char> on_rig(positions.size(), 0);
+    for (int v : rig.vertices) on_rig[v] = 1;
+    auto turned = [&](int f, const std::vector<Vector3d>& p) {
+      const auto& c = corners[f];
+      return (p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]).dot(wanted_normal(motions, f)) < 0;
+    };
+    auto torn = [&](int v, int w, const std::vector<Vector3d>& p) {
+      const double was = (skinned[v] - skinned[w]).norm(), is = (p[v] - p[w]).norm();
+      return was > 0 && (is > 2 * was || is < 0.5 * was);
+    };
+    auto judge = [&](const std::vector<Vector3d>& p) {
+      MeetVerdict verdict;
+      const auto moved_faces = faces_moved(rig.vertices, at, p);
+      for (const auto& [f, g] : rig_test->new_pairs(*at_baseline, p, moved_faces))
+        for (int face : {f, g})
+          for (int v : corners[face]) verdict.hold.push_back(v);
+      for (int f : moved_faces)
+        if (turned(f, p) && !turned(f, at))
+          for (int v : corners[f]) verdict.hold.push_back(v);
+      for (int v : rig.vertices) {
+        if (p[v] == at[v]) continue;
+        for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k) {
+          const int w = adjacency[k];
+          if (torn(v, w, p) && !torn(v, w, at)) {
+            verdict.hold.push_back(v);
+            verdict.hold.push_back(w);
+          }
+        }
+      }
+      verdict.accepted = verdict.hold.empty();
+      return verdict;
+    };
+    report.meet = meet(graph, on_rig, went_in, rig.radius, MeetOptions{}, judge, positions);
+    if (positions == at) return 0;
+    return rig_test->new_pairs(*at_baseline, positions, faces_moved(rig.vertices, at, positions)).size();
   }
 
   // The faces with a corner among `vertices` that is not where it was (sorted, once each).
@@ -1461,13 +1542,33 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   }
   report.timings_ms.emplace_back("pleats", ms_since(t4));
 
+  // The sides of the contact brought to meet (meet.h), where nothing is left to resolve.
+  // Only the rig moves, judged by the rig's test: not where the pushes moved the rest of the
+  // mesh (that test's still faces are where they were at rest).
+  const auto t5 = std::chrono::steady_clock::now();
+  bool rest_still = true;
+  for (int v : m.still) rest_still &= m.rig_slot[v] >= 0 || positions[v] == skinned[v];
+  std::size_t rig_left = 0;
+  if (options.surface && options.meet && rest_still && pairs == 0) {
+    const std::vector<Vector3d> at = positions;
+    rig_left = m.meet_sides(motions, input_positions, input_pairs, skinned, skinned_pairs,
+                            positions, report);
+    if (positions != at) {
+      count_moves(positions, report);
+      std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+    }
+    report.timings_ms.emplace_back("meet", ms_since(t5));
+  } else {
+    rig_left = m.rig_test->new_pairs(positions).size();
+  }
+
   // What is left turned over near the contact (what the skin turned farther away, resolving
   // does not move).
   report.turned_near_contact = static_cast<int>(turned_near(positions));
 
   // Judged by the same test as `before`: the rig's faces against the whole mesh (and the
   // surface stage's, which also holds the faces of the rest of the mesh it pushed).
-  const std::size_t left = std::max(m.rig_test->new_pairs(positions).size(), pairs);
+  const std::size_t left = std::max(rig_left, pairs);
   report.after = m.measure(m.detection(pose, positions), left);
   const std::size_t came_with = report.before.intersecting_face_pairs;
   auto changed = [&] {

@@ -21,7 +21,9 @@
 //     and after the pushes, the faces the skin turned over are turned back where that adds
 //     no pair (resolve.cpp's turn_back), and pleats left (the skin folded over itself a
 //     few rings of edges apart) are smoothed out where that leaves fewer pairs
-//     (smooth_pleats).
+//     (smooth_pleats). Last, where nothing is left and `meet` asks, the skin that went into
+//     another part is brought to meet it (meet.h), a round at a time, each judged as the
+//     stages are.
 
 #include <atomic>
 #include <memory>
@@ -31,6 +33,7 @@
 
 #include "core/mesh.h"
 #include "deform/cut_cylinders.h"
+#include "deform/meet.h"
 #include "deform/pose_fit.h"
 #include "deform/skinning.h"
 #include "skeleton/rig.h"
@@ -66,6 +69,7 @@ struct ResolveOptions {
   double crease_reach = 2;      // ... within this many limb radii of a new pair's corner
   double crease_softness = 0.3;  // limb radii before the contact plane where the skin
                                  // pressed against it starts to yield
+  bool meet = false;            // last, the sides of the contact brought to meet (meet.h)
   double max_damaged_edges = 0.01;  // stage 2 is undone when more than this fraction of the
                                     // limb's edges end over twice or under half their
                                     // skinned length
@@ -108,6 +112,7 @@ struct ResolveReport {
                                                // a few rings apart) smoothed out
   int turned_near_contact = 0;                 // faces left turned over within two limb
                                                // radii of the contact
+  MeetReport meet;                             // the sides of the contact brought to meet
   double max_move = 0;                         // by stage 2 (the same), world units
   int turned_over_faces = 0;    // of the resolved skin, and its largest edge stretch over the
   double max_edge_stretch = 0;  // rest, measured as a deform's are (by the session)

@@ -260,7 +260,7 @@ class PySession {
     });
   }
   void resolve(const py::dict& options) {
-    expect_only(options, {"pose", "surface", "max_fit_loss_px", "max_passes"}, "resolve");
+    expect_only(options, {"pose", "surface", "meet", "max_fit_loss_px", "max_passes"}, "resolve");
     auto step = std::get<session::ResolveStep>(read_step("resolve_intersections", to_json(options)));
     run([&](session::Session& s) { return s.resolve_intersections(step.options); });
   }
@@ -268,7 +268,7 @@ class PySession {
     std::optional<deform::ResolveOptions> o;
     if (!options.is_none() && !(py::isinstance<py::bool_>(options) && !options.cast<bool>())) {
       if (py::isinstance<py::dict>(options))
-        expect_only(options, {"pose", "surface", "max_fit_loss_px", "max_passes"}, "set_auto_resolve");
+        expect_only(options, {"pose", "surface", "meet", "max_fit_loss_px", "max_passes"}, "set_auto_resolve");
       const json j = py::isinstance<py::bool_>(options) ? json::object() : to_json(options);
       o = std::get<session::ResolveStep>(read_step("resolve_intersections", j)).options;
     }

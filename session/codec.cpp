@@ -310,7 +310,7 @@ SelectStep parse_select(const json& j, const std::string& where) {
   return s;
 }
 
-// Options of a resolution: {} for the defaults, or some of {"pose", "surface",
+// Options of a resolution: {} for the defaults, or some of {"pose", "surface", "meet",
 // "max_fit_loss_px", "max_passes"}.
 ResolveOptions parse_resolve(const json& v, const std::string& where) {
   if (!v.is_object())
@@ -318,9 +318,9 @@ ResolveOptions parse_resolve(const json& v, const std::string& where) {
   ResolveOptions o;
   for (const auto& [key, value] : v.items()) {
     const std::string key_at = at(where, key);
-    if (key == "pose" || key == "surface") {
+    if (key == "pose" || key == "surface" || key == "meet") {
       if (!value.is_boolean()) fail(key_at, "expected true or false");
-      (key == "pose" ? o.pose : o.surface) = value.get<bool>();
+      (key == "pose" ? o.pose : key == "surface" ? o.surface : o.meet) = value.get<bool>();
     } else if (key == "max_fit_loss_px") {
       o.max_fit_loss_px = parse_number(value, key_at);
       if (!(o.max_fit_loss_px >= 0 && o.max_fit_loss_px < 1e6))
@@ -539,6 +539,7 @@ json resolve_json(const ResolveOptions& o) {
   json j = json::object();
   if (o.pose != d.pose) j["pose"] = o.pose;
   if (o.surface != d.surface) j["surface"] = o.surface;
+  if (o.meet != d.meet) j["meet"] = o.meet;
   if (o.max_fit_loss_px != d.max_fit_loss_px) j["max_fit_loss_px"] = o.max_fit_loss_px;
   if (o.max_passes != d.max_passes) j["max_passes"] = o.max_passes;
   return j;

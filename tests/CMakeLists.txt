@@ -81,6 +81,7 @@ target_link_libraries(skeleton_tests PRIVATE sketchbone::skeleton sketchbone_tes
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(deform_tests deform/cut_cylinders_test.cpp deform/intersections_test.cpp
+  deform/meet_test.cpp
   deform/pose_costs_test.cpp deform/pose_test.cpp deform/resolve_test.cpp
   deform/skeleton_tree_test.cpp)
 target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
@@ -160,6 +161,13 @@ add_test(NAME contact_cases
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
           --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --check)
 set_tests_properties(contact_cases PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+# The same, with the sides of each contact brought to meet (the resolve option `meet`): it
+# keeps every promise too.
+add_test(NAME contact_cases_meet
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
+          --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+          --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --meet --check)
+set_tests_properties(contact_cases_meet PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 256k
 # (the meshes split at their edges' midpoints): resolved, by both judges, with the skin
 # whole (the pleats the press leaves at the side of the knee smoothed out, the faces a push

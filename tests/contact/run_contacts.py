@@ -13,7 +13,7 @@ the skin before and what resolving left (faces turned over, the largest stretch)
 
     run_contacts.py --binary build/viewer/sketchbone --along build/examples/along_stroke \\
         --data ../shared/data [--judge build/tests/cgal_pairs] [--only NAME] [--keep DIR]
-        [--faces N] [--variants] [--check | --resolved]
+        [--faces N] [--variants] [--meet] [--check | --resolved]
 
 Prints one line per case and a Markdown table. Exit 77 without the data folder. With
 --check (the CTest `contact_cases`) it exits 1 unless every case ran and resolving kept
@@ -230,7 +230,7 @@ def limb_radius(selection):
     return sum(c["circumference"] for c in cuts) / len(cuts) / (2 * math.pi) if cuts else 0
 
 
-def run_case(runner, case, corpus, folder, judge=None, faces=None):
+def run_case(runner, case, corpus, folder, judge=None, faces=None, resolve_options=None):
     os.makedirs(folder, exist_ok=True)
     if "example" in case:
         mesh, camera, select = example_select(case["example"])
@@ -267,7 +267,7 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None):
     path = os.path.join(folder, "contact.json")
     write(path, mesh, camera, [{"select": select}, {"save_mesh": "rest.obj"},
                                {"deform": {"target": target}}, {"save_mesh": "skinned.obj"},
-                               {"resolve_intersections": {}}, {"save_mesh": "resolved.obj"}])
+                               {"resolve_intersections": resolve_options or {}}, {"save_mesh": "resolved.obj"}])
     out = os.path.join(folder, "contact")
     report, _ = runner.run(path, out)
     steps = report["steps"]
@@ -321,6 +321,9 @@ def main():
     ap.add_argument("--resolved", action="store_true",
                     help="exit 1 unless every case run ends with no new pair (and CGAL agrees), "
                          "no more than 1%% of the limb's edges past 2x and fewer pairs than before")
+    ap.add_argument("--meet", action="store_true",
+                    help="resolve with the sides of the contact brought to meet (the resolve "
+                         "option `meet`)")
     ap.add_argument("--judge", help="tests/contact/cgal_pairs: CGAL's pairs of the same files")
     ap.add_argument("--faces", type=int,
                     help="each mesh at about this many faces (the bundled shapes made so, the "
@@ -348,7 +351,7 @@ def report(args, corpus, work):
         if args.only and not any(part in case["name"] for part in args.only):
             continue
         row = run_case(runner, case, corpus, os.path.join(work, case["name"].replace(" ", "_")),
-                       args.judge, args.faces)
+                       args.judge, args.faces, {"meet": True} if args.meet else None)
         row["name"] = case["name"]
         row["resolves"] = case.get("resolves", False)
         rows.append(row)

@@ -1,7 +1,9 @@
-// Closest points on segments against dense sampling, and a search, of the same segments.
+// Closest points on segments and triangles against dense sampling, and a search, of the
+// same shapes.
 
 #include "core/geometry.h"
 
+#include <limits>
 #include <random>
 
 #include "support/fixtures.h"
@@ -60,6 +62,43 @@ TEST(Geometry, SegmentToSegmentMatchesSampling) {
   }
   // Parallel segments: the distance of their lines where they overlap.
   EXPECT_NEAR(segments_distance({0, 0, 0}, {2, 0, 0}, {1, 1, 0}, {3, 1, 0}), 1, 1e-15);
+}
+
+TEST(Geometry, PointToTriangleMatchesSampling) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector3d p = 2 * random_point(rng), a = random_point(rng), b = random_point(rng);
+    // (every tenth a triangle without area: its corners on a line)
+    const Vector3d c = trial % 10 ? random_point(rng) : Vector3d(a + 0.3 * (b - a));
+    const Vector3d q = closest_on_triangle(p, a, b, c);
+    // On the triangle: its barycentric coordinates in [0, 1] (where it has area).
+    const Vector3d n = (b - a).cross(c - a);
+    if (n.norm() > 1e-6) {
+      EXPECT_NEAR(n.normalized().dot(q - a), 0, 1e-12) << trial;
+      const double u = n.dot((c - b).cross(q - b)) / n.squaredNorm();
+      const double v = n.dot((a - c).cross(q - c)) / n.squaredNorm();
+      EXPECT_GE(u, -1e-12);
+      EXPECT_GE(v, -1e-12);
+      EXPECT_GE(1 - u - v, -1e-12);
+    }
+    // Nearer than every point of a fine sampling of it, and than any by more than its step.
+    double sampled = std::numeric_limits<double>::infinity();
+    constexpr int kSteps = 200;
+    for (int i = 0; i <= kSteps; ++i)
+      for (int j = 0; i + j <= kSteps; ++j) {
+        const Vector3d x = a + (double(i) / kSteps) * (b - a) + (double(j) / kSteps) * (c - a);
+        sampled = std::min(sampled, (x - p).norm());
+      }
+    const double d = (q - p).norm();
+    EXPECT_LE(d, sampled + 1e-12) << trial;
+    EXPECT_GE(d, sampled - 2.0 / kSteps * std::max((b - a).norm(), (c - a).norm())) << trial;
+  }
+  // In its plane inside it: the point itself; beyond a corner: the corner.
+  const Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  EXPECT_LT((closest_on_triangle({0.2, 0.3, 0}, a, b, c) - Vector3d(0.2, 0.3, 0)).norm(), 1e-15);
+  EXPECT_LT((closest_on_triangle({0.2, 0.3, 5}, a, b, c) - Vector3d(0.2, 0.3, 0)).norm(), 1e-15);
+  EXPECT_EQ(closest_on_triangle({2, -1, 1}, a, b, c), b);
+  EXPECT_TRUE(closest_on_triangle({1, 1, 0}, a, b, c).isApprox(Vector3d(0.5, 0.5, 0)));
 }
 
 }  // namespace

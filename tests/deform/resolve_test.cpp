@@ -320,18 +320,25 @@ TEST(IntersectionResolution, ASurfaceThatWouldTearTheSkinIsUndone) {
 // pairs, none after, 20 ms, 6 of 4398 edges past 2x). The pushes alone take passes and
 // tear more of the skin: they left 43 pairs after 80 passes until the faces a pass turns
 // over were turned back; now 0 after 22 passes, with 21 edges past 2x.
+// human_man's arm selected with two bones, and its forearm folded onto the upper arm by
+// `degrees` at the elbow.
+std::unique_ptr<Session> folded_elbow(const std::string& dir, double degrees) {
+  const Camera cam = camera({0.5, 1.45, 1.8}, {0.5, 1.43, 0});
+  auto session = open({dir + "/odedstein/human_man.obj", "", 0}, cam,
+                      {{{392.8, 355.7}, {391.9, 364.8}, {391.4, 374.9}, {391.3, 385.5},
+                        {391.4, 394.6}, {391.8, 401.2}, {392.5, 408.5}, {393.8, 412.7}},
+                       {{627.7, 360.4}, {629.5, 367.3}, {629.6, 373.9}, {629.1, 380.5},
+                        {627.9, 386.6}, {625.2, 386.9}}},
+                      2);
+  const auto& rig = *session->state().chain()->rig;
+  EXPECT_TRUE(session->deform(target_of(rig, bend({0, -degrees}, Vector3d::UnitZ()), cam)).ok());
+  return session;
+}
+
 TEST(IntersectionResolution, AFoldedElbowMeetsOnItsContactPlane) {
   SKETCHBONE_REQUIRE_SHARED_DATA(dir);
   auto folded = [&](double crease_bend_deg) {
-    const Camera cam = camera({0.5, 1.45, 1.8}, {0.5, 1.43, 0});
-    auto session = open({dir + "/odedstein/human_man.obj", "", 0}, cam,
-                        {{{392.8, 355.7}, {391.9, 364.8}, {391.4, 374.9}, {391.3, 385.5},
-                          {391.4, 394.6}, {391.8, 401.2}, {392.5, 408.5}, {393.8, 412.7}},
-                         {{627.7, 360.4}, {629.5, 367.3}, {629.6, 373.9}, {629.1, 380.5},
-                          {627.9, 386.6}, {625.2, 386.9}}},
-                        2);
-    const auto& rig = *session->state().chain()->rig;
-    EXPECT_TRUE(session->deform(target_of(rig, bend({0, -120}, Vector3d::UnitZ()), cam)).ok());
+    auto session = folded_elbow(dir, 120);
     deform::ResolveOptions options;
     options.crease_bend_deg = crease_bend_deg;
     EXPECT_TRUE(session->resolve_intersections(options).ok());
@@ -353,6 +360,35 @@ TEST(IntersectionResolution, AFoldedElbowMeetsOnItsContactPlane) {
   EXPECT_GT(without.passes, 0);
   EXPECT_LT(with.damaged_edges, without.damaged_edges);
   EXPECT_LE(with.damaged_edges, 0.01 * with.limb_edges);
+}
+
+TEST(IntersectionResolution, TheSidesOfAFoldedElbowMeet) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(dir);
+  auto folded = [&](bool meet) {
+    auto session = folded_elbow(dir, 120);
+    deform::ResolveOptions options;
+    options.meet = meet;
+    EXPECT_TRUE(session->resolve_intersections(options).ok());
+    return std::pair(*session->state().resolve, *session->state().positions);
+  };
+  const auto [with, at] = folded(true);
+  const auto [without, apart] = folded(false);
+  std::printf("elbow folded 120°: %d vertices went in, their gap %.3f radii before meeting, "
+              "%.3f after (%d rounds, %d refused, %d vertices moved)\n",
+              with.meet.vertices, with.meet.gap_before, with.meet.gap_after, with.meet.rounds,
+              with.meet.refused, with.meet.moved);
+  EXPECT_EQ(without.meet.vertices, 0);  // (off by default: it did not run)
+  EXPECT_EQ(without.after.intersecting_face_pairs, 0);
+  EXPECT_EQ(with.after.intersecting_face_pairs, 0);
+  EXPECT_EQ(with.turned_near_contact, 0);
+  EXPECT_LE(with.damaged_edges, 0.01 * with.limb_edges);
+  EXPECT_GT(with.meet.vertices, 0);
+  EXPECT_GT(with.meet.moved, 0);
+  EXPECT_LT(with.meet.gap_after, 0.8 * with.meet.gap_before);
+  // Only what went in and the skin around it moved: the same positions elsewhere.
+  std::size_t differ = 0;
+  for (std::size_t v = 0; v < at.size(); ++v) differ += at[v] != apart[v];
+  EXPECT_EQ(differ, static_cast<std::size_t>(with.meet.moved));
 }
 
 TEST(IntersectionResolution, ResolvingAgainKeepsTheIntersectingFacesTrue) {

@@ -100,9 +100,10 @@ def test_undo_redo_resolve_and_export(tmp_path):
     assert np.array_equal(s.positions, s.rest_positions)
     s.redo()
     assert np.array_equal(s.positions, posed)
-    s.resolve(max_passes=10)
+    s.resolve(max_passes=10, meet=True)
     assert s.resolve_report["before"]["intersecting_face_pairs"] >= \
         s.resolve_report["after"]["intersecting_face_pairs"]
+    assert s.resolve_report["meet"]["gap_after"] <= s.resolve_report["meet"]["gap_before"]
     s.key(1.5)
     s.export_gltf(str(tmp_path / "rig.glb"))
     assert (tmp_path / "rig.glb").read_bytes()[:4] == b"glTF"

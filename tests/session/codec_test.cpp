@@ -83,6 +83,7 @@ SessionSpec every_option() {
   session::ResolveStep resolve;
   resolve.options.pose = false;
   resolve.options.max_passes = 12;
+  resolve.options.meet = true;
   spec.steps.push_back(resolve);
   spec.steps.push_back(session::SaveMeshStep{"out/posed.ply"});
   spec.steps.push_back(session::SaveSelectionStep{"sel.obj"});
@@ -139,6 +140,7 @@ TEST(Codec, EveryOptionRoundTrips) {
   const auto& resolve = std::get<session::ResolveStep>(r.steps[8]).options;
   EXPECT_FALSE(resolve.pose);
   EXPECT_EQ(resolve.max_passes, 12);
+  EXPECT_TRUE(resolve.meet);
   EXPECT_EQ(std::get<session::SaveMeshStep>(r.steps[9]).path, "out/posed.ply");
   EXPECT_EQ(std::get<session::SaveSelectionStep>(r.steps[10]).path, "sel.obj");
   EXPECT_EQ(std::get<session::ExportGltfStep>(r.steps[11]).path, "all.glb");
