@@ -47,6 +47,22 @@ CutCylinder rest_cylinder(const selection::Selection& sel) {
   return c;
 }
 
+CutCylinder with_tip_segment(const CutCylinder& rest, const std::vector<Vector3d>& beyond,
+                             const Vector3d& toward) {
+  if (rest.rings.empty() || beyond.empty()) return rest;
+  const CutRing& last = rest.rings.back();
+  double far = 0;
+  for (const auto& p : beyond) far = std::max(far, toward.dot(p - last.centre));
+  if (!(far > 0.25 * last.radius) || !std::isfinite(far)) return rest;
+  CutCylinder c = rest;
+  std::vector<Vector3d> polygon = last.polygon;
+  for (auto& p : polygon) p += far * toward;
+  c.rings.push_back(ring_of(last.centre + far * toward, std::move(polygon)));
+  c.rings.back().arc = last.arc + far;
+  set_bounds(c);
+  return c;
+}
+
 CutCylinder posed_cylinder(const skeleton::Rig& rig, const CutCylinder& rest, const Pose& pose) {
   CutCylinder c;
   for (std::size_t i = 0; i < rest.rings.size(); ++i) {

@@ -32,6 +32,13 @@ struct CutCylinder {
 /// The selection's cuts as rings, root first.
 CutCylinder rest_cylinder(const selection::Selection& selection);
 
+/// `rest` with the part of the mesh beyond its last ring (`beyond`, at rest: a hand past
+/// the wrist, a foot past the ankle) as one more segment: the last ring carried along
+/// `toward` (unit, to the tip) as far as the farthest of those points goes. `rest` itself
+/// where they do not reach past the last ring by a quarter of its radius.
+CutCylinder with_tip_segment(const CutCylinder& rest, const std::vector<Eigen::Vector3d>& beyond,
+                             const Eigen::Vector3d& toward);
+
 /// The rings moved by the pose (dual-quaternion blend of the bones at each ring's arc).
 CutCylinder posed_cylinder(const skeleton::Rig& rig, const CutCylinder& rest, const Pose& pose);
 

@@ -27,6 +27,9 @@ namespace {
 // The crease's ways (rigid or skinned parts, with or without the press off the rest), and
 // the tighter softnesses the way kept is tried with.
 constexpr int kCreaseWays = 4;
+// The depth, in the tip ring's radii, from which a vertex of the rest inside the part
+// beyond the tip counts for the pose stage.
+constexpr double kTipDepth = 0.5;
 constexpr std::array<double, 2> kTighter{1.0 / 3, 1.0 / 6};  // of crease_softness
 
 Pose blend(const Pose& from, const Pose& to, double t) {
@@ -129,7 +132,9 @@ struct Resolver::Impl {
   const Mesh& mesh;
   const skeleton::Rig& rig;
   CutCylinder rest;
-  std::vector<skeleton::Influences> ring_influences;
+  CutCylinder with_tip;  // the rest cylinder and the part beyond the tip cut (a hand, a
+                         // foot) as one more segment: what the pose stage keeps clear too
+  std::vector<skeleton::Influences> ring_influences;  // per ring of with_tip
   std::vector<Vector3d> rest_points;
   std::vector<std::array<int, 3>> corners;
   std::vector<int> adjacency_start, adjacency;  // vertex neighbours (CSR)
@@ -145,10 +150,14 @@ struct Resolver::Impl {
   Impl(const BvhDevice& d, const Mesh& m, const selection::Selection& sel,
        const skeleton::Rig& r)
       : device(d), mesh(m), rig(r), rest(rest_cylinder(sel)) {
-    for (std::size_t i = 0; i < rest.rings.size(); ++i)
-      ring_influences.push_back(skeleton::influences_at(rig, ring_arc(static_cast<int>(i))));
     rest_points.resize(mesh.n_vertices());
     for (auto v : mesh.vertices()) rest_points[v.idx()] = position(mesh, v);
+    std::vector<Vector3d> beyond;
+    if (!rig.held_beyond_tip)
+      for (int v : rig.tip_vertices) beyond.push_back(rest_points[v]);
+    with_tip = with_tip_segment(rest, beyond, rig.tip_plane.normal);
+    for (std::size_t i = 0; i < with_tip.rings.size(); ++i)
+      ring_influences.push_back(skeleton::influences_at(rig, ring_arc(static_cast<int>(i))));
     for (auto f : mesh.faces()) {
       std::array<int, 3> c{};
       int k = 0;
@@ -191,7 +200,7 @@ struct Resolver::Impl {
     for (std::size_t v = 0; v < limb_segment.size(); ++v)
       if (limb_segment[v] < 0) still.push_back(static_cast<int>(v));
     entered_at_rest.assign(mesh.n_vertices(), 0);
-    for (const auto& p : detect(rest, rest_points, still).penetrating)
+    for (const auto& p : detect(with_tip, rest_points, still).penetrating)
       entered_at_rest[p.vertex] = 1;
     rig_test = std::make_unique<SelfIntersections>(device, mesh, rig.faces);
     rig_slot.assign(mesh.n_vertices(), -1);
@@ -201,9 +210,8 @@ struct Resolver::Impl {
 
   // Stage 1: the fit solved again with contacts, blended back within the fit budget
   // (`pose` and `positions` updated).
-  void pose_stage(const std::vector<Target>& targets, const Detection& first,
-                  const ResolveOptions& options, Pose& pose, std::vector<Vector3d>& positions,
-                  ResolveReport& report) const;
+  void pose_stage(const std::vector<Target>& targets, const ResolveOptions& options, Pose& pose,
+                  std::vector<Vector3d>& positions, ResolveReport& report) const;
   // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
   std::size_t surface_stage(const Pose& pose, const ResolveOptions& options,
                             std::vector<Vector3d>& positions, ResolveReport& report) const;
@@ -860,9 +868,18 @@ struct Resolver::Impl {
     return i < static_cast<int>(rig.cut_arc.size()) ? rig.cut_arc[i] : rig.joint_arc.back();
   }
 
-  Detection detection(const Pose& pose, const std::vector<Vector3d>& positions) const {
-    auto d = detect(posed_cylinder(rig, rest, pose), positions, still);
+  // (`tip`: with the part beyond the tip cut)
+  Detection detection(const Pose& pose, const std::vector<Vector3d>& positions,
+                      bool tip = false) const {
+    const CutCylinder posed = posed_cylinder(rig, tip ? with_tip : rest, pose);
+    auto d = detect(posed, positions, still);
     std::erase_if(d.penetrating, [&](const Penetration& p) { return entered_at_rest[p.vertex]; });
+    // (the part beyond the tip is no cylinder: only what is deep in it counts)
+    const int tip_segment = static_cast<int>(rest.rings.size()) - 1;
+    if (tip && with_tip.rings.size() > rest.rings.size())
+      std::erase_if(d.penetrating, [&](const Penetration& p) {
+        return p.segment == tip_segment && p.depth < kTipDepth * posed.rings.back().radius;
+      });
     d.max_depth = 0;
     for (const auto& p : d.penetrating) d.max_depth = std::max(d.max_depth, p.depth);
     return d;
@@ -896,7 +913,7 @@ struct Resolver::Impl {
             0.0, 1.0);
         Contact c;
         c.point = rest_points[p->vertex];
-        c.axis = {rest.rings[segment].centre, rest.rings[segment + 1].centre};
+        c.axis = {with_tip.rings[segment].centre, with_tip.rings[segment + 1].centre};
         c.axis_influences = {ring_influences[segment], ring_influences[segment + 1]};
         c.clearance = options.clearance * ((1 - t) * a.radius + t * b.radius);
         contacts[{p->vertex, segment}] = c;
@@ -907,10 +924,10 @@ struct Resolver::Impl {
                                                   posed.rings[j].centre, posed.rings[j + 1].centre)
                            .second;
       Contact c;
-      c.point = (1 - t) * rest.rings[j].centre + t * rest.rings[j + 1].centre;
+      c.point = (1 - t) * with_tip.rings[j].centre + t * with_tip.rings[j + 1].centre;
       c.point_influences =
           skeleton::influences_at(rig, (1 - t) * ring_arc(j) + t * ring_arc(j + 1));
-      c.axis = {rest.rings[i].centre, rest.rings[i + 1].centre};
+      c.axis = {with_tip.rings[i].centre, with_tip.rings[i + 1].centre};
       c.axis_influences = {ring_influences[i], ring_influences[i + 1]};
       const double ri = 0.5 * (posed.rings[i].radius + posed.rings[i + 1].radius);
       const double rj = 0.5 * (posed.rings[j].radius + posed.rings[j + 1].radius);
@@ -936,7 +953,7 @@ ContactMeasure Resolver::measure(const Pose& pose, const std::vector<Vector3d>& 
                         impl_->rig_test->new_pairs(positions).size());
 }
 
-void Resolver::Impl::pose_stage(const std::vector<Target>& targets, const Detection& first,
+void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
                                 const ResolveOptions& options, Pose& pose,
                                 std::vector<Vector3d>& positions, ResolveReport& report) const {
   const Impl& m = *this;
@@ -945,18 +962,20 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets, const Detect
   if (options.pose && contact && !targets.empty()) {
     std::map<std::pair<int, int>, Contact> contacts;
     Pose freed = pose;
-    Detection d = first;
+    // (with the part beyond the tip: a hand the arm carries into the body is kept clear
+    // too)
+    Detection d = m.detection(pose, positions, true);
     std::vector<Vector3d> skinned;
     for (int round = 0; round < options.pose_rounds; ++round) {
       if (d.penetrating.empty() && d.folds.empty()) break;
-      m.add_contacts(d, posed_cylinder(m.rig, m.rest, freed), options, contacts);
+      m.add_contacts(d, posed_cylinder(m.rig, m.with_tip, freed), options, contacts);
       FitOptions fo;
       for (const auto& [key, c] : contacts) fo.contacts.push_back(c);
       Pose next = pose;  // from the fitted pose: the depth regulariser keeps to it
       if (!fit_pose(m.rig, targets, next, fo).ok()) break;
       freed = next;
       skin(m.rig, freed, m.rest_points, skinned, options.skin);
-      d = m.detection(freed, skinned);
+      d = m.detection(freed, skinned, true);
     }
     report.contacts = static_cast<int>(contacts.size());
     // As much of the contact-free pose as the budget allows (the loss grows with the blend).
@@ -1380,7 +1399,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
 
   // Stage 1: the pose, kept within the fit budget.
   const auto t1 = std::chrono::steady_clock::now();
-  m.pose_stage(targets, first, options, pose, positions, report);
+  m.pose_stage(targets, options, pose, positions, report);
   report.timings_ms.emplace_back("pose", ms_since(t1));
 
   // Stage 2: the surface. It moves vertices of the skinned mesh; where that stretches or

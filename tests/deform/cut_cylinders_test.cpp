@@ -3,6 +3,7 @@
 
 #include "deform/cut_cylinders.h"
 
+#include <cmath>
 #include <numbers>
 
 #include "selection/two_stroke.h"
@@ -117,6 +118,37 @@ TEST(CutCylinders, ALimbFoldedOntoItselfIsFound) {
   EXPECT_FALSE(folded.folds.empty());
   for (const auto& [i, j] : folded.folds)
     EXPECT_GE(rest.rings[j].arc - rest.rings[i + 1].arc, 3 * 0.5 - 0.05);
+}
+
+TEST(CutCylinders, ThePartBeyondTheTipIsOneMoreSegment) {
+  deform::CutCylinder rest;
+  for (int i = 0; i < 3; ++i) {
+    deform::CutRing ring;
+    ring.centre = Vector3d(0, i, 0);
+    ring.arc = i;
+    for (int k = 0; k < 8; ++k) {
+      const double a = k * std::numbers::pi / 4;
+      ring.polygon.emplace_back(0.5 * std::cos(a), i, 0.5 * std::sin(a));
+    }
+    ring.radius = 0.5;
+    rest.rings.push_back(ring);
+  }
+  // A hand: points up to 0.8 past the last ring, some to the side of its axis.
+  const std::vector<Vector3d> hand{{0.3, 2.2, 0}, {-0.2, 2.8, 0.1}, {0, 2.5, -0.4}};
+  const auto tip = deform::with_tip_segment(rest, hand, Vector3d::UnitY());
+  ASSERT_EQ(tip.rings.size(), 4u);
+  ASSERT_EQ(tip.bounds.size(), 3u);
+  EXPECT_TRUE(tip.rings.back().centre.isApprox(Vector3d(0, 2.8, 0)));
+  EXPECT_NEAR(tip.rings.back().radius, 0.5, 1e-12);
+  EXPECT_NEAR(tip.rings.back().arc, 2.8, 1e-12);
+  EXPECT_TRUE(tip.bounds.back().contains(Vector3d(0.4, 2.5, 0)));
+  for (std::size_t i = 0; i < rest.rings.size(); ++i)
+    EXPECT_EQ(tip.rings[i].centre, rest.rings[i].centre);
+  // Points that do not reach past the last ring by a quarter of its radius add nothing.
+  EXPECT_EQ(deform::with_tip_segment(rest, {{0, 2.1, 0}, {0.4, 1.5, 0}}, Vector3d::UnitY())
+                .rings.size(),
+            3u);
+  EXPECT_EQ(deform::with_tip_segment(rest, {}, Vector3d::UnitY()).rings.size(), 3u);
 }
 
 }  // namespace

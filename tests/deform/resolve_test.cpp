@@ -391,6 +391,25 @@ TEST(IntersectionResolution, TheSidesOfAFoldedElbowMeet) {
   EXPECT_EQ(differ, static_cast<std::size_t>(with.meet.moved));
 }
 
+TEST(IntersectionResolution, AHandCarriedIntoTheWaistIsKeptClearByThePose) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(dir);
+  // Folded 135°, the forearm carries the hand (beyond the selection's tip) into the waist.
+  auto session = folded_elbow(dir, 135);
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  const auto& r = *session->state().resolve;
+  std::printf("elbow folded 135°: %d new pairs, %d after (%d contacts, pose blend %.2f, "
+              "fit %.2f px lost)\n",
+              r.before.intersecting_face_pairs, r.after.intersecting_face_pairs, r.contacts,
+              r.pose_blend, r.fit_loss_px);
+  // Without the part beyond the tip in the pose stage's cylinder, the pose stage saw no
+  // contact and the surface alone left 62 of 126 (the hand cannot be pushed out of the
+  // waist without flattening it).
+  EXPECT_GT(r.contacts, 0);
+  EXPECT_GT(r.pose_blend, 0);
+  EXPECT_LE(r.fit_loss_px, deform::ResolveOptions().max_fit_loss_px + 1e-9);
+  EXPECT_LT(r.after.intersecting_face_pairs, 0.3 * r.before.intersecting_face_pairs);
+}
+
 TEST(IntersectionResolution, ResolvingAgainKeepsTheIntersectingFacesTrue) {
   auto session = bent_tube_curled(deform::Skinning::kDualQuaternion);
   ASSERT_TRUE(session->resolve_intersections().ok());
