@@ -76,6 +76,12 @@ inline double segments_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d
 inline Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  if (!(ab.cross(ac).squaredNorm() > 0)) {  // no area: the nearest of its edges' points
+    Eigen::Vector3d best = closest_on_segment(p, a, b);
+    for (const auto& q : {closest_on_segment(p, b, c), closest_on_segment(p, c, a)})
+      if ((q - p).squaredNorm() < (best - p).squaredNorm()) best = q;
+    return best;
+  }
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
   const Eigen::Vector3d bp = p - b;
@@ -92,12 +98,6 @@ inline Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen
   if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
     return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
   const double sum = va + vb + vc;
-  if (!(sum > 0)) {  // no area: the nearest of its edges' points
-    Eigen::Vector3d best = closest_on_segment(p, a, b);
-    for (const auto& q : {closest_on_segment(p, b, c), closest_on_segment(p, c, a)})
-      if ((q - p).squaredNorm() < (best - p).squaredNorm()) best = q;
-    return best;
-  }
   return a + (vb / sum) * ab + (vc / sum) * ac;
 }
 

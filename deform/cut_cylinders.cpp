@@ -81,7 +81,7 @@ CutCylinder posed_cylinder(const skeleton::Rig& rig, const CutCylinder& rest, co
 }
 
 Detection detect(const CutCylinder& posed, const std::vector<Vector3d>& positions,
-                 const std::vector<int>& still) {
+                 const std::vector<int>& still, const std::vector<double>& least_depth) {
   Detection out;
   const std::size_t segments = posed.bounds.size();
   if (segments == 0) return out;
@@ -102,6 +102,7 @@ Detection detect(const CutCylinder& posed, const std::vector<Vector3d>& position
       const Vector3d radial = p - (a.centre + t * axis);
       const double r = (1 - t) * a.radius + t * b.radius, d = radial.norm();
       if (d >= r || r - d <= best.depth) continue;
+      if (i < least_depth.size() && r - d < least_depth[i]) continue;
       best.vertex = v;
       best.segment = static_cast<int>(i);
       best.depth = r - d;

@@ -57,7 +57,9 @@ struct Detection {
 
 /// Finds where the posed limb enters the rest of the mesh and itself. `still` says which
 /// vertices the rig does not move (only those can be entered); positions are theirs.
+/// `least_depth` (per segment, world units; none when empty): a vertex counts as inside a
+/// segment only from that depth (a part that is no cylinder, only where deep in it).
 Detection detect(const CutCylinder& posed, const std::vector<Eigen::Vector3d>& positions,
-                 const std::vector<int>& still);
+                 const std::vector<int>& still, const std::vector<double>& least_depth = {});
 
 }  // namespace sketchbone::deform

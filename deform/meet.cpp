@@ -65,8 +65,12 @@ class FaceGrid {
     if (cells_.empty()) return;
     const Vector3d span = Vector3d::Constant(distance);
     const auto lo = cell_of(q - span), hi = cell_of(q + span);
-    if (hi[0] - lo[0] > 64 || hi[1] - lo[1] > 64 || hi[2] - lo[2] > 64) return;  // (not near)
     ++serial_;
+    if (hi[0] - lo[0] > 64 || hi[1] - lo[1] > 64 || hi[2] - lo[2] > 64) {  // (far: every face)
+      for (std::size_t i = 0; i < faces_.size(); ++i)
+        if (boxes_[i].exteriorDistance(q) <= distance) visit_face(faces_[i]);
+      return;
+    }
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
@@ -202,9 +206,11 @@ MeetReport meet(const MeshGraph& graph, const std::vector<char>& movable,
   const std::size_t n = positions.size();
   const double reach = options.reach * radius, gap = options.gap * radius;
   const double spread = options.spread * radius;
-  std::vector<int> sides;  // the vertices that went in, that may move
+  std::vector<int> sides;  // the vertices that went in, that may move (once each)
   for (int v : went_in)
     if (movable[v]) sides.push_back(v);
+  std::sort(sides.begin(), sides.end());
+  sides.erase(std::unique(sides.begin(), sides.end()), sides.end());
   report.vertices = static_cast<int>(sides.size());
   if (sides.empty() || !(reach > 0) || !(spread > 0)) return report;
   std::vector<char> on_side(n, 0), held(n, 0);  // held: what the judge refused stays
@@ -218,9 +224,9 @@ MeetReport meet(const MeshGraph& graph, const std::vector<char>& movable,
     box.min().array() -= 2 * (reach + spread);
     box.max().array() += 2 * (reach + spread);
     for (std::size_t f = 0; f < graph.corners.size(); ++f) {
-      bool in = false;
-      for (int v : graph.corners[f]) in |= box.contains(positions[v]);
-      if (in) zone.push_back(static_cast<int>(f));
+      Eigen::AlignedBox3d face;
+      for (int v : graph.corners[f]) face.extend(positions[v]);
+      if (face.intersects(box)) zone.push_back(static_cast<int>(f));
     }
   }
   Nearest nearest(graph);
@@ -345,14 +351,25 @@ MeetReport meet(const MeshGraph& graph, const std::vector<char>& movable,
           const Hit h = nearest(v, positions, grid, 2 * length, false);
           scale[v] = std::min(scale[v], kFreeWay * h.distance / length);
         }
-        for (int sweep = 0; sweep < 8; ++sweep)
-          for (int v : moving)
-            for (int k = graph.neighbour_start[v]; k < graph.neighbour_start[v + 1]; ++k) {
-              const int w = graph.neighbours[k];
-              if (distance[w] == kInf) continue;  // (not reached: it does not move)
-              const double rise = (positions[v] - positions[w]).norm() / (kScaleRise * radius);
-              scale[v] = std::min(scale[v], scale[w] + rise);
+        // (least first, as Dijkstra's order: each vertex's scale is at most its neighbour's
+        // and the rise along their edge)
+        std::priority_queue<Entry, std::vector<Entry>, std::greater<>> lowest;
+        for (int v : moving)
+          if (scale[v] < 1) lowest.emplace(scale[v], v);
+        while (!lowest.empty()) {
+          const auto [least, v] = lowest.top();
+          lowest.pop();
+          if (least > scale[v]) continue;
+          for (int k = graph.neighbour_start[v]; k < graph.neighbour_start[v + 1]; ++k) {
+            const int w = graph.neighbours[k];
+            if (distance[w] == kInf) continue;  // (not reached: it does not move)
+            const double rise = (positions[v] - positions[w]).norm() / (kScaleRise * radius);
+            if (least + rise < scale[w]) {
+              scale[w] = least + rise;
+              lowest.emplace(scale[w], w);
             }
+          }
+        }
         for (int v : moving) step[v] *= scale[v];
       }
       std::vector<Vector3d> tried = positions;

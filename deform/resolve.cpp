@@ -144,6 +144,7 @@ struct Resolver::Impl {
   std::vector<int> still;                       // vertices the limb does not carry (the
                                                 // rest of the mesh, its band included)
   std::vector<char> entered_at_rest;            // still vertices inside the rest cylinder
+  std::vector<char> entered_tip_at_rest;        // ... or deep in the part beyond its tip
   std::unique_ptr<SelfIntersections> rig_test;  // moving: the rig's faces
   std::vector<int> rig_slot;                    // per vertex: its index in rig.vertices, or -1
 
@@ -200,8 +201,11 @@ struct Resolver::Impl {
     for (std::size_t v = 0; v < limb_segment.size(); ++v)
       if (limb_segment[v] < 0) still.push_back(static_cast<int>(v));
     entered_at_rest.assign(mesh.n_vertices(), 0);
-    for (const auto& p : detect(with_tip, rest_points, still).penetrating)
+    for (const auto& p : detect(rest, rest_points, still).penetrating)
       entered_at_rest[p.vertex] = 1;
+    entered_tip_at_rest.assign(mesh.n_vertices(), 0);
+    for (const auto& p : detect(with_tip, rest_points, still, tip_depths(with_tip)).penetrating)
+      entered_tip_at_rest[p.vertex] = 1;
     rig_test = std::make_unique<SelfIntersections>(device, mesh, rig.faces);
     rig_slot.assign(mesh.n_vertices(), -1);
     for (std::size_t k = 0; k < rig.vertices.size(); ++k)
@@ -868,18 +872,22 @@ struct Resolver::Impl {
     return i < static_cast<int>(rig.cut_arc.size()) ? rig.cut_arc[i] : rig.joint_arc.back();
   }
 
+  // The least depths of a (posed) with_tip cylinder: none but in the part beyond the tip,
+  // which is no cylinder (a hand is flatter than its wrist): there only what is deep counts.
+  std::vector<double> tip_depths(const CutCylinder& c) const {
+    std::vector<double> least(c.bounds.size(), 0);
+    if (c.rings.size() > rest.rings.size() && !least.empty())
+      least.back() = kTipDepth * c.rings.back().radius;
+    return least;
+  }
+
   // (`tip`: with the part beyond the tip cut)
   Detection detection(const Pose& pose, const std::vector<Vector3d>& positions,
                       bool tip = false) const {
     const CutCylinder posed = posed_cylinder(rig, tip ? with_tip : rest, pose);
-    auto d = detect(posed, positions, still);
-    std::erase_if(d.penetrating, [&](const Penetration& p) { return entered_at_rest[p.vertex]; });
-    // (the part beyond the tip is no cylinder: only what is deep in it counts)
-    const int tip_segment = static_cast<int>(rest.rings.size()) - 1;
-    if (tip && with_tip.rings.size() > rest.rings.size())
-      std::erase_if(d.penetrating, [&](const Penetration& p) {
-        return p.segment == tip_segment && p.depth < kTipDepth * posed.rings.back().radius;
-      });
+    auto d = detect(posed, positions, still, tip ? tip_depths(posed) : std::vector<double>{});
+    const auto& entered = tip ? entered_tip_at_rest : entered_at_rest;
+    std::erase_if(d.penetrating, [&](const Penetration& p) { return entered[p.vertex]; });
     d.max_depth = 0;
     for (const auto& p : d.penetrating) d.max_depth = std::max(d.max_depth, p.depth);
     return d;

@@ -67,10 +67,14 @@ TEST(Geometry, SegmentToSegmentMatchesSampling) {
 TEST(Geometry, PointToTriangleMatchesSampling) {
   std::mt19937 rng(7);
   for (int trial = 0; trial < 200; ++trial) {
-    const Vector3d p = 2 * random_point(rng), a = random_point(rng), b = random_point(rng);
-    // (every tenth a triangle without area: its corners on a line)
-    const Vector3d c = trial % 10 ? random_point(rng) : Vector3d(a + 0.3 * (b - a));
+    const Vector3d p = 2 * random_point(rng), a = random_point(rng);
+    Vector3d b = random_point(rng);
+    // (every tenth a triangle without area: its corners on a line, or two of them one)
+    Vector3d c = trial % 10 ? random_point(rng) : Vector3d(a + 0.3 * (b - a));
+    if (trial % 20 == 5) c = b;
+    if (trial % 20 == 15) b = a;
     const Vector3d q = closest_on_triangle(p, a, b, c);
+    ASSERT_TRUE(q.allFinite()) << trial;
     // On the triangle: its barycentric coordinates in [0, 1] (where it has area).
     const Vector3d n = (b - a).cross(c - a);
     if (n.norm() > 1e-6) {
