@@ -5,10 +5,11 @@
 // of the pushes, the pose stage turning the limb away. Implicit skinning (Vaillant et al.
 // 2013) stops such skin where the two parts' fields meet, so the sides touch along a contact
 // surface. Here each vertex that went in is brought toward the nearest face of the other side
-// (one that faces it, beyond two edges of it), until `gap` from it: half the way where that
-// face moves too, the whole where it stays. Its move spreads over the skin around it (along
-// the mesh, fading out within `spread`), so the skin bulges smoothly into the contact. A
-// round at a time, each judged by the caller (no new face pair, no face turned over, the skin
+// (one that faces it, beyond two edges of it), until `gap` from it: `step` of the way each
+// round (half that where that face moves too). Its move spreads over the skin around it
+// (along the mesh, fading out within `spread`, smoothed), so the skin bulges smoothly into
+// the contact, and no vertex goes as far as the nearest face beyond two edges of it. A round
+// at a time, each judged by the caller (no new face pair, no face turned over, the skin
 // whole); where one is refused, the vertices it names stay where they are in the next try.
 
 #include <array>
