@@ -123,8 +123,7 @@ class Nearest {
                  bool facing = true) {
     mark_ring(v);  // its neighbourhood: two edges around it
     const int serial = serial_;
-    Vector3d normal = Vector3d::Zero();
-    for (int k = g_.face_start[v]; k < g_.face_start[v + 1]; ++k) normal += face_normal(g_.faces[k], p);
+    const Vector3d normal = vertex_normal(v, p);
     Hit hit;
     const Vector3d& x = p[v];
     auto look = [&](int f) {
@@ -143,6 +142,13 @@ class Nearest {
       if (hit.distance <= within || within >= reach) break;
     }
     return hit;
+  }
+
+  // Vertex v's normal at p: its faces' (each its area twice over), summed.
+  Vector3d vertex_normal(int v, const std::vector<Vector3d>& p) const {
+    Vector3d normal = Vector3d::Zero();
+    for (int k = g_.face_start[v]; k < g_.face_start[v + 1]; ++k) normal += face_normal(g_.faces[k], p);
+    return normal;
   }
 
  private:
@@ -235,13 +241,14 @@ MeetReport meet(const MeshGraph& graph, const std::vector<char>& movable,
     hits.clear();
     for (int v : sides) hits.push_back(nearest(v, p, grid, reach));
   };
-  std::vector<Hit> hits;
-  gaps(positions, hits);
-  {
+  auto median_gap = [&](const std::vector<Hit>& hits) {
     std::vector<double> d;
     for (const Hit& h : hits) d.push_back(h.distance / radius);
-    report.gap_before = median(d);
-  }
+    return median(std::move(d));
+  };
+  std::vector<Hit> hits;
+  gaps(positions, hits);
+  report.gap_before = median_gap(hits);
   const std::vector<Vector3d> start = positions;
   std::vector<Vector3d> step(n, Vector3d::Zero());  // per vertex: the try's move
   std::vector<double> distance(n, kInf);            // along the mesh to the nearest source
@@ -255,14 +262,7 @@ MeetReport meet(const MeshGraph& graph, const std::vector<char>& movable,
     // end the meeting.
     if (last_kept) std::fill(held.begin(), held.end(), 0);
     std::vector<Vector3d> normals;
-    for (int v : sides) {
-      Vector3d nv = Vector3d::Zero();
-      for (int k = graph.face_start[v]; k < graph.face_start[v + 1]; ++k) {
-        const auto& c = graph.corners[graph.faces[k]];
-        nv += (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
-      }
-      normals.push_back(nv.normalized());
-    }
+    for (int v : sides) normals.push_back(nearest.vertex_normal(v, positions).normalized());
     // Each side's vertex: toward its nearest point of the other side, to `gap` from it (half
     // the way where that face's corners go the other way too).
     std::vector<Vector3d> wanted(sides.size(), Vector3d::Zero());
@@ -280,7 +280,7 @@ MeetReport meet(const MeshGraph& graph, const std::vector<char>& movable,
     }
     if (!any) break;
     bool kept = false;
-    for (int attempt = 0; attempt < options.tries && !kept; ++attempt) {
+    for (int attempt = 0; attempt < options.tries; ++attempt) {
       // The sources: the sides' vertices with their moves. Every other movable vertex
       // within `spread` of one along the mesh takes its nearest source's move, faded by the
       // distance, then smoothed.
@@ -397,9 +397,7 @@ MeetReport meet(const MeshGraph& graph, const std::vector<char>& movable,
     last_kept = kept;
   }
   gaps(positions, hits);
-  std::vector<double> d;
-  for (const Hit& h : hits) d.push_back(h.distance / radius);
-  report.gap_after = median(d);
+  report.gap_after = median_gap(hits);
   for (std::size_t v = 0; v < n; ++v) report.moved += positions[v] != start[v];
   return report;
 }

@@ -1573,10 +1573,13 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // Only the rig moves, judged by the rig's test: not where the pushes moved the rest of the
   // mesh (that test's still faces are where they were at rest).
   const auto t5 = std::chrono::steady_clock::now();
-  bool rest_still = true;
-  for (int v : m.still) rest_still &= m.rig_slot[v] >= 0 || positions[v] == skinned[v];
+  auto rest_still = [&] {
+    for (int v : m.still)
+      if (m.rig_slot[v] < 0 && positions[v] != skinned[v]) return false;
+    return true;
+  };
   std::size_t rig_left = 0;
-  if (options.surface && options.meet && rest_still && pairs == 0) {
+  if (options.surface && options.meet && pairs == 0 && rest_still()) {
     const std::vector<Vector3d> at = positions;
     rig_left = m.meet_sides(motions, input_positions, input_pairs, skinned, skinned_pairs,
                             positions, report);
