@@ -9,6 +9,7 @@
 #include <new>
 #include <optional>
 #include <span>
+#include <unordered_map>
 
 #include "core/bvh.h"
 #include "core/predicates.h"
@@ -391,6 +392,55 @@ std::vector<std::pair<int, int>> new_pairs(const std::vector<std::pair<int, int>
   std::set_difference(now.begin(), now.end(), before.begin(), before.end(),
                       std::back_inserter(out));
   return out;
+}
+
+std::vector<char> carried_from_input(const Mesh& mesh,
+                                     const std::vector<std::pair<int, int>>& input_pairs,
+                                     const std::vector<std::pair<int, int>>& pairs, int rings) {
+  std::vector<char> carried(pairs.size(), 0);
+  if (input_pairs.empty() || pairs.empty()) return carried;
+  // Per face near an input pair: (the pair, which of its faces it is near).
+  std::unordered_map<int, std::vector<std::pair<int, int>>> near;
+  std::vector<int> seen(mesh.n_faces(), -1), frontier, next;
+  int serial = 0;
+  for (std::size_t i = 0; i < input_pairs.size(); ++i)
+    for (int side = 0; side < 2; ++side) {
+      const int start = side == 0 ? input_pairs[i].first : input_pairs[i].second;
+      ++serial;
+      frontier.assign(1, start);
+      seen[start] = serial;
+      for (int ring = 0; ring <= rings; ++ring) {
+        next.clear();
+        for (int f : frontier) {
+          near[f].emplace_back(static_cast<int>(i), side);
+          if (ring == rings) continue;
+          for (auto v : mesh.fv_range(FaceHandle(f)))
+            for (auto g : mesh.vf_range(v))
+              if (seen[g.idx()] != serial) {
+                seen[g.idx()] = serial;
+                next.push_back(g.idx());
+              }
+        }
+        frontier.swap(next);
+      }
+    }
+  auto near_side = [&](int f, int pair, int side) {
+    const auto it = near.find(f);
+    if (it == near.end()) return false;
+    return std::find(it->second.begin(), it->second.end(), std::pair{pair, side}) !=
+           it->second.end();
+  };
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto [f, g] = pairs[k];
+    const auto it = near.find(f);
+    if (it == near.end()) continue;
+    for (const auto& [pair, side] : it->second)
+      if (near_side(g, pair, 1 - side)) {
+        carried[k] = 1;
+        break;
+      }
+  }
+  return carried;
 }
 
 }  // namespace sketchbone::deform

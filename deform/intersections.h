@@ -69,4 +69,20 @@ class SelfIntersections {
 std::vector<std::pair<int, int>> new_pairs(const std::vector<std::pair<int, int>>& before,
                                            const std::vector<std::pair<int, int>>& now);
 
+/// The rings of faces (faces that share a corner) within which a new pair still counts as
+/// an input pair carried along (carried_from_input).
+inline constexpr int kCarriedRings = 2;
+
+/// Of `pairs` (new to the input), those that are the input's own intersections carried
+/// along: a mesh that intersects itself at rest (two sheets crossing at a crotch), moved
+/// by a pose that is not rigid there, has its line of intersection slide onto neighbouring
+/// faces, which makes face pairs new to the input where no new contact is. A pair counts
+/// as carried when each of its faces is within `rings` rings of one face of an input pair,
+/// its other face within `rings` of that pair's other face. @return per pair of `pairs`,
+/// whether it is carried
+std::vector<char> carried_from_input(const Mesh& mesh,
+                                     const std::vector<std::pair<int, int>>& input_pairs,
+                                     const std::vector<std::pair<int, int>>& pairs,
+                                     int rings = kCarriedRings);
+
 }  // namespace sketchbone::deform

@@ -15,6 +15,7 @@
 #include "core/geometry.h"
 #include "core/numeric.h"
 #include "core/stage_clock.h"
+#include "deform/dual_quat.h"
 #include "deform/intersections.h"
 #include "deform/meet.h"
 
@@ -588,11 +589,16 @@ struct Resolver::Impl {
   // once where that leaves no more than `pairs` pairs and the skin whole (edges against
   // `skinned`), else each patch of them (faces sharing a corner) on its own where that
   // does, and turns fewer of the faces around it over. `pairs` is updated; the report
-  // counts the faces turned back. @return whether `positions` changed
+  // counts the faces turned back. With `uncarried`, `pairs` and what is counted against it
+  // leave out the rest's own crossings carried along (carried_from_input). @return whether
+  // `positions` changed
   bool turn_back(const Pose& pose, const ResolveOptions& options,
                  const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
-                 std::size_t& pairs, std::vector<Vector3d>& positions,
-                 ResolveReport& report) const {
+                 std::size_t& pairs, std::vector<Vector3d>& positions, ResolveReport& report,
+                 bool uncarried = false) const {
+    auto counted = [&](const std::vector<std::pair<int, int>>& found) {
+      return found.size() - (uncarried ? static_cast<std::size_t>(carried_count(found)) : 0);
+    };
     const auto motions = bone_motions(rig, pose);
     auto turned = turned_faces(motions, positions);
     const double reach = 2 * rig.radius;
@@ -628,8 +634,8 @@ struct Resolver::Impl {
       const auto [edges, damaged] = damaged_edges(skinned, p);
       if (damaged > std::max<double>(damaged_at_start, options.max_damaged_edges * edges))
         return false;
-      const std::size_t lost = new_pairs_with(around, positions).size();
-      const std::size_t n = pairs - std::min(pairs, lost) + new_pairs_with(around, p).size();
+      const std::size_t lost = counted(new_pairs_with(around, positions));
+      const std::size_t n = pairs - std::min(pairs, lost) + counted(new_pairs_with(around, p));
       if (n > pairs) return false;
       pairs = n;
       positions = std::move(p);
@@ -891,6 +897,171 @@ struct Resolver::Impl {
     d.max_depth = 0;
     for (const auto& p : d.penetrating) d.max_depth = std::max(d.max_depth, p.depth);
     return d;
+  }
+
+  // Influences as (bone, weight) pairs, bone -1 the fixed mesh: what carry_together gives a
+  // vertex in place of the rig's.
+  using Blend = std::vector<std::pair<int, double>>;
+
+  // The rest mesh's own crossings carried along (`carried`, carried_from_input) carried
+  // rigidly instead. Where two sheets cross at rest (at a crotch, one in the limb and one
+  // in the band behind its root cut) and the pose moves them by weights that differ there,
+  // their line of crossing slides onto other faces; moved alike, it stays on the faces it
+  // crossed at rest. So each of the rig's vertices within kCarriedRings + 1 rings of a
+  // carried pair's faces (which holds the rest pair it came from) takes the mean of the
+  // influences of the rig's vertices within a distance rho of it at rest (by a smooth
+  // fall-off, both sheets of a crossing alike), and further out the influences blend back
+  // to their own (smoothly, by the ring); each is skinned again with them (dual
+  // quaternions, as the skin). rho is k times the carried faces' mean edge length, the
+  // blend 3k rings wide, for k = 1, 2, 4, 8 until a try is kept: one that leaves fewer of
+  // the rig's new pairs than `pairs_now` (each a carried one), no more of its faces turned
+  // over, and no more edges past 2x or half of their length at `skinned` than there were
+  // (or than max_damaged_edges of them). `weights` holds what earlier calls gave (empty:
+  // the rig's own) and is updated. @return the vertices moved (0: no try kept)
+  int carry_together(const Pose& pose, const ResolveOptions& options,
+                     const std::vector<std::pair<int, int>>& carried,
+                     const std::vector<Vector3d>& skinned, std::size_t pairs_now,
+                     std::vector<Blend>& weights, std::vector<Vector3d>& positions) const {
+    auto own = [&](int v, auto&& visit) {
+      if (!weights[v].empty()) {
+        for (const auto& [bone, w] : weights[v]) visit(bone, w);
+        return;
+      }
+      const skeleton::Influences& inf = rig.influences[rig_slot[v]];
+      for (int i = 0; i < inf.count; ++i) visit(inf.bone[i], inf.weight[i]);
+    };
+    const auto motions = bone_motions(rig, pose);
+    const auto duals = dq::to_duals(motions);
+    const auto baseline = rig_test->baseline(positions);
+    const std::size_t turned_now = turned_faces(motions, positions).size();
+    const int damaged_now = damaged_edges(skinned, positions).second;
+    double edge_sum = 0;
+    int edge_count = 0;
+    for (const auto& [f, g] : carried)
+      for (int face : {f, g})
+        for (int i = 0; i < 3; ++i, ++edge_count)
+          edge_sum += (rest_points[corners[face][i]] - rest_points[corners[face][(i + 1) % 3]]).norm();
+    if (edge_count == 0) return 0;
+    for (const int spread : {1, 2, 4, 8}) {
+      const double rho = spread * edge_sum / edge_count;
+      const int core = kCarriedRings + 1, fade = 3 * spread;
+      const auto ring = rings_from(carried, core + fade);
+      std::vector<int> region;
+      for (int v : rig.vertices)
+        if (ring[v] >= 0) region.push_back(v);
+      // The region at rest in cells rho wide.
+      std::map<std::array<std::int64_t, 3>, std::vector<int>> cells;
+      auto cell = [&](const Vector3d& x) {
+        return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(x.x() / rho)),
+                                           static_cast<std::int64_t>(std::floor(x.y() / rho)),
+                                           static_cast<std::int64_t>(std::floor(x.z() / rho))};
+      };
+      for (int v : region) cells[cell(rest_points[v])].push_back(v);
+      std::vector<Vector3d> p = positions;
+      std::vector<int> moved;
+      std::vector<std::pair<int, Blend>> given;
+      Blend blend;
+      auto add = [&](int bone, double w) {
+        for (auto& b : blend)
+          if (b.first == bone) {
+            b.second += w;
+            return;
+          }
+        blend.emplace_back(bone, w);
+      };
+      for (int v : region) {
+        blend.clear();
+        double total = 0;
+        const auto c = cell(rest_points[v]);
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+          for (std::int64_t dy = -1; dy <= 1; ++dy)
+            for (std::int64_t dz = -1; dz <= 1; ++dz) {
+              const auto it = cells.find({c[0] + dx, c[1] + dy, c[2] + dz});
+              if (it == cells.end()) continue;
+              for (int u : it->second) {
+                const double d2 = (rest_points[u] - rest_points[v]).squaredNorm() / (rho * rho);
+                if (d2 >= 1) continue;
+                const double w = (1 - d2) * (1 - d2);
+                total += w;
+                own(u, [&](int bone, double x) { add(bone, w * x); });
+              }
+            }
+        const double s = ring[v] <= core ? 1.0 : 1.0 - double(ring[v] - core) / (fade + 1);
+        const double t = s * s * (3 - 2 * s);
+        for (auto& b : blend) b.second *= t / total;
+        own(v, [&](int bone, double x) { add(bone, (1 - t) * x); });
+        p[v] = dq::blend(
+            duals, static_cast<int>(blend.size()), [&](int i) { return blend[i].first; },
+            [&](int i) { return blend[i].second; }, rest_points[v]);
+        if (p[v] == positions[v]) continue;
+        moved.push_back(v);
+        given.emplace_back(v, blend);
+      }
+      if (moved.empty()) continue;
+      const auto found = rig_test->new_pairs(*baseline, p, faces_moved(moved, positions, p));
+      if (found.size() >= pairs_now || carried_count(found) < static_cast<int>(found.size()))
+        continue;  // (no pair that is not a carried one either)
+      if (turned_faces(motions, p).size() > turned_now) continue;
+      const auto [edges, damaged] = damaged_edges(skinned, p);
+      if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) continue;
+      positions = std::move(p);
+      for (auto& [v, b] : given) weights[v] = std::move(b);
+      return static_cast<int>(moved.size());
+    }
+    return 0;
+  }
+
+  // Per vertex, its rings (edges) from the nearest corner of a face of `pairs`, up to
+  // `most` (-1 beyond).
+  std::vector<int> rings_from(const std::vector<std::pair<int, int>>& pairs, int most) const {
+    std::vector<int> ring(rest_points.size(), -1), frontier, next;
+    for (const auto& [f, g] : pairs)
+      for (int face : {f, g})
+        for (int v : corners[face])
+          if (ring[v] < 0) {
+            ring[v] = 0;
+            frontier.push_back(v);
+          }
+    for (int d = 1; d <= most; ++d) {
+      next.clear();
+      for (int v : frontier)
+        for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k)
+          if (ring[adjacency[k]] < 0) {
+            ring[adjacency[k]] = d;
+            next.push_back(adjacency[k]);
+          }
+      frontier.swap(next);
+    }
+    return ring;
+  }
+
+  // Within two limb radii of the corners of `pairs`, where `at` has them.
+  NearPoints near_pairs(const std::vector<std::pair<int, int>>& pairs,
+                        const std::vector<Vector3d>& at) const {
+    std::vector<Vector3d> contact;
+    for (const auto& [f, g] : pairs)
+      for (int face : {f, g})
+        for (int v : corners[face]) contact.push_back(at[v]);
+    return NearPoints(contact, 2 * rig.radius);
+  }
+
+  // The rig's faces turned over at `p` with every corner within two limb radii of the
+  // contact (`near`), where `at` has them.
+  std::size_t turned_near(const std::vector<RigidMotion>& motions, const NearPoints& near,
+                          const std::vector<Vector3d>& at, const std::vector<Vector3d>& p) const {
+    std::size_t n = 0;
+    for (int f : turned_faces(motions, p)) {
+      bool all = true;
+      for (int v : corners[f]) all &= near.distance(at[v]) < 2 * rig.radius;
+      n += all;
+    }
+    return n;
+  }
+
+  // How many of `pairs` (new to the input) are the rest's own crossings carried along.
+  int carried_count(const std::vector<std::pair<int, int>>& pairs) const {
+    const auto carried = carried_from_input(mesh, rig_test->input_pairs(), pairs);
+    return static_cast<int>(std::count(carried.begin(), carried.end(), 1));
   }
 
   ContactMeasure measure(const Detection& d, std::size_t pairs) const {
@@ -1391,6 +1562,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const auto input_pairs = input_baseline ? m.rig_test->new_pairs(*input_baseline, positions, {})
                                           : m.rig_test->new_pairs(positions);
   report.before = m.measure(first, input_pairs.size());
+  report.before.carried_from_rest = m.carried_count(input_pairs);
   report.timings_ms.emplace_back("detect", ms_since(t0));
   const ResolveReport at_start = report;
   if (report.before.intersecting_face_pairs == 0) {
@@ -1400,6 +1572,54 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     report.nothing_to_resolve = true;
     report.after = report.before;
     report.resolved = true;
+    report.fit_after = report.fit_before;
+    report.timings_ms.emplace_back("total", ms_since(t0));
+    return report;
+  }
+
+  if (report.before.carried_from_rest == report.before.intersecting_face_pairs) {
+    // Every new pair is the rest mesh's own crossings carried along: the pose made no
+    // contact, so neither stage runs (the pose stays as it came); the crossings are carried
+    // rigidly instead, where that leaves fewer pairs.
+    const auto t = std::chrono::steady_clock::now();
+    // Carried, then what the skin turned over near the crossings turned back where that
+    // adds no pair but carried ones, which the next carrying takes; so a few times over.
+    const NearPoints near = m.near_pairs(input_pairs, input_positions);
+    auto left = input_pairs;
+    std::vector<Impl::Blend> weights(positions.size());
+    for (int turn = 0; options.surface && turn < 3; ++turn) {
+      for (int round = 0; round < 4 && !left.empty(); ++round) {
+        if (m.carried_count(left) < static_cast<int>(left.size())) break;
+        const int moved =
+            m.carry_together(pose, options, left, input_positions, left.size(), weights, positions);
+        if (moved == 0) break;
+        report.carried_together += moved;
+        left = m.rig_test->new_pairs(positions);
+      }
+      std::size_t made = left.size() - static_cast<std::size_t>(m.carried_count(left));
+      if (!m.turn_back(pose, options, input_positions, near, made, positions, report, true)) break;
+      left = m.rig_test->new_pairs(positions);
+    }
+    report.timings_ms.emplace_back("carry", ms_since(t));
+    if (left.size() >= input_pairs.size() && positions != input_positions) {
+      positions = input_positions;  // no gain: the input kept, as the stages' end does
+      left = input_pairs;
+      report.carried_together = 0;
+      report.unfolded_faces = 0;
+      report.kept_input = true;
+    }
+    report.after = m.measure(m.detection(pose, positions), left.size());
+    report.after.carried_from_rest = m.carried_count(left);
+    for (std::size_t v = 0; v < positions.size(); ++v) {
+      const double d = (positions[v] - input_positions[v]).norm();
+      if (d <= 0) continue;
+      ++report.moved_vertices;
+      report.max_move = std::max(report.max_move, d);
+    }
+    std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(input_positions, positions);
+    report.turned_near_contact = static_cast<int>(
+        m.turned_near(bone_motions(m.rig, pose), near, input_positions, positions));
+    report.resolved = left.empty();
     report.fit_after = report.fit_before;
     report.timings_ms.emplace_back("total", ms_since(t0));
     return report;
@@ -1471,20 +1691,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const auto motions = bone_motions(m.rig, pose);
   // Faces turned over are turned back within two limb radii of the contact: the corners
   // of the new pairs, where the skinned mesh has them.
-  std::vector<Vector3d> contact;
-  for (const auto& [f, g] : skinned_pairs)
-    for (int face : {f, g})
-      for (int v : m.corners[face]) contact.push_back(skinned[v]);
-  const NearPoints near_contact(contact, 2 * m.rig.radius);
+  const NearPoints near_contact = m.near_pairs(skinned_pairs, skinned);
   // The faces turned over at p with every corner there (where the skinned mesh has it).
   auto turned_near = [&](const std::vector<Vector3d>& p) {
-    std::size_t n = 0;
-    for (int f : m.turned_faces(motions, p)) {
-      bool near = true;
-      for (int v : m.corners[f]) near &= near_contact.distance(skinned[v]) < 2 * m.rig.radius;
-      n += near;
-    }
-    return n;
+    return m.turned_near(motions, near_contact, skinned, p);
   };
   // One way of pressing the crease, with its softness: kept if it leaves fewer pairs than
   // the best before, or as few with fewer faces turned over (`or_as_good`: or no more of
@@ -1600,6 +1810,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // surface stage's, which also holds the faces of the rest of the mesh it pushed).
   const std::size_t left = std::max(rig_left, pairs);
   report.after = m.measure(m.detection(pose, positions), left);
+  if (!m.rig_test->input_pairs().empty())
+    report.after.carried_from_rest = m.carried_count(m.rig_test->new_pairs(positions));
   const std::size_t came_with = report.before.intersecting_face_pairs;
   auto changed = [&] {
     if (positions != input_positions) return true;

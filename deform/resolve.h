@@ -46,6 +46,8 @@ struct ContactMeasure {
   int penetrating_vertices = 0;     // vertices of the rest of the mesh inside the limb
   int folds = 0;                    // segment pairs of the limb that overlap
   double max_depth = 0;             // deepest penetration, world units
+  int carried_from_rest = 0;        // of the new pairs, the rest mesh's own crossings carried
+                                    // along (carried_from_input, intersections.h)
 };
 
 /// The most stage-2 passes a resolution may ask for (each is a detection over the posed
@@ -112,6 +114,10 @@ struct ResolveReport {
                                                // a few rings apart) smoothed out
   int turned_near_contact = 0;                 // faces left turned over within two limb
                                                // radii of the contact
+  int carried_together = 0;                    // where every new pair was the rest's own
+                                               // crossings carried along (the stages did
+                                               // not run): the vertices moved to carry
+                                               // them rigidly instead
   MeetReport meet;                             // the sides of the contact brought to meet
   double max_move = 0;                         // by stage 2 (the same), world units
   int turned_over_faces = 0;    // of the resolved skin, and its largest edge stretch over the

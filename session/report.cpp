@@ -84,7 +84,8 @@ json contact_json(const deform::ContactMeasure& m) {
   return {{"intersecting_face_pairs", m.intersecting_face_pairs},
           {"penetrating_vertices", m.penetrating_vertices},
           {"max_depth", m.max_depth},
-          {"folds", m.folds}};
+          {"folds", m.folds},
+          {"carried_from_rest", m.carried_from_rest}};
 }
 
 json resolve_json(const deform::ResolveReport& r) {
@@ -99,6 +100,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"resolved", r.resolved},
           {"kept_input", r.kept_input},
           {"nothing_to_resolve", r.nothing_to_resolve},
+          {"carried_together", r.carried_together},
           {"pose_blend", r.pose_blend},
           {"contacts", r.contacts},
           {"fit_loss_px", r.fit_loss_px},

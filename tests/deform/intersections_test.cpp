@@ -2,6 +2,7 @@
 
 #include "deform/intersections.h"
 
+#include <algorithm>
 #include <random>
 
 #include "core/shapes.h"
@@ -127,6 +128,67 @@ TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
   for (const auto& [f, g] : fresh) EXPECT_GE(g, 24);
   const auto all = deform::intersecting_face_pairs(device, mesh, posed);
   EXPECT_EQ(deform::new_pairs(input, all), fresh);
+}
+
+// A flat grid of n x n cells (two triangles each) from `corner` along `u` and `v`, added to
+// a mesh. @return its first vertex's index
+int add_grid(Mesh& mesh, const Vector3d& corner, const Vector3d& u, const Vector3d& v, int n) {
+  const int first = static_cast<int>(mesh.n_vertices());
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      mesh.add_vertex(to_point(Vector3d(corner + (double(i) / n) * u + (double(j) / n) * v)));
+  auto at = [&](int i, int j) { return VertexHandle(first + j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      mesh.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  return first;
+}
+
+// Two sheets that cross at rest (10 cells a unit): one slid along the other by a cell
+// crosses the next faces, which are new pairs but the rest's own crossing carried along;
+// slid by five cells, or a third sheet pushed through the first, it makes pairs that are
+// not.
+TEST(IntersectingFaces, TheRestsOwnCrossingCarriedAlongIsToldApart) {
+  const BvhDevice device = test_device();
+  Mesh mesh;
+  add_grid(mesh, Vector3d(0, 0, 0), Vector3d::UnitX(), Vector3d::UnitY(), 10);
+  const int wall = add_grid(mesh, Vector3d(0.43, 0, -0.5), Vector3d::UnitY(), Vector3d::UnitZ(), 10);
+  const int far = add_grid(mesh, Vector3d(0.6, 0.2, 0.3), Vector3d(0.3, 0, 0),
+                           Vector3d(0, 0.3, 0), 3);
+  std::vector<int> moving;
+  for (int f = 200; f < static_cast<int>(mesh.n_faces()); ++f) moving.push_back(f);
+  const deform::SelfIntersections tester(device, mesh, moving);
+  ASSERT_FALSE(tester.input_pairs().empty());
+  std::vector<Vector3d> rest;
+  for (auto v : mesh.vertices()) rest.push_back(position(mesh, v));
+  auto slid = [&](double dx) {
+    std::vector<Vector3d> p = rest;
+    for (int v = wall; v < far; ++v) p[v].x() += dx;
+    return p;
+  };
+  auto count = [](const std::vector<char>& c) { return std::count(c.begin(), c.end(), 1); };
+  // A cell: every new pair is carried.
+  const auto near = tester.new_pairs(slid(0.1));
+  ASSERT_FALSE(near.empty());
+  EXPECT_EQ(count(deform::carried_from_input(mesh, tester.input_pairs(), near)),
+            static_cast<long>(near.size()));
+  // Five cells on: none is.
+  const auto gone = tester.new_pairs(slid(0.5));
+  ASSERT_FALSE(gone.empty());
+  EXPECT_EQ(count(deform::carried_from_input(mesh, tester.input_pairs(), gone)), 0);
+  // The third sheet pushed down through the first, the wall as it was: none is carried.
+  std::vector<Vector3d> pushed = rest;
+  for (int v = far; v < static_cast<int>(rest.size()); ++v) {
+    pushed[v].z() = -0.1;
+    if ((v - far) % 4 == 0) pushed[v].z() = 0.1;
+  }
+  const auto through = tester.new_pairs(pushed);
+  ASSERT_FALSE(through.empty());
+  EXPECT_EQ(count(deform::carried_from_input(mesh, tester.input_pairs(), through)), 0);
+  // Without pairs at rest, nothing is carried.
+  EXPECT_EQ(count(deform::carried_from_input(mesh, {}, near)), 0);
 }
 
 // A state tested against a baseline by the faces it moved alone finds what the whole test

@@ -410,6 +410,54 @@ TEST(IntersectionResolution, AHandCarriedIntoTheWaistIsKeptClearByThePose) {
   EXPECT_LT(r.after.intersecting_face_pairs, 0.3 * r.before.intersecting_face_pairs);
 }
 
+TEST(IntersectionResolution, TheRestsOwnCrossingsAtTheCrotchAreCarriedRigidly) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(dir);
+  // human_man crosses itself at rest at the crotch (68 face pairs), where the right leg's
+  // limb meets the band behind its root cut; the thigh raised 125° moves the two sheets by
+  // weights that differ there, so their crossings slide onto the next faces: new pairs,
+  // every one the rest's own crossings carried along.
+  const Camera cam = camera({-2.2, 0.6, 0}, {-0.09, 0.6, 0});
+  auto session = open({dir + "/odedstein/human_man.obj", "", 0}, cam,
+                      {{{474.84, 284.0}, {498.62, 277.07}, {533.29, 272.42}, {548.19, 271.2},
+                        {565.83, 270.52}, {573.44, 270.92}},
+                       {{513.82, 599.32}, {501.38, 601.91}, {487.85, 601.87}, {475.11, 597.95},
+                        {475.35, 597.56}}},
+                      2);
+  const auto& rig = *session->state().chain()->rig;
+  ASSERT_TRUE(session->deform(target_of(rig, bend({-125, 0}, Vector3d::UnitX()), cam)).ok());
+  const Pose pose = session->state().chain()->pose;
+  const std::vector<Vector3d> skinned = *session->state().positions;
+  ASSERT_TRUE(session->resolve_intersections().ok());
+  const auto& r = *session->state().resolve;
+  std::printf("thigh raised 125°: %d new pairs (%d carried from the rest), %d after; %d vertices "
+              "carried, %d of %d edges past 2x\n",
+              r.before.intersecting_face_pairs, r.before.carried_from_rest,
+              r.after.intersecting_face_pairs, r.carried_together, r.damaged_edges, r.limb_edges);
+  ASSERT_GT(r.before.intersecting_face_pairs, 0);
+  EXPECT_EQ(r.before.carried_from_rest, r.before.intersecting_face_pairs);
+  EXPECT_GT(r.carried_together, 0);
+  EXPECT_EQ(r.after.intersecting_face_pairs, 0);
+  EXPECT_EQ(r.passes, 0);  // neither stage ran
+  EXPECT_EQ(r.crease_vertices, 0);
+  EXPECT_LE(r.damaged_edges, 0.01 * r.limb_edges);
+  // The pose as it came, and only the rig's vertices moved.
+  const auto& now = session->state().chain()->pose;
+  for (std::size_t b = 0; b < pose.rotations.size(); ++b)
+    EXPECT_EQ(now.rotations[b].coeffs(), pose.rotations[b].coeffs()) << b;
+  const auto& positions = *session->state().positions;
+  std::vector<char> on_rig(positions.size(), 0);
+  for (int v : rig.vertices) on_rig[v] = 1;
+  for (std::size_t v = 0; v < positions.size(); ++v)
+    if (!on_rig[v]) {
+      EXPECT_EQ(positions[v], skinned[v]) << v;
+    }
+  // The whole mesh, by the exact test: no pair the rest lacks.
+  const BvhDevice& device = session->index().device;
+  EXPECT_TRUE(deform::new_pairs(deform::intersecting_face_pairs(device, session->mesh()),
+                                deform::intersecting_face_pairs(device, session->mesh(), positions))
+                  .empty());
+}
+
 TEST(IntersectionResolution, ResolvingAgainKeepsTheIntersectingFacesTrue) {
   auto session = bent_tube_curled(deform::Skinning::kDualQuaternion);
   ASSERT_TRUE(session->resolve_intersections().ok());
