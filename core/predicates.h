@@ -2,7 +2,8 @@
 // Exact orientation predicates on double coordinates, filtered: the sign is computed in
 // floating point and trusted when the result is larger than its worst rounding error
 // (Shewchuk's static bounds, which include the rounding of the coordinate differences);
-// otherwise it is computed again exactly, in GMP's integers. The answer is the
+// otherwise it is computed again exactly: as an expansion of exact products where the
+// coordinate differences are exact doubles, else in GMP's integers. The answer is the
 // sign of the true determinant of the given doubles, never a rounding artefact, so
 // geometric tests built on them agree with exact-predicate kernels (CGAL's) case by case.
 

@@ -124,6 +124,56 @@ TEST(ExactIntersections, TrianglePairsOnTheEdgeOfTouchingAgreeWithCgal) {
   EXPECT_GT(exact_fallbacks() - fallbacks_before, 1000);
 }
 
+// The predicates themselves, where the filter cannot decide: points on a plane exactly
+// (dyadic, so their differences are exact doubles and the sum of exact products decides)
+// or within rounding of one (differences that are not exact: GMP decides), nudged by an
+// ulp or not, signed as CGAL's exact kernel signs them.
+TEST(ExactIntersections, OrientationsAgreeWithCgal) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  auto nudged = [&](double x) {  // one in sixteen an ulp up or down
+    const double r = u(rng);
+    return r < 15.0 / 16 ? x : std::nextafter(x, r < 31.0 / 32 ? 1e300 : -1e300);
+  };
+  auto dyadic = [&](double scale) {
+    const double x = std::floor(u(rng) * 4096) / 4096 * scale, y = std::floor(u(rng) * 4096) / 4096 * scale;
+    return Vector3d(nudged(x), nudged(y), nudged(scale - x - y));
+  };
+  auto rounded = [&] {  // on x + 2y + 3z = 1 within rounding
+    const double x = u(rng), y = u(rng);
+    return Vector3d(nudged(x), nudged(y), nudged((1 - x - 2 * y) / 3));
+  };
+  const long before = exact_fallbacks();
+  int wrong3 = 0, wrong2 = 0, zeros = 0, flat_zeros = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double scale = i % 3 == 0 ? 1 : i % 3 == 1 ? 1e-6 : 1e6;
+    std::array<Vector3d, 4> p;
+    for (auto& q : p) q = i % 2 ? dyadic(scale) : rounded();
+    const int ours = orient3d(p[0], p[1], p[2], p[3]);
+    const CGAL::Orientation theirs =
+        CGAL::orientation(point(p[0]), point(p[1]), point(p[2]), point(p[3]));
+    // CGAL's sign is that of the determinant with the last point first: d below the plane
+    // of a, b, c seen counterclockwise is CGAL's NEGATIVE.
+    wrong3 += ours != -static_cast<int>(theirs);
+    zeros += ours == 0;
+    // In the plane: the points' x and z (on the line x + z = scale where y is 0 exactly).
+    const Eigen::Vector2d a(p[0].x(), p[0].z() + p[0].y()), b(p[1].x(), p[1].z() + p[1].y()),
+        c(p[2].x(), p[2].z() + p[2].y());
+    const CGAL::Orientation flat = CGAL::orientation(K::Point_2(a.x(), a.y()), K::Point_2(b.x(), b.y()),
+                                                     K::Point_2(c.x(), c.y()));
+    wrong2 += orient2d(a, b, c) != static_cast<int>(flat);
+    flat_zeros += flat == CGAL::COLLINEAR;
+  }
+  std::printf("orientations: %d and %d zero, %ld left to exact arithmetic, %d and %d "
+              "disagreements\n",
+              zeros, flat_zeros, exact_fallbacks() - before, wrong3, wrong2);
+  EXPECT_EQ(wrong3, 0);
+  EXPECT_EQ(wrong2, 0);
+  EXPECT_GT(zeros, 1000);
+  EXPECT_GT(flat_zeros, 1000);
+  EXPECT_GT(exact_fallbacks() - before, 100000);
+}
+
 // Triangles without area (CGAL's test refuses them): their edges, or their corner.
 TEST(ExactIntersections, TrianglesWithoutAreaAreTheirEdges) {
   const Tri a{Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0, 1, 0)};
