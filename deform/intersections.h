@@ -39,6 +39,11 @@ std::vector<std::pair<int, int>> intersecting_face_pairs(
 class SelfIntersections {
  public:
   SelfIntersections(const BvhDevice& device, const Mesh& mesh, std::vector<int> moving_faces);
+  /// The same, with the input's pairs of `known`'s moving faces taken from it (`known` is of
+  /// the same mesh): only the other moving faces are tested at rest, against the faces
+  /// that are not `known`'s.
+  SelfIntersections(const BvhDevice& device, const Mesh& mesh, std::vector<int> moving_faces,
+                    const SelfIntersections& known);
   ~SelfIntersections();
   SelfIntersections(const SelfIntersections&) = delete;
   SelfIntersections& operator=(const SelfIntersections&) = delete;

@@ -1228,7 +1228,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
         zone_faces.push_back(static_cast<int>(f));
         break;
       }
-  const SelfIntersections zone_test(m.device, m.mesh, zone_faces);
+  const SelfIntersections zone_test(m.device, m.mesh, zone_faces, *m.rig_test);
   // Each pass moves a few vertices from `base` (the positions now): only their faces are
   // tested again.
   const auto baseline = zone_test.baseline(positions);
@@ -1748,7 +1748,23 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   report.timings_ms.emplace_back("crease", ms_since(t2));
   // The contact is where the pairs were before the crease took them.
   if (creased) m.add_contact_vertices(skinned_pairs, report);
-  std::size_t pairs = surface(positions, fewest, report);
+  // What the press left may be pleats of the skin alone (two faces a few rings apart, at
+  // the side of a knee), which the pushes do not undo: smoothed first, and where that takes
+  // every pair, the pushes do not run.
+  bool pleats_first = false;
+  if (options.surface && creased && fewest > 0) {
+    const auto t = std::chrono::steady_clock::now();
+    std::vector<Vector3d> p = positions;
+    std::size_t n = fewest;
+    if (m.smooth_pleats(pose, options, skinned, near_contact, turned_near, n, p) && n == 0) {
+      positions = std::move(p);
+      report.pleats_smoothed = pleats_first = true;
+      count_moves(positions, report);
+      std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+    }
+    report.timings_ms.emplace_back("pleats_first", ms_since(t));
+  }
+  std::size_t pairs = pleats_first ? 0 : surface(positions, fewest, report);
   if (creased && pairs > 0) {
     std::vector<Vector3d> plain = skinned;
     ResolveReport plain_report = before_surface;

@@ -130,6 +130,35 @@ TEST(IntersectingFaces, OnlyPairsTheInputLackedAreNew) {
   EXPECT_EQ(deform::new_pairs(input, all), fresh);
 }
 
+// The input's pairs taken from another test of the same mesh: the same as tested anew,
+// whichever faces the two share.
+TEST(IntersectingFaces, TheInputsPairsTakenFromAnotherTest) {
+  const BvhDevice device = test_device();
+  Mesh mesh;
+  add_box(mesh, Vector3d(0, 0, 0), Vector3d(1, 1, 1));
+  add_box(mesh, Vector3d(0.5, 0.25, 0.25), Vector3d(1.5, 0.75, 0.75));  // crossing the first
+  add_box(mesh, Vector3d(0.2, 0.5, -0.5), Vector3d(0.4, 0.7, 2));        // through both
+  add_box(mesh, Vector3d(3, 0, 0), Vector3d(4, 1, 1));                  // apart
+  const int faces = static_cast<int>(mesh.n_faces());
+  ASSERT_FALSE(deform::intersecting_face_pairs(device, mesh).empty());
+  auto range = [](int lo, int hi) {
+    std::vector<int> f;
+    for (int i = lo; i < hi; ++i) f.push_back(i);
+    return f;
+  };
+  const std::vector<std::vector<int>> sets = {range(0, 12), range(6, 30), range(12, 48),
+                                              range(30, faces), range(0, faces), {}};
+  for (const auto& known_faces : sets) {
+    const deform::SelfIntersections known(device, mesh, known_faces);
+    for (const auto& moving : sets) {
+      const deform::SelfIntersections anew(device, mesh, moving);
+      const deform::SelfIntersections taken(device, mesh, moving, known);
+      EXPECT_EQ(taken.input_pairs(), anew.input_pairs())
+          << known_faces.size() << " known, " << moving.size() << " moving";
+    }
+  }
+}
+
 // A flat grid of n x n cells (two triangles each) from `corner` along `u` and `v`, added to
 // a mesh. @return its first vertex's index
 int add_grid(Mesh& mesh, const Vector3d& corner, const Vector3d& u, const Vector3d& v, int n) {
