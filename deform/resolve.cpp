@@ -1732,9 +1732,17 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   };
   if (crease_tried) {
     // The four ways at crease_softness, until one leaves no pair and no face turned over.
-    for (int way = 0; way < kCreaseWays && !(creased && fewest == 0 && fewest_turned == 0); ++way)
+    // Where no joint is bent enough for a contact plane, the parts pressed against one do not
+    // matter: the skinned way would press the same as the rigid one.
+    const bool planes = !m.contact_planes(pose, options).empty();
+    for (int way = 0; way < kCreaseWays && !(creased && fewest == 0 && fewest_turned == 0); ++way) {
+      if (way % 2 && !planes) {
+        if (options.progress) ++*options.progress;
+        continue;
+      }
       press(way % 2 ? Impl::CreaseParts::kSkinned : Impl::CreaseParts::kRigid, way < 2,
             options.crease_softness, false);
+    }
     // Then the way kept, tighter (the skin that only touched the plane stops nearer to it:
     // a smaller gap), as long as that is as good.
     if (creased) {
