@@ -166,7 +166,7 @@ class Expansion {
   int sign() const { return n_ == 0 ? 0 : c_[n_ - 1] > 0 ? 1 : -1; }
 
  private:
-  static constexpr int kMost = 64;  // 24 products of two doubles, each two components
+  static constexpr int kMost = 64;  // (orient3d adds 24 components: 12 products, each two)
   std::array<double, kMost> c_{};
   int n_ = 0;
 };
@@ -195,12 +195,12 @@ bool expansion_orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   // det = sum over k of ad[k] (bd[i] cd[j] - bd[j] cd[i]), (i, j) = (k + 1, k + 2) mod 3
   for (int k = 0; k < 3; ++k) {
     const int i = (k + 1) % 3, j = (k + 2) % 3;
-    for (const auto& [u, v, sign] : {std::tuple{bd[i], cd[j], 1.0}, std::tuple{bd[j], cd[i], -1.0}}) {
+    for (const auto& [u, v, s] : {std::tuple{bd[i], cd[j], 1.0}, std::tuple{bd[j], cd[i], -1.0}}) {
       double p, q;
       two_product(u, v, p, q);  // u v = p + q exactly
       if (!in_safe_range(p) || !in_safe_range(q)) return false;
-      det.add_product(sign * ad[k], p);
-      det.add_product(sign * ad[k], q);
+      det.add_product(s * ad[k], p);
+      det.add_product(s * ad[k], q);
     }
   }
   result = det.sign();

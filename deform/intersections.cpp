@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <iterator>
 #include <memory>
@@ -325,6 +326,7 @@ SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
   std::sort(moving_faces.begin(), moving_faces.end());
   impl_->moving = std::move(moving_faces);
   const std::size_t n = impl_->corners.size();
+  assert(known.impl_->corners.size() == n);  // (of the same mesh)
   std::vector<char> moves(n, 0), was_known(n, 0);
   for (int f : impl_->moving) moves[f] = 1;
   for (int f : known.impl_->moving) was_known[f] = 1;
@@ -429,13 +431,9 @@ std::vector<std::pair<int, int>> new_pairs(const std::vector<std::pair<int, int>
   return out;
 }
 
-std::vector<char> carried_from_input(const Mesh& mesh,
-                                     const std::vector<std::pair<int, int>>& input_pairs,
-                                     const std::vector<std::pair<int, int>>& pairs, int rings) {
-  std::vector<char> carried(pairs.size(), 0);
-  if (input_pairs.empty() || pairs.empty()) return carried;
-  // Per face near an input pair: (the pair, which of its faces it is near).
-  std::unordered_map<int, std::vector<std::pair<int, int>>> near;
+CarriedFromInput::CarriedFromInput(const Mesh& mesh,
+                                   const std::vector<std::pair<int, int>>& input_pairs, int rings) {
+  if (input_pairs.empty()) return;
   std::vector<int> seen(mesh.n_faces(), -1), frontier, next;
   int serial = 0;
   for (std::size_t i = 0; i < input_pairs.size(); ++i)
@@ -447,7 +445,7 @@ std::vector<char> carried_from_input(const Mesh& mesh,
       for (int ring = 0; ring <= rings; ++ring) {
         next.clear();
         for (int f : frontier) {
-          near[f].emplace_back(static_cast<int>(i), side);
+          near_[f].emplace_back(static_cast<int>(i), side);
           if (ring == rings) continue;
           for (auto v : mesh.fv_range(FaceHandle(f)))
             for (auto g : mesh.vf_range(v))
@@ -459,16 +457,20 @@ std::vector<char> carried_from_input(const Mesh& mesh,
         frontier.swap(next);
       }
     }
+}
+
+std::vector<char> CarriedFromInput::operator()(const std::vector<std::pair<int, int>>& pairs) const {
+  std::vector<char> carried(pairs.size(), 0);
+  if (near_.empty()) return carried;
   auto near_side = [&](int f, int pair, int side) {
-    const auto it = near.find(f);
-    if (it == near.end()) return false;
-    return std::find(it->second.begin(), it->second.end(), std::pair{pair, side}) !=
-           it->second.end();
+    const auto it = near_.find(f);
+    return it != near_.end() && std::find(it->second.begin(), it->second.end(),
+                                          std::pair{pair, side}) != it->second.end();
   };
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto [f, g] = pairs[k];
-    const auto it = near.find(f);
-    if (it == near.end()) continue;
+    const auto it = near_.find(f);
+    if (it == near_.end()) continue;
     for (const auto& [pair, side] : it->second)
       if (near_side(g, pair, 1 - side)) {
         carried[k] = 1;
@@ -476,6 +478,11 @@ std::vector<char> carried_from_input(const Mesh& mesh,
       }
   }
   return carried;
+}
+
+int CarriedFromInput::count(const std::vector<std::pair<int, int>>& pairs) const {
+  const auto carried = (*this)(pairs);
+  return static_cast<int>(std::count(carried.begin(), carried.end(), 1));
 }
 
 }  // namespace sketchbone::deform

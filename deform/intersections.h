@@ -7,6 +7,7 @@
 
 #include <array>
 #include <memory>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -75,19 +76,28 @@ std::vector<std::pair<int, int>> new_pairs(const std::vector<std::pair<int, int>
                                            const std::vector<std::pair<int, int>>& now);
 
 /// The rings of faces (faces that share a corner) within which a new pair still counts as
-/// an input pair carried along (carried_from_input).
-inline constexpr int kCarriedRings = 2;
+/// an input pair carried along (CarriedFromInput).
+inline constexpr int kCarriedRings = 3;
 
-/// Of `pairs` (new to the input), those that are the input's own intersections carried
-/// along: a mesh that intersects itself at rest (two sheets crossing at a crotch), moved
-/// by a pose that is not rigid there, has its line of intersection slide onto neighbouring
-/// faces, which makes face pairs new to the input where no new contact is. A pair counts
-/// as carried when each of its faces is within `rings` rings of one face of an input pair,
-/// its other face within `rings` of that pair's other face. @return per pair of `pairs`,
-/// whether it is carried
-std::vector<char> carried_from_input(const Mesh& mesh,
-                                     const std::vector<std::pair<int, int>>& input_pairs,
-                                     const std::vector<std::pair<int, int>>& pairs,
-                                     int rings = kCarriedRings);
+/// Which new pairs are the input's own intersections carried along: a mesh that
+/// intersects itself at rest (two sheets crossing at a crotch), moved by a pose that is not
+/// rigid there, has its line of intersection slide onto neighbouring faces, which makes
+/// face pairs new to the input where no new contact is. A pair counts as carried when each
+/// of its faces is within `rings` rings of one face of an input pair, its other face within
+/// `rings` of that pair's other face. Built once for a mesh's input pairs (the faces near
+/// each of them indexed), then asked of any pairs.
+class CarriedFromInput {
+ public:
+  CarriedFromInput(const Mesh& mesh, const std::vector<std::pair<int, int>>& input_pairs,
+                   int rings = kCarriedRings);
+  /// Per pair of `pairs` (new to the input), whether it is carried.
+  std::vector<char> operator()(const std::vector<std::pair<int, int>>& pairs) const;
+  /// How many of `pairs` are.
+  int count(const std::vector<std::pair<int, int>>& pairs) const;
+
+ private:
+  // Per face near an input pair: (the pair, which of its faces it is near).
+  std::unordered_map<int, std::vector<std::pair<int, int>>> near_;
+};
 
 }  // namespace sketchbone::deform

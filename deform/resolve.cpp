@@ -147,6 +147,7 @@ struct Resolver::Impl {
   std::vector<char> entered_at_rest;            // still vertices inside the rest cylinder
   std::vector<char> entered_tip_at_rest;        // ... or deep in the part beyond its tip
   std::unique_ptr<SelfIntersections> rig_test;  // moving: the rig's faces
+  std::unique_ptr<CarriedFromInput> carried;    // of its input pairs
   std::vector<int> rig_slot;                    // per vertex: its index in rig.vertices, or -1
 
   Impl(const BvhDevice& d, const Mesh& m, const selection::Selection& sel,
@@ -208,6 +209,7 @@ struct Resolver::Impl {
     for (const auto& p : detect(with_tip, rest_points, still, tip_depths(with_tip)).penetrating)
       entered_tip_at_rest[p.vertex] = 1;
     rig_test = std::make_unique<SelfIntersections>(device, mesh, rig.faces);
+    carried = std::make_unique<CarriedFromInput>(mesh, rig_test->input_pairs());
     rig_slot.assign(mesh.n_vertices(), -1);
     for (std::size_t k = 0; k < rig.vertices.size(); ++k)
       rig_slot[rig.vertices[k]] = static_cast<int>(k);
@@ -590,7 +592,7 @@ struct Resolver::Impl {
   // `skinned`), else each patch of them (faces sharing a corner) on its own where that
   // does, and turns fewer of the faces around it over. `pairs` is updated; the report
   // counts the faces turned back. With `uncarried`, `pairs` and what is counted against it
-  // leave out the rest's own crossings carried along (carried_from_input). @return whether
+  // leave out the rest's own crossings carried along (CarriedFromInput). @return whether
   // `positions` changed
   bool turn_back(const Pose& pose, const ResolveOptions& options,
                  const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
@@ -903,7 +905,7 @@ struct Resolver::Impl {
   // vertex in place of the rig's.
   using Blend = std::vector<std::pair<int, double>>;
 
-  // The rest mesh's own crossings carried along (`carried`, carried_from_input) carried
+  // The rest mesh's own crossings carried along (`crossings`, CarriedFromInput) carried
   // rigidly instead. Where two sheets cross at rest (at a crotch, one in the limb and one
   // in the band behind its root cut) and the pose moves them by weights that differ there,
   // their line of crossing slides onto other faces; moved alike, it stays on the faces it
@@ -916,10 +918,11 @@ struct Resolver::Impl {
   // blend 3k rings wide, for k = 1, 2, 4, 8 until a try is kept: one that leaves fewer of
   // the rig's new pairs than `pairs_now` (each a carried one), no more of its faces turned
   // over, and no more edges past 2x or half of their length at `skinned` than there were
-  // (or than max_damaged_edges of them). `weights` holds what earlier calls gave (empty:
+  // (or than max_damaged_edges of them); where none is, the same tries again with what each
+  // turned over near the crossings turned back (turn_back) before it is judged. `weights` holds what earlier calls gave (empty:
   // the rig's own) and is updated. @return the vertices moved (0: no try kept)
   int carry_together(const Pose& pose, const ResolveOptions& options,
-                     const std::vector<std::pair<int, int>>& carried,
+                     const std::vector<std::pair<int, int>>& crossings,
                      const std::vector<Vector3d>& skinned, std::size_t pairs_now,
                      std::vector<Blend>& weights, std::vector<Vector3d>& positions) const {
     auto own = [&](int v, auto&& visit) {
@@ -934,18 +937,22 @@ struct Resolver::Impl {
     const auto duals = dq::to_duals(motions);
     const auto baseline = rig_test->baseline(positions);
     const std::size_t turned_now = turned_faces(motions, positions).size();
+    const NearPoints near = near_pairs(crossings, skinned);
     const int damaged_now = damaged_edges(skinned, positions).second;
     double edge_sum = 0;
     int edge_count = 0;
-    for (const auto& [f, g] : carried)
+    for (const auto& [f, g] : crossings)
       for (int face : {f, g})
         for (int i = 0; i < 3; ++i, ++edge_count)
           edge_sum += (rest_points[corners[face][i]] - rest_points[corners[face][(i + 1) % 3]]).norm();
-    if (edge_count == 0) return 0;
-    for (const int spread : {1, 2, 4, 8}) {
+    if (edge_count == 0 || !(edge_sum > 0)) return 0;
+    // k = 1, 2, 4, 8 as the try is; then again, turning back.
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      const bool unfolding = attempt >= 4;
+      const int spread = 1 << (attempt % 4);
       const double rho = spread * edge_sum / edge_count;
       const int core = kCarriedRings + 1, fade = 3 * spread;
-      const auto ring = rings_from(carried, core + fade);
+      const auto ring = rings_from(crossings, core + fade);
       std::vector<int> region;
       for (int v : rig.vertices)
         if (ring[v] >= 0) region.push_back(v);
@@ -986,27 +993,46 @@ struct Resolver::Impl {
                 own(u, [&](int bone, double x) { add(bone, w * x); });
               }
             }
+        // (from 1 at the core to 0 a ring past the region, where nothing moves)
         const double s = ring[v] <= core ? 1.0 : 1.0 - double(ring[v] - core) / (fade + 1);
         const double t = s * s * (3 - 2 * s);
         for (auto& b : blend) b.second *= t / total;
         own(v, [&](int bone, double x) { add(bone, (1 - t) * x); });
-        p[v] = dq::blend(
-            duals, static_cast<int>(blend.size()), [&](int i) { return blend[i].first; },
-            [&](int i) { return blend[i].second; }, rest_points[v]);
+        // The change the new influences make, on top of where v is (whichever way the skin
+        // blends, and what an earlier turn-back did kept).
+        Blend mine;
+        own(v, [&](int bone, double x) { mine.emplace_back(bone, x); });
+        auto skinned_by = [&](const Blend& b) {
+          return dq::blend(
+              duals, static_cast<int>(b.size()), [&](int i) { return b[i].first; },
+              [&](int i) { return b[i].second; }, rest_points[v]);
+        };
+        p[v] = positions[v] + (skinned_by(blend) - skinned_by(mine));
         if (p[v] == positions[v]) continue;
         moved.push_back(v);
         given.emplace_back(v, blend);
       }
       if (moved.empty()) continue;
-      const auto found = rig_test->new_pairs(*baseline, p, faces_moved(moved, positions, p));
+      auto found = rig_test->new_pairs(*baseline, p, faces_moved(moved, positions, p));
+      if (turned_faces(motions, p).size() > turned_now) {
+        // Where no try is kept as it is, what the carrying turned over near the crossings
+        // is turned back where that adds no pair, and the try judged with it.
+        if (!unfolding) continue;
+        std::size_t n = found.size();
+        ResolveReport ignored;
+        if (turn_back(pose, options, skinned, near, n, p, ignored))
+          found = rig_test->new_pairs(*baseline, p, faces_moved(rig.vertices, positions, p));
+        if (turned_faces(motions, p).size() > turned_now) continue;
+      }
       if (found.size() >= pairs_now || carried_count(found) < static_cast<int>(found.size()))
         continue;  // (no pair that is not a carried one either)
-      if (turned_faces(motions, p).size() > turned_now) continue;
       const auto [edges, damaged] = damaged_edges(skinned, p);
       if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) continue;
+      int changed = 0;
+      for (int v : rig.vertices) changed += p[v] != positions[v];
       positions = std::move(p);
       for (auto& [v, b] : given) weights[v] = std::move(b);
-      return static_cast<int>(moved.size());
+      return changed;
     }
     return 0;
   }
@@ -1060,8 +1086,7 @@ struct Resolver::Impl {
 
   // How many of `pairs` (new to the input) are the rest's own crossings carried along.
   int carried_count(const std::vector<std::pair<int, int>>& pairs) const {
-    const auto carried = carried_from_input(mesh, rig_test->input_pairs(), pairs);
-    return static_cast<int>(std::count(carried.begin(), carried.end(), 1));
+    return carried->count(pairs);
   }
 
   ContactMeasure measure(const Detection& d, std::size_t pairs) const {
@@ -1577,34 +1602,51 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     return report;
   }
 
-  if (report.before.carried_from_rest == report.before.intersecting_face_pairs) {
+  if (options.surface && report.before.carried_from_rest == report.before.intersecting_face_pairs) {
     // Every new pair is the rest mesh's own crossings carried along: the pose made no
     // contact, so neither stage runs (the pose stays as it came); the crossings are carried
     // rigidly instead, where that leaves fewer pairs.
     const auto t = std::chrono::steady_clock::now();
     // Carried, then what the skin turned over near the crossings turned back where that
-    // adds no pair but carried ones, which the next carrying takes; so a few times over.
+    // adds no pair but carried ones, which the next carrying takes; so a few times over,
+    // and the best state kept (the fewest pairs, then the fewest faces turned over).
     const NearPoints near = m.near_pairs(input_pairs, input_positions);
+    const auto motions = bone_motions(m.rig, pose);
     auto left = input_pairs;
     std::vector<Impl::Blend> weights(positions.size());
-    for (int turn = 0; options.surface && turn < 3; ++turn) {
+    std::vector<Vector3d> best = positions;
+    auto best_left = left;
+    std::size_t best_turned = m.turned_faces(motions, positions).size();
+    int best_unfolded = 0;
+    auto keep_if_best = [&] {
+      const std::size_t turned = m.turned_faces(motions, positions).size();
+      if (left.size() > best_left.size() || (left.size() == best_left.size() && turned >= best_turned))
+        return;
+      best = positions;
+      best_left = left;
+      best_turned = turned;
+      best_unfolded = report.unfolded_faces;
+    };
+    for (int turn = 0; turn < 3; ++turn) {
       for (int round = 0; round < 4 && !left.empty(); ++round) {
         if (m.carried_count(left) < static_cast<int>(left.size())) break;
-        const int moved =
-            m.carry_together(pose, options, left, input_positions, left.size(), weights, positions);
-        if (moved == 0) break;
-        report.carried_together += moved;
+        if (m.carry_together(pose, options, left, input_positions, left.size(), weights, positions) == 0)
+          break;
         left = m.rig_test->new_pairs(positions);
+        keep_if_best();
       }
       std::size_t made = left.size() - static_cast<std::size_t>(m.carried_count(left));
       if (!m.turn_back(pose, options, input_positions, near, made, positions, report, true)) break;
       left = m.rig_test->new_pairs(positions);
+      keep_if_best();
     }
+    positions = std::move(best);
+    left = std::move(best_left);
+    report.unfolded_faces = best_unfolded;
     report.timings_ms.emplace_back("carry", ms_since(t));
     if (left.size() >= input_pairs.size() && positions != input_positions) {
       positions = input_positions;  // no gain: the input kept, as the stages' end does
       left = input_pairs;
-      report.carried_together = 0;
       report.unfolded_faces = 0;
       report.kept_input = true;
     }
@@ -1616,9 +1658,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       ++report.moved_vertices;
       report.max_move = std::max(report.max_move, d);
     }
+    report.carried_together = report.moved_vertices;
     std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(input_positions, positions);
-    report.turned_near_contact = static_cast<int>(
-        m.turned_near(bone_motions(m.rig, pose), near, input_positions, positions));
+    report.turned_near_contact =
+        static_cast<int>(m.turned_near(motions, near, input_positions, positions));
     report.resolved = left.empty();
     report.fit_after = report.fit_before;
     report.timings_ms.emplace_back("total", ms_since(t0));

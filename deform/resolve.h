@@ -47,7 +47,7 @@ struct ContactMeasure {
   int folds = 0;                    // segment pairs of the limb that overlap
   double max_depth = 0;             // deepest penetration, world units
   int carried_from_rest = 0;        // of the new pairs, the rest mesh's own crossings carried
-                                    // along (carried_from_input, intersections.h)
+                                    // along (CarriedFromInput, intersections.h)
 };
 
 /// The most stage-2 passes a resolution may ask for (each is a detection over the posed
@@ -87,8 +87,8 @@ int most_progress(const ResolveOptions& options);
 struct ResolveReport {
   ContactMeasure before, after;
   bool resolved = false;    // after: no new intersecting face pair
-  bool kept_input = false;  // what the stages made had more pairs than the input, or as
-                            // many: undone
+  bool kept_input = false;  // what the stages (or the carrying) made had more pairs than
+                            // the input, or as many: undone
   bool nothing_to_resolve = false;  // no new pair before: the stages did not run, and the
                                     // pose and the positions are as they came, bit for bit
   double pose_blend = 0;    // how much of the contact-free pose stage 1 kept (0..1)
@@ -107,7 +107,8 @@ struct ResolveReport {
   int damaged_edges = 0;                       // of them, stage 2 made over twice or under
                                                // half their skinned length
   bool surface_undone = false;                 // so many that stage 2 was undone
-  int moved_vertices = 0;                      // by stage 2 (its crease and turn-back too)
+  int moved_vertices = 0;                      // by stage 2 (its crease and turn-back too),
+                                               // or by the carrying
   int unfolded_faces = 0;                      // faces turned over (against the rest face
                                                // turned by its heaviest bone) turned back
   bool pleats_smoothed = false;                // pleats left (the skin folded over itself

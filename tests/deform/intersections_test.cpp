@@ -175,10 +175,10 @@ int add_grid(Mesh& mesh, const Vector3d& corner, const Vector3d& u, const Vector
   return first;
 }
 
-// Two sheets that cross at rest (10 cells a unit): one slid along the other by a cell
-// crosses the next faces, which are new pairs but the rest's own crossing carried along;
-// slid by five cells, or a third sheet pushed through the first, it makes pairs that are
-// not.
+// Two sheets that cross at rest (10 cells a unit): one slid along the other by a cell or
+// one and a half crosses the next faces, which are new pairs but the rest's own crossing carried
+// along; slid by five cells, or a third sheet pushed through the first, they make pairs
+// that are not.
 TEST(IntersectingFaces, TheRestsOwnCrossingCarriedAlongIsToldApart) {
   const BvhDevice device = test_device();
   Mesh mesh;
@@ -197,16 +197,20 @@ TEST(IntersectingFaces, TheRestsOwnCrossingCarriedAlongIsToldApart) {
     for (int v = wall; v < far; ++v) p[v].x() += dx;
     return p;
   };
-  auto count = [](const std::vector<char>& c) { return std::count(c.begin(), c.end(), 1); };
-  // A cell: every new pair is carried.
+  const deform::CarriedFromInput carried(mesh, tester.input_pairs());
+  // A cell: every new pair is carried; with no ring of slack, not every one.
   const auto near = tester.new_pairs(slid(0.1));
   ASSERT_FALSE(near.empty());
-  EXPECT_EQ(count(deform::carried_from_input(mesh, tester.input_pairs(), near)),
-            static_cast<long>(near.size()));
-  // Five cells on: none is.
+  EXPECT_EQ(carried.count(near), static_cast<int>(near.size()));
+  EXPECT_LT(deform::CarriedFromInput(mesh, tester.input_pairs(), 0).count(near),
+            static_cast<int>(near.size()));
+  // A cell and a half on, still within the rings; five cells on, none is.
+  const auto two = tester.new_pairs(slid(0.15));
+  ASSERT_FALSE(two.empty());
+  EXPECT_EQ(carried.count(two), static_cast<int>(two.size()));
   const auto gone = tester.new_pairs(slid(0.5));
   ASSERT_FALSE(gone.empty());
-  EXPECT_EQ(count(deform::carried_from_input(mesh, tester.input_pairs(), gone)), 0);
+  EXPECT_EQ(carried.count(gone), 0);
   // The third sheet pushed down through the first, the wall as it was: none is carried.
   std::vector<Vector3d> pushed = rest;
   for (int v = far; v < static_cast<int>(rest.size()); ++v) {
@@ -215,9 +219,9 @@ TEST(IntersectingFaces, TheRestsOwnCrossingCarriedAlongIsToldApart) {
   }
   const auto through = tester.new_pairs(pushed);
   ASSERT_FALSE(through.empty());
-  EXPECT_EQ(count(deform::carried_from_input(mesh, tester.input_pairs(), through)), 0);
+  EXPECT_EQ(carried.count(through), 0);
   // Without pairs at rest, nothing is carried.
-  EXPECT_EQ(count(deform::carried_from_input(mesh, {}, near)), 0);
+  EXPECT_EQ(deform::CarriedFromInput(mesh, {}).count(near), 0);
 }
 
 // A state tested against a baseline by the faces it moved alone finds what the whole test
