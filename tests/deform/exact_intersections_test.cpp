@@ -146,7 +146,9 @@ TEST(ExactIntersections, OrientationsAgreeWithCgal) {
   const long before = exact_fallbacks();
   int wrong3 = 0, wrong2 = 0, zeros = 0, flat_zeros = 0;
   for (int i = 0; i < 200000; ++i) {
-    const double scale = i % 3 == 0 ? 1 : i % 3 == 1 ? 1e-6 : 1e6;
+    // (and near the expansion's range, where a difference or product leaves it: GMP)
+    constexpr std::array<double, 5> kScales{1, 1e-6, 1e6, 0x1p-290, 0x1p+290};
+    const double scale = kScales[i % kScales.size()];
     std::array<Vector3d, 4> p;
     for (auto& q : p) q = i % 2 ? dyadic(scale) : rounded();
     const int ours = orient3d(p[0], p[1], p[2], p[3]);
