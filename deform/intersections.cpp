@@ -330,23 +330,22 @@ SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
   std::vector<char> moves(n, 0), was_known(n, 0);
   for (int f : impl_->moving) moves[f] = 1;
   for (int f : known.impl_->moving) was_known[f] = 1;
-  std::vector<int> still, unknown, neither;  // unknown: moving, not known's; neither: the rest
+  std::vector<int> still, unknown;  // unknown: moving, not known's
   for (std::size_t f = 0; f < n; ++f) {
     if (!moves[f]) still.push_back(static_cast<int>(f));
     if (moves[f] && !was_known[f]) unknown.push_back(static_cast<int>(f));
-    if (!moves[f] && !was_known[f]) neither.push_back(static_cast<int>(f));
   }
   impl_->still = face_set(device, impl_->corners, impl_->rest, std::move(still));
   // Every input pair with a known face is known's; those of two other faces with a moving
-  // one are found among the unknown faces and against the faces of neither set.
+  // one are found among the unknown faces and against the still ones (which finds some of
+  // known's again: the pairs are made unique).
   for (const auto& [f, g] : known.impl_->input_pairs)
     if (moves[f] || moves[g]) impl_->input_pairs.emplace_back(f, g);
   if (!unknown.empty()) {
     const FaceSet fresh = face_set(device, impl_->corners, impl_->rest, std::move(unknown));
     auto found = collide_sets(fresh, fresh, impl_->corners, impl_->rest);
-    if (!neither.empty()) {
-      const FaceSet others = face_set(device, impl_->corners, impl_->rest, std::move(neither));
-      const auto beside = collide_sets(fresh, others, impl_->corners, impl_->rest);
+    if (!impl_->still->faces.empty()) {
+      const auto beside = collide_sets(fresh, *impl_->still, impl_->corners, impl_->rest);
       found.insert(found.end(), beside.begin(), beside.end());
     }
     impl_->input_pairs.insert(impl_->input_pairs.end(), found.begin(), found.end());
