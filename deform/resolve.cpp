@@ -10,6 +10,7 @@
 #include <memory>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <tuple>
 
 #include "core/geometry.h"
@@ -1856,6 +1857,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     return true;
   };
   std::size_t rig_left = 0;
+  std::optional<std::vector<std::pair<int, int>>> rig_pairs;  // at `positions`, where tested
   if (options.surface && options.meet && pairs == 0 && rest_still()) {
     const std::vector<Vector3d> at = positions;
     rig_left = m.meet_sides(motions, input_positions, input_pairs, skinned, skinned_pairs,
@@ -1866,7 +1868,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
     report.timings_ms.emplace_back("meet", ms_since(t5));
   } else {
-    rig_left = m.rig_test->new_pairs(positions).size();
+    rig_pairs = m.rig_test->new_pairs(positions);
+    rig_left = rig_pairs->size();
   }
 
   // What is left turned over near the contact (what the skin turned farther away, resolving
@@ -1878,7 +1881,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const std::size_t left = std::max(rig_left, pairs);
   report.after = m.measure(m.detection(pose, positions), left);
   if (!m.rig_test->input_pairs().empty())
-    report.after.carried_from_rest = m.carried_count(m.rig_test->new_pairs(positions));
+    report.after.carried_from_rest =
+        m.carried_count(rig_pairs ? *rig_pairs : m.rig_test->new_pairs(positions));
   const std::size_t came_with = report.before.intersecting_face_pairs;
   auto changed = [&] {
     if (positions != input_positions) return true;
