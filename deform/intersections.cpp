@@ -238,10 +238,12 @@ FaceSet face_set(const BvhDevice& device, const std::vector<std::array<int, 3>>&
   return {std::move(faces), std::move(tree).value()};
 }
 
-// Collides two face sets (or one with itself) and keeps the pairs whose triangles meet.
+// Collides two face sets (or one with itself) and keeps the pairs whose triangles meet
+// (b's faces that `skip` names not tested: -1 marks them, where given).
 std::vector<std::pair<int, int>> collide_sets(const FaceSet& a, const FaceSet& b,
                                               const std::vector<std::array<int, 3>>& corners,
-                                              const std::vector<Vector3d>& p) {
+                                              const std::vector<Vector3d>& p,
+                                              const std::vector<char>* skip = nullptr) {
   std::mutex lock;
   std::vector<std::pair<int, int>> hits;
   overlapping_boxes(a.tree, b.tree, [&](std::span<const std::pair<int, int>> candidates) {
@@ -250,7 +252,7 @@ std::vector<std::pair<int, int>> collide_sets(const FaceSet& a, const FaceSet& b
       const int f = a.faces[i], g = b.faces[j];
       // A set with itself reports most pairs in both orders, but not all: each order is
       // tested, and the hits are made unique.
-      if (f == g) continue;
+      if (f == g || (skip && (*skip)[g])) continue;
       if (faces_intersect(corners[f], corners[g], p))
         found.emplace_back(std::min(f, g), std::max(f, g));
     }
@@ -405,10 +407,15 @@ std::vector<std::pair<int, int>> SelfIntersections::new_pairs(
     if (!is_touched(f) && !is_touched(g)) out.emplace_back(f, g);
   if (!touched.empty()) {
     const FaceSet moved = face_set(impl_->device, impl_->corners, positions, touched);
-    const std::array<const FaceSet*, 3> others{&*impl_->still, &moved, &*baseline.moving};
-    for (const FaceSet* other : others) {
+    // (against the baseline's faces, only those that did not move: the pairs of two moved
+    // faces are found among themselves)
+    std::vector<char> moved_face(impl_->corners.size(), 0);
+    for (int f : touched) moved_face[f] = 1;
+    const std::array<std::pair<const FaceSet*, const std::vector<char>*>, 3> others{
+        {{&*impl_->still, nullptr}, {&moved, nullptr}, {&*baseline.moving, &moved_face}}};
+    for (const auto& [other, skip] : others) {
       if (other->faces.empty()) continue;
-      const auto found = collide_sets(moved, *other, impl_->corners, positions);
+      const auto found = collide_sets(moved, *other, impl_->corners, positions, skip);
       out.insert(out.end(), found.begin(), found.end());
     }
   }

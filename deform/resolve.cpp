@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cstdint>
 #include <cmath>
@@ -88,19 +89,39 @@ bool project_areas(const std::vector<AreaConstraint>& faces, int sweeps, double 
 }
 
 // Points binned in a grid of cells `reach` wide: the distance from a point to the nearest
-// of them, when within `reach` (otherwise infinity).
+// of them, when within `reach` (otherwise infinity). Given `enough`, the search stops at
+// the first point nearer than that and returns its distance (under `enough`), not
+// the nearest one's: for callers that treat every distance up to `enough` alike.
 class NearPoints {
  public:
   NearPoints(const std::vector<Vector3d>& points, double reach) : reach_(reach) {
     for (const auto& p : points) cells_[cell(p)].push_back(p);
+    // (the corners of many faces come once each: sorted by their bits, an order whatever
+    // the values)
+    auto bits = [](const Vector3d& p) {
+      return std::array<std::uint64_t, 3>{std::bit_cast<std::uint64_t>(p.x()),
+                                          std::bit_cast<std::uint64_t>(p.y()),
+                                          std::bit_cast<std::uint64_t>(p.z())};
+    };
+    for (auto& cell : cells_) {
+      auto& in = cell.second;
+      std::sort(in.begin(), in.end(),
+                [&](const Vector3d& a, const Vector3d& b) { return bits(a) < bits(b); });
+      in.erase(std::unique(in.begin(), in.end(),
+                           [&](const Vector3d& a, const Vector3d& b) { return bits(a) == bits(b); }),
+               in.end());
+    }
   }
-  double distance(const Vector3d& p) const {
+  double distance(const Vector3d& p, double enough = 0) const {
     const auto c = cell(p);
     double best = reach_ * reach_;
+    const double stop = enough * enough;
     bool found = false;
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+    // The point's own cell first: the nearest is most often there.
+    static constexpr std::array<int, 3> kOrder{0, -1, 1};
+    for (int dx : kOrder)
+      for (int dy : kOrder)
+        for (int dz : kOrder) {
           const auto it = cells_.find({c[0] + dx, c[1] + dy, c[2] + dz});
           if (it == cells_.end()) continue;
           for (const auto& q : it->second) {
@@ -108,6 +129,7 @@ class NearPoints {
             if (d < best) {
               best = d;
               found = true;
+              if (best < stop) return std::sqrt(best);
             }
           }
         }
@@ -297,11 +319,12 @@ struct Resolver::Impl {
   // the inside of the bend (on the outside the plane runs through skin that the bend keeps
   // apart) and near a new pair (wholly within half of crease_reach radii of a new pair's
   // corner, not at all beyond), each blended in smoothly. Then, if `off_the_rest`, the
-  // limb is pressed off the rest of the mesh where it entered it. Returns the vertices
-  // moved.
+  // limb is pressed off the rest of the mesh where it entered it (and if not `at_planes`,
+  // only that). Returns the vertices moved.
   enum class CreaseParts { kSkinned, kRigid };
   int crease_stage(const Pose& pose, const ResolveOptions& options, CreaseParts parts,
-                   bool off_the_rest, const std::vector<std::pair<int, int>>& pairs,
+                   bool at_planes, bool off_the_rest,
+                   const std::vector<std::pair<int, int>>& pairs,
                    std::vector<Vector3d>& positions) const {
     std::vector<Vector3d> contact;
     for (const auto& [f, g] : pairs)
@@ -321,7 +344,8 @@ struct Resolver::Impl {
     };
     const auto motions = bone_motions(rig, pose);
     std::vector<char> moved(positions.size(), 0);
-    for (const ContactPlane& plane : contact_planes(pose, options)) {
+    for (const ContactPlane& plane : at_planes ? contact_planes(pose, options)
+                                               : std::vector<ContactPlane>()) {
       const int j = plane.joint;
       const Vector3d &n = plane.normal, &inside = plane.inside;
       const double lo = rig.joint_arc[j - 1], mid = rig.joint_arc[j], hi = rig.joint_arc[j + 1];
@@ -332,7 +356,7 @@ struct Resolver::Impl {
         Vector3d& p = positions[v];
         const double w_inside = smooth(inside.dot(p - plane.point) / (0.5 * r));
         if (w_inside <= 0) continue;
-        const double w = w_inside * (1 - smooth(2 * near_contact.distance(p) / reach - 1));
+        const double w = w_inside * (1 - smooth(2 * near_contact.distance(p, reach / 2) / reach - 1));
         if (w <= 0) continue;
         const bool child = a > mid;
         const double side = child ? -1 : 1;  // u = side * (signed distance to the plane)
@@ -432,7 +456,7 @@ struct Resolver::Impl {
       for (int f : faces) patch += centroid(f) / static_cast<double>(faces.size());
       int around = 0;
       for (int v : rig.vertices)
-        if (limb_segment[v] >= 0 && near_patch.distance(positions[v]) < reach) {
+        if (limb_segment[v] >= 0 && near_patch.distance(positions[v], reach) < reach) {
           limb += positions[v];
           ++around;
         }
@@ -450,7 +474,7 @@ struct Resolver::Impl {
       for (int v : rig.vertices) {
         if (limb_segment[v] < 0) continue;
         Vector3d& p = positions[v];
-        const double w = 1 - smooth(2 * near_patch.distance(p) / reach - 1);
+        const double w = 1 - smooth(2 * near_patch.distance(p, reach / 2) / reach - 1);
         if (w <= 0) continue;
         const double u = front - m.dot(p);  // how far past the plane, into the rest
         if (u <= -soft) continue;
@@ -458,6 +482,42 @@ struct Resolver::Impl {
         moved[v] = 1;
       }
     }
+  }
+
+  // Which ways of pressing a crease can take a pair of `pairs`: the press against a bent
+  // joint's contact plane, one of two faces of the limb both within that joint's two bones
+  // (`across`); the press off the rest of the mesh, one of a face of the limb and one of
+  // the rest (`with_rest`).
+  std::pair<bool, bool> crease_pairs(const Pose& pose, const ResolveOptions& options,
+                                     const std::vector<std::pair<int, int>>& pairs) const {
+    const auto planes = contact_planes(pose, options);
+    // The face's arc along the limb (the mean of its corners' on the limb), or -1 off it.
+    auto arc = [&](int f) {
+      double sum = 0;
+      int n = 0;
+      for (int v : corners[f])
+        if (limb_segment[v] >= 0) {
+          sum += limb_arc[v];
+          ++n;
+        }
+      return n ? sum / n : -1.0;
+    };
+    auto of_rest = [&](int f) {
+      for (int v : corners[f])
+        if (rig_slot[v] >= 0) return false;
+      return true;
+    };
+    bool across = false, with_rest = false;
+    for (const auto& [f, g] : pairs) {
+      const double a = arc(f), b = arc(g);
+      with_rest |= (a >= 0 && of_rest(g)) || (b >= 0 && of_rest(f));
+      if (a < 0 || b < 0) continue;
+      for (const ContactPlane& plane : planes) {
+        const double lo = rig.joint_arc[plane.joint - 1], hi = rig.joint_arc[plane.joint + 1];
+        across |= std::min(a, b) >= lo && std::max(a, b) <= hi;
+      }
+    }
+    return {across, with_rest};
   }
 
   // The bone that weighs most on vertex v (-1: the fixed mesh, or v is not the rig's).
@@ -607,7 +667,7 @@ struct Resolver::Impl {
     const double reach = 2 * rig.radius;
     std::erase_if(turned, [&](int f) {
       for (int v : corners[f])
-        if (!(near_contact.distance(skinned[v]) < reach)) return true;
+        if (!(near_contact.distance(skinned[v], reach) < reach)) return true;
       return false;
     });
     if (turned.empty()) return false;
@@ -866,6 +926,27 @@ struct Resolver::Impl {
     return faces;
   }
 
+  // The rig's faces (the rig test's moving ones) with a corner that is not at `from` at
+  // `to`: the rig's, or one of the rest of the mesh the pushes moved (sorted).
+  std::vector<int> rig_faces_moved(const std::vector<Vector3d>& from,
+                                   const std::vector<Vector3d>& to) const {
+    std::vector<int> faces;
+    for (std::size_t v = 0; v < from.size(); ++v) {
+      if (from[v] == to[v]) continue;
+      for (int k = face_start[v]; k < face_start[v + 1]; ++k) {
+        const int f = vertex_faces[k];
+        for (int c : corners[f])
+          if (rig_slot[c] >= 0) {
+            faces.push_back(f);
+            break;
+          }
+      }
+    }
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    return faces;
+  }
+
   // The corners of `pairs` added to the report's contact vertices (sorted, once each).
   void add_contact_vertices(const std::vector<std::pair<int, int>>& pairs,
                             ResolveReport& report) const {
@@ -1079,7 +1160,7 @@ struct Resolver::Impl {
     std::size_t n = 0;
     for (int f : turned_faces(motions, p)) {
       bool all = true;
-      for (int v : corners[f]) all &= near.distance(at[v]) < 2 * rig.radius;
+      for (int v : corners[f]) all &= near.distance(at[v], 2 * rig.radius) < 2 * rig.radius;
       n += all;
     }
     return n;
@@ -1275,6 +1356,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<double> extra(n, 0);                   // clearance grown where pairs stay
     std::vector<Vector3d> nudge(n, Vector3d::Zero());  // steps where no segment holds it
     std::vector<Vector3d> moved(n, Vector3d::Zero());  // the displacement
+    std::vector<Vector3d> pushed(n, Vector3d::Zero());  // out of the segments, where fresh
+    std::vector<char> fresh(n, 0);                       // (not since nudge or extra changed)
     std::vector<char> pinned(n, 0);
     std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
     std::vector<double> weight(n, 0);
@@ -1373,8 +1456,21 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       support.clear();
       std::vector<int> fixed;
       for (int v : candidates) {
+        // (a function of the vertex's nudge and clearance alone: computed again where
+        // either changed)
+        Vector3d& push = pushed[v];
+        if (fresh[v]) {
+          const Vector3d total = nudge[v] + push;
+          if (total.squaredNorm() == 0) continue;
+          moved[v] = total;
+          pinned[v] = push.squaredNorm() > 0;
+          weight[v] = total.norm();
+          fixed.push_back(v);
+          continue;
+        }
+        fresh[v] = 1;
         const Vector3d p = base[v] + nudge[v];
-        Vector3d push = Vector3d::Zero();
+        push.setZero();
         for (int i = 0; i < segments; ++i) {
           if (!may_push(v, i)) continue;
           const CutRing &a = posed.rings[i], &b = posed.rings[i + 1];
@@ -1503,6 +1599,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
           if (os >= 0 ? false : (!pushes_rest[ls] || !within(v, ls))) continue;
           grown[v] = report.passes;  // once per pass
           extra[v] += options.step * r;
+          fresh[v] = 0;
           held = true;
         }
         if (held) continue;
@@ -1530,6 +1627,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
               ++count;
             }
             if (count) nudge[v] += mean / count - positions[v];
+            fresh[v] = 0;
           }
           continue;
         }
@@ -1544,6 +1642,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
             dir = -segment_radial(positions[v], posed.rings[own].centre, posed.rings[own + 1].centre);
           }
           nudge[v] += options.step * r * dir;
+          fresh[v] = 0;
         }
       }
     }
@@ -1743,13 +1842,15 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // One way of pressing the crease, with its softness: kept if it leaves fewer pairs than
   // the best before, or as few with fewer faces turned over (`or_as_good`: or no more of
   // either). Returns whether it was kept.
+  const auto [across, with_rest] =
+      crease_tried ? m.crease_pairs(pose, options, skinned_pairs) : std::pair{false, false};
   auto press = [&](Impl::CreaseParts parts, bool off_the_rest, double softness,
                    bool or_as_good) {
     ResolveOptions pressing = options;
     pressing.crease_softness = softness;
     std::vector<Vector3d> p = skinned;
     ResolveReport r = before_surface;
-    r.crease_vertices = m.crease_stage(pose, pressing, parts, off_the_rest, skinned_pairs, p);
+    r.crease_vertices = m.crease_stage(pose, pressing, parts, across, off_the_rest, skinned_pairs, p);
     if (options.progress) ++*options.progress;
     if (r.crease_vertices == 0 || undone(skinned, p, r)) return false;
     // Faces the press or the skin turned over, turned back where that adds no pair.
@@ -1776,11 +1877,13 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   };
   if (crease_tried) {
     // The four ways at crease_softness, until one leaves no pair and no face turned over.
-    // Where no joint is bent enough for a contact plane, the parts pressed against one do not
-    // matter: the skinned way would press the same as the rigid one.
-    const bool planes = !m.contact_planes(pose, options).empty();
+    // Only those that can take a pair, and each once: where no pair lies across a bent
+    // joint's contact plane, the planes are not pressed, so the parts pressed against them
+    // do not matter (the skinned way would press as the rigid one did) and the ways without
+    // the rest press nothing; where no pair is of the limb and the rest, the ways off the
+    // rest press as those without it.
     for (int way = 0; way < kCreaseWays && !(creased && fewest == 0 && fewest_turned == 0); ++way) {
-      if (way % 2 && !planes) {
+      if ((way % 2 && !across) || (way >= 2 && !(across && with_rest))) {
         if (options.progress) ++*options.progress;
         continue;
       }
@@ -1868,7 +1971,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
     report.timings_ms.emplace_back("meet", ms_since(t5));
   } else {
-    rig_pairs = m.rig_test->new_pairs(positions);
+    // (against the input's state where there is one: only the faces moved since then)
+    rig_pairs = input_baseline ? m.rig_test->new_pairs(*input_baseline, positions,
+                                                       m.rig_faces_moved(input_positions, positions))
+                               : m.rig_test->new_pairs(positions);
     rig_left = rig_pairs->size();
   }
 
