@@ -376,7 +376,9 @@ const std::vector<std::pair<int, int>>& SelfIntersections::input_pairs() const {
 }
 
 struct SelfIntersections::Baseline {
-  std::optional<FaceSet> moving;           // at the baseline's positions
+  // The moving faces at the baseline's positions, in one set or more (one of another
+  // test's baseline, shared)
+  std::vector<std::shared_ptr<const FaceSet>> moving;
   std::vector<std::pair<int, int>> pairs;  // there, each with a moving face
 };
 
@@ -384,10 +386,44 @@ std::shared_ptr<const SelfIntersections::Baseline> SelfIntersections::baseline(
     const std::vector<Vector3d>& positions) const {
   auto b = std::make_shared<Baseline>();
   if (impl_->moving.empty()) return b;
-  b->moving = face_set(impl_->device, impl_->corners, positions, impl_->moving);
-  b->pairs = collide_sets(*b->moving, *impl_->still, impl_->corners, positions);
-  const auto self = collide_sets(*b->moving, *b->moving, impl_->corners, positions);
+  const auto& moving = *b->moving.emplace_back(std::make_shared<const FaceSet>(
+      face_set(impl_->device, impl_->corners, positions, impl_->moving)));
+  b->pairs = collide_sets(moving, *impl_->still, impl_->corners, positions);
+  const auto self = collide_sets(moving, moving, impl_->corners, positions);
   b->pairs.insert(b->pairs.end(), self.begin(), self.end());
+  std::sort(b->pairs.begin(), b->pairs.end());
+  b->pairs.erase(std::unique(b->pairs.begin(), b->pairs.end()), b->pairs.end());
+  return b;
+}
+
+std::shared_ptr<const SelfIntersections::Baseline> SelfIntersections::baseline(
+    const std::vector<Vector3d>& positions, const SelfIntersections& known, const Baseline& from,
+    const std::vector<int>& touched) const {
+  assert(known.impl_->corners.size() == impl_->corners.size());  // (of the same mesh)
+  assert(std::includes(impl_->moving.begin(), impl_->moving.end(), known.impl_->moving.begin(),
+                       known.impl_->moving.end()));
+  auto b = std::make_shared<Baseline>();
+  if (impl_->moving.empty()) return b;
+  std::vector<char> known_moving(impl_->corners.size(), 0);
+  for (int f : known.impl_->moving) known_moving[f] = 1;
+  if (touched.empty()) {
+    // known's faces are where `from` has them: its sets are shared, the others added
+    b->moving = from.moving;
+    std::vector<int> others;
+    for (int f : impl_->moving)
+      if (!known_moving[f]) others.push_back(f);
+    if (!others.empty())
+      b->moving.push_back(std::make_shared<const FaceSet>(
+          face_set(impl_->device, impl_->corners, positions, std::move(others))));
+  } else {
+    b->moving.push_back(std::make_shared<const FaceSet>(
+        face_set(impl_->device, impl_->corners, positions, impl_->moving)));
+  }
+  // A pair with a face moving in `known` is known's; one of two others has every corner
+  // at rest, so it is an input pair.
+  b->pairs = known.all_pairs(from, positions, touched);
+  for (const auto& [f, g] : impl_->input_pairs)
+    if (!known_moving[f] && !known_moving[g]) b->pairs.emplace_back(f, g);
   std::sort(b->pairs.begin(), b->pairs.end());
   b->pairs.erase(std::unique(b->pairs.begin(), b->pairs.end()), b->pairs.end());
   return b;
@@ -396,7 +432,13 @@ std::shared_ptr<const SelfIntersections::Baseline> SelfIntersections::baseline(
 std::vector<std::pair<int, int>> SelfIntersections::new_pairs(
     const Baseline& baseline, const std::vector<Vector3d>& positions,
     const std::vector<int>& touched) const {
-  if (!baseline.moving) return {};  // no moving face
+  return deform::new_pairs(impl_->input_pairs, all_pairs(baseline, positions, touched));
+}
+
+std::vector<std::pair<int, int>> SelfIntersections::all_pairs(
+    const Baseline& baseline, const std::vector<Vector3d>& positions,
+    const std::vector<int>& touched) const {
+  if (baseline.moving.empty()) return {};  // no moving face
   auto is_touched = [&](int f) { return std::binary_search(touched.begin(), touched.end(), f); };
   // The pairs of faces that did not move are the baseline's; those with a face that did
   // are found by the moved faces against the still ones, each other, and the baseline's
@@ -411,8 +453,9 @@ std::vector<std::pair<int, int>> SelfIntersections::new_pairs(
     // faces are found among themselves)
     std::vector<char> moved_face(impl_->corners.size(), 0);
     for (int f : touched) moved_face[f] = 1;
-    const std::array<std::pair<const FaceSet*, const std::vector<char>*>, 3> others{
-        {{&*impl_->still, nullptr}, {&moved, nullptr}, {&*baseline.moving, &moved_face}}};
+    std::vector<std::pair<const FaceSet*, const std::vector<char>*>> others{
+        {&*impl_->still, nullptr}, {&moved, nullptr}};
+    for (const auto& set : baseline.moving) others.emplace_back(set.get(), &moved_face);
     for (const auto& [other, skip] : others) {
       if (other->faces.empty()) continue;
       const auto found = collide_sets(moved, *other, impl_->corners, positions, skip);
@@ -421,7 +464,7 @@ std::vector<std::pair<int, int>> SelfIntersections::new_pairs(
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
-  return deform::new_pairs(impl_->input_pairs, out);
+  return out;
 }
 
 std::vector<std::pair<int, int>> SelfIntersections::new_pairs(

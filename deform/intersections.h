@@ -60,6 +60,14 @@ class SelfIntersections {
   /// later state that moves only a few of them is tested by those few alone.
   struct Baseline;
   std::shared_ptr<const Baseline> baseline(const std::vector<Eigen::Vector3d>& positions) const;
+  /// The same at `positions`, its pairs taken from `known`'s baseline `from` (`known` is of
+  /// the same mesh, its moving faces among these): `positions` differ from `from`'s only at
+  /// corners of `touched` (sorted faces moving in `known`), and from the mesh's own points
+  /// only at corners of `known`'s moving faces. Its pairs are `known`'s there and the
+  /// input's of two other faces; only the BVH is built.
+  std::shared_ptr<const Baseline> baseline(const std::vector<Eigen::Vector3d>& positions,
+                                           const SelfIntersections& known, const Baseline& from,
+                                           const std::vector<int>& touched) const;
   /// new_pairs(positions), where `positions` differ from the baseline's only at corners of
   /// `touched` (sorted moving faces; the others' corners are where the baseline has them).
   std::vector<std::pair<int, int>> new_pairs(const Baseline& baseline,
@@ -67,6 +75,12 @@ class SelfIntersections {
                                              const std::vector<int>& touched) const;
 
  private:
+  // Every pair with a moving face at `positions` (sorted), as new_pairs(baseline, ...)
+  // finds them, the input's own kept.
+  std::vector<std::pair<int, int>> all_pairs(const Baseline& baseline,
+                                             const std::vector<Eigen::Vector3d>& positions,
+                                             const std::vector<int>& touched) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -243,8 +243,12 @@ struct Resolver::Impl {
   void pose_stage(const std::vector<Target>& targets, const ResolveOptions& options, Pose& pose,
                   std::vector<Vector3d>& positions, ResolveReport& report) const;
   // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
+  // Where `from` is given (the rig test's baseline at `from_at`, the rest of the mesh at
+  // rest there), the pairs of the rig's faces are taken from it.
   std::size_t surface_stage(const Pose& pose, const ResolveOptions& options,
-                            std::vector<Vector3d>& positions, ResolveReport& report) const;
+                            std::vector<Vector3d>& positions, ResolveReport& report,
+                            const SelfIntersections::Baseline* from,
+                            const std::vector<Vector3d>& from_at) const;
 
   // The edges with a corner on the limb (its band included), and those of them whose
   // length at `now` is more than twice or less than half their length at `before`.
@@ -1293,7 +1297,9 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
 
 std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions& options,
                                           std::vector<Vector3d>& positions,
-                                          ResolveReport& report) const {
+                                          ResolveReport& report,
+                                          const SelfIntersections::Baseline* from,
+                                          const std::vector<Vector3d>& from_at) const {
   const Impl& m = *this;
   // The faces that may move: the rig's, and those of the rest of the mesh near the posed
   // limb (a step's spread never leaves them).
@@ -1338,7 +1344,15 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
   const SelfIntersections zone_test(m.device, m.mesh, zone_faces, *m.rig_test);
   // Each pass moves a few vertices from `base` (the positions now): only their faces are
   // tested again.
-  const auto baseline = zone_test.baseline(positions);
+  // (the rig's pairs from `from` where only the rig moved from rest)
+  bool rest_at_rest = from != nullptr && std::includes(zone_faces.begin(), zone_faces.end(),
+                                                       m.rig.faces.begin(), m.rig.faces.end());
+  for (std::size_t v = 0; v < positions.size() && rest_at_rest; ++v)
+    rest_at_rest = m.rig_slot[v] >= 0 || positions[v] == m.rest_points[v];
+  const auto baseline =
+      rest_at_rest
+          ? zone_test.baseline(positions, *m.rig_test, *from, m.rig_faces_moved(from_at, positions))
+          : zone_test.baseline(positions);
   auto pairs = zone_test.new_pairs(*baseline, positions, {});
   report.timings_ms.emplace_back("surface_index", ms_since(t2));
 
@@ -1358,6 +1372,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<Vector3d> moved(n, Vector3d::Zero());  // the displacement
     std::vector<Vector3d> pushed(n, Vector3d::Zero());  // out of the segments, where fresh
     std::vector<char> fresh(n, 0);                       // (not since nudge or extra changed)
+    std::vector<std::pair<int, double>> spread;          // (vertex, fall-off) per pinned one:
+    std::vector<std::pair<int, int>> spread_of(n, {-1, -1});  // its range there, once found
     std::vector<char> pinned(n, 0);
     std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
     std::vector<double> weight(n, 0);
@@ -1371,10 +1387,11 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<char> pushes_rest(segments, 0);
     const double joint_end = 0.5 * skeleton::root_blend_width(m.rig);
     for (int i = 0; i < segments; ++i) pushes_rest[i] = m.ring_arc(i + 1) > joint_end;
-    // Faces turned over against the pose's skinned mesh.
-    auto flipped_faces = [&] {
+    // Faces turned over against the pose's skinned mesh, of `faces` (those with a corner
+    // moved from it, or more).
+    auto flipped_faces = [&](const std::vector<int>& faces) {
       int count = 0;
-      for (int f : zone_faces) {
+      for (int f : faces) {
         const auto& c = m.corners[f];
         const Vector3d a = (base[c[1]] - base[c[0]]).cross(base[c[2]] - base[c[0]]);
         const Vector3d b =
@@ -1497,28 +1514,40 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       }
       // 2. Each pinned vertex's move spread over its side of the mesh within `reach`, by a
       //    smooth fall-off; where spreads overlap, the one of largest weighted size.
+      //    (Each vertex's spread, the vertices it reaches and their fall-off, is found the
+      //    first time it is pinned and kept: the mesh it spreads over is `base`.)
       for (int c : fixed) {
         support.push_back(c);
-        ++serial;
-        queue.assign(1, c);
-        stamp[c] = serial;
-        for (std::size_t qi = 0; qi < queue.size(); ++qi) {
-          const int u = queue[qi];
-          if (u != c && !pinned[u]) {
-            const double d = (base[u] - base[c]).norm() / reach;
-            const double w = (1 - d * d) * (1 - d * d);
-            if (weight[u] == 0) support.push_back(u);
-            if (w * moved[c].norm() > weight[u]) {
-              weight[u] = w * moved[c].norm();
-              moved[u] = w * moved[c];
+        if (spread_of[c].first < 0) {
+          spread_of[c].first = static_cast<int>(spread.size());
+          ++serial;
+          queue.assign(1, c);
+          stamp[c] = serial;
+          for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+            const int u = queue[qi];
+            if (u != c) {
+              const double d = (base[u] - base[c]).norm() / reach;
+              spread.emplace_back(u, (1 - d * d) * (1 - d * d));
+            }
+            for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
+              const int nb = m.adjacency[k];
+              if (stamp[nb] == serial || side(nb) != side(c) ||
+                  (base[nb] - base[c]).norm() >= reach)
+                continue;
+              stamp[nb] = serial;
+              queue.push_back(nb);
             }
           }
-          for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
-            const int nb = m.adjacency[k];
-            if (stamp[nb] == serial || side(nb) != side(c) || (base[nb] - base[c]).norm() >= reach)
-              continue;
-            stamp[nb] = serial;
-            queue.push_back(nb);
+          spread_of[c].second = static_cast<int>(spread.size());
+        }
+        const double size = moved[c].norm();
+        for (int i = spread_of[c].first; i < spread_of[c].second; ++i) {
+          const auto [u, w] = spread[i];
+          if (pinned[u]) continue;
+          if (weight[u] == 0) support.push_back(u);
+          if (w * size > weight[u]) {
+            weight[u] = w * size;
+            moved[u] = w * moved[c];
           }
         }
       }
@@ -1544,6 +1573,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       }
       for (int v : candidates) positions[v] = base[v] + moved[v];
       touched.clear();
+      ++serial;  // (a mark of its own: the spreads above may all have been found before)
       for (int u : support)
         if (positions[u] != base[u])
           for (auto f : m.mesh.vf_range(VertexHandle(u)))
@@ -1553,7 +1583,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
             }
       std::sort(touched.begin(), touched.end());
       pairs = zone_test.new_pairs(*baseline, positions, touched);
-      bool unflipped = flipped_faces() == 0;
+      bool unflipped = flipped_faces(touched) == 0;
       if (!unflipped && pairs.size() < fewest_turned_over) {
         // Fewer pairs than any pass before, but faces turned over: turned back, if that
         // keeps fewer pairs than the best state (tried once for each such pass, not again
@@ -1561,12 +1591,13 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
         fewest_turned_over = pairs.size();
         std::vector<Vector3d> p = positions;
         if (unflip(p)) {
-          auto unflipped_pairs =
-              zone_test.new_pairs(*baseline, p, m.faces_moved(candidates, base, p));
+          const auto unflipped_faces = m.faces_moved(candidates, base, p);
+          auto unflipped_pairs = zone_test.new_pairs(*baseline, p, unflipped_faces);
           if (unflipped_pairs.size() < best_pairs.size()) {
             positions = std::move(p);
             pairs = std::move(unflipped_pairs);
-            unflipped = flipped_faces() == 0;  // (by the stage's own test, as every pass)
+            // (by the stage's own test, as every pass)
+            unflipped = flipped_faces(unflipped_faces) == 0;
           }
         }
       }
@@ -1648,7 +1679,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     }
     // The passes end where the fewest pairs were with no triangle flipped: never worse
     // than the start.
-    if (pairs.size() > best_pairs.size() || flipped_faces() > 0) {
+    if (pairs.size() > best_pairs.size() || flipped_faces(zone_faces) > 0) {
       pairs = best_pairs;
       for (int v : candidates) positions[v] = best[v];
     }
@@ -1804,13 +1835,18 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       r.max_move = std::max(r.max_move, d);
     }
   };
+  // Each way of pressing moves a part of the limb from the skinned mesh: only the faces it
+  // moved are tested again (and the pushes' test takes the pairs of the rig's faces from
+  // there).
+  const auto skinned_baseline =
+      (skinned == input_positions || !crease_tried) ? input_baseline : m.rig_test->baseline(skinned);
   // The pushes from `p` (creased or skinned), undone back to it should they tear the skin.
   // Returns the pairs left.
   auto surface = [&](std::vector<Vector3d>& p, std::size_t pairs_now, ResolveReport& r) {
     std::size_t n = pairs_now;
     if (pairs_now > 0) {  // (a crease that took every pair leaves nothing to push)
       const std::vector<Vector3d> start = p;
-      n = m.surface_stage(pose, options, p, r);
+      n = m.surface_stage(pose, options, p, r, skinned_baseline.get(), skinned);
       if (undone(start, p, r)) {
         r.surface_undone = true;
         n = pairs_now;
@@ -1821,10 +1857,6 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   };
   bool creased = false;
   const auto t2 = std::chrono::steady_clock::now();
-  // Each way of pressing moves a part of the limb from the skinned mesh: only the faces it
-  // moved are tested again.
-  const auto skinned_baseline =
-      (skinned == input_positions || !crease_tried) ? input_baseline : m.rig_test->baseline(skinned);
   const auto skinned_pairs =
       skinned == input_positions ? input_pairs
       : skinned_baseline         ? m.rig_test->new_pairs(*skinned_baseline, skinned, {})

@@ -175,6 +175,77 @@ int add_grid(Mesh& mesh, const Vector3d& corner, const Vector3d& u, const Vector
   return first;
 }
 
+// A baseline whose pairs are taken from another test's (of fewer moving faces, the rest of
+// the mesh at rest) finds what a baseline anew finds, and so does every later state tested
+// against it by the faces it moved: with the other test's state as it is (its BVH shared)
+// and moved on by a few faces.
+TEST(IntersectingFaces, ABaselineTakenFromAnotherTestsFindsTheSamePairs) {
+  const BvhDevice device = test_device();
+  auto sphere = make_sphere(1.0, 4);
+  // (and a box through its side below, crossing it at rest where only the second test moves)
+  add_box(sphere.mesh, Vector3d(0.85, -0.05, -0.35), Vector3d(1.1, 0.05, -0.1));
+  std::vector<Vector3d> rest;
+  for (auto v : sphere.mesh.vertices()) rest.push_back(position(sphere.mesh, v));
+  auto faces_above = [&](double z) {  // those with a corner above z
+    std::vector<int> faces;
+    for (auto f : sphere.mesh.faces())
+      for (auto v : sphere.mesh.fv_range(f))
+        if (rest[v.idx()].z() > z) {
+          faces.push_back(f.idx());
+          break;
+        }
+    return faces;
+  };
+  auto faces_moved = [&](const std::vector<Vector3d>& from, const std::vector<Vector3d>& to) {
+    std::vector<int> faces;
+    for (auto f : sphere.mesh.faces())
+      for (auto v : sphere.mesh.fv_range(f))
+        if (from[v.idx()] != to[v.idx()]) {
+          faces.push_back(f.idx());
+          break;
+        }
+    return faces;
+  };
+  const deform::SelfIntersections known(device, sphere.mesh, faces_above(0));
+  const deform::SelfIntersections zone(device, sphere.mesh, faces_above(-0.4), known);
+  ASSERT_FALSE(zone.input_pairs().empty());
+  std::vector<int> upper, lower;  // the vertices the known test moves, and the zone's others
+  for (std::size_t v = 0; v < rest.size(); ++v) {
+    if (rest[v].z() > 0.1) upper.push_back(static_cast<int>(v));
+    if (rest[v].z() > -0.3 && rest[v].z() < -0.05) lower.push_back(static_cast<int>(v));
+  }
+  std::mt19937 random(11);
+  auto pick = [&](const std::vector<int>& from) { return from[random() % from.size()]; };
+  std::vector<Vector3d> from_at = rest;
+  for (int k = 0; k < 6; ++k) from_at[pick(upper)] *= -1.3;
+  const auto from = known.baseline(from_at);
+  int differed = 0;
+  for (int moved_on = 0; moved_on < 2; ++moved_on) {
+    std::vector<Vector3d> base = from_at;
+    if (moved_on)
+      for (int k = 0; k < 4; ++k) base[pick(upper)] *= -0.8;
+    const auto touched = faces_moved(from_at, base);
+    ASSERT_EQ(touched.empty(), moved_on == 0);
+    const auto taken = zone.baseline(base, known, *from, touched);
+    const auto at_base = zone.new_pairs(base);
+    ASSERT_FALSE(at_base.empty());
+    EXPECT_EQ(zone.new_pairs(*taken, base, {}), at_base) << "moved on: " << moved_on;
+    for (int round = 0; round < 20; ++round) {
+      std::vector<Vector3d> now = base;
+      std::uniform_real_distribution<double> along(-1.5, 1.5);
+      for (int k = 0; k < 1 + round % 4; ++k) {
+        const int v = pick(round % 2 ? lower : upper);
+        now[v] = Vector3d(along(random) * base[v]);
+      }
+      const auto whole = zone.new_pairs(now);
+      EXPECT_EQ(zone.new_pairs(*taken, now, faces_moved(base, now)), whole)
+          << "moved on: " << moved_on << ", round " << round;
+      differed += whole != at_base;
+    }
+  }
+  EXPECT_GE(differed, 10);  // the moves did change the pairs
+}
+
 // Two sheets that cross at rest (10 cells a unit): one slid along the other by a cell or
 // one and a half crosses the next faces, which are new pairs but the rest's own crossing carried
 // along; slid by five cells, or a third sheet pushed through the first, they make pairs
