@@ -8,7 +8,6 @@
 #include <memory>
 #include <mutex>
 #include <new>
-#include <optional>
 #include <span>
 #include <unordered_map>
 
@@ -303,14 +302,19 @@ struct SelfIntersections::Impl {
   BvhDevice device;
   std::vector<std::array<int, 3>> corners;
   std::vector<Vector3d> rest;
-  std::vector<int> moving;                       // the faces that may move
-  std::optional<FaceSet> still;                  // the faces that never do, at rest
+  std::vector<int> moving;               // the faces that may move
+  std::shared_ptr<const FaceSet> still;  // the faces that never do, at rest: or another
+                                         // test's, with some that move here
+  std::vector<char> not_still;           // ... those, marked (empty: none)
   std::vector<std::pair<int, int>> input_pairs;  // the input's own, involving a moving face
+
+  // What to skip of `still` in a collision with it (nullptr: nothing).
+  const std::vector<char>* still_skip() const { return not_still.empty() ? nullptr : &not_still; }
 };
 
 SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
                                      std::vector<int> moving_faces)
-    : impl_(std::make_unique<Impl>(Impl{device, face_corners(mesh), points_of(mesh), {}, {}, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{device, face_corners(mesh), points_of(mesh), {}, {}, {}, {}})) {
   std::sort(moving_faces.begin(), moving_faces.end());
   impl_->moving = std::move(moving_faces);
   std::vector<char> moves(impl_->corners.size(), 0);
@@ -318,13 +322,14 @@ SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
   std::vector<int> still;
   for (std::size_t f = 0; f < moves.size(); ++f)
     if (!moves[f]) still.push_back(static_cast<int>(f));
-  impl_->still = face_set(device, impl_->corners, impl_->rest, std::move(still));
+  impl_->still = std::make_shared<const FaceSet>(
+      face_set(device, impl_->corners, impl_->rest, std::move(still)));
   impl_->input_pairs = pairs(impl_->rest);
 }
 
 SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
                                      std::vector<int> moving_faces, const SelfIntersections& known)
-    : impl_(std::make_unique<Impl>(Impl{device, face_corners(mesh), points_of(mesh), {}, {}, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{device, face_corners(mesh), points_of(mesh), {}, {}, {}, {}})) {
   std::sort(moving_faces.begin(), moving_faces.end());
   impl_->moving = std::move(moving_faces);
   const std::size_t n = impl_->corners.size();
@@ -337,7 +342,20 @@ SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
     if (!moves[f]) still.push_back(static_cast<int>(f));
     if (moves[f] && !was_known[f]) unknown.push_back(static_cast<int>(f));
   }
-  impl_->still = face_set(device, impl_->corners, impl_->rest, std::move(still));
+  if (std::includes(impl_->moving.begin(), impl_->moving.end(), known.impl_->moving.begin(),
+                    known.impl_->moving.end())) {
+    // Every still face here is still in `known`: its tree is shared, the faces that move
+    // here marked.
+    impl_->still = known.impl_->still;
+    impl_->not_still = known.impl_->not_still;
+    if (!unknown.empty()) {
+      impl_->not_still.resize(n, 0);
+      for (int f : unknown) impl_->not_still[f] = 1;
+    }
+  } else {
+    impl_->still = std::make_shared<const FaceSet>(
+        face_set(device, impl_->corners, impl_->rest, std::move(still)));
+  }
   // Every input pair with a known face is known's; those of two other faces with a moving
   // one are found among the unknown faces and against the still ones (which finds some of
   // known's again: the pairs are made unique).
@@ -347,7 +365,8 @@ SelfIntersections::SelfIntersections(const BvhDevice& device, const Mesh& mesh,
     const FaceSet fresh = face_set(device, impl_->corners, impl_->rest, std::move(unknown));
     auto found = collide_sets(fresh, fresh, impl_->corners, impl_->rest);
     if (!impl_->still->faces.empty()) {
-      const auto beside = collide_sets(fresh, *impl_->still, impl_->corners, impl_->rest);
+      const auto beside =
+          collide_sets(fresh, *impl_->still, impl_->corners, impl_->rest, impl_->still_skip());
       found.insert(found.end(), beside.begin(), beside.end());
     }
     impl_->input_pairs.insert(impl_->input_pairs.end(), found.begin(), found.end());
@@ -363,7 +382,7 @@ std::vector<std::pair<int, int>> SelfIntersections::pairs(
     const std::vector<Vector3d>& positions) const {
   if (impl_->moving.empty()) return {};
   const FaceSet moved = face_set(impl_->device, impl_->corners, positions, impl_->moving);
-  auto out = collide_sets(moved, *impl_->still, impl_->corners, positions);
+  auto out = collide_sets(moved, *impl_->still, impl_->corners, positions, impl_->still_skip());
   const auto self = collide_sets(moved, moved, impl_->corners, positions);
   out.insert(out.end(), self.begin(), self.end());
   std::sort(out.begin(), out.end());
@@ -376,9 +395,14 @@ const std::vector<std::pair<int, int>>& SelfIntersections::input_pairs() const {
 }
 
 struct SelfIntersections::Baseline {
-  // The moving faces at the baseline's positions, in one set or more (one of another
-  // test's baseline, shared)
-  std::vector<std::shared_ptr<const FaceSet>> moving;
+  // The moving faces at the baseline's positions, in parts: a tree of some of them (another
+  // baseline's, shared) and those of its faces that are not where it has them (`stale`,
+  // marked; empty: none), each face where it is in exactly one part.
+  struct Part {
+    std::shared_ptr<const FaceSet> set;
+    std::vector<char> stale;
+  };
+  std::vector<Part> moving;
   std::vector<std::pair<int, int>> pairs;  // there, each with a moving face
 };
 
@@ -386,9 +410,13 @@ std::shared_ptr<const SelfIntersections::Baseline> SelfIntersections::baseline(
     const std::vector<Vector3d>& positions) const {
   auto b = std::make_shared<Baseline>();
   if (impl_->moving.empty()) return b;
-  const auto& moving = *b->moving.emplace_back(std::make_shared<const FaceSet>(
-      face_set(impl_->device, impl_->corners, positions, impl_->moving)));
-  b->pairs = collide_sets(moving, *impl_->still, impl_->corners, positions);
+  const auto& moving = *b->moving
+                            .emplace_back(Baseline::Part{
+                                std::make_shared<const FaceSet>(face_set(
+                                    impl_->device, impl_->corners, positions, impl_->moving)),
+                                {}})
+                            .set;
+  b->pairs = collide_sets(moving, *impl_->still, impl_->corners, positions, impl_->still_skip());
   const auto self = collide_sets(moving, moving, impl_->corners, positions);
   b->pairs.insert(b->pairs.end(), self.begin(), self.end());
   std::sort(b->pairs.begin(), b->pairs.end());
@@ -399,26 +427,33 @@ std::shared_ptr<const SelfIntersections::Baseline> SelfIntersections::baseline(
 std::shared_ptr<const SelfIntersections::Baseline> SelfIntersections::baseline(
     const std::vector<Vector3d>& positions, const SelfIntersections& known, const Baseline& from,
     const std::vector<int>& touched) const {
-  assert(known.impl_->corners.size() == impl_->corners.size());  // (of the same mesh)
+  const std::size_t n = impl_->corners.size();
+  assert(known.impl_->corners.size() == n);  // (of the same mesh)
   assert(std::includes(impl_->moving.begin(), impl_->moving.end(), known.impl_->moving.begin(),
                        known.impl_->moving.end()));
   auto b = std::make_shared<Baseline>();
   if (impl_->moving.empty()) return b;
-  std::vector<char> known_moving(impl_->corners.size(), 0);
+  std::vector<char> known_moving(n, 0);
   for (int f : known.impl_->moving) known_moving[f] = 1;
-  if (touched.empty()) {
-    // known's faces are where `from` has them: its sets are shared, the others added
-    b->moving = from.moving;
-    std::vector<int> others;
-    for (int f : impl_->moving)
-      if (!known_moving[f]) others.push_back(f);
-    if (!others.empty())
-      b->moving.push_back(std::make_shared<const FaceSet>(
-          face_set(impl_->device, impl_->corners, positions, std::move(others))));
-  } else {
-    b->moving.push_back(std::make_shared<const FaceSet>(
-        face_set(impl_->device, impl_->corners, positions, impl_->moving)));
+  // known's faces where `from` has them, in its parts (those touched since marked stale
+  // there), the touched ones and the others where they are now
+  b->moving = from.moving;
+  if (!touched.empty()) {
+    for (auto& part : b->moving) {
+      part.stale.resize(n, 0);
+      for (int f : touched) part.stale[f] = 1;
+    }
+    b->moving.push_back(
+        {std::make_shared<const FaceSet>(face_set(impl_->device, impl_->corners, positions, touched)),
+         {}});
   }
+  std::vector<int> others;
+  for (int f : impl_->moving)
+    if (!known_moving[f]) others.push_back(f);
+  if (!others.empty())
+    b->moving.push_back({std::make_shared<const FaceSet>(
+                             face_set(impl_->device, impl_->corners, positions, std::move(others))),
+                         {}});
   // A pair with a face moving in `known` is known's; one of two others has every corner
   // at rest, so it is an input pair.
   b->pairs = known.all_pairs(from, positions, touched);
@@ -442,24 +477,31 @@ std::vector<std::pair<int, int>> SelfIntersections::all_pairs(
   auto is_touched = [&](int f) { return std::binary_search(touched.begin(), touched.end(), f); };
   // The pairs of faces that did not move are the baseline's; those with a face that did
   // are found by the moved faces against the still ones, each other, and the baseline's
-  // (a moved face's box there is stale, but every pair of two moved faces is found among
-  // themselves; each candidate is tested exactly at `positions`).
+  // others (each where the baseline has it: the moved faces' and the stale ones' boxes
+  // there skipped; every pair of two moved faces is found among themselves; each
+  // candidate is tested exactly at `positions`).
   std::vector<std::pair<int, int>> out;
   for (const auto& [f, g] : baseline.pairs)
     if (!is_touched(f) && !is_touched(g)) out.emplace_back(f, g);
   if (!touched.empty()) {
     const FaceSet moved = face_set(impl_->device, impl_->corners, positions, touched);
-    // (against the baseline's faces, only those that did not move: the pairs of two moved
-    // faces are found among themselves)
     std::vector<char> moved_face(impl_->corners.size(), 0);
     for (int f : touched) moved_face[f] = 1;
-    std::vector<std::pair<const FaceSet*, const std::vector<char>*>> others{
-        {&*impl_->still, nullptr}, {&moved, nullptr}};
-    for (const auto& set : baseline.moving) others.emplace_back(set.get(), &moved_face);
-    for (const auto& [other, skip] : others) {
-      if (other->faces.empty()) continue;
-      const auto found = collide_sets(moved, *other, impl_->corners, positions, skip);
+    auto add = [&](const FaceSet& other, const std::vector<char>* skip) {
+      if (other.faces.empty()) return;
+      const auto found = collide_sets(moved, other, impl_->corners, positions, skip);
       out.insert(out.end(), found.begin(), found.end());
+    };
+    add(*impl_->still, impl_->still_skip());
+    add(moved, nullptr);
+    for (const auto& part : baseline.moving) {
+      if (part.stale.empty()) {
+        add(*part.set, &moved_face);
+        continue;
+      }
+      std::vector<char> skip = part.stale;
+      for (int f : touched) skip[f] = 1;
+      add(*part.set, &skip);
     }
   }
   std::sort(out.begin(), out.end());

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cmath>
 #include <map>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -1005,11 +1006,14 @@ struct Resolver::Impl {
   // the rig's new pairs than `pairs_now` (each a carried one), no more of its faces turned
   // over, and no more edges past 2x or half of their length at `skinned` than there were
   // (or than max_damaged_edges of them); where none is, the same tries again with what each
-  // turned over near the crossings turned back (turn_back) before it is judged. `weights` holds what earlier calls gave (empty:
-  // the rig's own) and is updated. @return the vertices moved (0: no try kept)
+  // turned over near the crossings turned back (turn_back) before it is judged. Each try is
+  // tested against `baseline` (the rig test's at `skinned`) by the faces it moved.
+  // `weights` holds what earlier calls gave (empty: the rig's own) and is updated.
+  // @return the vertices moved (0: no try kept)
   int carry_together(const Pose& pose, const ResolveOptions& options,
                      const std::vector<std::pair<int, int>>& crossings,
                      const std::vector<Vector3d>& skinned, std::size_t pairs_now,
+                     const SelfIntersections::Baseline& baseline,
                      std::vector<Blend>& weights, std::vector<Vector3d>& positions) const {
     auto own = [&](int v, auto&& visit) {
       if (!weights[v].empty()) {
@@ -1021,7 +1025,6 @@ struct Resolver::Impl {
     };
     const auto motions = bone_motions(rig, pose);
     const auto duals = dq::to_duals(motions);
-    const auto baseline = rig_test->baseline(positions);
     const std::size_t turned_now = turned_faces(motions, positions).size();
     const NearPoints near = near_pairs(crossings, skinned);
     const int damaged_now = damaged_edges(skinned, positions).second;
@@ -1099,7 +1102,7 @@ struct Resolver::Impl {
         given.emplace_back(v, blend);
       }
       if (moved.empty()) continue;
-      auto found = rig_test->new_pairs(*baseline, p, faces_moved(moved, positions, p));
+      auto found = rig_test->new_pairs(baseline, p, rig_faces_moved(skinned, p));
       if (turned_faces(motions, p).size() > turned_now) {
         // Where no try is kept as it is, what the carrying turned over near the crossings
         // is turned back where that adds no pair, and the try judged with it.
@@ -1107,7 +1110,7 @@ struct Resolver::Impl {
         std::size_t n = found.size();
         ResolveReport ignored;
         if (turn_back(pose, options, skinned, near, n, p, ignored))
-          found = rig_test->new_pairs(*baseline, p, faces_moved(rig.vertices, positions, p));
+          found = rig_test->new_pairs(baseline, p, rig_faces_moved(skinned, p));
         if (turned_faces(motions, p).size() > turned_now) continue;
       }
       if (found.size() >= pairs_now || carried_count(found) < static_cast<int>(found.size()))
@@ -1341,12 +1344,17 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
         zone_faces.push_back(static_cast<int>(f));
         break;
       }
-  const SelfIntersections zone_test(m.device, m.mesh, zone_faces, *m.rig_test);
+  // Its test's moving faces are those and the rig's (the band behind the root cut moves
+  // with the first bone where no push reaches it), so the rig test's pairs and still faces
+  // serve it.
+  std::vector<int> tested_faces;
+  std::set_union(zone_faces.begin(), zone_faces.end(), m.rig.faces.begin(), m.rig.faces.end(),
+                 std::back_inserter(tested_faces));
+  const SelfIntersections zone_test(m.device, m.mesh, tested_faces, *m.rig_test);
   // Each pass moves a few vertices from `base` (the positions now): only their faces are
   // tested again.
   // (the rig's pairs from `from` where only the rig moved from rest)
-  bool rest_at_rest = from != nullptr && std::includes(zone_faces.begin(), zone_faces.end(),
-                                                       m.rig.faces.begin(), m.rig.faces.end());
+  bool rest_at_rest = from != nullptr;
   for (std::size_t v = 0; v < positions.size() && rest_at_rest; ++v)
     rest_at_rest = m.rig_slot[v] >= 0 || positions[v] == m.rest_points[v];
   const auto baseline =
@@ -1745,6 +1753,12 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     const auto motions = bone_motions(m.rig, pose);
     auto left = input_pairs;
     std::vector<Impl::Blend> weights(positions.size());
+    // Each state tested against the input's by the faces it moved.
+    const auto carry_base = input_baseline ? input_baseline : m.rig_test->baseline(input_positions);
+    auto tested = [&] {
+      return m.rig_test->new_pairs(*carry_base, positions,
+                                   m.rig_faces_moved(input_positions, positions));
+    };
     std::vector<Vector3d> best = positions;
     auto best_left = left;
     std::size_t best_turned = m.turned_faces(motions, positions).size();
@@ -1761,14 +1775,15 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     for (int turn = 0; turn < 3; ++turn) {
       for (int round = 0; round < 4 && !left.empty(); ++round) {
         if (m.carried_count(left) < static_cast<int>(left.size())) break;
-        if (m.carry_together(pose, options, left, input_positions, left.size(), weights, positions) == 0)
+        if (m.carry_together(pose, options, left, input_positions, left.size(), *carry_base,
+                             weights, positions) == 0)
           break;
-        left = m.rig_test->new_pairs(positions);
+        left = tested();
         keep_if_best();
       }
       std::size_t made = left.size() - static_cast<std::size_t>(m.carried_count(left));
       if (!m.turn_back(pose, options, input_positions, near, made, positions, report, true)) break;
-      left = m.rig_test->new_pairs(positions);
+      left = tested();
       keep_if_best();
     }
     positions = std::move(best);
