@@ -14,6 +14,7 @@
 #include <numeric>
 #include <optional>
 #include <tuple>
+#include <unordered_map>
 
 #include "core/geometry.h"
 #include "core/numeric.h"
@@ -620,7 +621,8 @@ struct Resolver::Impl {
   }
 
   // The intersecting pairs at `p` the input lacked that hold one of `faces` (ascending, a
-  // few): each face against every face of the mesh whose box meets theirs.
+  // few): each face against every face of the mesh whose box meets theirs (found through
+  // a grid of their boxes, cells as wide as the widest).
   std::vector<std::pair<int, int>> new_pairs_with(const std::vector<int>& faces,
                                                   const std::vector<Vector3d>& p) const {
     auto box_of = [&](int f) {
@@ -630,23 +632,72 @@ struct Resolver::Impl {
     };
     Eigen::AlignedBox3d all;
     std::vector<Eigen::AlignedBox3d> boxes;
+    double widest = 0;
     for (int f : faces) {
       boxes.push_back(box_of(f));
       all.extend(boxes.back());
+      widest = std::max(widest, boxes.back().sizes().maxCoeff());
     }
     std::vector<std::pair<int, int>> found;
+    if (faces.empty()) return found;
+    // (cells of at least a thousandth of the span: a face without extent bins somewhere)
+    const double cell = std::max(widest, 1e-3 * all.sizes().maxCoeff());
+    const bool binned = cell > 0 && std::isfinite(cell);
+    auto index = [&](double x, int k) {
+      return static_cast<std::int64_t>(std::floor((x - all.min()[k]) / cell));
+    };
+    std::unordered_map<std::int64_t, std::vector<int>> grid;  // cell -> query faces
+    constexpr std::int64_t kSpan = 1 << 20;                    // (cells per axis, at most)
+    auto key = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return (x * kSpan + y) * kSpan + z;
+    };
+    std::int64_t most = 0;
+    if (binned) {
+      for (int k = 0; k < 3; ++k) most = std::max(most, index(all.max()[k], k) + 1);
+      for (std::size_t i = 0; i < boxes.size() && most < kSpan; ++i)
+        for (std::int64_t x = index(boxes[i].min().x(), 0); x <= index(boxes[i].max().x(), 0); ++x)
+          for (std::int64_t y = index(boxes[i].min().y(), 1); y <= index(boxes[i].max().y(), 1); ++y)
+            for (std::int64_t z = index(boxes[i].min().z(), 2); z <= index(boxes[i].max().z(), 2); ++z)
+              grid[key(x, y, z)].push_back(static_cast<int>(i));
+    }
+    const bool by_grid = binned && most < kSpan;
+    std::vector<int> seen(faces.size(), -1);
+    auto test = [&](int g, const Eigen::AlignedBox3d& bg, std::size_t i) {
+      const int f = faces[i];
+      if (f == g || !boxes[i].intersects(bg)) return;
+      // (one of both in `faces` is tested once, from the lower)
+      if (g < f && std::binary_search(faces.begin(), faces.end(), g)) return;
+      if (faces_intersect(corners[f], corners[g], p)) found.emplace_back(std::min(f, g), std::max(f, g));
+    };
     for (int g = 0; g < static_cast<int>(corners.size()); ++g) {
-      const auto& cg = corners[g];
       const Eigen::AlignedBox3d bg = box_of(g);
       if (!all.intersects(bg)) continue;
-      for (std::size_t i = 0; i < faces.size(); ++i) {
-        const int f = faces[i];
-        const auto& cf = corners[f];
-        if (f == g || !boxes[i].intersects(bg)) continue;
-        // (one of both in `faces` is tested once, from the lower)
-        if (g < f && std::binary_search(faces.begin(), faces.end(), g)) continue;
-        if (faces_intersect(cf, cg, p)) found.emplace_back(std::min(f, g), std::max(f, g));
+      if (!by_grid) {
+        for (std::size_t i = 0; i < faces.size(); ++i) test(g, bg, i);
+        continue;
       }
+      // (the cells of g's box within the span)
+      std::array<std::int64_t, 3> lo{}, hi{};
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::max<std::int64_t>(0, index(bg.min()[k], k));
+        hi[k] = std::min<std::int64_t>(most - 1, index(bg.max()[k], k));
+      }
+      const double cells = double(hi[0] - lo[0] + 1) * double(hi[1] - lo[1] + 1) * double(hi[2] - lo[2] + 1);
+      if (cells > static_cast<double>(faces.size())) {  // (a face far larger than theirs)
+        for (std::size_t i = 0; i < faces.size(); ++i) test(g, bg, i);
+        continue;
+      }
+      for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+        for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+          for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+            const auto it = grid.find(key(x, y, z));
+            if (it == grid.end()) continue;
+            for (int i : it->second) {
+              if (seen[i] == g) continue;
+              seen[i] = g;
+              test(g, bg, static_cast<std::size_t>(i));
+            }
+          }
     }
     std::sort(found.begin(), found.end());
     return new_pairs(rig_test->input_pairs(), found);
