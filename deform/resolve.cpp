@@ -2069,10 +2069,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
     report.timings_ms.emplace_back("meet", ms_since(t5));
   } else {
-    // (against the input's state where there is one: only the faces moved since then)
-    rig_pairs = input_baseline ? m.rig_test->new_pairs(*input_baseline, positions,
-                                                       m.rig_faces_moved(input_positions, positions))
-                               : m.rig_test->new_pairs(positions);
+    // (against the skinned state where there is one: only the faces moved since then)
+    rig_pairs = skinned_baseline ? m.rig_test->new_pairs(*skinned_baseline, positions,
+                                                         m.rig_faces_moved(skinned, positions))
+                                 : m.rig_test->new_pairs(positions);
     rig_left = rig_pairs->size();
   }
 
