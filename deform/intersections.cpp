@@ -238,7 +238,7 @@ FaceSet face_set(const BvhDevice& device, const std::vector<std::array<int, 3>>&
 }
 
 // Collides two face sets (or one with itself) and keeps the pairs whose triangles meet
-// (b's faces that `skip` names not tested: -1 marks them, where given).
+// (b's faces that `skip` marks, where given, not tested).
 std::vector<std::pair<int, int>> collide_sets(const FaceSet& a, const FaceSet& b,
                                               const std::vector<std::array<int, 3>>& corners,
                                               const std::vector<Vector3d>& p,

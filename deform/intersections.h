@@ -62,9 +62,10 @@ class SelfIntersections {
   std::shared_ptr<const Baseline> baseline(const std::vector<Eigen::Vector3d>& positions) const;
   /// The same at `positions`, its pairs taken from `known`'s baseline `from` (`known` is of
   /// the same mesh, its moving faces among these): `positions` differ from `from`'s only at
-  /// corners of `touched` (sorted faces moving in `known`), and from the mesh's own points
-  /// only at corners of `known`'s moving faces. Its pairs are `known`'s there and the
-  /// input's of two other faces; only the BVH is built.
+  /// corners of `touched` (sorted faces moving in `known`), and every vertex that is no
+  /// corner of `known`'s moving faces is at the mesh's own point in both. Its pairs are
+  /// `known`'s there and the input's of two other faces; only trees are built (for the
+  /// other faces, and the touched ones).
   std::shared_ptr<const Baseline> baseline(const std::vector<Eigen::Vector3d>& positions,
                                            const SelfIntersections& known, const Baseline& from,
                                            const std::vector<int>& touched) const;

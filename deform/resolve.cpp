@@ -92,8 +92,9 @@ bool project_areas(const std::vector<AreaConstraint>& faces, int sweeps, double 
 
 // Points binned in a grid of cells `reach` wide: the distance from a point to the nearest
 // of them, when within `reach` (otherwise infinity). Given `enough`, the search stops at
-// the first point nearer than that and returns its distance (under `enough`), not
-// the nearest one's: for callers that treat every distance up to `enough` alike.
+// the first point nearer than that and returns a distance under `enough` (its own, or
+// the largest double below `enough` where that rounds up), not the nearest one's: for
+// callers that treat every distance under `enough` alike.
 class NearPoints {
  public:
   NearPoints(const std::vector<Vector3d>& points, double reach) : reach_(reach) {
@@ -131,7 +132,7 @@ class NearPoints {
             if (d < best) {
               best = d;
               found = true;
-              if (best < stop) return std::sqrt(best);
+              if (best < stop) return std::min(std::sqrt(best), std::nextafter(enough, 0.0));
             }
           }
         }
@@ -643,11 +644,12 @@ struct Resolver::Impl {
     // (cells of at least a thousandth of the span: a face without extent bins somewhere)
     const double cell = std::max(widest, 1e-3 * all.sizes().maxCoeff());
     const bool binned = cell > 0 && std::isfinite(cell);
-    auto index = [&](double x, int k) {
-      return static_cast<std::int64_t>(std::floor((x - all.min()[k]) / cell));
+    constexpr std::int64_t kSpan = 1 << 20;  // (cells per axis, at most)
+    auto index = [&](double x, int k) {      // (clamped: a face far away is in no cell)
+      const double c = std::floor((x - all.min()[k]) / cell);
+      return static_cast<std::int64_t>(std::isfinite(c) ? std::clamp(c, -1.0, double(kSpan)) : -1.0);
     };
     std::unordered_map<std::int64_t, std::vector<int>> grid;  // cell -> query faces
-    constexpr std::int64_t kSpan = 1 << 20;                    // (cells per axis, at most)
     auto key = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
       return (x * kSpan + y) * kSpan + z;
     };
@@ -983,7 +985,8 @@ struct Resolver::Impl {
   }
 
   // The rig's faces (the rig test's moving ones) with a corner that is not at `from` at
-  // `to`: the rig's, or one of the rest of the mesh the pushes moved (sorted).
+  // `to` (sorted). (A face of the rest of the mesh that moved is not one: a baseline
+  // serves only where none did.)
   std::vector<int> rig_faces_moved(const std::vector<Vector3d>& from,
                                    const std::vector<Vector3d>& to) const {
     std::vector<int> faces;
@@ -1407,7 +1410,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
   // (the rig's pairs from `from` where only the rig moved from rest)
   bool rest_at_rest = from != nullptr;
   for (std::size_t v = 0; v < positions.size() && rest_at_rest; ++v)
-    rest_at_rest = m.rig_slot[v] >= 0 || positions[v] == m.rest_points[v];
+    rest_at_rest = m.rig_slot[v] >= 0 ||
+                   (positions[v] == m.rest_points[v] && from_at[v] == m.rest_points[v]);
   const auto baseline =
       rest_at_rest
           ? zone_test.baseline(positions, *m.rig_test, *from, m.rig_faces_moved(from_at, positions))
@@ -1431,8 +1435,12 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     std::vector<Vector3d> moved(n, Vector3d::Zero());  // the displacement
     std::vector<Vector3d> pushed(n, Vector3d::Zero());  // out of the segments, where fresh
     std::vector<char> fresh(n, 0);                       // (not since nudge or extra changed)
-    std::vector<std::pair<int, double>> spread;          // (vertex, fall-off) per pinned one:
-    std::vector<std::pair<int, int>> spread_of(n, {-1, -1});  // its range there, once found
+    // The spreads kept: (vertex, fall-off) of each pinned vertex's, and per vertex the range
+    // of its own there, once found (at most kKeptSpreads entries, 128 MB).
+    constexpr std::size_t kNotKept = std::numeric_limits<std::size_t>::max();
+    constexpr std::size_t kKeptSpreads = std::size_t{1} << 23;
+    std::vector<std::pair<int, double>> spread;
+    std::vector<std::pair<std::size_t, std::size_t>> spread_of(n, {kNotKept, kNotKept});
     std::vector<char> pinned(n, 0);
     std::vector<int> stamp(n, -1), grown(n, -1), queue, support;
     std::vector<double> weight(n, 0);
@@ -1575,40 +1583,45 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
       //    smooth fall-off; where spreads overlap, the one of largest weighted size.
       //    (Each vertex's spread, the vertices it reaches and their fall-off, is found the
       //    first time it is pinned and kept: the mesh it spreads over is `base`.)
+      //    (Up to kKeptSpreads of them in all; beyond, found again each pass.)
       for (int c : fixed) {
         support.push_back(c);
-        if (spread_of[c].first < 0) {
-          spread_of[c].first = static_cast<int>(spread.size());
-          ++serial;
-          queue.assign(1, c);
-          stamp[c] = serial;
-          for (std::size_t qi = 0; qi < queue.size(); ++qi) {
-            const int u = queue[qi];
-            if (u != c) {
-              const double d = (base[u] - base[c]).norm() / reach;
-              spread.emplace_back(u, (1 - d * d) * (1 - d * d));
-            }
-            for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
-              const int nb = m.adjacency[k];
-              if (stamp[nb] == serial || side(nb) != side(c) ||
-                  (base[nb] - base[c]).norm() >= reach)
-                continue;
-              stamp[nb] = serial;
-              queue.push_back(nb);
-            }
-          }
-          spread_of[c].second = static_cast<int>(spread.size());
-        }
         const double size = moved[c].norm();
-        for (int i = spread_of[c].first; i < spread_of[c].second; ++i) {
-          const auto [u, w] = spread[i];
-          if (pinned[u]) continue;
+        auto reached = [&](int u, double w) {
+          if (pinned[u]) return;
           if (weight[u] == 0) support.push_back(u);
           if (w * size > weight[u]) {
             weight[u] = w * size;
             moved[u] = w * moved[c];
           }
+        };
+        if (spread_of[c].first != kNotKept) {
+          for (std::size_t i = spread_of[c].first; i < spread_of[c].second; ++i)
+            reached(spread[i].first, spread[i].second);
+          continue;
         }
+        const bool keep = spread.size() < kKeptSpreads;
+        const std::size_t first = spread.size();
+        ++serial;
+        queue.assign(1, c);
+        stamp[c] = serial;
+        for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+          const int u = queue[qi];
+          if (u != c) {
+            const double d = (base[u] - base[c]).norm() / reach;
+            const double w = (1 - d * d) * (1 - d * d);
+            reached(u, w);
+            if (keep) spread.emplace_back(u, w);
+          }
+          for (int k = m.adjacency_start[u]; k < m.adjacency_start[u + 1]; ++k) {
+            const int nb = m.adjacency[k];
+            if (stamp[nb] == serial || side(nb) != side(c) || (base[nb] - base[c]).norm() >= reach)
+              continue;
+            stamp[nb] = serial;
+            queue.push_back(nb);
+          }
+        }
+        if (keep) spread_of[c] = {first, spread.size()};
       }
       // 3. Relaxation of the displacement of the unpinned ones, so the moved part meets the
       //    still one without a crease.
@@ -1738,7 +1751,7 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
     }
     // The passes end where the fewest pairs were with no triangle flipped: never worse
     // than the start.
-    if (pairs.size() > best_pairs.size() || flipped_faces(zone_faces) > 0) {
+    if (pairs.size() > best_pairs.size() || flipped_faces(m.faces_moved(candidates, base, positions)) > 0) {
       pairs = best_pairs;
       for (int v : candidates) positions[v] = best[v];
     }
@@ -2069,10 +2082,12 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
     report.timings_ms.emplace_back("meet", ms_since(t5));
   } else {
-    // (against the skinned state where there is one: only the faces moved since then)
-    rig_pairs = skinned_baseline ? m.rig_test->new_pairs(*skinned_baseline, positions,
-                                                         m.rig_faces_moved(skinned, positions))
-                                 : m.rig_test->new_pairs(positions);
+    // (against the skinned state where there is one and only the rig moved since: by the
+    // faces it moved; where the pushes moved the rest of the mesh, the whole test)
+    rig_pairs = skinned_baseline && rest_still()
+                    ? m.rig_test->new_pairs(*skinned_baseline, positions,
+                                            m.rig_faces_moved(skinned, positions))
+                    : m.rig_test->new_pairs(positions);
     rig_left = rig_pairs->size();
   }
 
