@@ -1953,8 +1953,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // One way of pressing the crease, with its softness: kept if it leaves fewer pairs than
   // the best before, or as few with fewer faces turned over (`or_as_good`: or no more of
   // either). Returns whether it was kept.
-  const auto [across, with_rest] =
+  // (two names, not a binding: clang 14's lambdas cannot capture one)
+  const std::pair<bool, bool> crease_takes =
       crease_tried ? m.crease_pairs(pose, options, skinned_pairs) : std::pair{false, false};
+  const bool across = crease_takes.first, with_rest = crease_takes.second;
   auto press = [&](Impl::CreaseParts parts, bool off_the_rest, double softness,
                    bool or_as_good) {
     ResolveOptions pressing = options;
