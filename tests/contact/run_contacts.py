@@ -120,6 +120,14 @@ VARIANTS = [
             "hand_closed index finger turned into its neighbour", [20, 10, 10]),
     variant("bent tube curled 32° a bone", "bent tube curled onto its base", [-32] * 6),
     variant("dino leg bent 100°", "dino leg bent toward its belly", [-100, 0]),
+    variant("creature knee 120°, ankle 60°", "creature leg swung back 85°", [0, 120, 60]),
+    # limbs of no case above
+    {"name": "elephant knee bent 100°", "example": "elephant_leg.json", "bones": 2,
+     "bend": [0, 100], "axis": "view"},
+    {"name": "elephant knee bent 135°", "example": "elephant_leg.json", "bones": 2,
+     "bend": [0, 135], "axis": "view"},
+    {"name": "dino tail curled 45° a bone", "example": "dino_tail.json", "bones": 3,
+     "bend": [45, 45, 45], "axis": "view"},
 ]
 
 
