@@ -175,6 +175,19 @@ int add_grid(Mesh& mesh, const Vector3d& corner, const Vector3d& u, const Vector
   return first;
 }
 
+// The faces of `mesh` with a corner for which `at` (of the vertex's index) holds, ascending.
+template <typename Holds>
+std::vector<int> faces_with_a_corner(const Mesh& mesh, Holds&& at) {
+  std::vector<int> faces;
+  for (auto f : mesh.faces())
+    for (auto v : mesh.fv_range(f))
+      if (at(v.idx())) {
+        faces.push_back(f.idx());
+        break;
+      }
+  return faces;
+}
+
 // A baseline whose pairs are taken from another test's (of fewer moving faces, the rest of
 // the mesh at rest) finds what a baseline anew finds, and so does every later state tested
 // against it by the faces it moved: with the other test's state as it is (its BVH shared)
@@ -187,24 +200,10 @@ TEST(IntersectingFaces, ABaselineTakenFromAnotherTestsFindsTheSamePairs) {
   std::vector<Vector3d> rest;
   for (auto v : sphere.mesh.vertices()) rest.push_back(position(sphere.mesh, v));
   auto faces_above = [&](double z) {  // those with a corner above z
-    std::vector<int> faces;
-    for (auto f : sphere.mesh.faces())
-      for (auto v : sphere.mesh.fv_range(f))
-        if (rest[v.idx()].z() > z) {
-          faces.push_back(f.idx());
-          break;
-        }
-    return faces;
+    return faces_with_a_corner(sphere.mesh, [&](int v) { return rest[v].z() > z; });
   };
   auto faces_moved = [&](const std::vector<Vector3d>& from, const std::vector<Vector3d>& to) {
-    std::vector<int> faces;
-    for (auto f : sphere.mesh.faces())
-      for (auto v : sphere.mesh.fv_range(f))
-        if (from[v.idx()] != to[v.idx()]) {
-          faces.push_back(f.idx());
-          break;
-        }
-    return faces;
+    return faces_with_a_corner(sphere.mesh, [&](int v) { return from[v] != to[v]; });
   };
   const deform::SelfIntersections known(device, sphere.mesh, faces_above(0));
   const deform::SelfIntersections zone(device, sphere.mesh, faces_above(-0.4), known);
@@ -302,13 +301,8 @@ TEST(IntersectingFaces, TestedAgainstABaselineByTheMovedFacesAlone) {
   auto sphere = make_sphere(1.0, 4);
   std::vector<Vector3d> rest;
   for (auto v : sphere.mesh.vertices()) rest.push_back(position(sphere.mesh, v));
-  std::vector<int> upper;  // the faces that may move: those with a corner above z = 0
-  for (auto f : sphere.mesh.faces())
-    for (auto v : sphere.mesh.fv_range(f))
-      if (rest[v.idx()].z() > 0) {
-        upper.push_back(f.idx());
-        break;
-      }
+  // the faces that may move: those with a corner above z = 0
+  const auto upper = faces_with_a_corner(sphere.mesh, [&](int v) { return rest[v].z() > 0; });
   const deform::SelfIntersections tester(device, sphere.mesh, upper);
   std::vector<int> movable;
   for (std::size_t v = 0; v < rest.size(); ++v)
@@ -330,13 +324,8 @@ TEST(IntersectingFaces, TestedAgainstABaselineByTheMovedFacesAlone) {
       const int v = pick();
       now[v] = round % 3 == 0 ? rest[v] : Vector3d(along(random) * base[v]);
     }
-    std::vector<int> touched;
-    for (auto f : sphere.mesh.faces())
-      for (auto v : sphere.mesh.fv_range(f))
-        if (now[v.idx()] != base[v.idx()]) {
-          touched.push_back(f.idx());
-          break;
-        }
+    const auto touched =
+        faces_with_a_corner(sphere.mesh, [&](int v) { return now[v] != base[v]; });
     const auto whole = tester.new_pairs(now);
     EXPECT_EQ(tester.new_pairs(*baseline, now, touched), whole) << "round " << round;
     differed += whole != at_base;
