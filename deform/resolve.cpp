@@ -6,9 +6,9 @@
 #include <chrono>
 #include <cstdint>
 #include <cmath>
-#include <map>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <numeric>
@@ -397,16 +397,6 @@ struct Resolver::Impl {
     if (!(r > 0) || !(reach > 0)) return;
     std::vector<char> on_rig(positions.size(), 0);
     for (int v : rig.vertices) on_rig[v] = 1;
-    auto of_limb = [&](int f) {
-      for (int v : corners[f])
-        if (limb_segment[v] >= 0) return true;
-      return false;
-    };
-    auto of_rest = [&](int f) {
-      for (int v : corners[f])
-        if (on_rig[v]) return false;
-      return true;
-    };
     std::vector<std::pair<int, int>> touching;  // (the rest's face, the limb's)
     for (const auto& [f, g] : pairs) {
       if (of_rest(f) && of_limb(g)) touching.emplace_back(f, g);
@@ -491,6 +481,19 @@ struct Resolver::Impl {
     }
   }
 
+  // Whether face f has a corner on the limb; none on the rig (a face of the rest of the
+  // mesh, the band behind the root cut not included).
+  bool of_limb(int f) const {
+    for (int v : corners[f])
+      if (limb_segment[v] >= 0) return true;
+    return false;
+  }
+  bool of_rest(int f) const {
+    for (int v : corners[f])
+      if (rig_slot[v] >= 0) return false;
+    return true;
+  }
+
   // Which ways of pressing a crease can take a pair of `pairs`: the press against a bent
   // joint's contact plane, one of two faces of the limb both within that joint's two bones
   // (`across`); the press off the rest of the mesh, one of a face of the limb and one of
@@ -508,11 +511,6 @@ struct Resolver::Impl {
           ++n;
         }
       return n ? sum / n : -1.0;
-    };
-    auto of_rest = [&](int f) {
-      for (int v : corners[f])
-        if (rig_slot[v] >= 0) return false;
-      return true;
     };
     bool across = false, with_rest = false;
     for (const auto& [f, g] : pairs) {
