@@ -982,28 +982,6 @@ struct Resolver::Impl {
     return faces;
   }
 
-  // The rig's faces (the rig test's moving ones) with a corner that is not at `from` at
-  // `to` (sorted). (A face of the rest of the mesh that moved is not one: a baseline
-  // serves only where none did.)
-  std::vector<int> rig_faces_moved(const std::vector<Vector3d>& from,
-                                   const std::vector<Vector3d>& to) const {
-    std::vector<int> faces;
-    for (std::size_t v = 0; v < from.size(); ++v) {
-      if (from[v] == to[v]) continue;
-      for (int k = face_start[v]; k < face_start[v + 1]; ++k) {
-        const int f = vertex_faces[k];
-        for (int c : corners[f])
-          if (rig_slot[c] >= 0) {
-            faces.push_back(f);
-            break;
-          }
-      }
-    }
-    std::sort(faces.begin(), faces.end());
-    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-    return faces;
-  }
-
   // The corners of `pairs` added to the report's contact vertices (sorted, once each).
   void add_contact_vertices(const std::vector<std::pair<int, int>>& pairs,
                             ResolveReport& report) const {
@@ -1154,7 +1132,7 @@ struct Resolver::Impl {
         given.emplace_back(v, blend);
       }
       if (moved.empty()) continue;
-      auto found = rig_test->new_pairs(baseline, p, rig_faces_moved(skinned, p));
+      auto found = rig_test->new_pairs(baseline, p, faces_moved(rig.vertices, skinned, p));
       if (turned_faces(motions, p).size() > turned_now) {
         // Where no try is kept as it is, what the carrying turned over near the crossings
         // is turned back where that adds no pair, and the try judged with it.
@@ -1162,7 +1140,7 @@ struct Resolver::Impl {
         std::size_t n = found.size();
         ResolveReport ignored;
         if (turn_back(pose, options, skinned, near, n, p, ignored))
-          found = rig_test->new_pairs(baseline, p, rig_faces_moved(skinned, p));
+          found = rig_test->new_pairs(baseline, p, faces_moved(rig.vertices, skinned, p));
         if (turned_faces(motions, p).size() > turned_now) continue;
       }
       if (found.size() >= pairs_now || carried_count(found) < static_cast<int>(found.size()))
@@ -1412,7 +1390,8 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
                    (positions[v] == m.rest_points[v] && from_at[v] == m.rest_points[v]);
   const auto baseline =
       rest_at_rest
-          ? zone_test.baseline(positions, *m.rig_test, *from, m.rig_faces_moved(from_at, positions))
+          ? zone_test.baseline(positions, *m.rig_test, *from,
+                               m.faces_moved(m.rig.vertices, from_at, positions))
           : zone_test.baseline(positions);
   auto pairs = zone_test.new_pairs(*baseline, positions, {});
   report.timings_ms.emplace_back("surface_index", ms_since(t2));
@@ -1819,7 +1798,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     const auto carry_base = input_baseline ? input_baseline : m.rig_test->baseline(input_positions);
     auto tested = [&] {
       return m.rig_test->new_pairs(*carry_base, positions,
-                                   m.rig_faces_moved(input_positions, positions));
+                                   m.faces_moved(m.rig.vertices, input_positions, positions));
     };
     std::vector<Vector3d> best = positions;
     auto best_left = left;
@@ -2086,7 +2065,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     // faces it moved; where the pushes moved the rest of the mesh, the whole test)
     rig_pairs = skinned_baseline && rest_still()
                     ? m.rig_test->new_pairs(*skinned_baseline, positions,
-                                            m.rig_faces_moved(skinned, positions))
+                                            m.faces_moved(m.rig.vertices, skinned, positions))
                     : m.rig_test->new_pairs(positions);
     rig_left = rig_pairs->size();
   }
