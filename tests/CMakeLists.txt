@@ -168,7 +168,7 @@ add_test(NAME contact_cases_meet
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
           --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --meet --check)
 set_tests_properties(contact_cases_meet PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
-# The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 256k
+# The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 100k
 # (the meshes split at their edges' midpoints): resolved, by both judges, with the skin
 # whole (the pleats the press leaves at the side of the knee smoothed out, the faces a push
 # turns over turned back). The sanitizer build leaves it to the normal one: the same code

@@ -24,7 +24,7 @@ length, nothing moved where there was no new pair, and CGAL's counts the same as
 sketchbone's. That every case ends with no pair is issue 17's aim, not asserted. With
 --resolved it exits 1 unless every case run (--only) ends with no new pair, by both judges,
 and the skin whole (the CTest `contact_100k`: the armadillo's knee at 120° and 140° at 117k
-faces and the hand_closed finger at 256k).
+faces and the hand_closed finger at 100k).
 """
 
 import argparse
@@ -167,14 +167,62 @@ def read_mesh(path):
     return v, tris
 
 
+def split_longest(v, tris, faces):
+    """The triangles with their longest edges split at their midpoints, as many as bring the
+    mesh to about `faces` (a closed mesh gains two faces an edge): a triangle with one edge
+    split becomes two, with two three (its quad cut along the shorter diagonal), with three
+    four; the shape unchanged, every corner kept in its winding."""
+    edges = {}
+    for t in tris:
+        for k in range(3):
+            a, b = t[k], t[(k + 1) % 3]
+            edges[(min(a, b), max(a, b))] = None
+
+    def length2(e):
+        return sum((x - y) ** 2 for x, y in zip(v[e[0]], v[e[1]]))
+    wanted = max(0, (faces - len(tris) + 1) // 2)
+    mids = {}
+    for e in sorted(edges, key=lambda e: (-length2(e), e))[:wanted]:
+        mids[e] = len(v)
+        v.append([(x + y) / 2 for x, y in zip(v[e[0]], v[e[1]])])
+
+    def mid(a, b):
+        return mids.get((min(a, b), max(a, b)))
+    finer = []
+    for t in tris:
+        cut = [mid(t[k], t[(k + 1) % 3]) for k in range(3)]
+        n = sum(m is not None for m in cut)
+        if n == 0:
+            finer.append(t)
+            continue
+        # Turn the corners so that the first edge is split, and with two split, the last not.
+        k = next(k for k in range(3) if cut[k] is not None and (n != 2 or cut[(k + 2) % 3] is None))
+        a, b, c = t[k], t[(k + 1) % 3], t[(k + 2) % 3]
+        ab, bc, ca = cut[k], cut[(k + 1) % 3], cut[(k + 2) % 3]
+        if n == 1:
+            finer += [(a, ab, c), (ab, b, c)]
+        elif n == 2:  # ab and bc split: the corner at b, and the quad a, ab, bc, c
+            finer.append((ab, b, bc))
+            if length2((a, bc)) <= length2((ab, c)):
+                finer += [(a, ab, bc), (a, bc, c)]
+            else:
+                finer += [(a, ab, c), (ab, bc, c)]
+        else:
+            finer += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+    return finer
+
+
 def subdivided(path, faces, folder):
-    """The mesh at `path` split at its edges' midpoints (each triangle into four, the shape
-    unchanged) until it has at least 80% of `faces`, written as an OBJ in `folder`."""
+    """The mesh at `path` brought to about `faces`, its shape unchanged, written as an OBJ in
+    `folder`: split at its edges' midpoints (each triangle into four) while that leaves it
+    under 80% of `faces` and no more than 30% over it; then, if still under 80%, its longest
+    edges split until it has `faces` (human_man at 55k and hand_closed at 64k faces would
+    go to 220k and 256k by a fourfold split)."""
     out = os.path.join(folder, f"{os.path.splitext(os.path.basename(path))[0]}_{faces}.obj")
     if os.path.exists(out):
         return out
     v, tris = read_mesh(path)
-    while len(tris) < 0.8 * faces:
+    while len(tris) < 0.8 * faces and 4 * len(tris) <= 1.3 * faces:
         mids, finer = {}, []
 
         def mid(a, b):
@@ -187,6 +235,8 @@ def subdivided(path, faces, folder):
             ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
             finer += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
         tris = finer
+    if len(tris) < 0.8 * faces:
+        tris = split_longest(v, tris, faces)
     os.makedirs(folder, exist_ok=True)
     with open(out + ".part", "w") as f:
         f.writelines(f"v {x!r} {y!r} {z!r}\n" for x, y, z in v)
