@@ -719,13 +719,7 @@ struct Resolver::Impl {
       return found.size() - (uncarried ? static_cast<std::size_t>(carried_count(found)) : 0);
     };
     const auto motions = bone_motions(rig, pose);
-    auto turned = turned_faces(motions, positions);
-    const double reach = 2 * rig.radius;
-    std::erase_if(turned, [&](int f) {
-      for (int v : corners[f])
-        if (!(near_contact.distance(skinned[v], reach) < reach)) return true;
-      return false;
-    });
+    const auto turned = turned_faces_near(motions, near_contact, skinned, positions);
     if (turned.empty()) return false;
     const auto planes = contact_planes(pose, options);
     const int damaged_at_start = damaged_edges(skinned, positions).second;
@@ -899,6 +893,34 @@ struct Resolver::Impl {
         return true;
       }
     return false;
+  }
+
+  // The faces near the contact that turn_back left turned over because turning each patch
+  // back folds the skin around it into pleats (the armadillo's knee at 117k: unfolded,
+  // faces a few rings apart on the inside of the knee cross), turned back all at once and
+  // the pleats that makes smoothed out (smooth_pleats, round after round while it takes
+  // some). Only where `positions` hold no pair and only the rig moved (so the rig's test
+  // judges it all). Kept where it leaves no pair, fewer faces turned over near the contact
+  // and the skin whole. @return whether `positions` changed
+  template <class TurnedNear>
+  bool unfold_and_smooth(const Pose& pose, const ResolveOptions& options,
+                         const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
+                         const TurnedNear& turned_near, std::vector<Vector3d>& positions) const {
+    const std::size_t turned_now = turned_near(positions);
+    if (turned_now == 0) return false;
+    const auto motions = bone_motions(rig, pose);
+    const auto turned = turned_faces_near(motions, near_contact, skinned, positions);
+    std::vector<Vector3d> p = positions;
+    unfold(motions, contact_planes(pose, options), turned, p);
+    std::size_t n = rig_test->new_pairs(p).size();
+    while (n > 0 && smooth_pleats(pose, options, skinned, near_contact, turned_near, n, p)) {
+    }
+    if (n > 0 || turned_near(p) >= turned_now) return false;
+    const int damaged_now = damaged_edges(skinned, positions).second;
+    const auto [edges, damaged] = damaged_edges(skinned, p);
+    if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) return false;
+    positions = std::move(p);
+    return true;
   }
 
   // The skin the pose carried into another part (as the deform posed it, and as the pose
@@ -1194,13 +1216,22 @@ struct Resolver::Impl {
   // contact (`near`), where `at` has them.
   std::size_t turned_near(const std::vector<RigidMotion>& motions, const NearPoints& near,
                           const std::vector<Vector3d>& at, const std::vector<Vector3d>& p) const {
-    std::size_t n = 0;
-    for (int f : turned_faces(motions, p)) {
-      bool all = true;
-      for (int v : corners[f]) all &= near.distance(at[v], 2 * rig.radius) < 2 * rig.radius;
-      n += all;
-    }
-    return n;
+    return turned_faces_near(motions, near, at, p).size();
+  }
+
+  // The faces turned over at `p` within two limb radii of the contact (every corner, at
+  // `at`, as `near` measures them).
+  std::vector<int> turned_faces_near(const std::vector<RigidMotion>& motions, const NearPoints& near,
+                                     const std::vector<Vector3d>& at,
+                                     const std::vector<Vector3d>& p) const {
+    auto turned = turned_faces(motions, p);
+    const double reach = 2 * rig.radius;
+    std::erase_if(turned, [&](int f) {
+      for (int v : corners[f])
+        if (!(near.distance(at[v], reach) < reach)) return true;
+      return false;
+    });
+    return turned;
   }
 
   // How many of `pairs` (new to the input) are the rest's own crossings carried along.
@@ -2022,6 +2053,11 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     }
   }
 
+  auto rest_still = [&] {
+    for (int v : m.still)
+      if (m.rig_slot[v] < 0 && positions[v] != skinned[v]) return false;
+    return true;
+  };
   // What the pushes turned over, or the skin did where no crease was pressed, turned back.
   const auto t3 = std::chrono::steady_clock::now();
   if (options.surface && m.turn_back(pose, options, skinned, near_contact, pairs, positions, report)) {
@@ -2029,6 +2065,17 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
   }
   report.timings_ms.emplace_back("turn_back", ms_since(t3));
+
+  // What turn_back left turned over, where turning it back folds the skin into pleats.
+  const auto t35 = std::chrono::steady_clock::now();
+  if (const std::size_t left_turned = turned_near(positions);
+      options.surface && pairs == 0 && rest_still() &&
+      m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, positions)) {
+    report.unfolded_faces += static_cast<int>(left_turned - turned_near(positions));
+    count_moves(positions, report);
+    std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+  }
+  report.timings_ms.emplace_back("unfold_and_smooth", ms_since(t35));
 
   // Pleats the skin was left with, smoothed out.
   const auto t4 = std::chrono::steady_clock::now();
@@ -2044,11 +2091,6 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // Only the rig moves, judged by the rig's test: not where the pushes moved the rest of the
   // mesh (that test's still faces are where they were at rest).
   const auto t5 = std::chrono::steady_clock::now();
-  auto rest_still = [&] {
-    for (int v : m.still)
-      if (m.rig_slot[v] < 0 && positions[v] != skinned[v]) return false;
-    return true;
-  };
   std::size_t rig_left = 0;
   std::optional<std::vector<std::pair<int, int>>> rig_pairs;  // at `positions`, where tested
   if (options.surface && options.meet && pairs == 0 && rest_still()) {

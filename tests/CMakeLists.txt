@@ -170,8 +170,9 @@ add_test(NAME contact_cases_meet
 set_tests_properties(contact_cases_meet PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 100k
 # (the meshes split at their edges' midpoints): resolved, by both judges, with the skin
-# whole (the pleats the press leaves at the side of the knee smoothed out, the faces a push
-# turns over turned back). The sanitizer build leaves it to the normal one: the same code
+# whole and no face turned over near the contact (the pleats the press leaves at the side
+# of the knee smoothed out, the faces a push turns over turned back, those whose turning
+# back folds the skin into pleats turned back with the pleats smoothed). The sanitizer build leaves it to the normal one: the same code
 # as contact_cases runs there, on meshes a tenth the size.
 if(NOT SKETCHBONE_SANITIZE)
   add_test(NAME contact_100k

@@ -23,8 +23,9 @@ the skin turned farther away, resolving does not move), no more than 1% of the l
 length, nothing moved where there was no new pair, and CGAL's counts the same as
 sketchbone's. That every case ends with no pair is issue 17's aim, not asserted. With
 --resolved it exits 1 unless every case run (--only) ends with no new pair, by both judges,
-and the skin whole (the CTest `contact_100k`: the armadillo's knee at 120° and 140° at 117k
-faces and the hand_closed finger at 100k).
+the skin whole and no face turned over within two limb radii of the contact (the CTest
+`contact_100k`: the armadillo's knee at 120° and 140° at 117k faces and the hand_closed
+finger at 100k).
 """
 
 import argparse
@@ -378,7 +379,8 @@ def main():
                     help="the bends nobody tuned for (VARIANTS) instead of the issue's cases")
     ap.add_argument("--resolved", action="store_true",
                     help="exit 1 unless every case run ends with no new pair (and CGAL agrees), "
-                         "no more than 1%% of the limb's edges past 2x and fewer pairs than before")
+                         "no more than 1%% of the limb's edges past 2x, no face turned over near the "
+                         "contact and fewer pairs than before")
     ap.add_argument("--meet", action="store_true",
                     help="resolve with the sides of the contact brought to meet (the resolve "
                          "option `meet`)")
@@ -440,6 +442,9 @@ def report(args, corpus, work):
                                   f"(CGAL: {r.get('judge_after', '-')})")
             elif r["damaged"] > 0.01 * r["edges"]:
                 unresolved.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
+            elif r["turned_near"] > 0:
+                unresolved.append(f"{r['name']}: {r['turned_near']} faces left turned over near "
+                                  "the contact")
         for u in unresolved:
             print("FAIL", u)
         if unresolved or not rows:
