@@ -413,6 +413,10 @@ class SKETCHBONE_OT_pose_chain(bpy.types.Operator):
     bl_options = set()  # as select_limb
 
     resolve: bpy.props.BoolProperty(name="Resolve intersections (shape key)", default=False)
+    resolve_pose: bpy.props.BoolProperty(
+        name="Resolving may move the pose",
+        description="Resolving may turn the limb within the fit budget (else only the surface moves)",
+        default=True)
     consume: bpy.props.BoolProperty(name="Remove the stroke", default=True)
 
     def execute(self, context):
@@ -424,7 +428,7 @@ class SKETCHBONE_OT_pose_chain(bpy.types.Operator):
             (target,) = take_strokes(context, camera, 1, self.consume)
             session.deform(target, resolve=False)
             if self.resolve:
-                session.resolve()
+                session.resolve(pose=self.resolve_pose)
             arm_obj = bpy.data.objects[rig_name(obj)]
             frame = context.scene.frame_current
             apply_pose(arm_obj, session, frame)

@@ -191,12 +191,16 @@ top = look({"eye": [0.3, 4.0, 0.21], "target": [0.3, 0.9, 0.2], "up": [0, 0, -1]
             "width": 1024, "height": 768})
 scene.frame_set(6)
 draw(top, top.project(along), depth=2.5)
-check(bpy.ops.sketchbone.pose_chain(resolve=True) == {"FINISHED"}, "pose_chain from above, resolving")
+# (the pose kept: resolving by the pose alone, which this pose allows, moves no surface and
+# makes no shape key)
+check(bpy.ops.sketchbone.pose_chain(resolve=True, resolve_pose=False) == {"FINISHED"},
+      "pose_chain from above, resolving with the pose kept")
 report = session.resolve_report
 print(f"resolve: {report['before']['intersecting_face_pairs']} -> "
       f"{report['after']['intersecting_face_pairs']} new face pairs, {report['moved_vertices']} moved")
 check(report["before"]["intersecting_face_pairs"] > 0 and report["after"]["intersecting_face_pairs"] == 0,
       "the pose intersected and was resolved")
+check(report["pose_blend"] == 0, "the pose was kept")
 check(obj2.data.shape_keys is not None and "frame_6_resolved" in obj2.data.shape_keys.key_blocks,
       "the resolution is a shape key")
 resolved = evaluated(6)
