@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cmath>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -908,9 +909,9 @@ struct Resolver::Impl {
   // back folds the skin around it into pleats (the armadillo's knee at 117k: unfolded,
   // faces a few rings apart on the inside of the knee cross), turned back all at once and
   // the pleats that makes smoothed out (smooth_pleats, round after round while it takes
-  // some). Only where `positions` hold no pair and only the rig moved (so the rig's test
-  // judges it all). Kept where it leaves no pair, fewer faces turned over near the contact
-  // and the skin whole. @return whether `positions` changed
+  // some). For callers whose `positions` hold no pair and where only the rig moved (so the
+  // rig's test judges it all). Kept where it leaves no pair by that test, fewer faces
+  // turned over near the contact and the skin whole. @return whether `positions` changed
   template <class TurnedNear>
   bool unfold_and_smooth(const Pose& pose, const ResolveOptions& options,
                          const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
@@ -928,6 +929,8 @@ struct Resolver::Impl {
     const int damaged_now = damaged_edges(skinned, positions).second;
     const auto [edges, damaged] = damaged_edges(skinned, p);
     if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) return false;
+    // (the count kept by the faces that moved, confirmed by the whole test)
+    if (!rig_test->new_pairs(p).empty()) return false;
     positions = std::move(p);
     return true;
   }
@@ -1299,47 +1302,54 @@ struct Resolver::Impl {
     }
   }
 
+  // Whether the rig has a part beyond the tip cut that moves with the last bone (the tip
+  // segment of with_tip).
+  bool has_tip_part() const {
+    return with_tip.rings.size() > rest.rings.size() && !rig.tip_vertices.empty();
+  }
+
   // The part beyond the tip is no cylinder (a hand is flatter than its wrist, and not
   // round): where the exact test finds a face of it in a pair with a face of the rest of
   // the mesh at `skinned` (posed by `pose`), the rest face's corners are kept as far from
   // the tip segment's axis as that part's own face in the pair reaches from it (at rest:
-  // the part moves rigidly with the last bone), the kTipContacts with the most missing
-  // first. @return how many contacts it added or widened
+  // the part moves rigidly with the last bone; no margin: the exact test judges what the
+  // pose leaves, and 5% more of a claw 3 radii long asks too much of the dino's); at most
+  // kTipContacts of them a call, those with the most missing first, each added or widened
+  // (a corner whose contact already asks as much is left as it is). @return how many
   int add_tip_contacts(const std::vector<std::pair<int, int>>& pairs, const Pose& pose,
                        std::map<std::pair<int, int>, Contact>& contacts) const {
     constexpr std::size_t kTipContacts = 24;
-    if (with_tip.rings.size() <= rest.rings.size() || rig.tip_vertices.empty()) return 0;
+    if (!has_tip_part()) return 0;
     const int s = static_cast<int>(with_tip.rings.size()) - 2;  // the tip segment
     const Vector3d a = with_tip.rings[s].centre, b = with_tip.rings[s + 1].centre;
     const CutCylinder posed = posed_cylinder(rig, with_tip, pose);
     const Vector3d pa = posed.rings[s].centre, pb = posed.rings[s + 1].centre;
-    std::map<int, double> reach;  // a rest corner -> the part's reach toward it
+    std::map<int, double> wanted;  // a rest corner -> its clearance from the tip axis
     for (const auto& [f, g] : pairs)
       for (const auto& [tip, other] : {std::pair{f, g}, std::pair{g, f}}) {
         if (!beyond_tip(tip) || !of_rest(other)) continue;
-        double e = 0;
-        for (int v : corners[tip]) e = std::max(e, segment_distance(rest_points[v], a, b));
-        for (int q : corners[other]) reach[q] = std::max(reach[q], e);
+        double extent = 0;
+        for (int v : corners[tip]) extent = std::max(extent, segment_distance(rest_points[v], a, b));
+        for (int q : corners[other]) wanted[q] = std::max(wanted[q], extent);
       }
     std::vector<std::pair<double, int>> missing;  // (how much, the corner)
-    for (const auto& [q, e] : reach) {
-      const double m = e - segment_distance(rest_points[q], pa, pb);
+    for (const auto& [q, clearance] : wanted) {
+      if (const auto it = contacts.find({q, s}); it != contacts.end() && it->second.clearance >= clearance)
+        continue;
+      const double m = clearance - segment_distance(rest_points[q], pa, pb);
       if (m > 0) missing.emplace_back(m, q);
     }
     std::sort(missing.begin(), missing.end(), std::greater<>());
     if (missing.size() > kTipContacts) missing.resize(kTipContacts);
-    int added = 0;
     for (const auto& [m, q] : missing) {
       Contact& c = contacts[{q, s}];
-      if (c.clearance >= reach[q]) continue;
       c.point = rest_points[q];
       c.point_influences = {};
       c.axis = {a, b};
       c.axis_influences = {ring_influences[s], ring_influences[s + 1]};
-      c.clearance = reach[q];
-      ++added;
+      c.clearance = wanted[q];
     }
-    return added;
+    return static_cast<int>(missing.size());
   }
 };
 
@@ -1387,7 +1397,7 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
     // Then the part beyond the tip as the exact test finds it in the rest of the mesh,
     // where the input has a pair of the two (its faces tested alone).
     std::vector<int> tip_faces;
-    if (std::any_of(input_pairs.begin(), input_pairs.end(), [&](const auto& fg) {
+    if (m.has_tip_part() && std::any_of(input_pairs.begin(), input_pairs.end(), [&](const auto& fg) {
           return (m.beyond_tip(fg.first) && m.of_rest(fg.second)) ||
                  (m.beyond_tip(fg.second) && m.of_rest(fg.first));
         }))
@@ -1395,7 +1405,8 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
         if (m.beyond_tip(f)) tip_faces.push_back(f);
     for (int round = 0; round < options.pose_rounds && !tip_faces.empty(); ++round) {
       if (skinned.empty()) skin(m.rig, freed, m.rest_points, skinned, options.skin);
-      if (m.add_tip_contacts(m.new_pairs_with(tip_faces, skinned), freed, contacts) == 0) break;
+      if (m.add_tip_contacts(m.new_pairs_with(tip_faces, skinned), freed, contacts) == 0)
+        break;
       FitOptions fo;
       for (const auto& [key, c] : contacts) fo.contacts.push_back(c);
       Pose next = pose;
@@ -2139,15 +2150,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   report.timings_ms.emplace_back("turn_back", ms_since(t3));
 
   // What turn_back left turned over, where turning it back folds the skin into pleats.
-  const auto t35 = std::chrono::steady_clock::now();
-  if (const std::size_t left_turned = turned_near(positions);
-      options.surface && pairs == 0 && rest_still() &&
-      m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, positions)) {
-    report.unfolded_faces += static_cast<int>(left_turned - turned_near(positions));
-    count_moves(positions, report);
-    std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+  const auto t_unfold = std::chrono::steady_clock::now();
+  if (options.surface && pairs == 0 && rest_still()) {
+    const std::size_t left_turned = turned_near(positions);
+    if (m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, positions)) {
+      report.unfolded_faces += static_cast<int>(left_turned - turned_near(positions));
+      count_moves(positions, report);
+      std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
+    }
   }
-  report.timings_ms.emplace_back("unfold_and_smooth", ms_since(t35));
+  report.timings_ms.emplace_back("unfold_and_smooth", ms_since(t_unfold));
 
   // Pleats the skin was left with, smoothed out.
   const auto t4 = std::chrono::steady_clock::now();
