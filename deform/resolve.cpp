@@ -909,9 +909,10 @@ struct Resolver::Impl {
   // back folds the skin around it into pleats (the armadillo's knee at 117k: unfolded,
   // faces a few rings apart on the inside of the knee cross), turned back all at once and
   // the pleats that makes smoothed out (smooth_pleats, round after round while it takes
-  // some). For callers whose `positions` hold no pair and where only the rig moved (so the
-  // rig's test judges it all). Kept where it leaves no pair by that test, fewer faces
-  // turned over near the contact and the skin whole. @return whether `positions` changed
+  // some). For callers where only the rig moved (so the rig's test judges it all), after
+  // the press (pairs left) or at the end (none). Kept where it leaves no pair by that
+  // test, fewer faces turned over near the contact and the skin whole. @return whether
+  // `positions` changed
   template <class TurnedNear>
   bool unfold_and_smooth(const Pose& pose, const ResolveOptions& options,
                          const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
@@ -2115,7 +2116,15 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     const auto t = std::chrono::steady_clock::now();
     std::vector<Vector3d> p = positions;
     std::size_t n = fewest;
-    if (m.smooth_pleats(pose, options, skinned, near_contact, turned_near, n, p) && n == 0) {
+    bool smoothed = m.smooth_pleats(pose, options, skinned, near_contact, turned_near, n, p) && n == 0;
+    if (!smoothed) {
+      // (where the faces the press left turned over keep the pleats: both at once, the
+      // faces turned back and the pleats that makes smoothed; the armadillo's knee at 130°
+      // at 117k)
+      p = positions;
+      smoothed = m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, p);
+    }
+    if (smoothed) {
       positions = std::move(p);
       report.pleats_smoothed = pleats_first = true;
       count_moves(positions, report);
