@@ -1973,6 +1973,16 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // Stage 1: the pose, kept within the fit budget.
   const auto t1 = std::chrono::steady_clock::now();
   m.pose_stage(targets, options, input_pairs, pose, positions, report);
+  // The pose the fit freed of the cut cylinders' contacts may make more pairs by the exact
+  // test than it came with (the cylinders are the limb's outline, not its skin: the
+  // armadillo's hip at 40° with its knee at 120°, 103 -> 153): then it is not kept, and the
+  // surface resolves from the pose as it came.
+  if (positions != input_positions &&
+      m.rig_test->new_pairs(positions).size() > input_pairs.size()) {
+    pose = input_pose;
+    positions = input_positions;
+    report.pose_blend = 0;
+  }
   report.timings_ms.emplace_back("pose", ms_since(t1));
 
   // Stage 2: the surface. It moves vertices of the skinned mesh; where that stretches or

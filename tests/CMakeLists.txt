@@ -168,12 +168,26 @@ add_test(NAME contact_cases_meet
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
           --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --meet --check)
 set_tests_properties(contact_cases_meet PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+# Bends nobody tuned for (run_contacts.py --variants) that resolving ends, by both judges,
+# with the skin whole and no face turned over near the contact: the armadillo's hip at 40°
+# with its knee at 120° and the elephant's knee at 100° (a pose the fit freed that makes
+# more pairs by the exact test is not kept), the human_man elbow at 135° (its hand kept
+# out of the waist by the exact pairs of the part beyond the tip).
+add_test(NAME contact_variants
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
+          --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+          --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --variants
+          --only "armadillo hip 40" --only "elephant knee bent 100" --only "elbow bent 135"
+          --resolved)
+set_tests_properties(contact_variants PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 100k
 # (the meshes split at their edges' midpoints): resolved, by both judges, with the skin
 # whole and no face turned over near the contact (the pleats the press leaves at the side
 # of the knee smoothed out, the faces a push turns over turned back, those whose turning
-# back folds the skin into pleats turned back with the pleats smoothed). The sanitizer build leaves it to the normal one: the same code
-# as contact_cases runs there, on meshes a tenth the size.
+# back folds the skin into pleats turned back with the pleats smoothed); and the
+# armadillo's knee at 130° at 117k (a variant: the faces the press turned over turned back
+# with the pleats smoothed before the pushes). The sanitizer build leaves them to the
+# normal one: the same code as contact_cases runs there, on meshes a tenth the size.
 if(NOT SKETCHBONE_SANITIZE)
   add_test(NAME contact_100k
     COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
@@ -181,6 +195,12 @@ if(NOT SKETCHBONE_SANITIZE)
             --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --faces 100000
             --only "armadillo knee bent 1" --only "hand_closed" --resolved)
   set_tests_properties(contact_100k PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+  add_test(NAME contact_variants_100k
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
+            --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+            --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --faces 100000
+            --variants --only "armadillo knee bent 130" --resolved)
+  set_tests_properties(contact_variants_100k PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 endif()
 
 # Every glTF the examples export, checked by the Khronos validator (npm's gltf-validator,
