@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdint>
 #include <cmath>
-#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -243,11 +242,8 @@ struct Resolver::Impl {
   }
 
   // Stage 1: the fit solved again with contacts, blended back within the fit budget
-  // (`pose` and `positions` updated); where one of `input_pairs` holds a face beyond the
-  // tip cut and one of the rest of the mesh, that part is kept clear as the exact test finds
-  // it too (add_tip_contacts).
-  void pose_stage(const std::vector<Target>& targets, const ResolveOptions& options,
-                  const std::vector<std::pair<int, int>>& input_pairs, Pose& pose,
+  // (`pose` and `positions` updated).
+  void pose_stage(const std::vector<Target>& targets, const ResolveOptions& options, Pose& pose,
                   std::vector<Vector3d>& positions, ResolveReport& report) const;
   // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
   // Where `from` is given (the rig test's baseline at `from_at`, the rest of the mesh at
@@ -495,12 +491,6 @@ struct Resolver::Impl {
   bool of_rest(int f) const {
     for (int v : corners[f])
       if (rig_slot[v] >= 0) return false;
-    return true;
-  }
-  // A face of the part beyond the tip cut (every corner beyond it).
-  bool beyond_tip(int f) const {
-    for (int v : corners[f])
-      if (!std::binary_search(rig.tip_vertices.begin(), rig.tip_vertices.end(), v)) return false;
     return true;
   }
 
@@ -1303,55 +1293,6 @@ struct Resolver::Impl {
     }
   }
 
-  // Whether the rig has a part beyond the tip cut that moves with the last bone (the tip
-  // segment of with_tip).
-  bool has_tip_part() const {
-    return with_tip.rings.size() > rest.rings.size() && !rig.tip_vertices.empty();
-  }
-
-  // The part beyond the tip is no cylinder (a hand is flatter than its wrist, and not
-  // round): where the exact test finds a face of it in a pair with a face of the rest of
-  // the mesh at `skinned` (posed by `pose`), the rest face's corners are kept as far from
-  // the tip segment's axis as that part's own face in the pair reaches from it (at rest:
-  // the part moves rigidly with the last bone; no margin: the exact test judges what the
-  // pose leaves, and 5% more of a claw 3 radii long asks too much of the dino's); at most
-  // kTipContacts of them a call, those with the most missing first, each added or widened
-  // (a corner whose contact already asks as much is left as it is). @return how many
-  int add_tip_contacts(const std::vector<std::pair<int, int>>& pairs, const Pose& pose,
-                       std::map<std::pair<int, int>, Contact>& contacts) const {
-    constexpr std::size_t kTipContacts = 24;
-    if (!has_tip_part()) return 0;
-    const int s = static_cast<int>(with_tip.rings.size()) - 2;  // the tip segment
-    const Vector3d a = with_tip.rings[s].centre, b = with_tip.rings[s + 1].centre;
-    const CutCylinder posed = posed_cylinder(rig, with_tip, pose);
-    const Vector3d pa = posed.rings[s].centre, pb = posed.rings[s + 1].centre;
-    std::map<int, double> wanted;  // a rest corner -> its clearance from the tip axis
-    for (const auto& [f, g] : pairs)
-      for (const auto& [tip, other] : {std::pair{f, g}, std::pair{g, f}}) {
-        if (!beyond_tip(tip) || !of_rest(other)) continue;
-        double extent = 0;
-        for (int v : corners[tip]) extent = std::max(extent, segment_distance(rest_points[v], a, b));
-        for (int q : corners[other]) wanted[q] = std::max(wanted[q], extent);
-      }
-    std::vector<std::pair<double, int>> missing;  // (how much, the corner)
-    for (const auto& [q, clearance] : wanted) {
-      if (const auto it = contacts.find({q, s}); it != contacts.end() && it->second.clearance >= clearance)
-        continue;
-      const double m = clearance - segment_distance(rest_points[q], pa, pb);
-      if (m > 0) missing.emplace_back(m, q);
-    }
-    std::sort(missing.begin(), missing.end(), std::greater<>());
-    if (missing.size() > kTipContacts) missing.resize(kTipContacts);
-    for (const auto& [m, q] : missing) {
-      Contact& c = contacts[{q, s}];
-      c.point = rest_points[q];
-      c.point_influences = {};
-      c.axis = {a, b};
-      c.axis_influences = {ring_influences[s], ring_influences[s + 1]};
-      c.clearance = wanted[q];
-    }
-    return static_cast<int>(missing.size());
-  }
 };
 
 Resolver::Resolver(const BvhDevice& device, const Mesh& mesh,
@@ -1371,8 +1312,7 @@ ContactMeasure Resolver::measure(const Pose& pose, const std::vector<Vector3d>& 
 }
 
 void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
-                                const ResolveOptions& options,
-                                const std::vector<std::pair<int, int>>& input_pairs, Pose& pose,
+                                const ResolveOptions& options, Pose& pose,
                                 std::vector<Vector3d>& positions, ResolveReport& report) const {
   const Impl& m = *this;
   const bool contact = report.before.penetrating_vertices > 0 || report.before.folds > 0 ||
@@ -1394,26 +1334,6 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
       freed = next;
       skin(m.rig, freed, m.rest_points, skinned, options.skin);
       d = m.detection(freed, skinned, true);
-    }
-    // Then the part beyond the tip as the exact test finds it in the rest of the mesh,
-    // where the input has a pair of the two (its faces tested alone).
-    std::vector<int> tip_faces;
-    if (m.has_tip_part() && std::any_of(input_pairs.begin(), input_pairs.end(), [&](const auto& fg) {
-          return (m.beyond_tip(fg.first) && m.of_rest(fg.second)) ||
-                 (m.beyond_tip(fg.second) && m.of_rest(fg.first));
-        }))
-      for (int f : m.rig.faces)
-        if (m.beyond_tip(f)) tip_faces.push_back(f);
-    for (int round = 0; round < options.pose_rounds && !tip_faces.empty(); ++round) {
-      if (skinned.empty()) skin(m.rig, freed, m.rest_points, skinned, options.skin);
-      if (m.add_tip_contacts(m.new_pairs_with(tip_faces, skinned), freed, contacts) == 0)
-        break;
-      FitOptions fo;
-      for (const auto& [key, c] : contacts) fo.contacts.push_back(c);
-      Pose next = pose;
-      if (!fit_pose(m.rig, targets, next, fo).ok()) break;
-      freed = next;
-      skin(m.rig, freed, m.rest_points, skinned, options.skin);
     }
     report.contacts = static_cast<int>(contacts.size());
     // As much of the contact-free pose as the budget allows (the loss grows with the blend).
@@ -1972,7 +1892,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
 
   // Stage 1: the pose, kept within the fit budget.
   const auto t1 = std::chrono::steady_clock::now();
-  m.pose_stage(targets, options, input_pairs, pose, positions, report);
+  m.pose_stage(targets, options, pose, positions, report);
   // The pose the fit freed of the cut cylinders' contacts may make more pairs by the exact
   // test than it came with (the cylinders are the limb's outline, not its skin: the
   // armadillo's hip at 40° with its knee at 120°, 103 -> 153): then it is not kept, and the

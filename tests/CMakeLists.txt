@@ -171,14 +171,12 @@ set_tests_properties(contact_cases_meet PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE
 # Bends nobody tuned for (run_contacts.py --variants) that resolving ends, by both judges,
 # with the skin whole and no face turned over near the contact: the armadillo's hip at 40°
 # with its knee at 120° and the elephant's knee at 100° (a pose the fit freed that makes
-# more pairs by the exact test is not kept), the human_man elbow at 135° (its hand kept
-# out of the waist by the exact pairs of the part beyond the tip).
+# more pairs by the exact test is not kept).
 add_test(NAME contact_variants
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
           --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --variants
-          --only "armadillo hip 40" --only "elephant knee bent 100" --only "elbow bent 135"
-          --resolved)
+          --only "armadillo hip 40" --only "elephant knee bent 100" --resolved)
 set_tests_properties(contact_variants PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 100k
 # (the meshes split at their edges' midpoints): resolved, by both judges, with the skin

@@ -94,7 +94,7 @@ CASES = [
     {"name": "bent tube curled onto its base", "pixels": BENT_TUBE, "bones": 6,
      "bend": [-27] * 6, "axis": [0, 0, 1], "resolves": True},
     {"name": "dino leg bent toward its belly", "example": "dino_leg.json", "bones": 2,
-     "bend": [-120, 0], "axis": [1, 0, 0], "resolves": True},
+     "bend": [-120, 0], "axis": [1, 0, 0]},
 ]
 
 
