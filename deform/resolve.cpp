@@ -914,14 +914,15 @@ struct Resolver::Impl {
     std::vector<Vector3d> p = positions;
     unfold(motions, contact_planes(pose, options), turned, p);
     std::size_t n = rig_test->new_pairs(p).size();
-    while (n > 0 && smooth_pleats(pose, options, skinned, near_contact, turned_near, n, p)) {
-    }
+    bool smoothed = false;  // (then `n` is counted by the faces that moved)
+    while (n > 0 && smooth_pleats(pose, options, skinned, near_contact, turned_near, n, p))
+      smoothed = true;
     if (n > 0 || turned_near(p) >= turned_now) return false;
     const int damaged_now = damaged_edges(skinned, positions).second;
     const auto [edges, damaged] = damaged_edges(skinned, p);
     if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) return false;
     // (the count kept by the faces that moved, confirmed by the whole test)
-    if (!rig_test->new_pairs(p).empty()) return false;
+    if (smoothed && !rig_test->new_pairs(p).empty()) return false;
     positions = std::move(p);
     return true;
   }
@@ -1897,11 +1898,19 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // test than it came with (the cylinders are the limb's outline, not its skin: the
   // armadillo's hip at 40° with its knee at 120°, 103 -> 153): then it is not kept, and the
   // surface resolves from the pose as it came.
-  if (positions != input_positions &&
-      m.rig_test->new_pairs(positions).size() > input_pairs.size()) {
-    pose = input_pose;
-    positions = input_positions;
-    report.pose_blend = 0;
+  // (its baseline kept for the surface stage's tests, where a crease may be pressed)
+  std::shared_ptr<const SelfIntersections::Baseline> posed_baseline;
+  if (positions != input_positions) {
+    if (crease_tried) posed_baseline = m.rig_test->baseline(positions);
+    const std::size_t posed_pairs = posed_baseline
+                                        ? m.rig_test->new_pairs(*posed_baseline, positions, {}).size()
+                                        : m.rig_test->new_pairs(positions).size();
+    if (posed_pairs > input_pairs.size()) {
+      pose = input_pose;
+      positions = input_positions;
+      report.pose_blend = 0;
+      posed_baseline.reset();
+    }
   }
   report.timings_ms.emplace_back("pose", ms_since(t1));
 
@@ -1940,7 +1949,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // moved are tested again (and the pushes' test takes the pairs of the rig's faces from
   // there).
   const auto skinned_baseline =
-      (skinned == input_positions || !crease_tried) ? input_baseline : m.rig_test->baseline(skinned);
+      (skinned == input_positions || !crease_tried) ? input_baseline : posed_baseline;
   // The pushes from `p` (creased or skinned), undone back to it should they tear the skin.
   // Returns the pairs left.
   auto surface = [&](std::vector<Vector3d>& p, std::size_t pairs_now, ResolveReport& r) {
