@@ -2073,6 +2073,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   }
   std::size_t pairs = pleats_first ? 0 : surface(positions, fewest, report);
   if (creased && pairs > 0) {
+    const auto t_plain = std::chrono::steady_clock::now();
     std::vector<Vector3d> plain = skinned;
     ResolveReport plain_report = before_surface;
     plain_report.timings_ms = report.timings_ms;
@@ -2082,6 +2083,8 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       report = std::move(plain_report);
       pairs = plain_pairs;
     }
+    // (the whole try, kept or not: where it is kept, its pushes are also `surface`)
+    report.timings_ms.emplace_back("surface_without_crease", ms_since(t_plain));
   }
 
   auto rest_still = [&] {
