@@ -901,30 +901,30 @@ struct Resolver::Impl {
   // the pleats that makes smoothed out (smooth_pleats, round after round while it takes
   // some). For callers where only the rig moved (so the rig's test judges it all), after
   // the press (pairs left) or at the end (none). Kept where it leaves no pair by that
-  // test, fewer faces turned over near the contact and the skin whole. @return whether
-  // `positions` changed
+  // test, fewer faces turned over near the contact and the skin whole. @return how many
+  // fewer faces are turned over near the contact (0: `positions` unchanged)
   template <class TurnedNear>
-  bool unfold_and_smooth(const Pose& pose, const ResolveOptions& options,
-                         const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
-                         const TurnedNear& turned_near, std::vector<Vector3d>& positions) const {
-    const std::size_t turned_now = turned_near(positions);
-    if (turned_now == 0) return false;
+  std::size_t unfold_and_smooth(const Pose& pose, const ResolveOptions& options,
+                                const std::vector<Vector3d>& skinned, const NearPoints& near_contact,
+                                const TurnedNear& turned_near, std::vector<Vector3d>& positions) const {
     const auto motions = bone_motions(rig, pose);
     const auto turned = turned_faces_near(motions, near_contact, skinned, positions);
+    if (turned.empty()) return 0;
     std::vector<Vector3d> p = positions;
     unfold(motions, contact_planes(pose, options), turned, p);
     std::size_t n = rig_test->new_pairs(p).size();
     bool smoothed = false;  // (then `n` is counted by the faces that moved)
     while (n > 0 && smooth_pleats(pose, options, skinned, near_contact, turned_near, n, p))
       smoothed = true;
-    if (n > 0 || turned_near(p) >= turned_now) return false;
+    const std::size_t turned_after = n > 0 ? turned.size() : turned_near(p);
+    if (turned_after >= turned.size()) return 0;
     const int damaged_now = damaged_edges(skinned, positions).second;
     const auto [edges, damaged] = damaged_edges(skinned, p);
-    if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) return false;
+    if (damaged > std::max<double>(damaged_now, options.max_damaged_edges * edges)) return 0;
     // (the count kept by the faces that moved, confirmed by the whole test)
-    if (smoothed && !rig_test->new_pairs(p).empty()) return false;
+    if (smoothed && !rig_test->new_pairs(p).empty()) return 0;
     positions = std::move(p);
-    return true;
+    return turned.size() - turned_after;
   }
 
   // The skin the pose carried into another part (as the deform posed it, and as the pose
@@ -2061,7 +2061,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       // faces turned back and the pleats that makes smoothed; the armadillo's knee at 130°
       // at 117k)
       p = positions;
-      smoothed = m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, p);
+      smoothed = m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, p) > 0;
     }
     if (smoothed) {
       positions = std::move(p);
@@ -2103,9 +2103,9 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // What turn_back left turned over, where turning it back folds the skin into pleats.
   const auto t_unfold = std::chrono::steady_clock::now();
   if (options.surface && pairs == 0 && rest_still()) {
-    const std::size_t left_turned = turned_near(positions);
-    if (m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, positions)) {
-      report.unfolded_faces += static_cast<int>(left_turned - turned_near(positions));
+    if (const std::size_t back =
+            m.unfold_and_smooth(pose, options, skinned, near_contact, turned_near, positions)) {
+      report.unfolded_faces += static_cast<int>(back);
       count_moves(positions, report);
       std::tie(report.limb_edges, report.damaged_edges) = m.damaged_edges(skinned, positions);
     }
