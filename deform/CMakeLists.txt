@@ -5,6 +5,7 @@ add_library(sketchbone_deform
   pose_fit.cpp
   meet.cpp
   resolve.cpp
+  silhouette.cpp
   skeleton_tree.cpp
   skinning.cpp
 )

@@ -22,9 +22,11 @@
 #include "deform/dual_quat.h"
 #include "deform/intersections.h"
 #include "deform/meet.h"
+#include "deform/silhouette.h"
 
 namespace sketchbone::deform {
 
+using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
@@ -36,6 +38,12 @@ constexpr int kCreaseWays = 4;
 // beyond the tip counts for the pose stage.
 constexpr double kTipDepth = 0.5;
 constexpr std::array<double, 2> kTighter{1.0 / 3, 1.0 / 6};  // of crease_softness
+// The clearances (multiples of the ring radius) the pose stage is tried with again where
+// the resolve at `clearance` leaves pairs: the cylinders are the limb's outline, not its
+// skin, and the pose the fit frees of them changes sharply with the clearance (the fit
+// settles in another pose: the human_man's elbow bent 135° at 20k faces is resolved at 1.6
+// but not at 1.05 or 1.2).
+constexpr std::array<double, 3> kWiderClearances{1.2, 1.6, 2.0};
 
 Pose blend(const Pose& from, const Pose& to, double t) {
   Pose p;
@@ -245,6 +253,102 @@ struct Resolver::Impl {
   // (`pose` and `positions` updated).
   void pose_stage(const std::vector<Target>& targets, const ResolveOptions& options, Pose& pose,
                   std::vector<Vector3d>& positions, ResolveReport& report) const;
+  // The posed limb's parts as each target's view sees them (silhouette.h): each bone's part
+  // (the faces whose first corner it moves most) and the part beyond the tip, each with its
+  // points' pixels and its region at the pose the stage starts from.
+  struct SilhouetteParts {
+    struct Part {
+      std::vector<int> points;                  // mesh vertices
+      std::vector<std::array<int, 3>> faces;    // into `points`
+      std::vector<int> samples;                 // of `points`, evenly
+      std::vector<std::vector<Vector2d>> at;    // per view: the points' pixels
+      std::vector<Eigen::AlignedBox2d> frames;  // per view
+      std::vector<ViewRegion> regions;          // per view
+    };
+    std::vector<const Target*> views;
+    std::vector<Part> parts;
+  };
+  SilhouetteParts silhouette_parts(const std::vector<Target>& targets, const Pose& pose,
+                                   const SkinOptions& skinning) const {
+    constexpr std::size_t kSamples = 256;  // per part, of its points (evenly)
+    SilhouetteParts out;
+    for (const auto& t : targets) out.views.push_back(&t);
+    const int bones = std::max(rig.bones(), 0);
+    std::vector<int> part_of(rest_points.size(), -1);
+    for (std::size_t i = 0; i < rig.vertices.size(); ++i) {
+      const auto& in = rig.influences[i];
+      int heaviest = -1;
+      for (int k = 0; k < in.count; ++k)
+        if (heaviest < 0 || in.weight[k] > in.weight[heaviest]) heaviest = k;
+      if (heaviest >= 0 && in.bone[heaviest] >= 0 && in.bone[heaviest] < bones)
+        part_of[rig.vertices[i]] = in.bone[heaviest];
+    }
+    for (int v : rig.tip_vertices) part_of[v] = bones;  // (a part of its own: a hand)
+    std::vector<SilhouetteParts::Part> parts(static_cast<std::size_t>(bones) + 1);
+    std::vector<int> local(rest_points.size(), -1), local_part(rest_points.size(), -1);
+    for (int f : rig.faces) {
+      const auto& c = corners[f];
+      const int part = part_of[c[0]];
+      if (part < 0 || part_of[c[1]] < 0 || part_of[c[2]] < 0) continue;
+      auto& p = parts[part];
+      std::array<int, 3> face{};
+      for (int k = 0; k < 3; ++k) {
+        if (local_part[c[k]] != part) {
+          local_part[c[k]] = part;
+          local[c[k]] = static_cast<int>(p.points.size());
+          p.points.push_back(c[k]);
+        }
+        face[k] = local[c[k]];
+      }
+      p.faces.push_back(face);
+    }
+    std::vector<Vector3d> at;
+    skin(rig, pose, rest_points, at, skinning);
+    for (auto& p : parts) {
+      if (p.faces.empty()) continue;
+      const std::size_t stride = (p.points.size() + kSamples - 1) / kSamples;
+      for (std::size_t k = 0; k < p.points.size(); k += stride) p.samples.push_back(static_cast<int>(k));
+      for (const Target* view : out.views) {
+        p.at.push_back(pixels(*view, p, at));
+        p.frames.push_back(part_frame(p.at.back()));
+        p.regions.emplace_back(p.at.back(), p.faces, p.frames.back());
+      }
+      out.parts.push_back(std::move(p));
+    }
+    return out;
+  }
+  // A part's points at `positions`, in a view's pixels (NaN where one is behind the eye).
+  static std::vector<Vector2d> pixels(const Target& view, const SilhouetteParts::Part& part,
+                                      const std::vector<Vector3d>& positions) {
+    std::vector<Vector2d> px;
+    px.reserve(part.points.size());
+    for (int v : part.points) {
+      const auto p = project_to_pixel(view.camera, positions[v]);
+      px.push_back(p ? *p : Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    }
+    return px;
+  }
+  // How far a part's silhouette moved from where `parts` has it, at `pose`: in pixels, the
+  // most of any part in any view (silhouette_moved).
+  double silhouette_moved_at(const SilhouetteParts& parts, const Pose& pose,
+                             const SkinOptions& skinning, double enough) const {
+    std::vector<Vector3d> at;
+    skin(rig, pose, rest_points, at, skinning);
+    double worst = 0;
+    for (const auto& p : parts.parts)
+      for (std::size_t v = 0; v < parts.views.size(); ++v) {
+        const auto now = pixels(*parts.views[v], p, at);
+        const ViewRegion region(now, p.faces, p.frames[v]);
+        worst = std::max(worst,
+                         silhouette_moved(p.at[v], p.regions[v], now, region, p.samples, enough));
+      }
+    return worst;
+  }
+
+  // One resolve, its pose stage at `options.clearance` (Resolver::resolve tries it again
+  // wider where pairs are left).
+  ResolveReport resolve_once(const std::vector<Target>& targets, Pose& pose,
+                             std::vector<Vector3d>& positions, const ResolveOptions& options) const;
   // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
   // Where `from` is given (the rig test's baseline at `from_at`, the rest of the mesh at
   // rest there), the pairs of the rig's faces are taken from it.
@@ -1337,23 +1441,42 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
       d = m.detection(freed, skinned, true);
     }
     report.contacts = static_cast<int>(contacts.size());
-    // As much of the contact-free pose as the budget allows (the loss grows with the blend).
-    auto loss = [&](const Pose& p) {
+    // As much of the contact-free pose as the budget allows (the loss grows with the
+    // blend): in each target's view, the skeleton's fit, then each part's silhouette,
+    // which the skeleton does not see (a part turned about its bone, the part beyond the
+    // tip). The silhouette is measured only at the blend the fit allows, and where that is
+    // over the budget the blend is sought again below it with both.
+    auto fit_loss = [&](const Pose& p) {
       double worst = 0;
       for (std::size_t v = 0; v < targets.size(); ++v)
         worst =
             std::max(worst, measure_fit(m.rig, p, targets[v]).rms_px - report.fit_before[v].rms_px);
       return worst;
     };
-    double lo = 0, hi = 1;
-    if (contacts.empty()) {
-      // nothing for the pose to keep clear: it stays
-    } else if (loss(freed) <= options.max_fit_loss_px) {
-      lo = 1;
-    } else {
+    const double budget = options.max_fit_loss_px;
+    // The most of the way from `pose` toward `freed` (up to `most`) within the budget.
+    auto most_within = [&](const auto& loss, double most) {
+      if (loss(blend(pose, freed, most)) <= budget) return most;
+      double lo = 0, hi = most;
       for (int k = 0; k < 12; ++k) {
         const double mid = 0.5 * (lo + hi);
-        (loss(blend(pose, freed, mid)) <= options.max_fit_loss_px ? lo : hi) = mid;
+        (loss(blend(pose, freed, mid)) <= budget ? lo : hi) = mid;
+      }
+      return lo;
+    };
+    double lo = 0;
+    if (!contacts.empty()) {  // (none: nothing for the pose to keep clear, it stays)
+      lo = most_within(fit_loss, 1.0);
+      if (lo > 0) {
+        const SilhouetteParts parts = m.silhouette_parts(targets, pose, options.skin);
+        auto silhouette = [&](const Pose& p) {
+          return m.silhouette_moved_at(parts, p, options.skin, budget);
+        };
+        report.silhouette_moved_px = silhouette(blend(pose, freed, lo));
+        if (report.silhouette_moved_px > budget) {
+          lo = most_within([&](const Pose& p) { return std::max(fit_loss(p), silhouette(p)); }, lo);
+          report.silhouette_moved_px = lo > 0 ? silhouette(blend(pose, freed, lo)) : 0;
+        }
       }
     }
     report.pose_blend = lo;
@@ -1780,16 +1903,61 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
 }
 
 int most_progress(const ResolveOptions& options) {
-  return kCreaseWays + static_cast<int>(kTighter.size()) +
+  // (a resolve, and its creases again at each wider clearance, without the pushes)
+  return (1 + static_cast<int>(kWiderClearances.size())) *
+             (kCreaseWays + static_cast<int>(kTighter.size())) +
          2 * std::clamp(options.max_passes, 0, kMaxResolvePasses);
 }
 
 ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
                                 std::vector<Vector3d>& positions,
                                 const ResolveOptions& options) const {
-  const Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Pose input_pose = pose;
+  const std::vector<Vector3d> input_positions = positions;
+  ResolveReport report = impl_->resolve_once(targets, pose, positions, options);
+  // Where pairs are left and the pose stage had contacts to keep clear, it is tried again
+  // with the cylinders kept clearer, each from the input and without the pushes (they are
+  // what takes the time where a resolve ends with pairs); the first of those that leaves no
+  // pair is kept. (The elbow bent 135°: 28 pairs left at 1.05 after 30 passes, none at 1.6
+  // with no pass.)
+  for (const double clearance : kWiderClearances) {
+    if (report.resolved || !options.pose || targets.empty() || report.contacts == 0) break;
+    if (!(clearance > options.clearance)) continue;
+    ResolveOptions wider = options;
+    wider.clearance = clearance;
+    wider.max_passes = 0;
+    Pose p = input_pose;
+    std::vector<Vector3d> q = input_positions;
+    ResolveReport r = impl_->resolve_once(targets, p, q, wider);
+    ++report.clearance_tries;
+    if (r.resolved) {
+      r.clearance_tries = report.clearance_tries;
+      pose = std::move(p);
+      positions = std::move(q);
+      report = std::move(r);
+    }
+  }
+  if (report.clearance_tries > 0) {
+    // (the kept resolve's own stages, the time of those not kept, and the whole resolve's)
+    double kept_ms = 0;
+    for (const auto& [name, ms] : report.timings_ms)
+      if (name == "total") kept_ms = ms;
+    std::erase_if(report.timings_ms, [](const auto& t) { return t.first == "total"; });
+    const double total = ms_since(t0);
+    report.timings_ms.emplace_back("not_kept", total - kept_ms);
+    report.timings_ms.emplace_back("total", total);
+  }
+  return report;
+}
+
+ResolveReport Resolver::Impl::resolve_once(const std::vector<Target>& targets, Pose& pose,
+                                           std::vector<Vector3d>& positions,
+                                           const ResolveOptions& options) const {
+  const Impl& m = *this;
   const auto t0 = std::chrono::steady_clock::now();
   ResolveReport report;
+  report.clearance = options.clearance;
   const Pose input_pose = pose;
   const std::vector<Vector3d> input_positions = positions;
   for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
@@ -1909,6 +2077,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       pose = input_pose;
       positions = input_positions;
       report.pose_blend = 0;
+      report.silhouette_moved_px = 0;
       posed_baseline.reset();
     }
   }
@@ -2172,8 +2341,10 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     pose = input_pose;
     positions = input_positions;
     const auto timings = std::move(report.timings_ms);
+    const int contacts = report.contacts;
     report = at_start;
     report.timings_ms = timings;
+    report.contacts = contacts;  // (whether a wider clearance may do better)
     report.after = report.before;
     report.kept_input = true;
   }

@@ -94,7 +94,12 @@ struct ResolveReport {
   double pose_blend = 0;    // how much of the contact-free pose stage 1 kept (0..1)
   std::vector<ViewFit> fit_before, fit_after;  // per target, oldest first
   double fit_loss_px = 0;                      // largest rise of a view's rms
+  double silhouette_moved_px = 0;              // stage 1's pose: the most a part's silhouette
+                                               // moved in a target's view (rms, pixels)
   int contacts = 0;                            // stage 1's
+  double clearance = 0;                        // stage 1's, for the resolve kept (ring radii)
+  int clearance_tries = 0;                     // resolves tried again, each at a wider
+                                               // clearance, where pairs were left
   int passes = 0;                              // stage 2's
   int best_pass = 0;                           // the pass that left the fewest pairs
   bool stalled = false;                        // stopped by stall_passes

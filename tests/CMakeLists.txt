@@ -81,7 +81,7 @@ target_link_libraries(skeleton_tests PRIVATE sketchbone::skeleton sketchbone_tes
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(deform_tests deform/cut_cylinders_test.cpp deform/intersections_test.cpp
-  deform/meet_test.cpp
+  deform/meet_test.cpp deform/silhouette_test.cpp
   deform/pose_costs_test.cpp deform/pose_test.cpp deform/resolve_test.cpp
   deform/skeleton_tree_test.cpp)
 target_compile_options(deform_tests PRIVATE ${SKETCHBONE_WARNINGS})
@@ -171,12 +171,14 @@ set_tests_properties(contact_cases_meet PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE
 # Bends nobody tuned for (run_contacts.py --variants) that resolving ends, by both judges,
 # with the skin whole and no face turned over near the contact: the armadillo's hip at 40°
 # with its knee at 120° and the elephant's knee at 100° (a pose the fit freed that makes
-# more pairs by the exact test is not kept).
+# more pairs by the exact test is not kept), and the human_man's elbow at 135° (the pose
+# stage tried again with the cylinders kept clearer, where the first resolve left pairs).
 add_test(NAME contact_variants
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
           --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --variants
-          --only "armadillo hip 40" --only "elephant knee bent 100" --resolved)
+          --only "armadillo hip 40" --only "elephant knee bent 100"
+          --only "human_man elbow bent 135" --resolved)
 set_tests_properties(contact_variants PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 100k
 # (the meshes split at their edges' midpoints): resolved, by both judges, with the skin

@@ -357,6 +357,8 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None, resolve_optio
             "volume": v1 / v0 - 1 if v0 else 0, "moved": r["moved_vertices"],
             "passes": r["passes"], "best_pass": r["best_pass"], "turned_back": r["unfolded_faces"],
             "turned_near": r["turned_near_contact"], "blend": r["pose_blend"], "undone": r["surface_undone"],
+            "fit_loss": r["fit_loss_px"], "silhouette": r["silhouette_moved_px"],
+            "clearance": r["clearance"],
             "kept": r["kept_input"], "ms": r["timings_ms"]["total"]}
 
 
@@ -445,6 +447,10 @@ def report(args, corpus, work):
             elif r["turned_near"] > 0:
                 unresolved.append(f"{r['name']}: {r['turned_near']} faces left turned over near "
                                   "the contact")
+            elif r["fit_loss"] > 3 + 1e-6 or r["silhouette"] > 3 + 1e-6:
+                unresolved.append(f"{r['name']}: the pose moved the limb past the fit budget "
+                                  f"({r['fit_loss']:.2f} px of fit, {r['silhouette']:.2f} px of "
+                                  "a part's silhouette)")
         for u in unresolved:
             print("FAIL", u)
         if unresolved or not rows:
@@ -464,6 +470,11 @@ def report(args, corpus, work):
             broken.append(f"{r['name']}: {r['turned_near']} faces left turned over near the contact")
         if r["damaged"] > 0.01 * r["edges"] and not r["undone"]:  # (undone: none is left)
             broken.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
+        # The pose kept within the fit budget (3 px): the skeleton's fit, and each part's
+        # silhouette in the target's view.
+        if r["fit_loss"] > 3 + 1e-6 or r["silhouette"] > 3 + 1e-6:
+            broken.append(f"{r['name']}: the pose gave up {r['fit_loss']:.2f} px of fit and moved "
+                          f"a part's silhouette {r['silhouette']:.2f} px (budget 3)")
         if r["before"] == 0 and (r["moved"] or r["blend"] or r["volume"]):
             broken.append(f"{r['name']}: nothing to resolve, yet something moved")
         if "judge_after" in r and (r["judge_before"], r["judge_after"]) != (r["before"], r["after"]):
