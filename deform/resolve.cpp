@@ -45,6 +45,11 @@ constexpr std::array<double, 2> kTighter{1.0 / 3, 1.0 / 6};  // of crease_softne
 // but not at 1.05 or 1.2).
 constexpr std::array<double, 3> kWiderClearances{1.2, 1.6, 2.0};
 
+// The clearance stage 1's contacts keep (ring radii).
+double pose_clearance(const ResolveOptions& options) {
+  return options.pose_clearance > 0 ? options.pose_clearance : options.clearance;
+}
+
 Pose blend(const Pose& from, const Pose& to, double t) {
   Pose p;
   for (std::size_t b = 0; b < from.rotations.size(); ++b)
@@ -267,6 +272,7 @@ struct Resolver::Impl {
     };
     std::vector<const Target*> views;
     std::vector<Part> parts;
+    mutable std::vector<Vector3d> skinned;  // (kept between poses: only the rig is written)
   };
   SilhouetteParts silhouette_parts(const std::vector<Target>& targets, const Pose& pose,
                                    const SkinOptions& skinning) const {
@@ -302,8 +308,8 @@ struct Resolver::Impl {
       }
       p.faces.push_back(face);
     }
-    std::vector<Vector3d> at;
-    skin(rig, pose, rest_points, at, skinning);
+    skin(rig, pose, rest_points, out.skinned, skinning);
+    const std::vector<Vector3d>& at = out.skinned;
     for (auto& p : parts) {
       if (p.faces.empty()) continue;
       const std::size_t stride = (p.points.size() + kSamples - 1) / kSamples;
@@ -317,36 +323,46 @@ struct Resolver::Impl {
     }
     return out;
   }
-  // A part's points at `positions`, in a view's pixels (NaN where one is behind the eye).
+  // A part's points at `positions`, in a view's pixels (NaN where one is behind the eye,
+  // or so near it that it lands more than 1e7 pixels out).
   static std::vector<Vector2d> pixels(const Target& view, const SilhouetteParts::Part& part,
                                       const std::vector<Vector3d>& positions) {
+    constexpr double kFarthest = 1e7;
     std::vector<Vector2d> px;
     px.reserve(part.points.size());
     for (int v : part.points) {
       const auto p = project_to_pixel(view.camera, positions[v]);
-      px.push_back(p ? *p : Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+      px.push_back(p && p->cwiseAbs().maxCoeff() <= kFarthest
+                       ? *p
+                       : Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
     }
     return px;
   }
-  // How far a part's silhouette moved from where `parts` has it, at `pose`: in pixels, the
-  // most of any part in any view (silhouette_moved).
-  double silhouette_moved_at(const SilhouetteParts& parts, const Pose& pose,
-                             const SkinOptions& skinning, double enough) const {
-    std::vector<Vector3d> at;
-    skin(rig, pose, rest_points, at, skinning);
+  // How far a part's silhouette moved from where `parts` has it, at `positions` (every
+  // vertex): in pixels, the most of any part in any view (silhouette_moved; past `enough`,
+  // no more is measured).
+  double silhouette_moved_at(const SilhouetteParts& parts, const std::vector<Vector3d>& positions,
+                             double enough) const {
     double worst = 0;
     for (const auto& p : parts.parts)
       for (std::size_t v = 0; v < parts.views.size(); ++v) {
-        const auto now = pixels(*parts.views[v], p, at);
+        const auto now = pixels(*parts.views[v], p, positions);
         const ViewRegion region(now, p.faces, p.frames[v]);
         worst = std::max(worst,
                          silhouette_moved(p.at[v], p.regions[v], now, region, p.samples, enough));
+        if (enough > 0 && worst > enough) return worst;
       }
     return worst;
   }
+  // The same at `pose`, skinned.
+  double silhouette_moved_at(const SilhouetteParts& parts, const Pose& pose,
+                             const SkinOptions& skinning, double enough) const {
+    skin(rig, pose, rest_points, parts.skinned, skinning);
+    return silhouette_moved_at(parts, parts.skinned, enough);
+  }
 
-  // One resolve, its pose stage at `options.clearance` (Resolver::resolve tries it again
-  // wider where pairs are left).
+  // One resolve, its pose stage at pose_clearance(options) (Resolver::resolve tries it
+  // again wider where pairs are left).
   ResolveReport resolve_once(const std::vector<Target>& targets, Pose& pose,
                              std::vector<Vector3d>& positions, const ResolveOptions& options) const;
   // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
@@ -1377,7 +1393,7 @@ struct Resolver::Impl {
         c.point = rest_points[p->vertex];
         c.axis = {with_tip.rings[segment].centre, with_tip.rings[segment + 1].centre};
         c.axis_influences = {ring_influences[segment], ring_influences[segment + 1]};
-        c.clearance = options.clearance * ((1 - t) * a.radius + t * b.radius);
+        c.clearance = pose_clearance(options) * ((1 - t) * a.radius + t * b.radius);
         contacts[{p->vertex, segment}] = c;
       }
     }
@@ -1393,7 +1409,7 @@ struct Resolver::Impl {
       c.axis_influences = {ring_influences[i], ring_influences[i + 1]};
       const double ri = 0.5 * (posed.rings[i].radius + posed.rings[i + 1].radius);
       const double rj = 0.5 * (posed.rings[j].radius + posed.rings[j + 1].radius);
-      c.clearance = options.clearance * (ri + rj);
+      c.clearance = pose_clearance(options) * (ri + rj);
       contacts[{-1 - i, j}] = c;
     }
   }
@@ -1454,9 +1470,10 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
       return worst;
     };
     const double budget = options.max_fit_loss_px;
-    // The most of the way from `pose` toward `freed` (up to `most`) within the budget.
-    auto most_within = [&](const auto& loss, double most) {
-      if (loss(blend(pose, freed, most)) <= budget) return most;
+    // The most of the way from `pose` toward `freed` (up to `most`, unless that is known to
+    // be over) within the budget.
+    auto most_within = [&](const auto& loss, double most, bool most_is_over) {
+      if (!most_is_over && loss(blend(pose, freed, most)) <= budget) return most;
       double lo = 0, hi = most;
       for (int k = 0; k < 12; ++k) {
         const double mid = 0.5 * (lo + hi);
@@ -1466,7 +1483,7 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
     };
     double lo = 0;
     if (!contacts.empty()) {  // (none: nothing for the pose to keep clear, it stays)
-      lo = most_within(fit_loss, 1.0);
+      lo = most_within(fit_loss, 1.0, false);
       if (lo > 0) {
         const SilhouetteParts parts = m.silhouette_parts(targets, pose, options.skin);
         auto silhouette = [&](const Pose& p) {
@@ -1474,7 +1491,8 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
         };
         report.silhouette_moved_px = silhouette(blend(pose, freed, lo));
         if (report.silhouette_moved_px > budget) {
-          lo = most_within([&](const Pose& p) { return std::max(fit_loss(p), silhouette(p)); }, lo);
+          lo = most_within([&](const Pose& p) { return std::max(fit_loss(p), silhouette(p)); }, lo,
+                           true);
           report.silhouette_moved_px = lo > 0 ? silhouette(blend(pose, freed, lo)) : 0;
         }
       }
@@ -1923,9 +1941,9 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // with no pass.)
   for (const double clearance : kWiderClearances) {
     if (report.resolved || !options.pose || targets.empty() || report.contacts == 0) break;
-    if (!(clearance > options.clearance)) continue;
+    if (!(clearance > pose_clearance(options))) continue;
     ResolveOptions wider = options;
-    wider.clearance = clearance;
+    wider.pose_clearance = clearance;  // (the pushes keep the caller's)
     wider.max_passes = 0;
     Pose p = input_pose;
     std::vector<Vector3d> q = input_positions;
@@ -1937,6 +1955,13 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       positions = std::move(q);
       report = std::move(r);
     }
+  }
+  // How far the resolved mesh moved each part's silhouette in each target's view from the
+  // mesh as it came (the pose stage's share is bounded by the budget; the surface's moves
+  // near the contact are measured, not bounded).
+  if (!targets.empty() && !report.nothing_to_resolve && positions != input_positions) {
+    const auto parts = impl_->silhouette_parts(targets, input_pose, options.skin);
+    report.silhouette_after_px = impl_->silhouette_moved_at(parts, positions, 0);
   }
   if (report.clearance_tries > 0) {
     // (the kept resolve's own stages, the time of those not kept, and the whole resolve's)
@@ -1957,7 +1982,7 @@ ResolveReport Resolver::Impl::resolve_once(const std::vector<Target>& targets, P
   const Impl& m = *this;
   const auto t0 = std::chrono::steady_clock::now();
   ResolveReport report;
-  report.clearance = options.clearance;
+  report.clearance = pose_clearance(options);
   const Pose input_pose = pose;
   const std::vector<Vector3d> input_positions = positions;
   for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
@@ -2337,7 +2362,7 @@ ResolveReport Resolver::Impl::resolve_once(const std::vector<Target>& targets, P
   if (left > came_with || (left == came_with && changed())) {
     // More pairs than it came with (the pose stage can make a contact elsewhere), or as
     // many after moving something (no gain): the input is kept, as it was, and the report
-    // says so (of the stages, only their times).
+    // says so (of the stages, only their times and how many contacts the pose had).
     pose = input_pose;
     positions = input_positions;
     const auto timings = std::move(report.timings_ms);

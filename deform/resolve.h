@@ -58,7 +58,10 @@ struct ResolveOptions {
   bool pose = true;            // stage 1
   bool surface = true;         // stage 2
   double max_fit_loss_px = 3;  // stage 1 gives up at most this much of any view's rms fit
-  double clearance = 1.05;     // stage 1 keeps this multiple of the ring radius clear
+  double clearance = 1.05;     // stage 1 keeps this multiple of the ring radius clear, and
+                               // stage 2 pushes the rest of the mesh out to it
+  double pose_clearance = 0;   // stage 1's alone, where more than 0 (Resolver::resolve
+                               // tries wider ones where a resolve leaves pairs)
   int pose_rounds = 4;         // stage 1: detect, add contacts, solve, repeated
   int max_passes = 80;         // stage 2 (at most kMaxResolvePasses)
   int stall_passes = 30;       // stage 2 stops after this many passes without fewer pairs
@@ -96,6 +99,8 @@ struct ResolveReport {
   double fit_loss_px = 0;                      // largest rise of a view's rms
   double silhouette_moved_px = 0;              // stage 1's pose: the most a part's silhouette
                                                // moved in a target's view (rms, pixels)
+  double silhouette_after_px = 0;              // the same of the resolved mesh (the surface's
+                                               // moves too), measured, not bounded
   int contacts = 0;                            // stage 1's
   double clearance = 0;                        // stage 1's, for the resolve kept (ring radii)
   int clearance_tries = 0;                     // resolves tried again, each at a wider

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sketchbone::deform {
 
@@ -33,8 +34,8 @@ ViewRegion::ViewRegion(const std::vector<Vector2d>& pixels,
     covered_[static_cast<std::size_t>(y) * width_ + x] = 1;
     empty_ = false;
   };
-  auto cell_of = [&](double u, double origin, int cells) {
-    return std::clamp(static_cast<int>(std::floor((u - origin) / cell_)), 0, cells - 1);
+  auto cell_of = [&](double u, double origin, int cells) {  // (clamped before the cast)
+    return static_cast<int>(std::clamp(std::floor((u - origin) / cell_), 0.0, cells - 1.0));
   };
   auto inside_frame = [&](const Vector2d& p) {
     return p.x() >= origin_.x() && p.y() >= origin_.y() && p.x() < origin_.x() + width_ * cell_ &&
@@ -82,6 +83,7 @@ double ViewRegion::distance(const Vector2d& p, double cap) const {
     const Vector2d out = (lo - p).cwiseMax(p - lo - Vector2d::Constant(cell_)).cwiseMax(0.0);
     best = std::min(best, out.norm());
   };
+  // (each ring's sides clipped to the frame; beyond its farthest corner no ring holds a cell)
   const int most = std::max(width_, height_) + to_frame;
   for (int r = to_frame; r <= most; ++r) {
     if ((r - 1) * cell_ >= best) break;
@@ -89,14 +91,14 @@ double ViewRegion::distance(const Vector2d& p, double cap) const {
       look(px, py);
       continue;
     }
-    for (int x = px - r; x <= px + r; ++x) {
-      look(x, py - r);
-      look(x, py + r);
-    }
-    for (int y = py - r + 1; y <= py + r - 1; ++y) {
-      look(px - r, y);
-      look(px + r, y);
-    }
+    const int x0 = std::max(px - r, 0), x1 = std::min(px + r, width_ - 1);
+    const int y0 = std::max(py - r + 1, 0), y1 = std::min(py + r - 1, height_ - 1);
+    for (const int y : {py - r, py + r})
+      if (y >= 0 && y < height_)
+        for (int x = x0; x <= x1; ++x) look(x, y);
+    for (const int x : {px - r, px + r})
+      if (x >= 0 && x < width_)
+        for (int y = y0; y <= y1; ++y) look(x, y);
   }
   return best;
 }
@@ -104,20 +106,25 @@ double ViewRegion::distance(const Vector2d& p, double cap) const {
 double silhouette_moved(const std::vector<Vector2d>& before, const ViewRegion& before_region,
                         const std::vector<Vector2d>& after, const ViewRegion& after_region,
                         const std::vector<int>& samples, double enough) {
-  const double cap = enough * std::sqrt(2.0 * static_cast<double>(samples.size()));
+  const double n = 2.0 * static_cast<double>(samples.size());
+  // (no bound asked: every distance as it is, up to the frame)
+  const double cap = enough > 0 && std::isfinite(enough) ? enough * std::sqrt(n)
+                                                         : std::numeric_limits<double>::infinity();
+  const double over = cap * cap;  // a sum past it is an rms past `enough`, however many count
   double sum = 0;
   int count = 0;
+  auto add = [&](const ViewRegion& region, const Vector2d& p) {
+    const double d = region.distance(p, cap);
+    if (!std::isfinite(cap) && !std::isfinite(d)) return true;  // (no bound: a region of
+                                                                 // nothing is skipped)
+    if (d >= cap) return false;
+    sum += d * d;
+    ++count;
+    return sum <= over;
+  };
   for (int i : samples) {
-    if (finite(after[i])) {
-      const double d = before_region.distance(after[i], cap);
-      sum += d * d;
-      ++count;
-    }
-    if (finite(before[i])) {
-      const double d = after_region.distance(before[i], cap);
-      sum += d * d;
-      ++count;
-    }
+    if (finite(after[i]) && !add(before_region, after[i])) return cap;
+    if (finite(before[i]) && !add(after_region, before[i])) return cap;
   }
   return count ? std::sqrt(sum / count) : 0.0;
 }

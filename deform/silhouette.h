@@ -24,7 +24,7 @@ class ViewRegion {
   /// at most `max_cells` along a side.
   ViewRegion(const std::vector<Eigen::Vector2d>& pixels,
              const std::vector<std::array<int, 3>>& faces, const Eigen::AlignedBox2d& frame,
-             double cell = 1, int max_cells = 512);
+             double cell = 1, int max_cells = 2048);
 
   /// How far p lies outside the region, in pixels: 0 in a cell it covers, else to the
   /// nearest cell it covers; `cap` where that is farther (or it covers nothing).
@@ -42,9 +42,12 @@ class ViewRegion {
 
 /// How far a part's silhouette moved in a view between two poses: the rms, over the
 /// `samples` of both poses' points, of each point's distance outside the other pose's
-/// region (`before` and `after` index the same points). Points that are not finite are
-/// skipped. Each distance is taken up to `enough * sqrt(2 * samples)`: one that far makes
-/// the rms `enough` or more, so whether it is within `enough` is told exactly.
+/// region (`before` and `after` index the same points), to within about a cell (each
+/// point's distance is to the nearest cell covered; a pixel, over a part up to 1300
+/// pixels across). Points that are not finite are skipped. Where `enough` is above 0, the
+/// distances are taken up to `enough * sqrt(2 * samples)`: where one is that far, or their
+/// squares add up past its square, the rms is past `enough`, and that bound is returned
+/// (so whether it is within `enough` is told, and no more is measured).
 double silhouette_moved(const std::vector<Eigen::Vector2d>& before,
                         const ViewRegion& before_region,
                         const std::vector<Eigen::Vector2d>& after, const ViewRegion& after_region,

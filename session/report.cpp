@@ -107,6 +107,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"clearance_tries", r.clearance_tries},
           {"fit_loss_px", r.fit_loss_px},
           {"silhouette_moved_px", r.silhouette_moved_px},
+          {"silhouette_after_px", r.silhouette_after_px},
           {"views", views},
           {"passes", r.passes},
           {"best_pass", r.best_pass},

@@ -358,6 +358,7 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None, resolve_optio
             "passes": r["passes"], "best_pass": r["best_pass"], "turned_back": r["unfolded_faces"],
             "turned_near": r["turned_near_contact"], "blend": r["pose_blend"], "undone": r["surface_undone"],
             "fit_loss": r["fit_loss_px"], "silhouette": r["silhouette_moved_px"],
+            "silhouette_after": r["silhouette_after_px"],
             "clearance": r["clearance"],
             "kept": r["kept_input"], "ms": r["timings_ms"]["total"]}
 

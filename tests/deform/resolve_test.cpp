@@ -5,6 +5,7 @@
 #include "deform/resolve.h"
 
 #include <array>
+#include <cmath>
 #include <set>
 
 #include "deform/intersections.h"
@@ -74,6 +75,9 @@ deform::ResolveReport check_resolution(Session& session, bool contact_expected) 
   EXPECT_TRUE(r.resolved);
   EXPECT_EQ(r.after.intersecting_face_pairs, 0);
   EXPECT_LE(r.fit_loss_px, 3.0);
+  EXPECT_LE(r.silhouette_moved_px, 3.0);  // (each part's silhouette too, in the target's view)
+  EXPECT_TRUE(std::isfinite(r.silhouette_after_px));
+  EXPECT_GE(r.clearance, deform::ResolveOptions().clearance);
   // The surface stage against the resolved pose's skinned mesh.
   std::vector<Vector3d> rest, posed;
   for (auto v : session.mesh().vertices()) rest.push_back(position(session.mesh(), v));
@@ -407,6 +411,7 @@ TEST(IntersectionResolution, AHandCarriedIntoTheWaistIsKeptClearByThePose) {
   EXPECT_GT(r.contacts, 0);
   EXPECT_GT(r.pose_blend, 0);
   EXPECT_LE(r.fit_loss_px, deform::ResolveOptions().max_fit_loss_px + 1e-9);
+  EXPECT_LE(r.silhouette_moved_px, deform::ResolveOptions().max_fit_loss_px + 1e-9);
   EXPECT_LT(r.after.intersecting_face_pairs, 0.3 * r.before.intersecting_face_pairs);
 }
 

@@ -85,15 +85,15 @@ TEST(Silhouette, ARoundPartTurnedAboutItsAxisHasNotMoved) {
   EXPECT_LT(moved(round, turned_about_y(37)), 0.5);
 }
 
-TEST(Silhouette, AFlatPartTurnedAboutItsAxisHasMovedByHalfItsWidth) {
+TEST(Silhouette, AFlatPartTurnedAboutItsAxisHasMovedByUpToHalfItsWidth) {
   // 0.6 units wide and 0.06 deep (115 and 12 pixels): edge-on after a quarter turn. Its
   // points were up to 52 pixels outside the thin region.
   const Tube flat(0.3, 0.03);
   const double quarter = moved(flat, turned_about_y(90));
   EXPECT_GT(quarter, 15.0);
   EXPECT_LT(quarter, 58.0);
-  // Less of a turn, less of a move: at 60° it is 68 pixels wide (its edges 23 pixels in),
-  // more than a fit budget of 3 pixels; at 30°, 106 wide (5 in), less.
+  // Less of a turn, less of a move: at 60° it is 58 pixels wide (its edges 28 pixels in),
+  // more than a fit budget of 3 pixels; at 30°, 100 wide (8 in), less.
   const double sixty = moved(flat, turned_about_y(60)), thirty = moved(flat, turned_about_y(30));
   EXPECT_GT(sixty, 3.0);
   EXPECT_LT(sixty, quarter);
@@ -110,7 +110,7 @@ TEST(Silhouette, AShiftMovesItByAtMostAsMuch) {
   const double d = moved(round, shift);
   EXPECT_GT(d, 1.0);
   EXPECT_LT(d, 5.76);
-  // Along its own axis by as much: only the ends leave (a tenth of its length each way).
+  // Along its own axis by as much: only its ends move (by 1.5% of its length).
   Eigen::Affine3d along = Eigen::Affine3d::Identity();
   along.translate(Vector3d(0, 0.03, 0));
   EXPECT_LT(moved(round, along), d);
@@ -131,6 +131,12 @@ TEST(Silhouette, DistancesAreTakenOnlyUpToWhereTheAnswerIsClear) {
   Eigen::Affine3d near = Eigen::Affine3d::Identity();
   near.translate(Vector3d(0.03, 0, 0));
   EXPECT_EQ(moved(round, near, 3), moved(round, near, 1e6));
+  // Asked to tell whether it is within a tenth of a pixel, the shift of 5.76 pixels is
+  // past it: the bound comes back (the first distance past it ends the measure).
+  const double tenth = moved(round, near, 0.1);
+  EXPECT_EQ(tenth, 0.1 * std::sqrt(2.0 * static_cast<double>(every(round.points.size()).size())));
+  // With no bound asked (0), every distance is taken: the same as with a large one.
+  EXPECT_EQ(moved(round, near, 0), moved(round, near, 1e6));
 }
 
 TEST(Silhouette, ARegionOfNothingIsAsFarAsTheCap) {
@@ -142,6 +148,10 @@ TEST(Silhouette, ARegionOfNothingIsAsFarAsTheCap) {
   EXPECT_FALSE(one.empty());
   EXPECT_EQ(one.distance({2, 2}, 7.0), 0.0);
   EXPECT_NEAR(one.distance({-3, 2}, 100.0), 3.0, 1.0);
+  // Beyond the frame (16 pixels and a quarter of the region around it): the way to the
+  // frame and on to the region.
+  EXPECT_NEAR(one.distance({-40, 2}, 100.0), 40.0, 1.0);
+  EXPECT_EQ(one.distance({-40, 2}, 30.0), 30.0);  // (past the cap: the cap)
   // (not finite: the cap)
   EXPECT_EQ(one.distance({std::nan(""), 2}, 7.0), 7.0);
 }
