@@ -38,12 +38,15 @@ constexpr int kCreaseWays = 4;
 // beyond the tip counts for the pose stage.
 constexpr double kTipDepth = 0.5;
 constexpr std::array<double, 2> kTighter{1.0 / 3, 1.0 / 6};  // of crease_softness
-// The clearances (multiples of the ring radius) the pose stage is tried with again where
-// the resolve at `clearance` leaves pairs: the cylinders are the limb's outline, not its
-// skin, and the pose the fit frees of them changes sharply with the clearance (the fit
-// settles in another pose: the human_man's elbow bent 135° at 20k faces is resolved at 1.6
-// but not at 1.05 or 1.2).
-constexpr std::array<double, 3> kWiderClearances{1.2, 1.6, 2.0};
+// The ways the pose stage is tried again where a resolve leaves pairs: with the deform's
+// own twist weight (FitOptions), then with the cylinders kept clearer (multiples of the
+// ring radius). The pose the fit frees of the cylinders changes sharply with either (the
+// fit settles in another pose), and the cylinders are the limb's outline, not its skin.
+struct PoseTry {
+  double clearance;  // 0: the caller's
+  bool deform_twist;
+};
+constexpr std::array<PoseTry, 4> kPoseTries{{{0, true}, {1.2, false}, {1.6, false}, {2.0, false}}};
 
 // The clearance stage 1's contacts keep (ring radii).
 double pose_clearance(const ResolveOptions& options) {
@@ -1449,6 +1452,7 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
       if (d.penetrating.empty() && d.folds.empty()) break;
       m.add_contacts(d, posed_cylinder(m.rig, m.with_tip, freed), options, contacts);
       FitOptions fo;
+      fo.twist = options.pose_twist;
       for (const auto& [key, c] : contacts) fo.contacts.push_back(c);
       Pose next = pose;  // from the fitted pose: the depth regulariser keeps to it
       if (!fit_pose(m.rig, targets, next, fo).ok()) break;
@@ -1921,8 +1925,9 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
 }
 
 int most_progress(const ResolveOptions& options) {
-  // (a resolve, and its creases again at each wider clearance, without the pushes)
-  return (1 + static_cast<int>(kWiderClearances.size())) *
+  // (a resolve, and its creases again in each way the pose is tried again, without the
+  // pushes)
+  return (1 + static_cast<int>(kPoseTries.size())) *
              (kCreaseWays + static_cast<int>(kTighter.size())) +
          2 * std::clamp(options.max_passes, 0, kMaxResolvePasses);
 }
@@ -1935,15 +1940,20 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   const std::vector<Vector3d> input_positions = positions;
   ResolveReport report = impl_->resolve_once(targets, pose, positions, options);
   // Where pairs are left and the pose stage had contacts to keep clear, it is tried again
-  // with the cylinders kept clearer, each from the input and without the pushes (they are
-  // what takes the time where a resolve ends with pairs); the first of those that leaves no
-  // pair is kept. (The elbow bent 135°: 28 pairs left at 1.05 after 30 passes, none at 1.6
-  // with no pass.)
-  for (const double clearance : kWiderClearances) {
+  // (kPoseTries: with the deform's twist weight, then with the cylinders kept clearer), each
+  // from the input and without the pushes (they are what takes the time where a resolve
+  // ends with pairs); the first of those that leaves no pair is kept.
+  for (const PoseTry& way : kPoseTries) {
     if (report.resolved || !options.pose || targets.empty() || report.contacts == 0) break;
-    if (!(clearance > pose_clearance(options))) continue;
     ResolveOptions wider = options;
-    wider.pose_clearance = clearance;  // (the pushes keep the caller's)
+    if (way.clearance > 0) {
+      if (!(way.clearance > pose_clearance(options))) continue;
+      wider.pose_clearance = way.clearance;  // (the pushes keep the caller's)
+    }
+    if (way.deform_twist) {
+      if (options.pose_twist == FitOptions().twist) continue;
+      wider.pose_twist = FitOptions().twist;
+    }
     wider.max_passes = 0;
     Pose p = input_pose;
     std::vector<Vector3d> q = input_positions;
@@ -1983,6 +1993,7 @@ ResolveReport Resolver::Impl::resolve_once(const std::vector<Target>& targets, P
   const auto t0 = std::chrono::steady_clock::now();
   ResolveReport report;
   report.clearance = pose_clearance(options);
+  report.pose_twist = options.pose_twist;
   const Pose input_pose = pose;
   const std::vector<Vector3d> input_positions = positions;
   for (const auto& t : targets) report.fit_before.push_back(measure_fit(m.rig, pose, t));
@@ -2369,7 +2380,7 @@ ResolveReport Resolver::Impl::resolve_once(const std::vector<Target>& targets, P
     const int contacts = report.contacts;
     report = at_start;
     report.timings_ms = timings;
-    report.contacts = contacts;  // (whether a wider clearance may do better)
+    report.contacts = contacts;  // (whether another try of the pose may do better)
     report.after = report.before;
     report.kept_input = true;
   }

@@ -62,6 +62,9 @@ struct ResolveOptions {
                                // stage 2 pushes the rest of the mesh out to it
   double pose_clearance = 0;   // stage 1's alone, where more than 0 (Resolver::resolve
                                // tries wider ones where a resolve leaves pairs)
+  double pose_twist = 0.2;     // stage 1's fit: per radian of turn about a bone (four times
+                               // a deform's: a part turned about its bone moves its
+                               // silhouette, which the budget counts, not the skeleton)
   int pose_rounds = 4;         // stage 1: detect, add contacts, solve, repeated
   int max_passes = 80;         // stage 2 (at most kMaxResolvePasses)
   int stall_passes = 30;       // stage 2 stops after this many passes without fewer pairs
@@ -103,8 +106,9 @@ struct ResolveReport {
                                                // moves too), measured, not bounded
   int contacts = 0;                            // stage 1's
   double clearance = 0;                        // stage 1's, for the resolve kept (ring radii)
-  int clearance_tries = 0;                     // resolves tried again, each at a wider
-                                               // clearance, where pairs were left
+  double pose_twist = 0;                       // stage 1's fit's twist weight, for the same
+  int clearance_tries = 0;                     // resolves tried again (another twist weight,
+                                               // a wider clearance) where pairs were left
   int passes = 0;                              // stage 2's
   int best_pass = 0;                           // the pass that left the fewest pairs
   bool stalled = false;                        // stopped by stall_passes

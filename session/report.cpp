@@ -104,6 +104,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"pose_blend", r.pose_blend},
           {"contacts", r.contacts},
           {"clearance", r.clearance},
+          {"pose_twist", r.pose_twist},
           {"clearance_tries", r.clearance_tries},
           {"fit_loss_px", r.fit_loss_px},
           {"silhouette_moved_px", r.silhouette_moved_px},
