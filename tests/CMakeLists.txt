@@ -171,17 +171,20 @@ set_tests_properties(contact_cases_meet PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE
 # Bends nobody tuned for (run_contacts.py --variants) that resolving ends, by both judges,
 # with the skin whole and no face turned over near the contact: the armadillo's hip at 40°
 # with its knee at 120° and the elephant's knee at 100° (a pose the fit freed that makes
-# more pairs by the exact test is not kept), and the human_man's elbow at 135° (the pose
-# stage tried again with the cylinders kept clearer, where the first resolve left pairs).
+# more pairs by the exact test is not kept), the human_man's elbow at 135°, and the
+# creature's knee at 120° with its ankle at 60° (the pose stage tried again with the
+# deform's twist weight, where the first resolve left pairs).
 add_test(NAME contact_variants
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
           --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
           --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --variants
           --only "armadillo hip 40" --only "elephant knee bent 100"
-          --only "human_man elbow bent 135" --resolved)
+          --only "human_man elbow bent 135" --only "creature knee 120" --resolved)
 set_tests_properties(contact_variants PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
-# The armadillo's knee bent 120° and 140° at 117k faces and the hand_closed finger at 100k
-# (the meshes split at their edges' midpoints): resolved, by both judges, with the skin
+# The armadillo's knee bent 120° and 140° at 117k faces, the hand_closed finger and the
+# human_man's elbow bent 150° at 100k (the meshes split at their edges' midpoints; the
+# elbow within the silhouette budget, its pose stage's fit weighing a turn about a bone
+# four times a deform's): resolved, by both judges, with the skin
 # whole and no face turned over near the contact (the pleats the press leaves at the side
 # of the knee smoothed out, the faces a push turns over turned back, those whose turning
 # back folds the skin into pleats turned back with the pleats smoothed); and the
@@ -193,7 +196,8 @@ if(NOT SKETCHBONE_SANITIZE)
     COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
             --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
             --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --faces 100000
-            --only "armadillo knee bent 1" --only "hand_closed" --resolved)
+            --only "armadillo knee bent 1" --only "hand_closed" --only "human_man elbow bent 150"
+            --resolved)
   set_tests_properties(contact_100k PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
   add_test(NAME contact_variants_100k
     COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
