@@ -364,8 +364,8 @@ struct Resolver::Impl {
     return silhouette_moved_at(parts, parts.skinned, enough);
   }
 
-  // One resolve, its pose stage at pose_clearance(options) (Resolver::resolve tries it
-  // again wider where pairs are left).
+  // One resolve, its pose stage at pose_clearance(options) and options.pose_twist
+  // (Resolver::resolve tries it again other ways where pairs are left).
   ResolveReport resolve_once(const std::vector<Target>& targets, Pose& pose,
                              std::vector<Vector3d>& positions, const ResolveOptions& options) const;
   // Stage 2: the surface pushed apart where pairs are left. @return the pairs left
@@ -1945,22 +1945,22 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // ends with pairs); the first of those that leaves no pair is kept.
   for (const PoseTry& way : kPoseTries) {
     if (report.resolved || !options.pose || targets.empty() || report.contacts == 0) break;
-    ResolveOptions wider = options;
+    ResolveOptions again = options;
     if (way.clearance > 0) {
       if (!(way.clearance > pose_clearance(options))) continue;
-      wider.pose_clearance = way.clearance;  // (the pushes keep the caller's)
+      again.pose_clearance = way.clearance;  // (the pushes keep the caller's)
     }
     if (way.deform_twist) {
       if (options.pose_twist == FitOptions().twist) continue;
-      wider.pose_twist = FitOptions().twist;
+      again.pose_twist = FitOptions().twist;
     }
-    wider.max_passes = 0;
+    again.max_passes = 0;
     Pose p = input_pose;
     std::vector<Vector3d> q = input_positions;
-    ResolveReport r = impl_->resolve_once(targets, p, q, wider);
-    ++report.clearance_tries;
+    ResolveReport r = impl_->resolve_once(targets, p, q, again);
+    ++report.pose_tries;
     if (r.resolved) {
-      r.clearance_tries = report.clearance_tries;
+      r.pose_tries = report.pose_tries;
       pose = std::move(p);
       positions = std::move(q);
       report = std::move(r);
@@ -1973,7 +1973,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     const auto parts = impl_->silhouette_parts(targets, input_pose, options.skin);
     report.silhouette_after_px = impl_->silhouette_moved_at(parts, positions, 0);
   }
-  if (report.clearance_tries > 0) {
+  if (report.pose_tries > 0) {
     // (the kept resolve's own stages, the time of those not kept, and the whole resolve's)
     double kept_ms = 0;
     for (const auto& [name, ms] : report.timings_ms)

@@ -107,7 +107,7 @@ struct ResolveReport {
   int contacts = 0;                            // stage 1's
   double clearance = 0;                        // stage 1's, for the resolve kept (ring radii)
   double pose_twist = 0;                       // stage 1's fit's twist weight, for the same
-  int clearance_tries = 0;                     // resolves tried again (another twist weight,
+  int pose_tries = 0;                          // resolves tried again (another twist weight,
                                                // a wider clearance) where pairs were left
   int passes = 0;                              // stage 2's
   int best_pass = 0;                           // the pass that left the fewest pairs

@@ -105,7 +105,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"contacts", r.contacts},
           {"clearance", r.clearance},
           {"pose_twist", r.pose_twist},
-          {"clearance_tries", r.clearance_tries},
+          {"pose_tries", r.pose_tries},
           {"fit_loss_px", r.fit_loss_px},
           {"silhouette_moved_px", r.silhouette_moved_px},
           {"silhouette_after_px", r.silhouette_after_px},
