@@ -376,19 +376,34 @@ struct Resolver::Impl {
                             const SelfIntersections::Baseline* from,
                             const std::vector<Vector3d>& from_at) const;
 
-  // The edges with a corner on the limb (its band included), and those of them whose
-  // length at `now` is more than twice or less than half their length at `before`.
+  // The edges with a corner on the limb (its band included), and the edges whose length
+  // at `now` is more than twice or less than half their length at `before`: of those, and
+  // of the rest of the mesh's edges that moved (the pushes move it out of the limb: a leg
+  // swung across the other pushed its knee into a spike, 36 edges off the limb torn).
   std::pair<int, int> damaged_edges(const std::vector<Vector3d>& before,
                                     const std::vector<Vector3d>& now) const {
     int edges = 0, damaged = 0;
+    auto torn = [&](int v, int n) {
+      const double was = (before[v] - before[n]).norm(), is = (now[v] - now[n]).norm();
+      return was > 0 && (is > 2 * was || is < 0.5 * was);
+    };
     for (int v : rig.vertices)
       for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k) {
         const int n = adjacency[k];
         if (rig_slot[n] >= 0 && n < v) continue;  // counted from its other end
         ++edges;
-        const double was = (before[v] - before[n]).norm(), is = (now[v] - now[n]).norm();
-        damaged += was > 0 && (is > 2 * was || is < 0.5 * was);
+        damaged += torn(v, n);
       }
+    for (std::size_t i = 0; i < now.size(); ++i) {
+      const int v = static_cast<int>(i);
+      if (rig_slot[v] >= 0 || now[v] == before[v]) continue;
+      for (int k = adjacency_start[v]; k < adjacency_start[v + 1]; ++k) {
+        const int n = adjacency[k];
+        if (rig_slot[n] >= 0) continue;                 // (counted with the limb's)
+        if (n < v && now[n] != before[n]) continue;     // counted from its other end
+        damaged += torn(v, n);
+      }
+    }
     return {edges, damaged};
   }
 

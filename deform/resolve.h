@@ -118,8 +118,9 @@ struct ResolveReport {
   bool crease_off_the_rest = false;            // the limb pressed off the rest of the mesh
   double crease_softness = 0;                  // the softness it was pressed with, radii
   int limb_edges = 0;                          // edges with a corner on the limb
-  int damaged_edges = 0;                       // of them, stage 2 made over twice or under
-                                               // half their skinned length
+  int damaged_edges = 0;                       // of them, and of the rest of the mesh's
+                                               // edges it moved, those stage 2 made over
+                                               // twice or under half their skinned length
   bool surface_undone = false;                 // so many that stage 2 was undone
   int moved_vertices = 0;                      // by stage 2 (its crease and turn-back too),
                                                // or by the carrying

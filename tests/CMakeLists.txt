@@ -181,6 +181,15 @@ add_test(NAME contact_variants
           --only "armadillo hip 40" --only "elephant knee bent 100"
           --only "human_man elbow bent 135" --only "creature knee 120" --resolved)
 set_tests_properties(contact_variants PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+# The human_man's leg swung 25° across the other (a helper's try): not resolved, but never
+# left worse than it came. The pushes had torn the other leg's knee, off the limb, which the
+# damage count missed; run_contacts.py counts the torn edges of the whole mesh on the files.
+add_test(NAME contact_variants_check
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/contact/run_contacts.py
+          --binary $<TARGET_FILE:sketchbone> --along $<TARGET_FILE:along_stroke>
+          --data ${SKETCHBONE_SHARED_DATA} ${SKETCHBONE_CONTACT_JUDGE} --variants
+          --only "human_man leg swung 25" --check)
+set_tests_properties(contact_variants_check PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # The armadillo's knee bent 120° and 140° at 117k faces, the hand_closed finger and the
 # human_man's elbow bent 150° at 100k (the meshes split at their edges' midpoints; the
 # elbow within the silhouette budget, its pose stage's fit weighing a turn about a bone

@@ -129,6 +129,9 @@ VARIANTS = [
      "bend": [0, 135], "axis": "view"},
     {"name": "dino tail curled 45° a bone", "example": "dino_tail.json", "bones": 3,
      "bend": [45, 45, 45], "axis": "view"},
+    # (a helper's try: the pushes had torn the other leg's knee, off the limb, unnoticed)
+    {"name": "human_man leg swung 25° across the other", "corpus": "human_man leg", "bones": 2,
+     "bend": [-25, 0], "axis": "view"},
 ]
 
 
@@ -252,6 +255,17 @@ def volume(mesh):
     return sum(rc.dot(v[a], rc.cross(v[b], v[c])) for a, b, c in tris) / 6
 
 
+def torn_edges(before, after):
+    """The edges of the whole mesh whose length in `after` is over twice or under half their
+    length in `before` (an independent count of the report's `damaged_edges`)."""
+    edges = {tuple(sorted((t[k], t[(k + 1) % 3]))) for t in before[1] for k in range(3)}
+    torn = 0
+    for a, b in edges:
+        was, now = math.dist(before[0][a], before[0][b]), math.dist(after[0][a], after[0][b])
+        torn += was > 0 and (now > 2 * was or now < 0.5 * was)
+    return torn
+
+
 def turned_over(before, after):
     """The triangles of `after` whose normal turned by 90° or more against `before`."""
     def normal(v, t):
@@ -337,7 +351,8 @@ def run_case(runner, case, corpus, folder, judge=None, faces=None, resolve_optio
     skinned, resolved = (read_obj(os.path.join(out, n)) for n in ("skinned.obj", "resolved.obj"))
     v0, v1 = volume(skinned), volume(resolved)
     row = {"turned_after": r["turned_over_faces"], "stretch_after": r["max_edge_stretch"],
-           "flipped_vs_skinned": turned_over(skinned, resolved)}
+           "flipped_vs_skinned": turned_over(skinned, resolved),
+           "torn_vs_skinned": torn_edges(skinned, resolved)}
     if judge:
         rest = os.path.join(out, "rest.obj")
         r_limb = limb_radius(steps[0]["selection"])
@@ -471,6 +486,13 @@ def report(args, corpus, work):
             broken.append(f"{r['name']}: {r['turned_near']} faces left turned over near the contact")
         if r["damaged"] > 0.01 * r["edges"] and not r["undone"]:  # (undone: none is left)
             broken.append(f"{r['name']}: {r['damaged']} of {r['edges']} edges past 2x")
+        # Counted on the files, over the whole mesh (the rest's edges the pushes moved too),
+        # where the pose stage kept the pose (else the skin of another pose is not the
+        # skinned mesh the report's count is against).
+        if r["torn_vs_skinned"] > 0.01 * r["edges"] and not r["undone"] and r["blend"] == 0:
+            broken.append(f"{r['name']}: {r['torn_vs_skinned']} edges of the mesh past 2x or "
+                          f"under half against the skinned one (of {r['edges']} on the limb; "
+                          f"the report says {r['damaged']})")
         # The pose kept within the fit budget (3 px): the skeleton's fit, and each part's
         # silhouette in the target's view.
         if r["fit_loss"] > 3 + 1e-6 or r["silhouette"] > 3 + 1e-6:
