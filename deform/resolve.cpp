@@ -284,14 +284,8 @@ struct Resolver::Impl {
     for (const auto& t : targets) out.views.push_back(&t);
     const int bones = std::max(rig.bones(), 0);
     std::vector<int> part_of(rest_points.size(), -1);
-    for (std::size_t i = 0; i < rig.vertices.size(); ++i) {
-      const auto& in = rig.influences[i];
-      int heaviest = -1;
-      for (int k = 0; k < in.count; ++k)
-        if (heaviest < 0 || in.weight[k] > in.weight[heaviest]) heaviest = k;
-      if (heaviest >= 0 && in.bone[heaviest] >= 0 && in.bone[heaviest] < bones)
-        part_of[rig.vertices[i]] = in.bone[heaviest];
-    }
+    for (int v : rig.vertices)
+      if (const int bone = heaviest_bone(v); bone >= 0 && bone < bones) part_of[v] = bone;
     for (int v : rig.tip_vertices) part_of[v] = bones;  // (a part of its own: a hand)
     std::vector<SilhouetteParts::Part> parts(static_cast<std::size_t>(bones) + 1);
     std::vector<int> local(rest_points.size(), -1), local_part(rest_points.size(), -1);
