@@ -277,8 +277,17 @@ struct Resolver::Impl {
     std::vector<Part> parts;
     mutable std::vector<Vector3d> skinned;  // (kept between poses: only the rig is written)
   };
+  // The rig's vertices at `pose` written into `positions` (the resolver's points where it is
+  // empty): by options.skin_pose where the caller skins them, else by the rig's weights.
+  void skin_at(const Pose& pose, std::vector<Vector3d>& positions,
+               const ResolveOptions& options) const {
+    if (!options.skin_pose) return skin(rig, pose, rest_points, positions, options.skin);
+    if (positions.size() != rest_points.size()) positions = rest_points;
+    options.skin_pose(pose, positions);
+  }
+
   SilhouetteParts silhouette_parts(const std::vector<Target>& targets, const Pose& pose,
-                                   const SkinOptions& skinning) const {
+                                   const ResolveOptions& options) const {
     constexpr std::size_t kSamples = 256;  // per part, of its points (evenly)
     SilhouetteParts out;
     for (const auto& t : targets) out.views.push_back(&t);
@@ -305,7 +314,7 @@ struct Resolver::Impl {
       }
       p.faces.push_back(face);
     }
-    skin(rig, pose, rest_points, out.skinned, skinning);
+    skin_at(pose, out.skinned, options);
     const std::vector<Vector3d>& at = out.skinned;
     for (auto& p : parts) {
       if (p.faces.empty()) continue;
@@ -353,8 +362,8 @@ struct Resolver::Impl {
   }
   // The same at `pose`, skinned.
   double silhouette_moved_at(const SilhouetteParts& parts, const Pose& pose,
-                             const SkinOptions& skinning, double enough) const {
-    skin(rig, pose, rest_points, parts.skinned, skinning);
+                             const ResolveOptions& options, double enough) const {
+    skin_at(pose, parts.skinned, options);
     return silhouette_moved_at(parts, parts.skinned, enough);
   }
 
@@ -1466,7 +1475,7 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
       Pose next = pose;  // from the fitted pose: the depth regulariser keeps to it
       if (!fit_pose(m.rig, targets, next, fo).ok()) break;
       freed = next;
-      skin(m.rig, freed, m.rest_points, skinned, options.skin);
+      m.skin_at(freed, skinned, options);
       d = m.detection(freed, skinned, true);
     }
     report.contacts = static_cast<int>(contacts.size());
@@ -1498,9 +1507,9 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
     if (!contacts.empty()) {  // (none: nothing for the pose to keep clear, it stays)
       lo = most_within(fit_loss, 1.0, false);
       if (lo > 0) {
-        const SilhouetteParts parts = m.silhouette_parts(targets, pose, options.skin);
+        const SilhouetteParts parts = m.silhouette_parts(targets, pose, options);
         auto silhouette = [&](const Pose& p) {
-          return m.silhouette_moved_at(parts, p, options.skin, budget);
+          return m.silhouette_moved_at(parts, p, options, budget);
         };
         report.silhouette_moved_px = silhouette(blend(pose, freed, lo));
         if (report.silhouette_moved_px > budget) {
@@ -1513,7 +1522,7 @@ void Resolver::Impl::pose_stage(const std::vector<Target>& targets,
     report.pose_blend = lo;
     if (lo > 0) {
       pose = blend(pose, freed, lo);
-      skin(m.rig, pose, m.rest_points, positions, options.skin);
+      m.skin_at(pose, positions, options);
     }
   }
 }
@@ -1979,7 +1988,7 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
   // mesh as it came (the pose stage's share is bounded by the budget; the surface's moves
   // near the contact are measured, not bounded).
   if (!targets.empty() && !report.nothing_to_resolve && positions != input_positions) {
-    const auto parts = impl_->silhouette_parts(targets, input_pose, options.skin);
+    const auto parts = impl_->silhouette_parts(targets, input_pose, options);
     report.silhouette_after_px = impl_->silhouette_moved_at(parts, positions, 0);
   }
   if (report.pose_tries > 0) {

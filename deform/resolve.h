@@ -26,6 +26,7 @@
 //     stages are.
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -82,6 +83,12 @@ struct ResolveOptions {
                                     // limb's edges end over twice or under half their
                                     // skinned length
   SkinOptions skin;            // how stage 1's pose is skinned
+  // Where set, how a pose of the rig skins the mesh instead of the rig's own weights: it
+  // writes the rig's vertices at the pose (the resolver's points, its mesh's, are every
+  // other vertex's, and the rig's at rest). A chain of a skeleton tree whose vertices
+  // other bones share too (a lower leg nested in a leg, whose knee the thigh's bone also
+  // moves) is skinned by the tree, so the resolver judges the mesh the session shows.
+  std::function<void(const Pose&, std::vector<Eigen::Vector3d>&)> skin_pose;
   std::atomic<int>* progress = nullptr;  // when set, counts the work done (each crease tried,
                                          // each pass of stage 2), for a window to show
 };

@@ -146,6 +146,10 @@ struct Runner {
     for (const auto& [key, value] : r.items()) report[key] = value;
     report["chain"] = st.current;
     report["joints"] = to_json(session.chain_joints(st, st.current));
+    // Added field: the whole mesh's faces in self-intersections the rest mesh lacks, as a
+    // deform's report counts them (`before`, `after` and `resolved` are the chain's: pairs
+    // new to the mesh as it was with this chain at rest).
+    report["intersecting_faces"] = st.intersecting_faces ? st.intersecting_faces->size() : 0;
     return ok_status();
   }
   Status run_one(const ExportGltfStep& s, json& report) {

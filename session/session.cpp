@@ -481,6 +481,17 @@ void Session::find_intersections(SessionState& state) {
   state.intersecting_faces = std::make_shared<const std::vector<int>>(std::move(faces));
 }
 
+bool Session::shared_with_other_bones(const SessionState& state, int c) const {
+  const deform::SkeletonTree& tree = *state.tree;
+  const int first = tree.first_bone[c], bones = state.chains[c].rig->bones();
+  const int parent = tree.global_bone(state.chains[c].parent);
+  for (int v : state.chains[c].rig->vertices)
+    for (const deform::Share* s = tree.begin(v); s != tree.end(v); ++s)
+      if (s->weight > 0 && s->bone != parent && (s->bone < first || s->bone >= first + bones))
+        return true;
+  return false;
+}
+
 void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
   const int c = state.current;
   const Chain& chain = state.chains[c];
@@ -500,6 +511,24 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
   const std::vector<Eigen::Vector3d> input = positions;
   ResolveOptions o = options;
   o.skin.method = state.skinning;
+  // Where other bones share the chain's vertices (the thigh's at the knee of a lower leg
+  // nested in the leg, a child chain's beyond its tip), the chain's own weights do not
+  // skin them as the tree does: the resolver skins a pose of the chain by the tree, so
+  // what it judges is the mesh the session shows.
+  if (shared_with_other_bones(state, c)) {
+    o.skin_pose = [this, tree = state.tree, rig = chain.rig, poses = state.poses(), c, back,
+                   method = state.skinning,
+                   world = std::vector<Eigen::Vector3d>()](const Pose& p,
+                                                           std::vector<Eigen::Vector3d>& out) mutable {
+      poses[c] = p;
+      if (world.size() != rest_.size()) world = rest_;
+      deform::SkinOptions skinning;
+      skinning.method = method;
+      deform::skin_vertices(*tree, deform::tree_motions(*tree, poses), rest_, rig->vertices, world,
+                            skinning);
+      for (int v : rig->vertices) out[v] = back.apply(world[v]);
+    };
+  }
   Pose pose = chain.pose;
   if (base == rest_) {
     state.resolve = resolver_for(chain.rig, *chain.bound).resolve(chain.targets, pose, positions, o);
@@ -515,7 +544,11 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
   // (what it left alone keeps the moves it had). Those moves go on top of the tree's skin
   // of the new pose, turned to where the chain is drawn.
   std::vector<Eigen::Vector3d> skinned = base;
-  deform::skin(*chain.rig, pose, base, skinned, o.skin);
+  if (o.skin_pose) {
+    o.skin_pose(pose, skinned);
+  } else {
+    deform::skin(*chain.rig, pose, base, skinned, o.skin);
+  }
   std::vector<Eigen::Vector3d> moves(rest_.size(), Eigen::Vector3d::Zero());
   for (std::size_t v = 0; v < rest_.size(); ++v) {
     if (positions[v] != input[v]) {

@@ -212,6 +212,9 @@ class Session {
   void pose_positions(SessionState& state, int c, bool all = false) const;
   /// Resolves the current chain of `state` in place.
   void resolve_state(SessionState& state, const ResolveOptions& options);
+  // Whether a bone other than chain c's own and the one it hangs from has a share of one
+  // of its rig's vertices (so the rig's own weights do not skin them as the tree does).
+  bool shared_with_other_bones(const SessionState& state, int c) const;
   /// The resolver of a rig on the rest mesh, made the first time it is asked for.
   const deform::Resolver& resolver_for(const std::shared_ptr<const skeleton::Rig>& rig,
                                        const selection::Selection& bound);

@@ -460,6 +460,36 @@ TEST(Chains, OnePosedLegEnteringTheOtherIsFoundAndResolved) {
 }
 
 
+// A lower leg nested in the whole leg and bent back into its thigh: the knee's vertices
+// are shared by the thigh's bone too, so the nested chain's own weights do not skin them
+// as the tree does. The resolve must judge the mesh the session shows: where it says
+// resolved, the whole posed mesh has no new pair (a new user's try found 41 -> "0" while
+// the mesh kept 38).
+TEST(Chains, ANestedChainBentIntoItsParentIsResolvedOnTheMeshTheTreeSkins) {
+  const Shape shape = make_creature({20000});
+  auto s = open_creature();
+  const Limb& leg = *shape.limb("hind_left_leg");
+  const double l = leg.length();
+  const auto views = testing::views_of(leg, 1);
+  const Status whole = select_across(*s, views[0], leg, 0.3 * l, 0.75 * l, 2, true);
+  ASSERT_TRUE(whole.ok()) << whole.error().message;
+  const Status lower = select_across(*s, views[0], leg, 0.6 * l, 0.9 * l, 1);
+  ASSERT_TRUE(lower.ok()) << lower.error().message;
+  ASSERT_EQ(s->state().chains.size(), 2u);
+  ASSERT_EQ(s->state().chain()->parent.chain, 0) << "the lower leg hangs from the leg";
+  ASSERT_TRUE(pose_from(*s, bend({100}, Vector3d::UnitZ()), {views[0]}).ok());
+  ASSERT_TRUE(s->state().intersecting_faces);
+  EXPECT_GT(s->state().intersecting_faces->size(), 0u) << "the lower leg went into the thigh";
+  ASSERT_TRUE(s->resolve_intersections().ok());
+  const auto& st = s->state();
+  ASSERT_TRUE(st.resolve);
+  EXPECT_GT(st.resolve->before.intersecting_face_pairs, 0);
+  // (with the chain's own weights: "resolved", and 21 faces in new pairs left)
+  EXPECT_TRUE(st.resolve->resolved);
+  ASSERT_TRUE(st.intersecting_faces);
+  EXPECT_EQ(st.intersecting_faces->size(), 0u) << "resolved, so the whole posed mesh has no new pair";
+}
+
 // The whole character is skinned one way: a deform that asks for another method skins
 // every chain again with it (not only the chain it poses).
 TEST(Chains, ADeformInAnotherSkinningSkinsEveryChainThatWay) {
