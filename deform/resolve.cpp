@@ -1943,11 +1943,11 @@ std::size_t Resolver::Impl::surface_stage(const Pose& pose, const ResolveOptions
 }
 
 int most_progress(const ResolveOptions& options) {
-  // (a resolve, and its creases again in each way the pose is tried again, without the
-  // pushes)
-  return (1 + static_cast<int>(kPoseTries.size())) *
+  // (a resolve, its creases again in each way the pose is tried again without the pushes,
+  // and the resolve again without the pose stage)
+  return (2 + static_cast<int>(kPoseTries.size())) *
              (kCreaseWays + static_cast<int>(kTighter.size())) +
-         2 * std::clamp(options.max_passes, 0, kMaxResolvePasses);
+         4 * std::clamp(options.max_passes, 0, kMaxResolvePasses);
 }
 
 ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
@@ -1979,6 +1979,38 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
     ++report.pose_tries;
     if (r.resolved) {
       r.pose_tries = report.pose_tries;
+      pose = std::move(p);
+      positions = std::move(q);
+      report = std::move(r);
+    }
+  }
+  // Where pairs are still left after a pose stage that moved the pose, the surface stage
+  // alone is tried from the input, kept where it leaves fewer pairs: keeping the limb's
+  // contacts clear, the pose can carry other skin into the rest of the mesh, where the
+  // pushes, which move the rest out of the limb, cannot part them (a helper's leg swung
+  // into the other leg: its pose moved the band behind its root cut into a hand resting
+  // on the back, 189 -> 17 pairs; the surface alone 189 -> 3).
+  // (a pair left that the input lacked with no face of the limb: the pose carried skin off
+  // the limb, the band behind its root cut, into the rest of the mesh)
+  auto off_the_limb_made = [&] {
+    const auto left = impl_->rig_test->new_pairs(positions);
+    const auto had = impl_->rig_test->new_pairs(input_positions);
+    const auto made = new_pairs(had, left);
+    int off = 0;
+    for (const auto& [f, g] : made) off += !impl_->of_limb(f) && !impl_->of_limb(g);
+    return off > 0;
+  };
+  if (!report.resolved && options.pose && options.surface && report.pose_blend > 0 &&
+      off_the_limb_made()) {
+    ResolveOptions surface_only = options;
+    surface_only.pose = false;
+    Pose p = input_pose;
+    std::vector<Vector3d> q = input_positions;
+    ResolveReport r = impl_->resolve_once(targets, p, q, surface_only);
+    ++report.pose_tries;
+    if (r.after.intersecting_face_pairs < report.after.intersecting_face_pairs) {
+      r.pose_tries = report.pose_tries;
+      r.pose_dropped = true;
       pose = std::move(p);
       positions = std::move(q);
       report = std::move(r);

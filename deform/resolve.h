@@ -94,7 +94,8 @@ struct ResolveOptions {
 };
 
 /// The most a resolve with these options counts in `progress`: the creases tried, and the
-/// passes of the surface stage (twice: after a crease, and without one).
+/// passes of the surface stage (twice: after a crease, and without one), and all of it again
+/// without the pose stage.
 int most_progress(const ResolveOptions& options);
 
 struct ResolveReport {
@@ -115,7 +116,10 @@ struct ResolveReport {
   double clearance = 0;                        // stage 1's, for the resolve kept (ring radii)
   double pose_twist = 0;                       // stage 1's fit's twist weight, for the same
   int pose_tries = 0;                          // resolves tried again (another twist weight,
-                                               // a wider clearance) where pairs were left
+                                               // a wider clearance, no pose stage) where
+                                               // pairs were left
+  bool pose_dropped = false;                   // the resolve kept is the one without the
+                                               // pose stage (it left fewer pairs)
   int passes = 0;                              // stage 2's
   int best_pass = 0;                           // the pass that left the fewest pairs
   bool stalled = false;                        // stopped by stall_passes

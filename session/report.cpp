@@ -106,6 +106,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"clearance", r.clearance},
           {"pose_twist", r.pose_twist},
           {"pose_tries", r.pose_tries},
+          {"pose_dropped", r.pose_dropped},
           {"fit_loss_px", r.fit_loss_px},
           {"silhouette_moved_px", r.silhouette_moved_px},
           {"silhouette_after_px", r.silhouette_after_px},

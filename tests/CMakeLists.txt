@@ -113,7 +113,8 @@ target_compile_options(session_tests PRIVATE ${SKETCHBONE_WARNINGS})
 target_link_libraries(session_tests PRIVATE sketchbone::session nlohmann_json::nlohmann_json
   TinyGLTF::TinyGLTF sketchbone_test_support)
 target_compile_definitions(session_tests PRIVATE
-  SKETCHBONE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  SKETCHBONE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  SKETCHBONE_SESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/session/sessions")
 gtest_discover_tests(session_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(e2e_tests e2e/examples_test.cpp)

@@ -490,6 +490,34 @@ TEST(Chains, ANestedChainBentIntoItsParentIsResolvedOnTheMeshTheTreeSkins) {
   EXPECT_EQ(st.intersecting_faces->size(), 0u) << "resolved, so the whole posed mesh has no new pair";
 }
 
+// A helper's session on human_man: the arm lowered, its nested forearm laying the hand on
+// the back (both resolved), then the other leg swung into the standing one. Keeping the
+// legs' contacts clear, the pose stage moved the band behind the leg's root cut into the
+// hand: 17 pairs of the back and the hand, which the pushes (the rest out of the limb)
+// cannot part. The surface alone leaves 3 (carried from the rest's own crossing at the
+// crotch), so that resolve is kept.
+TEST(Chains, APoseThatCarriesTheBandIntoAnotherChainGivesWayToTheSurfaceAlone) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(data);
+  auto opened = Session::open(session::MeshSource{data + "/odedstein/human_man.obj", "", 0});
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  Session& s = **opened;
+  auto spec = session::read_session_file(std::string(SKETCHBONE_SESSIONS_DIR) +
+                                         "/human_leg_into_leg_under_hand.json");
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  ASSERT_TRUE(s.set_camera(spec->camera).ok());
+  for (const auto& step : spec->steps)
+    ASSERT_TRUE(session::apply_step(s, step).ok()) << session::step_kind(step);
+  const auto& st = s.state();
+  ASSERT_EQ(st.chains.size(), 3u);
+  ASSERT_TRUE(st.resolve);
+  EXPECT_GT(st.resolve->before.intersecting_face_pairs, 100);
+  EXPECT_TRUE(st.resolve->pose_dropped);
+  EXPECT_EQ(st.resolve->pose_blend, 0.0);
+  // (with the pose kept: 17, none carried)
+  EXPECT_LE(st.resolve->after.intersecting_face_pairs, 3);
+  EXPECT_EQ(st.resolve->after.carried_from_rest, st.resolve->after.intersecting_face_pairs);
+}
+
 // The whole character is skinned one way: a deform that asks for another method skins
 // every chain again with it (not only the chain it poses).
 TEST(Chains, ADeformInAnotherSkinningSkinsEveryChainThatWay) {
