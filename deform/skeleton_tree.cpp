@@ -106,6 +106,15 @@ SkeletonTree add_chain(const SkeletonTree& tree, std::shared_ptr<const skeleton:
 }
 
 BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig) {
+  // A share of a chain's first bone on the band behind its root cut is that chain reaching
+  // into the rest of the mesh, not a limb of it: there it counts as the fixed mesh's (the
+  // other leg, whose band reaches over the crotch, does not carry a leg selected after it).
+  auto in_band_of = [&](int g, int v) {
+    if (g < 0) return false;
+    const auto& band = tree.chains[tree.bone_ref(g).chain].rig->band;
+    const auto it = std::lower_bound(band.begin(), band.end(), std::pair<int, double>(v, -1.0));
+    return it != band.end() && it->first == v;
+  };
   std::map<int, double> weight;  // per global bone, -1 the fixed mesh
   std::size_t band = 0;          // rig.band and rig.vertices are both ascending
   for (std::size_t k = 0; k < rig.vertices.size(); ++k) {
@@ -117,7 +126,8 @@ BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig) {
       weight[-1] += 1;
       continue;
     }
-    for (const Share* s = tree.begin(v); s != tree.end(v); ++s) weight[s->bone] += s->weight;
+    for (const Share* s = tree.begin(v); s != tree.end(v); ++s)
+      weight[in_band_of(s->bone, v) ? -1 : s->bone] += s->weight;
   }
   int best = -1;
   double most = -1;

@@ -518,6 +518,37 @@ TEST(Chains, APoseThatCarriesTheBandIntoAnotherChainGivesWayToTheSurfaceAlone) {
   EXPECT_EQ(st.resolve->after.carried_from_rest, st.resolve->after.intersecting_face_pairs);
 }
 
+// Both of human_man's legs, each from the rest: the first leg's band (the rest of the mesh
+// its first bone reaches into, behind its root cut) spreads over the crotch onto the other
+// leg's root, but the other leg hangs from the rest, not from the first thigh (a helper's
+// try: it hung from the first thigh, so its skin kept the fixed mesh's share, and swung
+// 70° forward it moved 0.05 where its skeleton moved 0.6).
+TEST(Chains, ALegSelectedAfterTheOtherHangsFromTheRestNotFromTheOthersBand) {
+  SKETCHBONE_REQUIRE_SHARED_DATA(data);
+  auto opened = Session::open(session::MeshSource{data + "/odedstein/human_man.obj", "", 0});
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  Session& s = **opened;
+  auto spec = session::read_session_file(std::string(SKETCHBONE_SESSIONS_DIR) + "/human_both_legs.json");
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  ASSERT_TRUE(s.set_camera(spec->camera).ok());
+  const auto rest = points_of(s.mesh());
+  for (const auto& step : spec->steps)
+    ASSERT_TRUE(session::apply_step(s, step).ok()) << session::step_kind(step);
+  const auto& st = s.state();
+  ASSERT_EQ(st.chains.size(), 2u);
+  EXPECT_EQ(st.chains[1].parent.chain, -1) << "the second leg hangs from the rest";
+  // Its skin follows its skeleton: the ankle's joint and the vertex nearest it at rest.
+  const auto joints = s.chain_joints(st, 1);
+  const Vector3d ankle_rest = st.chains[1].rig->joints.back();
+  int nearest = st.chains[1].rig->vertices.front();
+  for (int v : st.chains[1].rig->vertices)
+    if ((rest[v] - ankle_rest).norm() < (rest[nearest] - ankle_rest).norm()) nearest = v;
+  const auto now = points_of(s.current_mesh());
+  const double joint_moved = (joints.back() - ankle_rest).norm();
+  EXPECT_GT(joint_moved, 0.3);
+  EXPECT_NEAR((now[nearest] - rest[nearest]).norm(), joint_moved, 0.25 * joint_moved);
+}
+
 // The whole character is skinned one way: a deform that asks for another method skins
 // every chain again with it (not only the chain it poses).
 TEST(Chains, ADeformInAnotherSkinningSkinsEveryChainThatWay) {
