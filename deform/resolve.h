@@ -148,7 +148,8 @@ struct ResolveReport {
   MeetReport meet;                             // the sides of the contact brought to meet
   double max_move = 0;                         // by stage 2 (the same), world units
   int turned_over_faces = 0;    // of the resolved skin, and its largest edge stretch over the
-  double max_edge_stretch = 0;  // rest, measured as a deform's are (by the session)
+  double max_edge_stretch = 0;  // rest and its smallest, measured as a deform's are (by the
+  double min_edge_ratio = 0;    // session)
   std::vector<std::pair<std::string, double>> timings_ms;
 };
 

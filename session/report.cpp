@@ -134,6 +134,7 @@ json resolve_json(const deform::ResolveReport& r) {
           {"turned_near_contact", r.turned_near_contact},
           {"turned_over_faces", r.turned_over_faces},
           {"max_edge_stretch", r.max_edge_stretch},
+          {"min_edge_ratio", r.min_edge_ratio},
           {"timings_ms", timings_json(r.timings_ms)}};
 }
 
@@ -154,6 +155,7 @@ json deform_json(const Session& session, const SessionState& st) {
   // Added fields: the skin's health where the pose moved it.
   report["turned_over_faces"] = st.deform->turned_over_faces;
   report["max_edge_stretch"] = st.deform->max_edge_stretch;
+  report["min_edge_ratio"] = st.deform->min_edge_ratio;
   report["warnings"] = st.deform->warnings;
   json views = json::array();
   for (const auto& v : fit.views)

@@ -339,7 +339,7 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   const double before_intersections_ms = ms_since(t0);
   find_intersections(next);
   const double total_ms = ms_since(t0);
-  next.deform = DeformReport{next.current, 0, 1, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}, {}};
+  next.deform = DeformReport{next.current, 0, 1, 1, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}, {}};
   measure_skin(next, *next.deform);
   if (fit->gave_way >= 0) {
     const deform::ViewFit& v = fit->views[fit->gave_way];
@@ -384,8 +384,11 @@ void Session::measure_skin(const SessionState& state, DeformReport& report) cons
     for (int i = 0; i < 3; ++i) {
       const int a = v[i], b = v[(i + 1) % 3];
       const double rest_len = (rest_[a] - rest_[b]).norm();
-      if (rest_len > 0)
-        report.max_edge_stretch = std::max(report.max_edge_stretch, (p[a] - p[b]).norm() / rest_len);
+      if (rest_len > 0) {
+        const double ratio = (p[a] - p[b]).norm() / rest_len;
+        report.max_edge_stretch = std::max(report.max_edge_stretch, ratio);
+        report.min_edge_ratio = std::min(report.min_edge_ratio, ratio);
+      }
     }
   }
   char text[200];
@@ -401,6 +404,13 @@ void Session::measure_skin(const SessionState& state, DeformReport& report) cons
                   "the pose stretched an edge of the skin to %.2f times its length: bend "
                   "less at the limb's root, or select the limb from farther into the body",
                   report.max_edge_stretch);
+    report.warnings.emplace_back(text);
+  }
+  if (report.min_edge_ratio <= 0.1) {
+    std::snprintf(text, sizeof text,
+                  "an edge of the skin was squashed to %.3f of its length (a face all but "
+                  "flat): bend less at the contact, or resolve without the surface stage",
+                  report.min_edge_ratio);
     report.warnings.emplace_back(text);
   }
 }
@@ -575,6 +585,7 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
   measure_skin(state, skin_now);
   state.resolve->turned_over_faces = skin_now.turned_over_faces;
   state.resolve->max_edge_stretch = skin_now.max_edge_stretch;
+  state.resolve->min_edge_ratio = skin_now.min_edge_ratio;
 }
 
 Status Session::resolve_intersections(const ResolveOptions& options) {

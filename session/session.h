@@ -48,12 +48,15 @@ struct MeshSource {
 struct DeformReport {
   int chain = 0;  // the chain it posed
   // The skin's health where the pose moved it: faces turned over against the way their
-  // bone turned them, and the largest ratio of an edge's posed length to its rest length.
+  // bone turned them, and the largest and smallest ratios of an edge's posed length to its
+  // rest length.
   int turned_over_faces = 0;
   double max_edge_stretch = 1;
+  double min_edge_ratio = 1;
   deform::FitReport fit;
   std::vector<std::pair<std::string, double>> timings_ms;  // fit, skin, [resolve], intersections, total
-  std::vector<std::string> warnings;  // the skin turned over, or stretched to twice or more
+  std::vector<std::string> warnings;  // the skin turned over, stretched to twice or more, or an
+                                      // edge squashed to a tenth or less
 };
 
 /// One limb of the character's skeleton: a selection, its rig and its pose. A chain is

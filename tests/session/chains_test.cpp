@@ -588,10 +588,14 @@ TEST(Chains, ADeformMeasuresTurnedOverFacesAndEdgeStretch) {
   EXPECT_EQ(gentle.turned_over_faces, 0);
   EXPECT_GT(gentle.max_edge_stretch, 1.0);
   EXPECT_LT(gentle.max_edge_stretch, 1.5);
+  EXPECT_LT(gentle.min_edge_ratio, 1.0);
+  EXPECT_GT(gentle.min_edge_ratio, 0.5);
+  EXPECT_TRUE(gentle.warnings.empty());
   ASSERT_TRUE(s->undo().ok());
   ASSERT_TRUE(pose_from(*s, bend({0, 175}, Vector3d::UnitZ()), {views[0]}).ok());
   const auto folded = *s->state().deform;
   EXPECT_GT(folded.turned_over_faces, 0) << "stretch " << folded.max_edge_stretch;
+  EXPECT_LT(folded.min_edge_ratio, gentle.min_edge_ratio) << "the inside of the bend squashed";
 }
 
 }  // namespace
