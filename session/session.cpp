@@ -364,7 +364,17 @@ void Session::measure_skin(const SessionState& state, DeformReport& report) cons
   const auto& p = *state.positions;
   const deform::SkeletonTree& tree = *state.tree;
   const auto motions = deform::tree_motions(tree, state.poses());
-  for (int f : tree.faces) {
+  // The faces that move with the current chain (its own and its descendants'): what this
+  // deform or resolve posed, not what other chains did before it.
+  std::vector<int> faces;
+  for (std::size_t d = 0; d < tree.chains.size(); ++d)
+    if (tree.descends_from(static_cast<int>(d), state.current)) {
+      const auto& own = tree.chains[d].rig->faces;
+      faces.insert(faces.end(), own.begin(), own.end());
+    }
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  for (int f : faces) {
     const auto c = face_corners(*mesh_, FaceHandle(f));
     std::array<int, 3> v{};
     int k = 0;

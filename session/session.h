@@ -47,9 +47,9 @@ struct MeshSource {
 /// What the last deformation measured.
 struct DeformReport {
   int chain = 0;  // the chain it posed
-  // The skin's health where the pose moved it: faces turned over against the way their
-  // bone turned them, and the largest and smallest ratios of an edge's posed length to its
-  // rest length.
+  // The skin's health where the pose moved it (the faces of the chain posed and of those
+  // hanging from it): faces turned over against the way their bone turned them, and the
+  // largest and smallest ratios of an edge's posed length to its rest length.
   int turned_over_faces = 0;
   double max_edge_stretch = 1;
   double min_edge_ratio = 1;

@@ -596,6 +596,16 @@ TEST(Chains, ADeformMeasuresTurnedOverFacesAndEdgeStretch) {
   const auto folded = *s->state().deform;
   EXPECT_GT(folded.turned_over_faces, 0) << "stretch " << folded.max_edge_stretch;
   EXPECT_LT(folded.min_edge_ratio, gentle.min_edge_ratio) << "the inside of the bend squashed";
+  // Another chain posed gently: its deform measures the faces it moved, not the folded leg.
+  const LimbPlan& tail = plan[4];
+  const Limb& tail_limb = *shape.limb(tail.name);
+  const auto tail_views = views_of(tail_limb, tail.side);
+  ASSERT_TRUE(select_across(*s, tail_views[0], tail_limb, tail.s0, tail.s1, 2, true).ok());
+  ASSERT_TRUE(pose_from(*s, bend({10, 10}, Vector3d::UnitZ()), {tail_views[0]}).ok());
+  const auto tail_deform = *s->state().deform;
+  EXPECT_EQ(tail_deform.turned_over_faces, 0);
+  EXPECT_LT(tail_deform.max_edge_stretch, 1.5);
+  EXPECT_TRUE(tail_deform.warnings.empty());
 }
 
 }  // namespace
