@@ -107,13 +107,17 @@ SkeletonTree add_chain(const SkeletonTree& tree, std::shared_ptr<const skeleton:
 
 BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig) {
   // A share of a chain's first bone on the band behind its root cut is that chain reaching
-  // into the rest of the mesh, not a limb of it: there it counts as the fixed mesh's (the
-  // other leg, whose band reaches over the crotch, does not carry a leg selected after it).
-  auto in_band_of = [&](int g, int v) {
-    if (g < 0) return false;
-    const auto& band = tree.chains[tree.bone_ref(g).chain].rig->band;
+  // into what it hangs from, not a limb of it: there it counts as the share of the bone the
+  // chain hangs from (the fixed mesh's for a chain on the rest: the other leg, whose band
+  // reaches over the crotch, does not carry a leg selected after it; the hand's for a finger
+  // on the posed hand, next to which another finger is selected). The bone carrying v's
+  // share g there, or g itself.
+  auto carrier = [&](int g, int v) {
+    if (g < 0) return g;
+    const auto& chain = tree.chains[tree.bone_ref(g).chain];
+    const auto& band = chain.rig->band;
     const auto it = std::lower_bound(band.begin(), band.end(), std::pair<int, double>(v, -1.0));
-    return it != band.end() && it->first == v;
+    return it != band.end() && it->first == v ? tree.global_bone(chain.parent) : g;
   };
   std::map<int, double> weight;  // per global bone, -1 the fixed mesh
   std::size_t band = 0;          // rig.band and rig.vertices are both ascending
@@ -127,7 +131,7 @@ BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig) {
       continue;
     }
     for (const Share* s = tree.begin(v); s != tree.end(v); ++s)
-      weight[in_band_of(s->bone, v) ? -1 : s->bone] += s->weight;
+      weight[carrier(s->bone, v)] += s->weight;
   }
   int best = -1;
   double most = -1;

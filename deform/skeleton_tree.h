@@ -71,7 +71,8 @@ SkeletonTree add_chain(const SkeletonTree& tree, std::shared_ptr<const skeleton:
 
 /// The bone that carries most of the weight where `rig`'s limb starts (its vertices within
 /// a radius of the root cut, on the limb's side): the bone a chain bound by it hangs from.
-/// A chain's share on the band behind its root cut counts as the fixed mesh's there.
+/// A chain's share on the band behind its root cut counts as the share of the bone that
+/// chain hangs from (the fixed mesh's for one on the rest).
 BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig);
 
 /// Every bone's whole motion (global index), from each chain's own pose.

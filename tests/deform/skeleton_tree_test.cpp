@@ -125,6 +125,49 @@ TEST(SkeletonTree, ANestedChainFollowsItsParentExactlyAndMovesNothingAtRest) {
   }
 }
 
+// A chain's band (the part of the mesh its first bone reaches into, behind its root cut) is
+// that chain reaching into what it hangs from: a chain whose root lies on it hangs from that
+// bone, not from the fixed mesh (a finger on the posed hand next to an earlier finger).
+TEST(SkeletonTree, AChainRootedOnAnotherChainsBandHangsFromWhatThatOneHangsFrom) {
+  const Shape cylinder = make_cylinder(0.25, 2.0, {4000});
+  const Mesh& mesh = cylinder.mesh;
+  const auto rest = points_of(mesh);
+  auto tree = deform::add_chain(deform::empty_tree(rest.size()), axis_rig(mesh, 0.2, 1.6, 1, 0.2),
+                                {}, mesh);
+  // A: hanging from the first chain's bone, its root cut at y = 0.8 and its band below it
+  // to y = 0.6, where its bone has 0.9 of each vertex.
+  skeleton::Rig a;
+  a.joints = {{0, 0.8, 0}, {0, 1.2, 0}};
+  a.frames.assign(1, Eigen::Matrix3d::Identity());
+  a.radius = 0.25;
+  for (auto v : mesh.vertices()) {
+    const double y = position(mesh, v).y();
+    if (y <= 0.6) continue;
+    skeleton::Influences inf;
+    inf.bone[0] = 0;
+    inf.weight[0] = 1;
+    inf.count = 1;
+    if (y <= 0.8) {  // the band
+      inf.weight[0] = 0.9;
+      inf.bone[1] = -1;
+      inf.weight[1] = 0.1;
+      inf.count = 2;
+      a.band.emplace_back(v.idx(), 0.9);
+    }
+    a.vertices.push_back(v.idx());
+    a.influences.push_back(inf);
+    a.arc.push_back(y - 0.8);
+  }
+  const auto first_a = std::make_shared<const skeleton::Rig>(std::move(a));
+  ASSERT_EQ(deform::hanging_bone(tree, *first_a), (BoneRef{0, 0}));
+  tree = deform::add_chain(tree, first_a, {0, 0}, mesh);
+  // B: its root at y = 0.62, within a tenth of a unit of it all on A's band.
+  auto b = *axis_rig(mesh, 0.62, 1.0, 1, 0.2);
+  b.radius = 0.1;
+  EXPECT_EQ(deform::hanging_bone(tree, b), (BoneRef{0, 0}))
+      << "on A's band, B hangs from the bone A hangs from, not from the fixed mesh";
+}
+
 TEST(SkeletonTree, OverlappingChainsShareWhatTheFirstLeftToTheRest) {
   const Shape cylinder = make_cylinder(0.25, 2.0, {4000});
   const Mesh& mesh = cylinder.mesh;
