@@ -84,7 +84,7 @@ struct ResolveOptions {
                                     // skinned length
   SkinOptions skin;            // how stage 1's pose is skinned
   // Where set, how a pose of the rig skins the mesh instead of the rig's own weights: it
-  // writes the rig's vertices at the pose (the resolver's points, its mesh's, are every
+  // writes the rig's vertices the pose moves (the resolver's points, its mesh's, are every
   // other vertex's, and the rig's at rest). A chain of a skeleton tree whose vertices
   // other bones share too (a lower leg nested in a leg, whose knee the thigh's bone also
   // moves) is skinned by the tree, so the resolver judges the mesh the session shows.
@@ -149,7 +149,7 @@ struct ResolveReport {
   double max_move = 0;                         // by stage 2 (the same), world units
   int turned_over_faces = 0;    // of the resolved skin, and its largest edge stretch over the
   double max_edge_stretch = 0;  // rest and its smallest, measured as a deform's are (by the
-  double min_edge_ratio = 0;    // session)
+  double min_edge_ratio = 1;    // session)
   std::vector<std::pair<std::string, double>> timings_ms;
 };
 

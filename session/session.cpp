@@ -332,15 +332,16 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   pose_positions(next, next.current, next.skinning != cur.skinning);  // all, when the method changed
   const double skin_ms = ms_since(t0) - fit_ms;
   double resolve_ms = 0;
+  std::vector<int> resolved;  // what the resolve moved
   if (auto_resolve_) {
-    resolve_state(next, *auto_resolve_);
+    resolved = resolve_state(next, *auto_resolve_);
     resolve_ms = next.resolve->timings_ms.back().second;
   }
   const double before_intersections_ms = ms_since(t0);
   find_intersections(next);
   const double total_ms = ms_since(t0);
   next.deform = DeformReport{next.current, 0, 1, 1, *fit, {{"fit", fit_ms}, {"skin", skin_ms}}, {}};
-  measure_skin(next, *next.deform);
+  measure_skin(next, *next.deform, resolved);
   if (fit->gave_way >= 0) {
     const deform::ViewFit& v = fit->views[fit->gave_way];
     char text[320];
@@ -359,7 +360,8 @@ Status Session::deform(const selection::ScreenStroke& target, Skinning skinning,
   return ok_status();
 }
 
-void Session::measure_skin(const SessionState& state, DeformReport& report) const {
+void Session::measure_skin(const SessionState& state, DeformReport& report,
+                           const std::vector<int>& also_moved) const {
   if (!state.positions || !state.tree) return;
   const auto& p = *state.positions;
   const deform::SkeletonTree& tree = *state.tree;
@@ -372,6 +374,9 @@ void Session::measure_skin(const SessionState& state, DeformReport& report) cons
       const auto& own = tree.chains[d].rig->faces;
       faces.insert(faces.end(), own.begin(), own.end());
     }
+  // (and those around what a resolve moved, the rest's skin it pushed included)
+  for (int v : also_moved)
+    for (auto f : mesh_->vf_range(VertexHandle(v))) faces.push_back(f.idx());
   std::sort(faces.begin(), faces.end());
   faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
   for (int f : faces) {
@@ -419,7 +424,7 @@ void Session::measure_skin(const SessionState& state, DeformReport& report) cons
   if (report.min_edge_ratio <= 0.1) {
     std::snprintf(text, sizeof text,
                   "an edge of the skin was squashed to %.3f of its length (a face all but "
-                  "flat): bend less at the contact, or resolve without the surface stage",
+                  "flat): bend less there (after a resolve: or resolve without the surface stage)",
                   report.min_edge_ratio);
     report.warnings.emplace_back(text);
   }
@@ -512,7 +517,7 @@ bool Session::shared_with_other_bones(const SessionState& state, int c) const {
   return false;
 }
 
-void Session::resolve_state(SessionState& state, const ResolveOptions& options) {
+std::vector<int> Session::resolve_state(SessionState& state, const ResolveOptions& options) {
   const int c = state.current;
   const Chain& chain = state.chains[c];
   const RigidMotion frame = chain_frame(state, c), back = inverse(frame);
@@ -536,17 +541,31 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
   // skin them as the tree does: the resolver skins a pose of the chain by the tree, so
   // what it judges is the mesh the session shows.
   if (shared_with_other_bones(state, c)) {
-    o.skin_pose = [this, tree = state.tree, rig = chain.rig, poses = state.poses(), c, back,
-                   method = state.skinning,
+    // (only the rig's vertices a bone of this chain or of one hanging from it moves: the
+    // others keep where they are, an earlier resolve's moves included)
+    const deform::SkeletonTree& tree = *state.tree;
+    std::vector<char> moves_with(static_cast<std::size_t>(tree.bones()), 0);
+    for (std::size_t d = 0; d < tree.chains.size(); ++d)
+      if (tree.descends_from(static_cast<int>(d), c))
+        std::fill_n(moves_with.begin() + tree.first_bone[d], tree.chains[d].rig->bones(), 1);
+    std::vector<int> moving;
+    for (int v : chain.rig->vertices)
+      for (const deform::Share* s = tree.begin(v); s != tree.end(v); ++s)
+        if (s->bone >= 0 && s->weight > 0 && moves_with[s->bone]) {
+          moving.push_back(v);
+          break;
+        }
+    o.skin_pose = [this, tree = state.tree, moving = std::move(moving), poses = state.poses(), c,
+                   back, method = state.skinning,
                    world = std::vector<Eigen::Vector3d>()](const Pose& p,
                                                            std::vector<Eigen::Vector3d>& out) mutable {
       poses[c] = p;
       if (world.size() != rest_.size()) world = rest_;
       deform::SkinOptions skinning;
       skinning.method = method;
-      deform::skin_vertices(*tree, deform::tree_motions(*tree, poses), rest_, rig->vertices, world,
+      deform::skin_vertices(*tree, deform::tree_motions(*tree, poses), rest_, moving, world,
                             skinning);
-      for (int v : rig->vertices) out[v] = back.apply(world[v]);
+      for (int v : moving) out[v] = back.apply(world[v]);
     };
   }
   Pose pose = chain.pose;
@@ -570,9 +589,11 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
     deform::skin(*chain.rig, pose, base, skinned, o.skin);
   }
   std::vector<Eigen::Vector3d> moves(rest_.size(), Eigen::Vector3d::Zero());
+  std::vector<int> moved;  // what the resolve moved
   for (std::size_t v = 0; v < rest_.size(); ++v) {
     if (positions[v] != input[v]) {
       moves[v] = frame.turn(positions[v] - skinned[v]);
+      moved.push_back(static_cast<int>(v));
     } else if (state.surface_moves) {
       moves[v] = (*state.surface_moves)[v];
     }
@@ -592,10 +613,11 @@ void Session::resolve_state(SessionState& state, const ResolveOptions& options) 
       any ? std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(moves)) : nullptr;
   state.positions = std::move(resolved);
   DeformReport skin_now;
-  measure_skin(state, skin_now);
+  measure_skin(state, skin_now, moved);
   state.resolve->turned_over_faces = skin_now.turned_over_faces;
   state.resolve->max_edge_stretch = skin_now.max_edge_stretch;
   state.resolve->min_edge_ratio = skin_now.min_edge_ratio;
+  return moved;
 }
 
 Status Session::resolve_intersections(const ResolveOptions& options) {

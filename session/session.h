@@ -214,7 +214,8 @@ class Session {
   /// changed), every vertex.
   void pose_positions(SessionState& state, int c, bool all = false) const;
   /// Resolves the current chain of `state` in place.
-  void resolve_state(SessionState& state, const ResolveOptions& options);
+  // @return the vertices the resolve moved (beyond the chain's skin of its pose)
+  std::vector<int> resolve_state(SessionState& state, const ResolveOptions& options);
   // Whether a bone other than chain c's own and the one it hangs from has a share of one
   // of its rig's vertices (so the rig's own weights do not skin them as the tree does).
   bool shared_with_other_bones(const SessionState& state, int c) const;
@@ -222,7 +223,10 @@ class Session {
   const deform::Resolver& resolver_for(const std::shared_ptr<const skeleton::Rig>& rig,
                                        const selection::Selection& bound);
   /// The skin's health after a deform: turned-over faces, the largest edge stretch.
-  void measure_skin(const SessionState& state, DeformReport& report) const;
+  // The skin's health over the faces the current chain (and those hanging from it) moves,
+  // and those with a corner among `also_moved`.
+  void measure_skin(const SessionState& state, DeformReport& report,
+                    const std::vector<int>& also_moved = {}) const;
   /// Sets state.intersecting_faces from its positions (after every change of them).
   void find_intersections(SessionState& state);
   /// The first state of the current animation: the earliest from which every state's
