@@ -363,7 +363,13 @@ void App::handle(const InputEvent& e) {
       } else if (ctrl && e.key == 'E') {
         export_gltf(dir + "rig.glb");
       } else if (e.key == keys::kF12) {
-        const std::string path = dir + "screenshot-" + std::to_string(++screenshots_) + ".png";
+        // (the next number with no file yet: another app opened in this window, or a window
+        // of an earlier run with the same folder, never draws over a screenshot)
+        std::string path;
+        std::error_code error;
+        do {
+          path = dir + "screenshot-" + std::to_string(++screenshots_) + ".png";
+        } while (std::filesystem::exists(path, error));
         if (on_screenshot) on_screenshot(path);
       } else if (e.key == keys::kTab) {
         set_mode(mode_ == Mode::kSelect ? Mode::kDeform : Mode::kSelect);

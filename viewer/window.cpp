@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -275,14 +276,22 @@ void panel(App& app, PanelState& state, double frame_ms) {
   ImGui::SameLine();
   if (ImGui::Button("glTF")) app.export_gltf(dir + "rig.glb");
   ImGui::Separator();
+  // Wrapped at the panel's own width: a long message (an error's advice) neither widens
+  // the panel over the model nor leaves it wide after.
+  constexpr float kTextWidth = 340;
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + kTextWidth);
   ImGui::TextWrapped("%s", app.status().c_str());
-  if (!app.error().empty())
-    ImGui::TextColored(ImVec4(0.9f, 0.1f, 0.1f, 1), "%s", app.error().c_str());
+  if (!app.error().empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.9f, 0.1f, 0.1f, 1));
+    ImGui::TextWrapped("%s", app.error().c_str());
+    ImGui::PopStyleColor();
+  }
   for (const auto& warning : app.warnings()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.85f, 0.5f, 0.0f, 1));
     ImGui::TextWrapped("warning: %s", warning.c_str());
     ImGui::PopStyleColor();
   }
+  ImGui::PopTextWrapPos();
   ImGui::Text("%.1f ms per frame (%.0f fps)", frame_ms, frame_ms > 0 ? 1000 / frame_ms : 0.0);
   ImGui::End();
 }
@@ -430,9 +439,13 @@ int run_view(const ViewOptions& options) {
           if (app.busy()) {
             while (next_event < replay.size() && replay[next_event].busy_frame >= 0 &&
                    replay[next_event].busy_frame <= busy_frame) {
-              if (replay[next_event].key == keys::kF12)
-                screenshot_path = options.out_dir + "/screenshot-busy-" +
-                                  std::to_string(++busy_screenshots) + ".png";
+              if (replay[next_event].key == keys::kF12) {
+                std::error_code error;
+                do {  // (never over an earlier one, as the app's own)
+                  screenshot_path = options.out_dir + "/screenshot-busy-" +
+                                    std::to_string(++busy_screenshots) + ".png";
+                } while (std::filesystem::exists(screenshot_path, error));
+              }
               ++next_event;
             }
             ++busy_frame;

@@ -358,6 +358,32 @@ TEST(ViewerApp, MeshesAndSessionsOpenByPathOrDrop) {
   }
 }
 
+// A screenshot never draws over one already in the folder: another app opened in the same
+// window starts its count again (a helper's replay lost three pictures to a dropped file),
+// and a window of an earlier run may have written there.
+TEST(ViewerApp, AScreenshotTakesTheNextNumberWithNoFile) {
+  TempDir tmp;
+  auto opened = App::open({"", "creature", 2000}, 640, 480);
+  ASSERT_TRUE(opened.ok());
+  App& app = **opened;
+  app.out_dir = tmp.path().string();
+  std::vector<std::string> taken;
+  app.on_screenshot = [&](const std::string& path) {
+    taken.push_back(path);
+    std::ofstream(path) << "png";
+  };
+  std::ofstream(tmp.path() / "screenshot-2.png") << "earlier";
+  key(app, viewer::keys::kF12);
+  key(app, viewer::keys::kF12);
+  ASSERT_EQ(taken.size(), 2u);
+  EXPECT_EQ(taken[0], (tmp.path() / "screenshot-1.png").string());
+  EXPECT_EQ(taken[1], (tmp.path() / "screenshot-3.png").string());
+  std::ifstream earlier(tmp.path() / "screenshot-2.png");
+  std::string text;
+  earlier >> text;
+  EXPECT_EQ(text, "earlier");
+}
+
 // Beyond the seed (§6): the pen held near the silhouette turns the view about the limb, so
 // each end of a two-stroke selection is drawn all round the creature's tail in one stroke.
 // A quick stroke across the silhouette, or the turn switched off (T), turns nothing.
