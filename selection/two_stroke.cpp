@@ -3,6 +3,7 @@
 #include "core/numeric.h"
 #include "core/parallel.h"
 #include "core/stage_clock.h"
+#include "selection/one_stroke.h"
 #include "selection/quality.h"
 
 #include <algorithm>
@@ -88,6 +89,19 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const std::vector<S
   if (!a.ok()) return make_error(a.error().code, "first stroke: " + a.error().message);
   auto b = project_stroke(index, last, options.stroke);
   if (!b.ok()) return make_error(b.error().code, "second stroke: " + b.error().message);
+  // A stroke across a limb drawn through one view that crosses itself is refused, as one
+  // along it is (seed §6); a turn back is not a defect across a limb (drawn past the
+  // outline and back).
+  for (const auto& [views, which] : {std::pair{&first, "first"}, std::pair{&last, "second"}})
+    if (views->size() == 1) {
+      const Status shape = check_stroke_shape(views->front().pixels);
+      if (!shape.ok() && shape.error().code == "stroke_has_loop") {
+        std::string message = shape.error().message;  // (where it crosses, in pixels)
+        const auto along = message.find("along the limb");
+        if (along != std::string::npos) message.replace(along, 6, "across");
+        return make_error(shape.error().code, std::string(which) + " stroke: " + message);
+      }
+    }
   const double projection_ms = ms_since(t0);
   // A stroke seen through one camera can be just its viewing plane; one drawn while the
   // view turned cannot.

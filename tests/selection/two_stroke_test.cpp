@@ -193,6 +193,28 @@ TEST_F(TwoStrokeCylinder, JitteredStrokesAsAPersonDrawsThem) {
   }
 }
 
+// A stroke across the limb with a loop in it is refused (seed §6), as one along it is; the
+// same stroke without the loop selects (a helper's loop of 10 px in the window had been
+// taken as drawn).
+TEST_F(TwoStrokeCylinder, AStrokeWithALoopIsRefused) {
+  const ScreenStroke plain = at(1.5);
+  ASSERT_GE(plain.size(), 8u);
+  ScreenStroke looped(plain.begin(), plain.begin() + static_cast<std::ptrdiff_t>(plain.size() / 2));
+  const Eigen::Vector2d centre = looped.back(), along = (plain.back() - plain.front()).normalized();
+  const Eigen::Vector2d across(-along.y(), along.x());
+  for (int k = 1; k <= 24; ++k) {  // a loop of radius 8 px, starting and ending at the centre
+    const double a = 2 * std::numbers::pi * k / 24;
+    looped.push_back(centre + 8 * (std::sin(a) * along + (1 - std::cos(a)) * across));
+  }
+  looped.insert(looped.end(), plain.begin() + static_cast<std::ptrdiff_t>(plain.size() / 2) + 1,
+                plain.end());
+  ASSERT_TRUE(selection::select_two_strokes(index_, cam_, at(0.5), plain).ok());
+  const auto refused = selection::select_two_strokes(index_, cam_, at(0.5), looped);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, "stroke_has_loop") << refused.error().message;
+  EXPECT_NE(refused.error().message.find("second stroke"), std::string::npos);
+}
+
 TEST_F(TwoStrokeCylinder, StrokeOrderSetsTheDirectionAndTheRoot) {
   auto forward = selection::select_two_strokes(index_, cam_, at(0.4), at(1.2));
   auto backward = selection::select_two_strokes(index_, cam_, at(1.2), at(0.4));
