@@ -143,6 +143,21 @@ BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig) {
   return tree.bone_ref(best);
 }
 
+std::vector<int> moving_with(const SkeletonTree& tree, int c, const std::vector<int>& among) {
+  std::vector<char> moves(static_cast<std::size_t>(tree.bones()), 0);
+  for (std::size_t d = 0; d < tree.chains.size(); ++d)
+    if (tree.descends_from(static_cast<int>(d), c))
+      std::fill_n(moves.begin() + tree.first_bone[d], tree.chains[d].rig->bones(), 1);
+  std::vector<int> out;
+  for (int v : among)
+    for (const Share* s = tree.begin(v); s != tree.end(v); ++s)
+      if (s->bone >= 0 && moves[s->bone]) {
+        out.push_back(v);
+        break;
+      }
+  return out;
+}
+
 std::vector<RigidMotion> tree_motions(const SkeletonTree& tree, const std::vector<Pose>& poses) {
   std::vector<RigidMotion> motions(static_cast<std::size_t>(tree.bones()));
   for (std::size_t c = 0; c < tree.chains.size(); ++c) {

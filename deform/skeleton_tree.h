@@ -75,6 +75,10 @@ SkeletonTree add_chain(const SkeletonTree& tree, std::shared_ptr<const skeleton:
 /// chain hangs from (the fixed mesh's for one on the rest).
 BoneRef hanging_bone(const SkeletonTree& tree, const skeleton::Rig& rig);
 
+/// Of `among`, the vertices with a share of a bone that moves with chain c (its own, and
+/// those of the chains hanging from it however deep), in the same order.
+std::vector<int> moving_with(const SkeletonTree& tree, int c, const std::vector<int>& among);
+
 /// Every bone's whole motion (global index), from each chain's own pose.
 std::vector<RigidMotion> tree_motions(const SkeletonTree& tree, const std::vector<Pose>& poses);
 

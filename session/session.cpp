@@ -246,18 +246,8 @@ Status Session::push_selection(Result<selection::Selection> sel, const Mesh& on,
 
 void Session::pose_positions(SessionState& state, int c, bool all) const {
   const deform::SkeletonTree& tree = *state.tree;
-  // The bones that move with chain c, and the vertices they carry.
-  std::vector<char> moves_with(static_cast<std::size_t>(tree.bones()), 0);
-  for (std::size_t d = 0; d < tree.chains.size(); ++d)
-    if (tree.descends_from(static_cast<int>(d), c))
-      std::fill_n(moves_with.begin() + tree.first_bone[d], tree.chains[d].rig->bones(), 1);
-  std::vector<int> affected;
-  for (int v : tree.moved)
-    for (const deform::Share* s = tree.begin(v); s != tree.end(v); ++s)
-      if (s->bone >= 0 && moves_with[s->bone]) {
-        affected.push_back(v);
-        break;
-      }
+  // The vertices that move with chain c.
+  const std::vector<int> affected = deform::moving_with(tree, c, tree.moved);
   std::shared_ptr<std::vector<Eigen::Vector3d>> moves;
   if (state.surface_moves) {
     moves = std::make_shared<std::vector<Eigen::Vector3d>>(*state.surface_moves);
@@ -543,18 +533,7 @@ std::vector<int> Session::resolve_state(SessionState& state, const ResolveOption
   if (shared_with_other_bones(state, c)) {
     // (only the rig's vertices a bone of this chain or of one hanging from it moves: the
     // others keep where they are, an earlier resolve's moves included)
-    const deform::SkeletonTree& tree = *state.tree;
-    std::vector<char> moves_with(static_cast<std::size_t>(tree.bones()), 0);
-    for (std::size_t d = 0; d < tree.chains.size(); ++d)
-      if (tree.descends_from(static_cast<int>(d), c))
-        std::fill_n(moves_with.begin() + tree.first_bone[d], tree.chains[d].rig->bones(), 1);
-    std::vector<int> moving;
-    for (int v : chain.rig->vertices)
-      for (const deform::Share* s = tree.begin(v); s != tree.end(v); ++s)
-        if (s->bone >= 0 && s->weight > 0 && moves_with[s->bone]) {
-          moving.push_back(v);
-          break;
-        }
+    std::vector<int> moving = deform::moving_with(*state.tree, c, chain.rig->vertices);
     o.skin_pose = [this, tree = state.tree, moving = std::move(moving), poses = state.poses(), c,
                    back, method = state.skinning,
                    world = std::vector<Eigen::Vector3d>()](const Pose& p,
