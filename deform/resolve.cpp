@@ -1984,14 +1984,13 @@ ResolveReport Resolver::resolve(const std::vector<Target>& targets, Pose& pose,
       report = std::move(r);
     }
   }
-  // Where pairs are still left after a pose stage that moved the pose, the surface stage
-  // alone is tried from the input, kept where it leaves fewer pairs: keeping the limb's
-  // contacts clear, the pose can carry other skin into the rest of the mesh, where the
-  // pushes, which move the rest out of the limb, cannot part them (a helper's leg swung
-  // into the other leg: its pose moved the band behind its root cut into a hand resting
-  // on the back, 189 -> 17 pairs; the surface alone 189 -> 3).
-  // (a pair left that the input lacked with no face of the limb: the pose carried skin off
-  // the limb, the band behind its root cut, into the rest of the mesh)
+  // Keeping the limb's contacts clear, the pose can carry skin off the limb (the band
+  // behind its root cut) into the rest of the mesh, where the pushes, which move the rest
+  // out of the limb, cannot part them (a helper's leg swung into the other leg: its pose
+  // moved the band into a hand resting on the back, 189 -> 17 pairs; the surface alone
+  // 189 -> 3). So where pairs are left after a pose that moved, and one the input lacked
+  // has no face of the limb, the surface stage alone is tried from the input, kept where
+  // it leaves fewer pairs.
   auto off_the_limb_made = [&] {
     const auto left = impl_->rig_test->new_pairs(positions);
     const auto had = impl_->rig_test->new_pairs(input_positions);
