@@ -449,10 +449,20 @@ void App::finish_stroke() {
         });
     return;
   }
+  // (a first stroke of two with no point on the mesh is said at once, not after the second)
+  const bool on_mesh = !parts.empty() || !surface.empty();
   if (!stroke.empty()) parts.push_back({view_.camera(), std::move(stroke)});
+  if (!one_stroke_ && pending_.empty() && !on_mesh) {
+    report(make_error("stroke_misses_mesh",
+                      "first stroke: no point of it lies on the mesh: draw it across the limb"),
+           "");
+    status_ = "draw two strokes, one across each end of the limb";
+    return;
+  }
   pending_.push_back(std::move(parts));
   pending_surface_.push_back(std::move(surface));
   if (!one_stroke_ && pending_.size() < 2) {
+    error_.clear();  // (what an earlier action refused is past)
     status_ = "first stroke drawn: draw the second across the other end";
     return;
   }
@@ -478,7 +488,11 @@ void App::finish_stroke() {
   pending_surface_.clear();
   const Status s = session_->select(req);
   report(s, "");
-  if (!s.ok()) return;
+  if (!s.ok()) {
+    status_ = one_stroke_ ? "draw the stroke again, along the limb"
+                          : "draw two strokes again, one across each end of the limb";
+    return;
+  }
   record(session::SelectStep{std::move(req)});
   const auto& selection = *session_->state().chain()->selection;
   std::ostringstream msg;

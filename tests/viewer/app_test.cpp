@@ -358,6 +358,32 @@ TEST(ViewerApp, MeshesAndSessionsOpenByPathOrDrop) {
   }
 }
 
+// A first stroke with no point on the mesh is refused at once, not after the second (a
+// helper's replay: "first stroke drawn" for a stroke in the empty corner); a refused
+// selection leaves no stale status, and a new stroke clears an earlier refusal.
+TEST(ViewerApp, AFirstStrokeOffTheMeshIsRefusedAtOnce) {
+  auto opened = App::open({"", "creature", 8000}, 1024, 768);
+  ASSERT_TRUE(opened.ok());
+  App& app = **opened;
+  const ScreenStroke corner{{5, 5}, {25, 6}, {45, 7}, {65, 8}};
+  drag(app, corner);
+  EXPECT_EQ(app.error().rfind("stroke_misses_mesh: first stroke", 0), 0u) << app.error();
+  EXPECT_EQ(app.status().find("first stroke drawn"), std::string::npos) << app.status();
+  const auto shape = make_creature({8000});
+  auto index = std::move(index_mesh(shape.mesh)).value();
+  const auto& leg = *shape.limb("front_left_leg");
+  drag(app, cross_stroke(index, app.view().camera(), leg, 0.42));
+  EXPECT_TRUE(app.error().empty()) << app.error();
+  EXPECT_NE(app.status().find("first stroke drawn"), std::string::npos) << app.status();
+  drag(app, cross_stroke(index, app.view().camera(), leg, 0.74));
+  ASSERT_TRUE(app.session().state().chain()) << app.error();
+  // Two strokes on one spot: refused, and the status asks for both again.
+  drag(app, cross_stroke(index, app.view().camera(), leg, 0.5));
+  drag(app, cross_stroke(index, app.view().camera(), leg, 0.5));
+  EXPECT_FALSE(app.error().empty());
+  EXPECT_EQ(app.status().find("first stroke drawn"), std::string::npos) << app.status();
+}
+
 // A screenshot never draws over one already in the folder: another app opened in the same
 // window starts its count again (a helper's replay lost three pictures to a dropped file),
 // and a window of an earlier run may have written there.
