@@ -484,7 +484,7 @@ Status check_stroke_shape(const ScreenStroke& stroke, double scale_px) {
                                                  std::to_string(static_cast<int>(q[lo].x())) +
                                                  ", " +
                                                  std::to_string(static_cast<int>(q[lo].y())) +
-                                                 "): draw it along the limb without a loop");
+                                                 "): draw it again without a loop");
       }
     }
   }

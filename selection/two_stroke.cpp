@@ -95,12 +95,8 @@ Result<Selection> select_two_strokes(const MeshIndex& index, const std::vector<S
   for (const auto& [views, which] : {std::pair{&first, "first"}, std::pair{&last, "second"}})
     if (views->size() == 1) {
       const Status shape = check_stroke_shape(views->front().pixels);
-      if (!shape.ok() && shape.error().code == "stroke_has_loop") {
-        std::string message = shape.error().message;  // (where it crosses, in pixels)
-        const auto along = message.find("along the limb");
-        if (along != std::string::npos) message.replace(along, 6, "across");
-        return make_error(shape.error().code, std::string(which) + " stroke: " + message);
-      }
+      if (!shape.ok() && shape.error().code == "stroke_has_loop")
+        return make_error(shape.error().code, std::string(which) + " stroke: " + shape.error().message);
     }
   const double projection_ms = ms_since(t0);
   // A stroke seen through one camera can be just its viewing plane; one drawn while the
